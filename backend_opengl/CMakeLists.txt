@@ -1,0 +1,1 @@
+# backend_opengl: see README

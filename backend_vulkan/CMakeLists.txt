@@ -1,0 +1,1 @@
+# backend_vulkan: see README

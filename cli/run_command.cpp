@@ -1,0 +1,195 @@
+// sph run: one simulation, a summary on stdout, optional JSON, CSV and VTK outputs.
+#include <cstdio>
+#include <iostream>
+
+#include <nlohmann/json.hpp>
+
+#include "cli/simulation_options.hpp"
+#include "cli/options.hpp"
+#include "core/error.hpp"
+#include "core/format.hpp"
+#include "core/io.hpp"
+#include "core/metrics.hpp"
+
+namespace sph::cli {
+
+namespace {
+
+class RunCommand : public Subcommand {
+ public:
+  CLI::App* setup(CLI::App& app) override {
+    CLI::App* sub = app.add_subcommand("run", "Run one simulation and print a summary");
+    sim_.add_to(*sub);
+    sub->add_option("--steps", steps_text_, "number of steps (default 1000)");
+    sub->add_option("--check-every", check_text_,
+                    "read the state back and run the blow-up detector every K steps (default: at the end)");
+    sub->add_option("--json", json_path_, "write the summary as JSON");
+    sub->add_option("--dump", csv_path_, "write the final particles as CSV");
+    sub->add_option("--vtk", vtk_path_, "write the final particles as legacy VTK (ParaView)");
+    return sub;
+  }
+
+  int run() override {
+    const std::int64_t steps = parse_count(steps_text_, "step count");
+    if (steps <= 0) throw InvalidInput(cat("step count must be positive (got ", steps_text_, ")"));
+    std::int64_t every = check_text_.empty() ? steps : parse_count(check_text_, "--check-every");
+    if (every <= 0) throw InvalidInput(cat("--check-every must be positive (got ", check_text_, ")"));
+    for (const auto* path : {&json_path_, &csv_path_, &vtk_path_})
+      if (!path->empty()) check_writable(*path);
+
+    const Scene scene = sim_.build();
+    auto backend = sim_.make_backend();
+    backend->load(scene.config, scene.initial);
+    const SimParams& p = scene.config.params();
+
+    const Metrics initial = compute_metrics(scene.config, scene.initial);
+    BlowUpDetector detector(scene.config);
+    detector.check(0, scene.initial, &initial);
+    BatchTiming total{0, 0.0, 0.0, 0.0, TimingSource::cpu};
+    ParticleState state = scene.initial;
+    Metrics final_metrics = initial;
+    for (std::int64_t done = 0; done < steps;) {
+      const int k = static_cast<int>(std::min<std::int64_t>(every, steps - done));
+      const BatchTiming t = backend->step(k);
+      total.steps += t.steps;
+      total.device_seconds += t.device_seconds;
+      total.cpu_seconds += t.cpu_seconds;
+      total.wall_seconds += t.wall_seconds;
+      total.source = t.source;
+      done += k;
+      state = backend->read_state();
+      final_metrics = compute_metrics(scene.config, state);
+      if (!detector.check(done, state, &final_metrics)) break;
+    }
+    const StabilityVerdict& verdict = detector.verdict();
+    const DeviceInfo& dev = backend->device();
+    const double steps_per_s = total.device_seconds > 0 ? total.steps / total.device_seconds : 0.0;
+
+    std::printf("backend   %s: %s (%s%s)\n", dev.api.c_str(), dev.device.c_str(), dev.driver.c_str(),
+                dev.software ? ", software: CPU numbers" : "");
+    std::printf("scene     %s, preset %s, %dD, N = %lld, spacing %.6g, h %.6g, dt %.6g, neighbour %s, wg %u\n",
+                scene.name.c_str(), std::string(to_string(scene.preset)).c_str(), p.dimension,
+                static_cast<long long>(p.particles), scene.spacing, p.h, p.dt,
+                std::string(to_string(backend->active_neighbor_mode())).c_str(), p.workgroup_size);
+    std::printf("steps     %d in %.4f s (%s): %.2f steps/s, %.4g particle-updates/s, cpu %.2f us/step\n",
+                total.steps, total.device_seconds, std::string(to_string(total.source)).c_str(), steps_per_s,
+                steps_per_s * static_cast<double>(p.particles),
+                total.steps > 0 ? total.cpu_seconds / total.steps * 1e6 : 0.0);
+    std::printf("density   mean dev %.3f %%, max dev %.3f %% (rho0 %.6g)\n", final_metrics.density_dev_mean_pct,
+                final_metrics.density_dev_max_pct, p.rest_density);
+    std::printf("energy    kinetic %.6g, potential %.6g, internal %.6g, total %.6g (initial %.6g)\n",
+                final_metrics.kinetic_energy, final_metrics.potential_energy, final_metrics.internal_energy,
+                final_metrics.total_energy, initial.total_energy);
+    std::printf("momentum  (%.6g, %.6g, %.6g); surge front %.6g; max speed %.6g (%.3f h/step)\n",
+                final_metrics.momentum.x, final_metrics.momentum.y, final_metrics.momentum.z,
+                final_metrics.surge_front, final_metrics.max_speed, final_metrics.max_step_move_h);
+    std::printf("checks    non-finite %lld, outside box %lld; %s\n",
+                static_cast<long long>(final_metrics.non_finite), static_cast<long long>(final_metrics.outside_box),
+                verdict.stable ? "stable" : ("UNSTABLE: " + verdict.message).c_str());
+
+    if (!json_path_.empty()) {
+      nlohmann::json j;
+      j["scene"] = scene.name;
+      j["preset"] = to_string(scene.preset);
+      j["spacing"] = scene.spacing;
+      j["config"] = to_json(p);
+      j["device"] = to_json(dev);
+      j["neighbor_active"] = to_string(backend->active_neighbor_mode());
+      j["timing"] = {{"steps", total.steps},
+                     {"device_seconds", total.device_seconds},
+                     {"cpu_seconds", total.cpu_seconds},
+                     {"wall_seconds", total.wall_seconds},
+                     {"source", to_string(total.source)},
+                     {"steps_per_s", steps_per_s}};
+      j["metrics_initial"] = to_json(initial);
+      j["metrics_final"] = to_json(final_metrics);
+      j["stability"] = to_json(verdict);
+      j["git_commit"] = git_commit();
+      j["build_type"] = build_type();
+      write_json_atomically(json_path_, j);
+    }
+    if (!csv_path_.empty()) write_csv(csv_path_, state);
+    if (!vtk_path_.empty()) write_vtk(vtk_path_, state);
+    return verdict.stable ? 0 : 3;
+  }
+
+ private:
+  SimulationOptions sim_;
+  std::string steps_text_ = "1000";
+  std::string check_text_;
+  std::string json_path_, csv_path_, vtk_path_;
+};
+
+class ScenesCommand : public Subcommand {
+ public:
+  CLI::App* setup(CLI::App& app) override {
+    CLI::App* sub = app.add_subcommand("scenes", "List built-in scenes, presets and override keys");
+    sub->add_option("--json", json_scene_, "print this built-in scene as a JSON scene file");
+    return sub;
+  }
+  int run() override {
+    if (!json_scene_.empty()) {
+      std::cout << scene_to_json(find_builtin_scene(json_scene_)).dump(2) << '\n';
+      return 0;
+    }
+    std::cout << "Scenes (use a name, or a path to a .json scene file):\n";
+    for (const auto& s : builtin_scenes()) {
+      std::printf("  %-16s %dD, default N %lld: %s\n", s.name.c_str(), s.dimension,
+                  static_cast<long long>(s.default_particles), s.description.c_str());
+      for (Preset preset : {Preset::paper, Preset::physical}) {
+        if (preset == Preset::paper && s.dimension == 3) continue;
+        const Scene sc = build_scene(s, preset, std::nullopt);
+        const SimParams& p = sc.config.params();
+        std::printf("      %-8s spacing %.4g h %.4g mass %.4g rho0 %g k %.4g mu %.4g g %.6g dt %.4g walls %s\n",
+                    std::string(to_string(preset)).c_str(), sc.spacing, p.h, p.mass, p.rest_density, p.stiffness,
+                    p.viscosity, -p.gravity.y, p.dt, std::string(to_string(p.wall_model)).c_str());
+      }
+    }
+    std::cout << "\nPresets: paper (the paper's code exactly, 2D), physical (SI, normalised kernels, CFL dt)\n";
+    std::cout << "\nOverride keys (--set key=value, or \"overrides\" in a scene file):\n";
+    for (const auto& k : override_keys()) std::printf("  %-20s %s\n", k.name.c_str(), k.help.c_str());
+    return 0;
+  }
+
+ private:
+  std::string json_scene_;
+};
+
+class DevicesCommand : public Subcommand {
+ public:
+  CLI::App* setup(CLI::App& app) override {
+    CLI::App* sub = app.add_subcommand("devices", "List every backend's devices with API and driver versions");
+    sub->add_option("--json", json_path_, "also write the list as JSON");
+    return sub;
+  }
+  int run() override {
+    nlohmann::json all = nlohmann::json::array();
+    for (const auto& f : BackendRegistry::instance().all()) {
+      try {
+        const auto devices = f.enumerate();
+        if (devices.empty()) std::printf("%-7s no device\n", f.name.c_str());
+        int index = 0;
+        for (const auto& d : devices) {
+          std::printf("%-7s [%d] %s | %s %s | driver %s%s\n", f.name.c_str(), index++, d.device.c_str(),
+                      d.api.c_str(), d.api_version.c_str(), d.driver.c_str(), d.software ? " | software" : "");
+          all.push_back(to_json(d));
+        }
+      } catch (const std::exception& e) {
+        std::printf("%-7s unavailable: %s\n", f.name.c_str(), e.what());
+      }
+    }
+    if (!json_path_.empty()) write_json_atomically(json_path_, all);
+    return 0;
+  }
+
+ private:
+  std::string json_path_;
+};
+
+}  // namespace
+
+std::unique_ptr<Subcommand> make_run_command() { return std::make_unique<RunCommand>(); }
+std::unique_ptr<Subcommand> make_scenes_command() { return std::make_unique<ScenesCommand>(); }
+std::unique_ptr<Subcommand> make_devices_command() { return std::make_unique<DevicesCommand>(); }
+
+}  // namespace sph::cli

@@ -1,0 +1,57 @@
+#include "cli/simulation_options.hpp"
+
+#include "cli/options.hpp"
+#include "core/error.hpp"
+#include "core/format.hpp"
+
+namespace sph::cli {
+
+void SimulationOptions::add_to(CLI::App& app, bool with_backend) {
+  if (with_backend)
+    app.add_option("-b,--backend", backend, "cpu | vulkan | opengl (see `sph devices`)")
+        ->capture_default_str();
+  app.add_option("-s,--scene", scene, "a built-in scene (see `sph scenes`) or a .json scene file")
+      ->capture_default_str();
+  app.add_option("-p,--preset", preset, "paper | physical")->capture_default_str();
+  app.add_option("-n,--particles", particles, "particle count (e.g. 20000 or 2e4; default: the scene's)");
+  app.add_option("--set", overrides, "parameter override key=value, repeatable (see `sph scenes`)");
+  app.add_option("--neighbour,--neighbor", neighbor, "brute | brute_tiled | grid | auto");
+  app.add_option("--wg,--workgroup-size", workgroup, "compute work-group size (default 128)");
+  app.add_option("--device", device, "device index or name substring (default: the best one)");
+  app.add_flag("--validate", validate,
+               "Vulkan: enable the Khronos validation layer with synchronization validation");
+}
+
+Scene SimulationOptions::build() const {
+  const SceneSpec spec = load_scene(scene);
+  const Preset p = parse_preset(preset);
+  Overrides o;
+  for (const auto& assignment : overrides) parse_override(assignment, o);
+  if (!neighbor.empty()) {
+    parse_neighbor_mode(neighbor);  // fails early with the list of modes
+    o["neighbor"] = neighbor;
+  }
+  if (!workgroup.empty()) {
+    const auto wg = parse_count(workgroup, "work-group size");
+    if (wg <= 0 || wg > 65536)
+      throw InvalidInput(cat("work-group size must be a positive integer (got ", workgroup, ")"));
+    o["workgroup_size"] = wg;
+  }
+  std::optional<std::int64_t> n;
+  if (!particles.empty()) n = parse_count(particles, "particle count");
+  return build_scene(spec, p, n, o);
+}
+
+BackendOptions SimulationOptions::backend_options() const {
+  BackendOptions b;
+  b.validate = validate;
+  b.device_selector = device;
+  b.debug_output = validate;
+  return b;
+}
+
+std::unique_ptr<Backend> SimulationOptions::make_backend() const {
+  return BackendRegistry::instance().create(backend, backend_options());
+}
+
+}  // namespace sph::cli

@@ -1,0 +1,45 @@
+#pragma once
+// The options every simulation-running subcommand shares (run, validate, view, render): which
+// backend and device, which scene, preset, count and overrides.
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "core/backend.hpp"
+#include "core/scene.hpp"
+
+namespace sph::cli {
+
+struct SimulationOptions {
+  std::string backend = "cpu";
+  std::string scene = "dam_break";
+  std::string preset = "paper";
+  std::string particles;  // parsed by parse_count (accepts 2e4); empty: the scene's default
+  std::vector<std::string> overrides;  // key=value
+  std::string neighbor;                // empty: the preset's (brute)
+  std::string workgroup;               // empty: 128
+  std::string device;
+  bool validate = false;
+
+  void add_to(CLI::App& app, bool with_backend = true);
+  Scene build() const;  // throws InvalidInput
+  std::unique_ptr<Backend> make_backend() const;
+  BackendOptions backend_options() const;
+};
+
+// Subcommands implement this and are listed in commands.cpp.
+class Subcommand {
+ public:
+  virtual ~Subcommand() = default;
+  virtual CLI::App* setup(CLI::App& app) = 0;
+  virtual int run() = 0;
+};
+
+std::unique_ptr<Subcommand> make_run_command();
+std::unique_ptr<Subcommand> make_scenes_command();
+std::unique_ptr<Subcommand> make_devices_command();
+
+}  // namespace sph::cli

@@ -1,0 +1,93 @@
+#include "core/backend.hpp"
+
+#include <algorithm>
+#include <iostream>
+#include <mutex>
+
+#include "core/error.hpp"
+#include "core/format.hpp"
+#include "core/reference_solver.hpp"
+
+namespace sph {
+
+std::string_view to_string(TimingSource s) {
+  switch (s) {
+    case TimingSource::gpu_timestamps: return "gpu_timestamps";
+    case TimingSource::wall_clock: return "wall_clock_fallback";
+    case TimingSource::cpu: return "cpu_wall";
+  }
+  return "?";
+}
+
+BackendRegistry& BackendRegistry::instance() {
+  // The CPU reference is core's own backend and always present; GPU backends add themselves
+  // through BackendRegistrar objects in their (whole-archive linked) libraries.
+  static BackendRegistry registry = [] {
+    BackendRegistry r;
+    r.factories_.push_back(BackendFactory{
+        "cpu", "double-precision CPU reference solver (OpenMP)",
+        [](const BackendOptions&) -> std::unique_ptr<Backend> { return std::make_unique<CpuBackend>(); },
+        [] { return std::vector<DeviceInfo>{CpuBackend().device()}; }});
+    return r;
+  }();
+  return registry;
+}
+
+void BackendRegistry::add(BackendFactory factory) {
+  factories_.push_back(std::move(factory));
+  // A fixed order whatever the link order: cpu, vulkan, opengl, then others by name.
+  auto rank = [](const BackendFactory& f) {
+    return f.name == "cpu" ? 0 : f.name == "vulkan" ? 1 : f.name == "opengl" ? 2 : 3;
+  };
+  std::stable_sort(factories_.begin(), factories_.end(), [&](const auto& a, const auto& b) {
+    return rank(a) != rank(b) ? rank(a) < rank(b) : a.name < b.name;
+  });
+}
+
+const BackendFactory& BackendRegistry::find(std::string_view name) const {
+  std::string known;
+  for (const auto& f : factories_) {
+    if (f.name == name) return f;
+    known += known.empty() ? "" : ", ";
+    known += f.name;
+  }
+  throw InvalidInput(cat("unknown backend '", name, "' (known: ", known, ")"));
+}
+
+std::unique_ptr<Backend> BackendRegistry::create(std::string_view name,
+                                                 const BackendOptions& options) const {
+  return find(name).create(options);
+}
+
+namespace {
+std::mutex sink_mutex;
+MessageSink& sink() {
+  static MessageSink s;
+  return s;
+}
+}  // namespace
+
+void set_message_sink(MessageSink s) {
+  std::lock_guard lock(sink_mutex);
+  sink() = std::move(s);
+}
+
+void report_backend_message(const std::string& message) {
+  std::lock_guard lock(sink_mutex);
+  if (sink())
+    sink()(message);
+  else
+    std::cerr << message << '\n';
+}
+
+std::uint64_t fnv1a64(const void* data, std::size_t bytes) {
+  std::uint64_t h = 1469598103934665603ull;
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < bytes; ++i) {
+    h ^= p[i];
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+}  // namespace sph

@@ -1,0 +1,123 @@
+#pragma once
+// The Backend interface: one simulation on one device. Backends know nothing of benchmarks or
+// metrics; they load a validated configuration and initial state, step in timed batches and read
+// the state back at sample points.
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/particle_state.hpp"
+#include "core/sim_config.hpp"
+
+namespace sph {
+
+struct DeviceLimits {
+  std::uint32_t max_workgroup_size_x = 0;
+  std::uint32_t max_workgroup_invocations = 0;
+  std::uint32_t max_workgroup_count[3] = {0, 0, 0};
+  std::uint64_t max_storage_buffer_bytes = 0;  // largest single storage buffer binding
+  std::uint64_t device_memory_bytes = 0;       // device-local memory (0: unknown)
+  std::uint32_t max_shared_memory_bytes = 0;
+};
+
+struct DeviceInfo {
+  std::string api;          // "vulkan", "opengl", "cpu"
+  std::string api_version;  // e.g. "1.3.230" or "4.5 (Core Profile) Mesa 22.3.6"
+  std::string device;       // device name
+  std::string driver;       // driver name and version
+  bool software = false;    // a CPU implementation (lavapipe, llvmpipe, the reference)
+  DeviceLimits limits;
+};
+
+// Where a batch's time came from.
+enum class TimingSource : std::uint32_t {
+  gpu_timestamps = 0,  // GPU timestamp queries around the batch
+  wall_clock = 1,      // wall time around submission + finish (driver timers read zero)
+  cpu = 2,             // the CPU reference: wall time of the computation itself
+};
+std::string_view to_string(TimingSource);
+
+struct BatchTiming {
+  int steps = 0;
+  double device_seconds = 0.0;  // time of the batch on the device (see source)
+  double cpu_seconds = 0.0;     // host time spent recording and submitting the batch
+  double wall_seconds = 0.0;    // host wall time of the whole call, waiting included
+  TimingSource source = TimingSource::cpu;
+};
+
+// A digest of a shader module exactly as handed to the API, so tests can assert that both APIs
+// consumed byte-identical SPIR-V.
+struct ModuleDigest {
+  std::string kernel;
+  std::uint64_t fnv1a = 0;
+  std::size_t bytes = 0;
+  bool operator==(const ModuleDigest&) const = default;
+};
+
+class Backend {
+ public:
+  virtual ~Backend() = default;
+  Backend() = default;
+  Backend(const Backend&) = delete;
+  Backend& operator=(const Backend&) = delete;
+
+  virtual const DeviceInfo& device() const = 0;
+  // Builds and specialises pipelines, allocates and uploads. Throws Unsupported for a
+  // configuration this device cannot run (work-group size, memory), InvalidInput for one no
+  // device could. May be called again with another configuration.
+  virtual void load(const SimConfig& config, const ParticleState& initial) = 0;
+  // Runs k steps as one batch, waits for completion and reports its timing. No readback.
+  virtual BatchTiming step(int k) = 0;
+  virtual ParticleState read_state() = 0;
+  // Which neighbour mode actually runs after load (resolves `automatic`).
+  virtual NeighborMode active_neighbor_mode() const = 0;
+  // Modules consumed by the last load (empty for the CPU reference).
+  virtual std::vector<ModuleDigest> module_digests() const { return {}; }
+};
+
+struct BackendOptions {
+  bool validate = false;        // Vulkan: Khronos validation layer + synchronization validation
+  std::string device_selector;  // index or name substring; empty: best device
+  bool debug_output = false;    // OpenGL: KHR_debug callback
+};
+
+// Receives validation/debug messages; installed by tests to fail on any message.
+using MessageSink = std::function<void(const std::string& message)>;
+
+struct BackendFactory {
+  std::string name;
+  std::string description;
+  std::function<std::unique_ptr<Backend>(const BackendOptions&)> create;
+  // Devices this backend could use here; throws or returns empty when none.
+  std::function<std::vector<DeviceInfo>()> enumerate;
+};
+
+class BackendRegistry {
+ public:
+  static BackendRegistry& instance();
+  void add(BackendFactory factory);
+  const std::vector<BackendFactory>& all() const { return factories_; }
+  const BackendFactory& find(std::string_view name) const;  // throws InvalidInput
+  std::unique_ptr<Backend> create(std::string_view name, const BackendOptions& options = {}) const;
+
+ private:
+  std::vector<BackendFactory> factories_;
+};
+
+// Static registration from a backend's object library.
+struct BackendRegistrar {
+  explicit BackendRegistrar(BackendFactory factory) {
+    BackendRegistry::instance().add(std::move(factory));
+  }
+};
+
+// Process-wide sink for backend validation/debug messages (default: print to stderr).
+void set_message_sink(MessageSink sink);
+void report_backend_message(const std::string& message);
+
+// A stable 64-bit FNV-1a of bytes, for module digests.
+std::uint64_t fnv1a64(const void* data, std::size_t bytes);
+
+}  // namespace sph

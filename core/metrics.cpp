@@ -1,0 +1,210 @@
+#include "core/metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "core/cell_list.hpp"
+#include "core/format.hpp"
+
+namespace sph {
+
+namespace {
+
+bool finite(const glm::dvec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+// Positions with non-finite values replaced, so the grid can still be built.
+std::vector<glm::dvec3> sanitized_positions(const ParticleState& s) {
+  std::vector<glm::dvec3> p = s.position;
+  for (auto& x : p)
+    if (!finite(x)) x = glm::dvec3(std::numeric_limits<double>::max());
+  return p;
+}
+
+template <class F>
+void for_each_neighbor_pair(const SimConfig& c, const ParticleState& s, F&& f) {
+  CellList grid(c->box, c->dimension, c->h);
+  const auto pos = sanitized_positions(s);
+  grid.build(pos);
+  const double h2 = c->h * c->h;
+  const auto n = static_cast<std::int64_t>(pos.size());
+#pragma omp parallel for schedule(static)
+  for (std::int64_t ii = 0; ii < n; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    grid.for_each_candidate(pos[i], [&](std::size_t j) {
+      const glm::dvec3 d = pos[i] - pos[j];
+      const double r2 = glm::dot(d, d);
+      if (r2 < h2) f(i, j, r2);
+    });
+  }
+}
+
+double eos_energy(const SimParams& p, double rho) {
+  if (!(rho > 0.0)) return 0.0;
+  if (p.clamp_pressure && rho < p.rest_density) return 0.0;
+  return p.stiffness * (std::log(rho / p.rest_density) + p.rest_density / rho - 1.0);
+}
+
+}  // namespace
+
+std::vector<double> density_at_positions(const SimConfig& c, const ParticleState& s) {
+  std::vector<double> rho(s.size(), 0.0);
+  const KernelConstants k = kernel_constants(c.params());
+  const double h2 = c->h * c->h;
+  for_each_neighbor_pair(c, s, [&](std::size_t i, std::size_t, double r2) {
+    const double w = h2 - r2;
+    rho[i] += c->mass * k.poly6 * w * w * w;
+  });
+  return rho;
+}
+
+std::vector<int> neighbor_counts(const SimConfig& c, const ParticleState& s) {
+  std::vector<int> count(s.size(), 0);
+  for_each_neighbor_pair(c, s, [&](std::size_t i, std::size_t j, double) {
+    if (i != j) ++count[i];
+  });
+  return count;
+}
+
+double surge_front(const SimConfig& c, const ParticleState& s, int min_neighbors) {
+  const auto count = neighbor_counts(c, s);
+  double front = 0.0;
+  for (std::size_t i = 0; i < s.size(); ++i)
+    if (count[i] >= min_neighbors && finite(s.position[i]))
+      front = std::max(front, s.position[i].x - c->box.min.x);
+  return front;
+}
+
+Metrics compute_metrics(const SimConfig& c, const ParticleState& s) {
+  const SimParams& p = c.params();
+  Metrics m;
+  m.particles = static_cast<std::int64_t>(s.size());
+  const auto rho = density_at_positions(c, s);
+  const double g = glm::length(p.gravity);
+  const glm::dvec3 down = g > 0.0 ? p.gravity / g : glm::dvec3(0.0);
+  double dev_sum = 0.0;
+  m.density_min = std::numeric_limits<double>::infinity();
+  m.density_max = 0.0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const bool ok = finite(s.position[i]) && finite(s.velocity[i]);
+    if (!ok) {
+      ++m.non_finite;
+      continue;
+    }
+    for (int a = 0; a < p.dimension; ++a)
+      if (s.position[i][a] < p.box.min[a] - p.h || s.position[i][a] > p.box.max[a] + p.h) {
+        ++m.outside_box;
+        break;
+      }
+    const double dev = std::abs(rho[i] / p.rest_density - 1.0) * 100.0;
+    dev_sum += dev;
+    m.density_dev_max_pct = std::max(m.density_dev_max_pct, dev);
+    m.density_min = std::min(m.density_min, rho[i]);
+    m.density_max = std::max(m.density_max, rho[i]);
+    const double v2 = glm::dot(s.velocity[i], s.velocity[i]);
+    m.kinetic_energy += 0.5 * p.mass * v2;
+    // Height above the floor: the box side gravity points to.
+    glm::dvec3 floor = p.box.min;
+    for (int a = 0; a < 3; ++a)
+      if (down[a] > 0.0) floor[a] = p.box.max[a];
+    m.potential_energy += p.mass * g * -glm::dot(s.position[i] - floor, down);
+    m.internal_energy += p.mass * eos_energy(p, rho[i]);
+    m.momentum += p.mass * s.velocity[i];
+    m.max_speed = std::max(m.max_speed, std::sqrt(v2));
+  }
+  const auto valid = m.particles - m.non_finite;
+  m.density_dev_mean_pct = valid > 0 ? dev_sum / static_cast<double>(valid) : 0.0;
+  if (valid == 0) m.density_min = 0.0;
+  m.total_energy = m.kinetic_energy + m.potential_energy + m.internal_energy;
+  m.max_step_move_h = m.max_speed * p.dt / p.h;
+  m.surge_front = surge_front(c, s);
+  return m;
+}
+
+StateDeviation compare_states(const SimConfig& c, const ParticleState& a, const ParticleState& b) {
+  StateDeviation d;
+  const std::size_t n = std::min(a.size(), b.size());
+  double sum2 = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double e = glm::length(a.position[i] - b.position[i]);
+    const double e_h = std::isfinite(e) ? e / c->h : std::numeric_limits<double>::infinity();
+    d.max_position_h = std::max(d.max_position_h, e_h);
+    sum2 += e_h * e_h;
+    if (i < a.density.size() && i < b.density.size()) {
+      const double r = std::abs(a.density[i] - b.density[i]) / c->rest_density;
+      d.max_density_rel = std::max(d.max_density_rel, std::isfinite(r) ? r : std::numeric_limits<double>::infinity());
+    }
+  }
+  d.rms_position_h = n > 0 ? std::sqrt(sum2 / static_cast<double>(n)) : 0.0;
+  return d;
+}
+
+std::string_view to_string(BlowUp r) {
+  switch (r) {
+    case BlowUp::none: return "none";
+    case BlowUp::non_finite: return "non_finite";
+    case BlowUp::escaped: return "escaped";
+    case BlowUp::density: return "density";
+    case BlowUp::fast_move: return "fast_move";
+    case BlowUp::energy_growth: return "energy_growth";
+  }
+  return "?";
+}
+
+BlowUpDetector::BlowUpDetector(const SimConfig& config, DetectorLimits limits)
+    : config_(config), limits_(limits) {
+  if (config->kernels != KernelNormalization::dimension) limits_.check_density = false;
+}
+
+bool BlowUpDetector::fail(BlowUp reason, std::int64_t step, std::string message) {
+  verdict_ = {false, reason, step, std::move(message)};
+  return false;
+}
+
+bool BlowUpDetector::check(std::int64_t step, const ParticleState& s, const Metrics* given) {
+  if (!verdict_.stable) return false;
+  // Non-finite values first: everything else is meaningless then.
+  for (std::size_t i = 0; i < s.size(); ++i)
+    if (!finite(s.position[i]) || !finite(s.velocity[i]))
+      return fail(BlowUp::non_finite, step, cat("particle ", i, " has a non-finite position or velocity at step ", step));
+  const Metrics m = given ? *given : compute_metrics(config_, s);
+  const SimParams& p = config_.params();
+  if (m.outside_box > 0)
+    return fail(BlowUp::escaped, step, cat(m.outside_box, " particles more than ", limits_.escape_h,
+                                           " h outside the box at step ", step));
+  if (m.max_step_move_h > limits_.max_move_h)
+    return fail(BlowUp::fast_move, step, cat("a particle moves ", m.max_step_move_h,
+                                             " h in one step (limit ", limits_.max_move_h, ") at step ", step));
+  if (limits_.check_density) {
+    // High side over all particles. Low side only where a particle has a full neighbourhood:
+    // free-surface and splash particles are legitimately light in SPH.
+    const auto rho = density_at_positions(config_, s);
+    const auto count = neighbor_counts(config_, s);
+    if (!have_initial_) {
+      std::vector<int> sorted = count;
+      std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+      interior_neighbors_ = sorted.empty() ? 0 : sorted[sorted.size() / 2];
+    }
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      const double dev = rho[i] / p.rest_density - 1.0;
+      const bool interior = count[i] >= interior_neighbors_ && interior_neighbors_ > 0;
+      if (dev > limits_.density_band || (interior && dev < -limits_.density_band))
+        return fail(BlowUp::density, step, cat("particle ", i, " has density ", rho[i], " (", dev * 100.0,
+                                               "% from rest, limit ", limits_.density_band * 100.0,
+                                               "%) at step ", step));
+    }
+  }
+  if (!have_initial_) {
+    have_initial_ = true;
+    initial_energy_ = m.total_energy;
+    energy_scale_ = std::max(std::abs(m.total_energy), m.potential_energy + m.kinetic_energy + m.internal_energy);
+    if (energy_scale_ <= 0.0) energy_scale_ = 1e-300;
+  } else if (m.total_energy > initial_energy_ + limits_.energy_growth * energy_scale_) {
+    return fail(BlowUp::energy_growth, step,
+                cat("total energy grew from ", initial_energy_, " to ", m.total_energy, " (limit +",
+                    limits_.energy_growth * 100.0, "%) at step ", step));
+  }
+  return true;
+}
+
+}  // namespace sph

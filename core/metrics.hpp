@@ -1,0 +1,87 @@
+#pragma once
+// Backend-neutral measurements of a particle state, and the blow-up detector built on them.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/particle_state.hpp"
+#include "core/sim_config.hpp"
+
+namespace sph {
+
+struct Metrics {
+  double density_dev_mean_pct = 0.0;  // mean |rho/rho0 - 1| in %, density summed at the current positions
+  double density_dev_max_pct = 0.0;
+  double density_min = 0.0, density_max = 0.0;
+  double kinetic_energy = 0.0;
+  double potential_energy = 0.0;  // m |g| height above the box's low corner along gravity
+  double internal_energy = 0.0;   // sum m e(rho), e = k (ln(rho/rho0) + rho0/rho - 1) (EOS energy)
+  double total_energy = 0.0;
+  glm::dvec3 momentum{0.0};
+  double surge_front = 0.0;       // largest x - box.min.x of a particle with >= 2 neighbours
+  std::int64_t non_finite = 0;    // particles with a non-finite position or velocity
+  std::int64_t outside_box = 0;   // particles more than 1 h outside the box
+  double max_speed = 0.0;
+  double max_step_move_h = 0.0;   // |v| dt / h: the largest displacement of the last step, in h
+  std::int64_t particles = 0;
+};
+
+// Densities by the configuration's own density sum at the state's positions (CPU, grid).
+std::vector<double> density_at_positions(const SimConfig& config, const ParticleState& state);
+// Neighbour counts within h (self excluded).
+std::vector<int> neighbor_counts(const SimConfig& config, const ParticleState& state);
+
+Metrics compute_metrics(const SimConfig& config, const ParticleState& state);
+
+// The surge front: the largest x (from the left wall) of a particle that has at least
+// `min_neighbors` neighbours within h, so that isolated splashes do not count.
+double surge_front(const SimConfig& config, const ParticleState& state, int min_neighbors = 2);
+
+// Deviation between two states of the same particles, in units of h.
+struct StateDeviation {
+  double max_position_h = 0.0;
+  double rms_position_h = 0.0;
+  double max_density_rel = 0.0;  // max |rho_a - rho_b| / rho0
+};
+StateDeviation compare_states(const SimConfig& config, const ParticleState& a, const ParticleState& b);
+
+enum class BlowUp { none, non_finite, escaped, density, fast_move, energy_growth };
+std::string_view to_string(BlowUp);
+
+struct DetectorLimits {
+  double density_band = 0.30;  // |rho/rho0 - 1| (see check_density)
+  // The density band applies to configurations whose kernels are normalised (physical); the
+  // paper preset's 3D kernels in 2D put every density far above rho0 by construction.
+  bool check_density = true;
+  double max_move_h = 0.9;
+  double energy_growth = 0.10;  // relative to the initial total energy's magnitude
+  double escape_h = 1.0;        // how far outside the box counts as escaped, in h
+};
+
+struct StabilityVerdict {
+  bool stable = true;
+  BlowUp reason = BlowUp::none;
+  std::int64_t step = -1;  // the sample step at which it was first detected
+  std::string message;
+};
+
+// Checks successive states (at sample points); keeps the first failure.
+class BlowUpDetector {
+ public:
+  explicit BlowUpDetector(const SimConfig& config, DetectorLimits limits = {});
+  // Returns false once the run is judged unstable. `metrics` may be passed when already computed.
+  bool check(std::int64_t step, const ParticleState& state, const Metrics* metrics = nullptr);
+  const StabilityVerdict& verdict() const { return verdict_; }
+
+ private:
+  bool fail(BlowUp reason, std::int64_t step, std::string message);
+  SimConfig config_;
+  DetectorLimits limits_;
+  bool have_initial_ = false;
+  double initial_energy_ = 0.0;
+  double energy_scale_ = 0.0;
+  int interior_neighbors_ = 0;
+  StabilityVerdict verdict_;
+};
+
+}  // namespace sph

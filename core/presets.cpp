@@ -1,0 +1,153 @@
+#include "core/presets.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.hpp"
+#include "core/format.hpp"
+
+namespace sph {
+
+namespace {
+
+constexpr double kStandardGravity = 9.80665;
+
+std::optional<double> number(const Overrides& o, std::string_view key) {
+  auto it = o.find(key);
+  if (it == o.end()) return std::nullopt;
+  if (!it->second.is_number())
+    throw InvalidInput(cat("override '", key, "' must be a number (got ", it->second.dump(), ")"));
+  double v = it->second.get<double>();
+  if (!std::isfinite(v)) throw InvalidInput(cat("override '", key, "' must be finite"));
+  return v;
+}
+
+std::optional<bool> boolean(const Overrides& o, std::string_view key) {
+  auto it = o.find(key);
+  if (it == o.end()) return std::nullopt;
+  if (!it->second.is_boolean())
+    throw InvalidInput(cat("override '", key, "' must be true or false (got ", it->second.dump(), ")"));
+  return it->second.get<bool>();
+}
+
+std::optional<std::string> name(const Overrides& o, std::string_view key) {
+  auto it = o.find(key);
+  if (it == o.end()) return std::nullopt;
+  if (!it->second.is_string())
+    throw InvalidInput(cat("override '", key, "' must be a name (got ", it->second.dump(), ")"));
+  return it->second.get<std::string>();
+}
+
+std::optional<glm::dvec3> gravity_override(const Overrides& o, int dimension) {
+  auto it = o.find("gravity");
+  if (it == o.end()) return std::nullopt;
+  const auto& j = it->second;
+  if (j.is_number()) return glm::dvec3(0.0, -j.get<double>(), 0.0);  // magnitude, downwards
+  if (!j.is_array() || static_cast<int>(j.size()) != dimension)
+    throw InvalidInput(cat("override 'gravity' must be a number (downwards) or ", dimension,
+                           " numbers (got ", j.dump(), ")"));
+  glm::dvec3 g(0.0);
+  for (int a = 0; a < dimension; ++a) {
+    if (!j[static_cast<std::size_t>(a)].is_number())
+      throw InvalidInput(cat("override 'gravity' must hold numbers (got ", j.dump(), ")"));
+    g[a] = j[static_cast<std::size_t>(a)].get<double>();
+  }
+  return g;
+}
+
+}  // namespace
+
+double cfl_time_step(const SimParams& p, double v_max, double cfl) {
+  const double c = std::sqrt(p.stiffness);
+  double dt = std::numeric_limits<double>::infinity();
+  if (c + v_max > 0.0) dt = cfl * p.h / (c + v_max);
+  const double g = glm::length(p.gravity);
+  if (g > 0.0) dt = std::min(dt, 0.25 * std::sqrt(p.h / g));
+  const double nu = p.viscosity / p.rest_density;
+  if (nu > 0.0) dt = std::min(dt, 0.125 * p.h * p.h / nu);
+  return dt;
+}
+
+SimParams make_params(Preset preset, const PresetInputs& in, const Overrides& o,
+                      DerivedQuantities* derived) {
+  SimParams p;
+  p.dimension = in.dimension;
+  p.particles = in.particles;
+  p.box = in.box;
+  const double dx = in.spacing;
+  const double h_factor = number(o, "h_factor").value_or(2.0);
+  p.h = number(o, "h").value_or(h_factor * dx);
+
+  double cfl = 0.25;
+  if (preset == Preset::paper) {
+    if (in.dimension != 2)
+      throw InvalidInput("the paper preset is 2D; use --preset physical for 3D scenes");
+    // The paper's constants at its spacing of 0.01 (N = 20000); at other counts the lattice is
+    // geometrically similar and mass scales with dx^3 because the paper's kernels carry 3D
+    // normalisation (a 2D lattice's density goes as m / dx^3): the density ratio, pressure and
+    // so the dynamics stay those of the paper's scene.
+    p.rest_density = 1000.0;
+    p.mass = 0.02 * std::pow(dx / 0.01, 3);
+    p.stiffness = 2000.0;
+    p.viscosity = 3000.0;
+    p.gravity = {0.0, -9806.65, 0.0};
+    p.dt = 1e-4;
+    p.wall_model = WallModel::paper_one_wall;
+    p.wall_damping = 0.3;
+    p.clamp_pressure = true;
+    p.kernels = KernelNormalization::mueller_3d;
+  } else {
+    p.rest_density = 1000.0;
+    p.gravity = {0.0, -9.81, 0.0};
+    p.wall_model = WallModel::clamp_all;
+    p.wall_damping = 0.0;
+    p.clamp_pressure = true;
+    p.kernels = KernelNormalization::dimension;
+  }
+
+  // Overrides of the base values.
+  if (auto v = number(o, "rest_density")) p.rest_density = *v;
+  if (auto g = gravity_override(o, in.dimension)) p.gravity = *g;
+  if (auto v = name(o, "wall_model")) p.wall_model = parse_wall_model(*v);
+  if (auto v = number(o, "wall_damping")) p.wall_damping = *v;
+  if (auto v = boolean(o, "clamp_pressure")) p.clamp_pressure = *v;
+  if (auto v = name(o, "kernels")) p.kernels = parse_kernel_normalization(*v);
+  if (auto v = name(o, "neighbor")) p.neighbor_mode = parse_neighbor_mode(*v);
+  if (auto v = number(o, "workgroup_size")) {
+    if (*v < 0 || *v != std::floor(*v) || *v > 65536)
+      throw InvalidInput(cat("work-group size must be a positive integer (got ", *v, ")"));
+    p.workgroup_size = static_cast<std::uint32_t>(*v);
+  }
+  if (auto v = boolean(o, "deterministic")) p.deterministic = *v;
+  if (auto v = number(o, "cfl")) cfl = *v;
+
+  // Derived values.
+  const double g = glm::length(p.gravity);
+  // Without gravity, v_max still needs a scale: standard gravity over the same height.
+  double v_max = std::sqrt(2.0 * (g > 0.0 ? g : kStandardGravity) * in.fluid_height);
+  v_max = std::max(v_max, in.max_initial_speed);
+  if (preset == Preset::physical) {
+    p.mass = p.rest_density * std::pow(dx, in.dimension);
+    const double c = number(o, "sound_speed_factor").value_or(10.0) * v_max;
+    p.stiffness = c * c;
+  }
+  if (auto v = number(o, "mass")) p.mass = *v;
+  if (auto v = number(o, "stiffness")) p.stiffness = *v;
+  if (preset == Preset::physical) {
+    // Artificial viscosity in the Monaghan sense: nu = alpha h c / (2 (dim + 2)).
+    const double alpha = number(o, "viscosity_alpha").value_or(0.05);
+    p.viscosity = p.rest_density * alpha * p.h * std::sqrt(p.stiffness) / (2.0 * (in.dimension + 2));
+  }
+  if (auto v = number(o, "viscosity")) p.viscosity = *v;
+  const double cfl_dt = cfl_time_step(p, v_max, cfl);
+  if (preset == Preset::physical || o.contains("cfl")) p.dt = cfl_dt;
+  if (auto v = number(o, "dt")) p.dt = *v;
+
+  if (derived) *derived = {v_max, std::sqrt(p.stiffness), cfl_dt};
+  return p;
+}
+
+}  // namespace sph

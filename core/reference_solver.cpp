@@ -1,0 +1,185 @@
+#include "core/reference_solver.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include "core/error.hpp"
+
+namespace sph {
+
+namespace {
+// The CPU reference uses the grid above this many particles when the mode is automatic; its
+// sums then run in cell order instead of index order (differences at double rounding only).
+constexpr std::int64_t kCpuGridThreshold = 4096;
+
+bool wants_grid(const SimParams& p) {
+  return p.neighbor_mode == NeighborMode::grid ||
+         (p.neighbor_mode == NeighborMode::automatic && p.particles > kCpuGridThreshold);
+}
+}  // namespace
+
+ReferenceSolver::ReferenceSolver(const SimConfig& config, ParticleState initial)
+    : config_(config), k_(kernel_constants(config.params())), state_(std::move(initial)) {
+  if (static_cast<std::int64_t>(state_.size()) != config->particles)
+    throw InvalidInput("initial state size differs from the configured particle count");
+  state_.density.resize(state_.size(), 0.0);
+  state_.pressure.resize(state_.size(), 0.0);
+  force_.assign(state_.size(), glm::dvec3(0.0));
+  if (wants_grid(config.params())) grid_.emplace(config->box, config->dimension, config->h);
+}
+
+void ReferenceSolver::rebuild_grid() {
+  if (grid_) grid_->build(state_.position);
+}
+
+template <class F>
+void ReferenceSolver::for_each_candidate(std::size_t i, F&& f) const {
+  if (grid_) {
+    grid_->for_each_candidate(state_.position[i], f);
+  } else {
+    for (std::size_t j = 0; j < state_.size(); ++j) f(j);
+  }
+}
+
+void ReferenceSolver::density_pressure() {
+  const SimParams& p = config_.params();
+  rebuild_grid();
+  const double h2 = p.h * p.h;
+  const auto n = static_cast<std::int64_t>(state_.size());
+#pragma omp parallel for schedule(static)
+  for (std::int64_t ii = 0; ii < n; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    const glm::dvec3 xi = state_.position[i];
+    double rho = 0.0;
+    for_each_candidate(i, [&](std::size_t j) {
+      const glm::dvec3 d = xi - state_.position[j];
+      const double r2 = glm::dot(d, d);
+      if (r2 < h2) {
+        const double w = h2 - r2;
+        rho += p.mass * k_.poly6 * w * w * w;
+      }
+    });
+    double pressure = p.stiffness * (rho - p.rest_density);
+    if (p.clamp_pressure) pressure = std::max(pressure, 0.0);
+    state_.density[i] = rho;
+    state_.pressure[i] = pressure;
+  }
+}
+
+const std::vector<glm::dvec3>& ReferenceSolver::forces() {
+  const SimParams& p = config_.params();
+  const double h2 = p.h * p.h;
+  const auto n = static_cast<std::int64_t>(state_.size());
+#pragma omp parallel for schedule(static)
+  for (std::int64_t ii = 0; ii < n; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    const glm::dvec3 xi = state_.position[i];
+    const glm::dvec3 vi = state_.velocity[i];
+    const double pi = state_.pressure[i];
+    glm::dvec3 f_pressure(0.0), f_viscosity(0.0);
+    for_each_candidate(i, [&](std::size_t j) {
+      if (j == i) return;
+      const glm::dvec3 d = xi - state_.position[j];
+      const double r2 = glm::dot(d, d);
+      if (r2 >= h2) return;
+      const double r = std::sqrt(r2);
+      const double rho_j = state_.density[j];
+      // Coincident particles: the direction is undefined, the pair's pressure force is zero.
+      if (r > 0.0) {
+        const double q = p.h - r;
+        f_pressure += (p.mass * (pi + state_.pressure[j]) / (2.0 * rho_j) * k_.spiky_grad * q * q / r) * d;
+      }
+      f_viscosity += (p.mass / rho_j * k_.visc_lap * (p.h - r)) * (state_.velocity[j] - vi);
+    });
+    force_[i] = f_pressure + p.viscosity * f_viscosity + state_.density[i] * p.gravity;
+  }
+  return force_;
+}
+
+void ReferenceSolver::apply_walls(const SimParams& p, glm::dvec3& x, glm::dvec3& v) {
+  const double damping = p.wall_damping;
+  if (p.wall_model == WallModel::paper_one_wall) {
+    for (int a = 0; a < p.dimension; ++a) {
+      if (x[a] < p.box.min[a]) {
+        x[a] = p.box.min[a];
+        v[a] *= -damping;
+        return;
+      }
+      if (x[a] > p.box.max[a]) {
+        x[a] = p.box.max[a];
+        v[a] *= -damping;
+        return;
+      }
+    }
+    return;
+  }
+  for (int a = 0; a < p.dimension; ++a) {
+    if (x[a] < p.box.min[a]) {
+      x[a] = p.box.min[a];
+      v[a] *= -damping;
+    } else if (x[a] > p.box.max[a]) {
+      x[a] = p.box.max[a];
+      v[a] *= -damping;
+    }
+  }
+}
+
+void ReferenceSolver::integrate() {
+  const SimParams& p = config_.params();
+  const auto n = static_cast<std::int64_t>(state_.size());
+#pragma omp parallel for schedule(static)
+  for (std::int64_t ii = 0; ii < n; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    glm::dvec3& x = state_.position[i];
+    glm::dvec3& v = state_.velocity[i];
+    v += p.dt * (force_[i] / state_.density[i]);
+    x += p.dt * v;
+    apply_walls(p, x, v);
+  }
+}
+
+void ReferenceSolver::step() {
+  density_pressure();
+  forces();
+  integrate();
+}
+
+// ---- the "cpu" backend ------------------------------------------------------------------
+
+CpuBackend::CpuBackend() {
+  info_.api = "cpu";
+  info_.api_version = "reference (double precision)";
+  info_.device = "host CPU, " + std::to_string(std::max(1u, std::thread::hardware_concurrency())) + " threads";
+  info_.driver = "sph-bench reference solver";
+  info_.software = true;
+  info_.limits.max_workgroup_size_x = 1u << 20;
+  info_.limits.max_workgroup_invocations = 1u << 20;
+  for (auto& c : info_.limits.max_workgroup_count) c = 0xffffffffu;
+}
+
+void CpuBackend::load(const SimConfig& config, const ParticleState& initial) {
+  solver_.reset();
+  solver_.emplace(config, initial);
+}
+
+BatchTiming CpuBackend::step(int k) {
+  if (!solver_) throw Error("cpu backend: step before load");
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int s = 0; s < k; ++s) solver_->step();
+  const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return BatchTiming{k, t, t, t, TimingSource::cpu};
+}
+
+ParticleState CpuBackend::read_state() {
+  if (!solver_) throw Error("cpu backend: read_state before load");
+  return solver_->state();
+}
+
+NeighborMode CpuBackend::active_neighbor_mode() const {
+  return solver_ && solver_->uses_grid() ? NeighborMode::grid : NeighborMode::brute;
+}
+
+
+}  // namespace sph

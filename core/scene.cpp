@@ -1,0 +1,510 @@
+#include "core/scene.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.hpp"
+#include "core/format.hpp"
+#include "core/presets.hpp"
+
+namespace sph {
+
+using nlohmann::json;
+
+std::string_view to_string(Preset p) { return p == Preset::paper ? "paper" : "physical"; }
+
+Preset parse_preset(std::string_view s) {
+  if (s == "paper") return Preset::paper;
+  if (s == "physical") return Preset::physical;
+  throw InvalidInput(cat("unknown preset '", s, "' (known: paper, physical)"));
+}
+
+bool SceneSpec::operator==(const SceneSpec&) const = default;
+
+namespace {
+
+LatticeBlock block(glm::dvec3 lo, glm::dvec3 hi, Anchor ax, Anchor ay, Anchor az = Anchor::min) {
+  LatticeBlock b;
+  b.min = lo;
+  b.max = hi;
+  b.anchor[0] = ax;
+  b.anchor[1] = ay;
+  b.anchor[2] = az;
+  return b;
+}
+
+std::vector<SceneSpec> make_builtin_scenes() {
+  std::vector<SceneSpec> s;
+  const Box box2{{-1, -1, 0}, {1, 1, 0}};
+  const Box box3{{-1, -1, -1}, {1, 1, 1}};
+  {
+    SceneSpec d;
+    d.name = "dam_break";
+    d.description =
+        "Paper test case 2: a column filling the left half of the box, floor to top "
+        "(100 x 200 at N = 20000, spacing 0.01)";
+    d.box = box2;
+    d.blocks = {block({-1, -1, 0}, {0, 1, 0}, Anchor::min, Anchor::min)};
+    s.push_back(d);
+  }
+  {
+    SceneSpec d;
+    d.name = "cube_drop";
+    d.description =
+        "Paper test case 1: a 1.25 x 1.6 block touching the top wall, 0.41 above the floor "
+        "(125 x 160 at N = 20000)";
+    d.box = box2;
+    d.blocks = {block({-0.625, -0.6, 0}, {0.625, 1, 0}, Anchor::min, Anchor::max)};
+    s.push_back(d);
+  }
+  {
+    SceneSpec d;
+    d.name = "hydrostatic";
+    d.description = "A resting column filling the box's width to half its height (validation)";
+    d.box = box2;
+    d.blocks = {block({-1, -1, 0}, {1, 0, 0}, Anchor::center, Anchor::center)};
+    s.push_back(d);
+  }
+  {
+    SceneSpec d;
+    d.name = "martin_moyce";
+    d.description =
+        "Martin & Moyce (1952) dam break: a column a = 1 m wide and 2a high against the left "
+        "wall of a 5a long tank (validation)";
+    d.box = {{0, 0, 0}, {5, 2.5, 0}};
+    d.blocks = {block({0, 0, 0}, {1, 2, 0}, Anchor::center, Anchor::center)};
+    s.push_back(d);
+  }
+  {
+    SceneSpec d;
+    d.name = "dam_break_3d";
+    d.description = "3D dam break: a column filling the x < 0 half of the cube box, floor to top";
+    d.dimension = 3;
+    d.default_particles = 100000;
+    d.box = box3;
+    d.blocks = {block({-1, -1, -1}, {0, 1, 1}, Anchor::min, Anchor::min, Anchor::min)};
+    s.push_back(d);
+  }
+  {
+    SceneSpec d;
+    d.name = "cube_drop_3d";
+    d.description = "3D cube drop: a 1.25 x 1.6 x 1.25 block touching the top wall";
+    d.dimension = 3;
+    d.default_particles = 100000;
+    d.box = box3;
+    d.blocks = {block({-0.625, -0.6, -0.625}, {0.625, 1, 0.625}, Anchor::center, Anchor::max,
+                      Anchor::center)};
+    s.push_back(d);
+  }
+  {
+    SceneSpec d;
+    d.name = "hydrostatic_3d";
+    d.description = "A resting 3D column filling a 1 x 2 x 1 box's footprint to half its height";
+    d.dimension = 3;
+    d.box = {{-0.5, -1, -0.5}, {0.5, 1, 0.5}};
+    d.blocks = {block({-0.5, -1, -0.5}, {0.5, 0, 0.5}, Anchor::center, Anchor::center,
+                      Anchor::center)};
+    s.push_back(d);
+  }
+  return s;
+}
+
+// ---- lattice generation -------------------------------------------------------------------
+
+std::int64_t axis_count(double extent, double dx) {
+  return static_cast<std::int64_t>(std::floor(extent / dx + 1e-9)) + (extent <= 0.0 ? 1 : 0);
+}
+
+struct BlockCounts {
+  std::int64_t n[3] = {1, 1, 1};
+  std::int64_t total() const { return n[0] * n[1] * n[2]; }
+};
+
+BlockCounts counts(const LatticeBlock& b, int dim, double dx) {
+  BlockCounts c;
+  for (int a = 0; a < dim; ++a) c.n[a] = std::max<std::int64_t>(1, axis_count(b.max[a] - b.min[a], dx));
+  return c;
+}
+
+std::int64_t capacity(const SceneSpec& s, double dx) {
+  std::int64_t total = 0;
+  for (const auto& b : s.blocks) total += counts(b, s.dimension, dx).total();
+  return total;
+}
+
+double coordinate(const LatticeBlock& b, int axis, std::int64_t i, std::int64_t n, double dx) {
+  switch (b.anchor[axis]) {
+    case Anchor::min:
+      return b.min[axis] + static_cast<double>(i) * dx;
+    case Anchor::max:
+      return b.max[axis] - static_cast<double>(i) * dx;
+    case Anchor::center:
+      break;
+  }
+  const double used = static_cast<double>(n - 1) * dx;
+  return b.min[axis] + 0.5 * (b.max[axis] - b.min[axis] - used) + static_cast<double>(i) * dx;
+}
+
+double as_float(double v) { return static_cast<double>(static_cast<float>(v)); }
+
+// ---- JSON ---------------------------------------------------------------------------------
+
+[[noreturn]] void field_error(const std::string& field, const std::string& what) {
+  throw InvalidInput(cat("scene field '", field, "': ", what));
+}
+
+const json& member(const json& j, const std::string& parent, const char* key) {
+  if (!j.contains(key)) field_error(parent.empty() ? key : parent + "." + key, "missing");
+  return j.at(key);
+}
+
+double finite_number(const json& j, const std::string& field) {
+  if (!j.is_number()) field_error(field, cat("expected a number, got ", j.dump()));
+  const double v = j.get<double>();
+  if (!std::isfinite(v)) field_error(field, "not finite");
+  return v;
+}
+
+glm::dvec3 vector_of(const json& j, int dim, const std::string& field) {
+  if (!j.is_array() || static_cast<int>(j.size()) != dim)
+    field_error(field, cat("expected ", dim, " numbers, got ", j.dump()));
+  glm::dvec3 v(0.0);
+  for (int a = 0; a < dim; ++a)
+    v[a] = finite_number(j[static_cast<std::size_t>(a)], cat(field, "[", a, "]"));
+  return v;
+}
+
+json vector_json(const glm::dvec3& v, int dim) {
+  json j = json::array();
+  for (int a = 0; a < dim; ++a) j.push_back(v[a]);
+  return j;
+}
+
+const char* anchor_name(Anchor a) {
+  return a == Anchor::min ? "min" : a == Anchor::max ? "max" : "center";
+}
+
+Anchor parse_anchor(const json& j, const std::string& field) {
+  if (j == "min") return Anchor::min;
+  if (j == "max") return Anchor::max;
+  if (j == "center") return Anchor::center;
+  field_error(field, cat("expected \"min\", \"max\" or \"center\", got ", j.dump()));
+}
+
+}  // namespace
+
+const std::vector<SceneSpec>& builtin_scenes() {
+  static const std::vector<SceneSpec> scenes = make_builtin_scenes();
+  return scenes;
+}
+
+const SceneSpec& find_builtin_scene(std::string_view name) {
+  std::string known;
+  for (const auto& s : builtin_scenes()) {
+    if (s.name == name) return s;
+    known += known.empty() ? "" : ", ";
+    known += s.name;
+  }
+  throw InvalidInput(cat("unknown scene '", name, "' (known: ", known, "; or a path to a .json scene file)"));
+}
+
+SceneSpec scene_from_json(const json& j) {
+  if (!j.is_object()) throw InvalidInput("scene file: expected a JSON object at the top level");
+  static const char* known[] = {"name", "description", "dimension", "box", "default_particles",
+                                "spacing", "blocks", "particles", "overrides"};
+  for (const auto& [key, value] : j.items())
+    if (std::find(std::begin(known), std::end(known), key) == std::end(known))
+      field_error(key, "unknown field");
+  SceneSpec s;
+  const json& name = member(j, "", "name");
+  if (!name.is_string() || name.get<std::string>().empty()) field_error("name", "expected a non-empty string");
+  s.name = name.get<std::string>();
+  if (j.contains("description")) {
+    if (!j["description"].is_string()) field_error("description", "expected a string");
+    s.description = j["description"].get<std::string>();
+  }
+  const json& dim = member(j, "", "dimension");
+  if (dim != 2 && dim != 3) field_error("dimension", cat("expected 2 or 3, got ", dim.dump()));
+  s.dimension = dim.get<int>();
+  const json& box = member(j, "", "box");
+  s.box.min = vector_of(member(box, "box", "min"), s.dimension, "box.min");
+  s.box.max = vector_of(member(box, "box", "max"), s.dimension, "box.max");
+  for (int a = 0; a < s.dimension; ++a)
+    if (!(s.box.max[a] > s.box.min[a])) field_error("box", "max must exceed min on every axis");
+  if (s.dimension == 2) s.box.min.z = s.box.max.z = 0.0;
+  if (j.contains("default_particles")) {
+    const json& n = j["default_particles"];
+    if (!n.is_number_integer() || n.get<std::int64_t>() <= 0)
+      field_error("default_particles", cat("expected a positive integer, got ", n.dump()));
+    s.default_particles = n.get<std::int64_t>();
+  }
+  if (j.contains("spacing")) {
+    const double dx = finite_number(j["spacing"], "spacing");
+    if (!(dx > 0.0)) field_error("spacing", "must be positive");
+    s.spacing = dx;
+  }
+  if (j.contains("blocks")) {
+    const json& blocks = j["blocks"];
+    if (!blocks.is_array()) field_error("blocks", "expected an array");
+    for (std::size_t i = 0; i < blocks.size(); ++i) {
+      const std::string f = cat("blocks[", i, "]");
+      LatticeBlock b;
+      b.min = vector_of(member(blocks[i], f, "min"), s.dimension, f + ".min");
+      b.max = vector_of(member(blocks[i], f, "max"), s.dimension, f + ".max");
+      for (int a = 0; a < s.dimension; ++a)
+        if (b.max[a] < b.min[a]) field_error(f, "max must not be below min");
+      if (blocks[i].contains("anchor")) {
+        const json& an = blocks[i]["anchor"];
+        if (!an.is_array() || static_cast<int>(an.size()) != s.dimension)
+          field_error(f + ".anchor", cat("expected ", s.dimension, " of \"min\"/\"max\"/\"center\""));
+        for (int a = 0; a < s.dimension; ++a)
+          b.anchor[a] = parse_anchor(an[static_cast<std::size_t>(a)], cat(f, ".anchor[", a, "]"));
+      }
+      if (blocks[i].contains("velocity"))
+        b.velocity = vector_of(blocks[i]["velocity"], s.dimension, f + ".velocity");
+      s.blocks.push_back(b);
+    }
+  }
+  if (j.contains("particles")) {
+    const json& ps = j["particles"];
+    if (!ps.is_array()) field_error("particles", "expected an array");
+    for (std::size_t i = 0; i < ps.size(); ++i) {
+      const std::string f = cat("particles[", i, "]");
+      ExplicitParticle p;
+      p.position = vector_of(member(ps[i], f, "position"), s.dimension, f + ".position");
+      if (ps[i].contains("velocity"))
+        p.velocity = vector_of(ps[i]["velocity"], s.dimension, f + ".velocity");
+      s.particles.push_back(p);
+    }
+  }
+  if (s.blocks.empty() && s.particles.empty())
+    field_error("blocks", "a scene needs at least one block or one explicit particle");
+  if (j.contains("overrides")) {
+    const json& o = j["overrides"];
+    if (!o.is_object()) field_error("overrides", "expected an object");
+    for (const auto& [key, value] : o.items()) {
+      const auto& keys = override_keys();
+      if (std::none_of(keys.begin(), keys.end(), [&](const OverrideKey& k) { return k.name == key; }))
+        field_error("overrides." + key, "unknown parameter (see `sph scenes`)");
+      if (value.is_number() && !std::isfinite(value.get<double>()))
+        field_error("overrides." + key, "not finite");
+      s.overrides[key] = value;
+    }
+  }
+  return s;
+}
+
+json scene_to_json(const SceneSpec& s) {
+  json j;
+  j["name"] = s.name;
+  if (!s.description.empty()) j["description"] = s.description;
+  j["dimension"] = s.dimension;
+  j["box"] = {{"min", vector_json(s.box.min, s.dimension)}, {"max", vector_json(s.box.max, s.dimension)}};
+  j["default_particles"] = s.default_particles;
+  if (s.spacing) j["spacing"] = *s.spacing;
+  if (!s.blocks.empty()) {
+    json blocks = json::array();
+    for (const auto& b : s.blocks) {
+      json anchors = json::array();
+      for (int a = 0; a < s.dimension; ++a) anchors.push_back(anchor_name(b.anchor[a]));
+      blocks.push_back({{"min", vector_json(b.min, s.dimension)},
+                        {"max", vector_json(b.max, s.dimension)},
+                        {"anchor", anchors},
+                        {"velocity", vector_json(b.velocity, s.dimension)}});
+    }
+    j["blocks"] = blocks;
+  }
+  if (!s.particles.empty()) {
+    json ps = json::array();
+    for (const auto& p : s.particles)
+      ps.push_back({{"position", vector_json(p.position, s.dimension)},
+                    {"velocity", vector_json(p.velocity, s.dimension)}});
+    j["particles"] = ps;
+  }
+  if (!s.overrides.empty()) j["overrides"] = json(s.overrides);
+  return j;
+}
+
+SceneSpec load_scene(const std::string& name_or_path) {
+  const bool is_path = name_or_path.find('/') != std::string::npos ||
+                       name_or_path.ends_with(".json");
+  if (!is_path) return find_builtin_scene(name_or_path);
+  std::ifstream in(name_or_path);
+  if (!in) throw InvalidInput(cat("cannot open scene file '", name_or_path, "'"));
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::parse_error& e) {
+    throw InvalidInput(cat("scene file '", name_or_path, "' is not valid JSON: ", e.what()));
+  }
+  try {
+    return scene_from_json(j);
+  } catch (const InvalidInput& e) {
+    throw InvalidInput(cat("scene file '", name_or_path, "': ", e.what()));
+  }
+}
+
+const std::vector<OverrideKey>& override_keys() {
+  static const std::vector<OverrideKey> keys = {
+      {"h_factor", "smoothing length over lattice spacing (default 2)"},
+      {"h", "smoothing length (overrides h_factor)"},
+      {"mass", "particle mass (default: paper 0.02 (dx/0.01)^3, physical rho0 dx^dim)"},
+      {"rest_density", "rest density rho0 (default 1000)"},
+      {"stiffness", "k in p = k (rho - rho0) (physical default: c_s^2)"},
+      {"sound_speed_factor", "physical: c_s over v_max = sqrt(2 g H) (default 10)"},
+      {"viscosity", "mu (paper 3000; physical: from viscosity_alpha)"},
+      {"viscosity_alpha", "physical: mu = rho0 alpha h c_s / (2 (dim + 2)) (default 0.05)"},
+      {"gravity", "a magnitude (downwards) or a vector"},
+      {"dt", "time step (paper 1e-4; physical: from the CFL rule)"},
+      {"cfl", "lambda in dt = lambda h / (c_s + v_max) (default 0.25)"},
+      {"wall_model", "paper_one_wall | clamp_all"},
+      {"wall_damping", "normal-velocity restitution at walls (paper 0.3, physical 0)"},
+      {"clamp_pressure", "true: p = max(p, 0)"},
+      {"kernels", "mueller_3d | dimension"},
+      {"neighbor", "brute | brute_tiled | grid | auto"},
+      {"workgroup_size", "compute work-group size (default 128)"},
+      {"deterministic", "grid: stable order inside cells (bitwise reproducible)"},
+  };
+  return keys;
+}
+
+void parse_override(const std::string& assignment, Overrides& into) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw InvalidInput(cat("expected key=value, got '", assignment, "'"));
+  const std::string key = assignment.substr(0, eq);
+  const std::string text = assignment.substr(eq + 1);
+  const auto& keys = override_keys();
+  if (std::none_of(keys.begin(), keys.end(), [&](const OverrideKey& k) { return k.name == key; }))
+    throw InvalidInput(cat("unknown parameter '", key, "' (see `sph scenes` for the list)"));
+  json value = json::parse(text, nullptr, false);
+  if (value.is_discarded()) value = text;  // a bare name such as clamp_all
+  if (value.is_number() && !std::isfinite(value.get<double>()))
+    throw InvalidInput(cat("parameter '", key, "' must be finite"));
+  into[key] = value;
+}
+
+double spacing_for(const SceneSpec& s, std::int64_t n) {
+  if (s.blocks.empty()) throw InvalidInput(cat("scene '", s.name, "' has no lattice blocks"));
+  double volume = 0.0;
+  for (const auto& b : s.blocks) {
+    double v = 1.0;
+    for (int a = 0; a < s.dimension; ++a) v *= std::max(b.max[a] - b.min[a], 0.0);
+    volume += v;
+  }
+  if (volume <= 0.0) throw InvalidInput(cat("scene '", s.name, "' has blocks of zero volume"));
+  const double dx0 = std::pow(volume / static_cast<double>(n), 1.0 / s.dimension);
+  if (capacity(s, dx0) >= n) return dx0;  // exact fits such as the paper's 0.01 at N = 20000
+  double lo = dx0 * 1e-3, hi = dx0;     // capacity(lo) >= n > capacity(hi)
+  if (capacity(s, lo) < n) throw InvalidInput(cat("scene '", s.name, "' cannot hold ", n, " particles"));
+  for (int it = 0; it < 200 && hi - lo > 1e-15 * hi; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (capacity(s, mid) >= n ? lo : hi) = mid;
+  }
+  return lo;
+}
+
+Scene build_scene(const SceneSpec& s, Preset preset, std::optional<std::int64_t> requested,
+                  const Overrides& extra) {
+  Overrides overrides = s.overrides;
+  for (const auto& [k, v] : extra) overrides[k] = v;
+
+  const auto n_explicit = static_cast<std::int64_t>(s.particles.size());
+  std::int64_t n = requested.value_or(s.default_particles);
+  if (n <= 0) throw InvalidInput(cat("particle count must be positive (got ", n, ")"));
+  if (s.blocks.empty()) {
+    if (requested && *requested != n_explicit)
+      throw InvalidInput(cat("scene '", s.name, "' is a fixed list of ", n_explicit,
+                             " particles; a particle count of ", *requested, " does not apply"));
+    n = n_explicit;
+  }
+  if (n <= 0) throw InvalidInput(cat("particle count must be positive (got ", n, ")"));
+  if (n > kMaxParticles)
+    throw InvalidInput(cat("particle count ", n, " exceeds the limit of ", kMaxParticles));
+  const std::int64_t n_lattice = n - n_explicit;
+  if (!s.blocks.empty() && n_lattice <= 0)
+    throw InvalidInput(cat("scene '", s.name, "' has ", n_explicit,
+                           " explicit particles; the particle count must exceed that"));
+
+  double dx;
+  if (s.spacing) {
+    dx = *s.spacing;
+    if (!s.blocks.empty() && capacity(s, dx) < n_lattice)
+      throw InvalidInput(cat("scene '", s.name, "' holds ", capacity(s, dx), " lattice particles at spacing ",
+                             dx, ", fewer than the ", n_lattice, " asked for"));
+  } else if (!s.blocks.empty()) {
+    dx = spacing_for(s, n_lattice);
+  } else if (overrides.contains("h")) {
+    dx = overrides.at("h").get<double>() / 2.0;
+  } else {
+    throw InvalidInput(cat("scene '", s.name, "' lists particles but gives neither 'spacing' nor an 'h' override"));
+  }
+
+  ParticleState st;
+  st.dimension = s.dimension;
+  st.resize(static_cast<std::size_t>(n));
+  std::size_t k = 0;
+  std::int64_t remaining = n_lattice;
+  for (const auto& b : s.blocks) {
+    const BlockCounts c = counts(b, s.dimension, dx);
+    // x fastest, then z, then y, so that a partial last layer is the one farthest from the
+    // block's y anchor.
+    for (std::int64_t iy = 0; iy < c.n[1] && remaining > 0; ++iy)
+      for (std::int64_t iz = 0; iz < c.n[2] && remaining > 0; ++iz)
+        for (std::int64_t ix = 0; ix < c.n[0] && remaining > 0; ++ix, --remaining, ++k) {
+          glm::dvec3 p(coordinate(b, 0, ix, c.n[0], dx), coordinate(b, 1, iy, c.n[1], dx), 0.0);
+          if (s.dimension == 3) p.z = coordinate(b, 2, iz, c.n[2], dx);
+          st.position[k] = p;
+          st.velocity[k] = b.velocity;
+        }
+  }
+  for (const auto& p : s.particles) {
+    st.position[k] = p.position;
+    st.velocity[k] = p.velocity;
+    ++k;
+  }
+  // Every backend starts from the identical state: positions and velocities exactly
+  // representable in float.
+  double max_speed = 0.0;
+  for (std::size_t i = 0; i < st.size(); ++i) {
+    for (int a = 0; a < 3; ++a) {
+      st.position[i][a] = as_float(st.position[i][a]);
+      st.velocity[i][a] = as_float(st.velocity[i][a]);
+    }
+    max_speed = std::max(max_speed, glm::length(st.velocity[i]));
+  }
+
+  Box box = s.box;
+  if (s.dimension == 2) box.min.z = box.max.z = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    box.min[a] = as_float(box.min[a]);
+    box.max[a] = as_float(box.max[a]);
+  }
+  for (std::size_t i = 0; i < st.size(); ++i)
+    for (int a = 0; a < s.dimension; ++a)
+      if (!(st.position[i][a] >= box.min[a] && st.position[i][a] <= box.max[a]))
+        throw InvalidInput(cat("scene '", s.name, "': particle ", i, " at ", "xyz"[a], " = ",
+                               st.position[i][a], " lies outside the box [", box.min[a], ", ",
+                               box.max[a], "]"));
+
+  double top = box.min.y;
+  for (const auto& p : st.position) top = std::max(top, p.y);
+  PresetInputs in{s.dimension, dx, top - box.min.y, max_speed, box, n};
+  SimParams p = make_params(preset, in, overrides);
+  // Parameters exactly representable in float too, so the CPU reference and the GPU kernels
+  // use the same numbers.
+  p.h = as_float(p.h);
+  p.mass = as_float(p.mass);
+  p.rest_density = as_float(p.rest_density);
+  p.stiffness = as_float(p.stiffness);
+  p.viscosity = as_float(p.viscosity);
+  p.dt = as_float(p.dt);
+  p.wall_damping = as_float(p.wall_damping);
+  for (int a = 0; a < 3; ++a) p.gravity[a] = as_float(p.gravity[a]);
+  return Scene{s.name, preset, SimConfig(p), std::move(st), dx, top - box.min.y};
+}
+
+}  // namespace sph

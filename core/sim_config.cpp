@@ -1,0 +1,111 @@
+#include "core/sim_config.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include "core/error.hpp"
+#include "core/format.hpp"
+
+namespace sph {
+
+namespace {
+
+template <class Enum, std::size_t N>
+Enum parse_enum(std::string_view what, std::string_view text,
+                const std::pair<std::string_view, Enum> (&table)[N]) {
+  std::string known;
+  for (const auto& [name, value] : table) {
+    if (name == text) return value;
+    known += known.empty() ? "" : ", ";
+    known += name;
+  }
+  throw InvalidInput(cat("unknown ", what, " '", text, "' (known: ", known, ")"));
+}
+
+constexpr std::pair<std::string_view, WallModel> kWallModels[] = {
+    {"paper_one_wall", WallModel::paper_one_wall}, {"clamp_all", WallModel::clamp_all}};
+constexpr std::pair<std::string_view, KernelNormalization> kNormalizations[] = {
+    {"mueller_3d", KernelNormalization::mueller_3d}, {"dimension", KernelNormalization::dimension}};
+constexpr std::pair<std::string_view, NeighborMode> kNeighborModes[] = {
+    {"brute", NeighborMode::brute},
+    {"brute_tiled", NeighborMode::brute_tiled},
+    {"grid", NeighborMode::grid},
+    {"auto", NeighborMode::automatic}};
+
+template <class Enum, std::size_t N>
+std::string_view enum_name(Enum value, const std::pair<std::string_view, Enum> (&table)[N]) {
+  for (const auto& [name, v] : table)
+    if (v == value) return name;
+  return "?";
+}
+
+void require_finite(double v, std::string_view name) {
+  if (!std::isfinite(v)) throw InvalidInput(cat(name, " must be finite (got ", v, ")"));
+}
+void require_positive(double v, std::string_view name) {
+  require_finite(v, name);
+  if (!(v > 0.0)) throw InvalidInput(cat(name, " must be positive (got ", v, ")"));
+}
+void require_non_negative(double v, std::string_view name) {
+  require_finite(v, name);
+  if (v < 0.0) throw InvalidInput(cat(name, " must not be negative (got ", v, ")"));
+}
+
+}  // namespace
+
+std::string_view to_string(WallModel v) { return enum_name(v, kWallModels); }
+std::string_view to_string(KernelNormalization v) { return enum_name(v, kNormalizations); }
+std::string_view to_string(NeighborMode v) { return enum_name(v, kNeighborModes); }
+WallModel parse_wall_model(std::string_view s) { return parse_enum("wall model", s, kWallModels); }
+KernelNormalization parse_kernel_normalization(std::string_view s) {
+  return parse_enum("kernel normalisation", s, kNormalizations);
+}
+NeighborMode parse_neighbor_mode(std::string_view s) {
+  return parse_enum("neighbour mode", s, kNeighborModes);
+}
+
+SimConfig::SimConfig(const SimParams& p) : params_(p) {
+  if (p.dimension != 2 && p.dimension != 3)
+    throw InvalidInput(cat("dimension must be 2 or 3 (got ", p.dimension, ")"));
+  if (p.particles <= 0)
+    throw InvalidInput(cat("particle count must be positive (got ", p.particles, ")"));
+  if (p.particles > kMaxParticles)
+    throw InvalidInput(cat("particle count ", p.particles, " exceeds the limit of ", kMaxParticles));
+  require_positive(p.h, "smoothing length h");
+  require_positive(p.mass, "particle mass");
+  require_positive(p.rest_density, "rest density");
+  require_positive(p.dt, "time step dt");
+  require_non_negative(p.stiffness, "stiffness");
+  require_non_negative(p.viscosity, "viscosity");
+  require_non_negative(p.wall_damping, "wall damping");
+  for (int a = 0; a < 3; ++a) {
+    require_finite(p.gravity[a], "gravity");
+    require_finite(p.box.min[a], "box minimum");
+    require_finite(p.box.max[a], "box maximum");
+  }
+  for (int a = 0; a < p.dimension; ++a)
+    if (!(p.box.max[a] > p.box.min[a]))
+      throw InvalidInput(cat("box must have max > min on every axis (axis ", "xyz"[a], ": ",
+                             p.box.min[a], " .. ", p.box.max[a], ")"));
+  if (p.dimension == 2 && p.gravity.z != 0.0)
+    throw InvalidInput("gravity has a z component in a 2D scene");
+  if (p.workgroup_size == 0)
+    throw InvalidInput("work-group size must be positive (got 0)");
+  if (p.wall_model == WallModel::paper_one_wall && p.wall_damping > 1.0)
+    throw InvalidInput(cat("wall damping above 1 adds energy at every wall hit (got ",
+                           p.wall_damping, ")"));
+}
+
+KernelConstants kernel_constants(KernelNormalization norm, int dimension, double h) {
+  constexpr double pi = std::numbers::pi;
+  if (norm == KernelNormalization::mueller_3d || dimension == 3) {
+    return {315.0 / (64.0 * pi * std::pow(h, 9)), 45.0 / (pi * std::pow(h, 6)),
+            45.0 / (pi * std::pow(h, 6))};
+  }
+  // 2D: poly6 4/(pi h^8); spiky W 10/(pi h^5) so its gradient is 30/(pi h^5);
+  // viscosity Laplacian 40/(pi h^5) (h - r), whose second moment is 2 * dim (consistent
+  // Laplacian), see tests/kernels_test.cpp.
+  return {4.0 / (pi * std::pow(h, 8)), 30.0 / (pi * std::pow(h, 5)), 40.0 / (pi * std::pow(h, 5))};
+}
+
+}  // namespace sph

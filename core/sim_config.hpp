@@ -1,0 +1,96 @@
+#pragma once
+// The parameters of one simulation, validated once on construction so that nothing downstream
+// (kernels, backends, metrics) needs to check them again.
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include <glm/vec3.hpp>
+
+namespace sph {
+
+// How particles are kept inside the box after integration.
+enum class WallModel : std::uint32_t {
+  // The paper's code: one wall per step, tested x<min, x>max, y<min, y>max (then z) as an
+  // if/else-if chain; a particle past two walls gets the second fixed on a later step.
+  paper_one_wall = 0,
+  // Every wall every step: each coordinate clamped, that velocity component times -damping.
+  clamp_all = 1,
+};
+
+// Which normalisation the smoothing kernels carry.
+enum class KernelNormalization : std::uint32_t {
+  mueller_3d = 0,  // Mueller et al. 2003's 3D constants whatever the dimension (the paper)
+  dimension = 1,   // normalised for the scene's dimension (the physical preset)
+};
+
+enum class NeighborMode : std::uint32_t {
+  brute = 0,        // the paper's O(N^2) loop
+  brute_tiled = 1,  // the same arithmetic with positions staged through shared memory
+  grid = 2,         // uniform grid of cell size h rebuilt every step by counting sort
+  automatic = 3,    // picked from N and the device (see resolve_neighbor_mode)
+};
+
+std::string_view to_string(WallModel);
+std::string_view to_string(KernelNormalization);
+std::string_view to_string(NeighborMode);
+WallModel parse_wall_model(std::string_view);
+KernelNormalization parse_kernel_normalization(std::string_view);
+NeighborMode parse_neighbor_mode(std::string_view);
+
+struct Box {
+  glm::dvec3 min{-1.0, -1.0, -1.0};
+  glm::dvec3 max{1.0, 1.0, 1.0};
+  bool operator==(const Box&) const = default;
+};
+
+// The largest particle count any configuration accepts; devices refuse smaller counts that do
+// not fit their memory (Backend::load).
+inline constexpr std::int64_t kMaxParticles = std::int64_t{1} << 27;
+
+struct SimParams {
+  int dimension = 2;
+  std::int64_t particles = 0;
+  double h = 0.0;             // smoothing length (support radius)
+  double mass = 0.0;          // per particle
+  double rest_density = 0.0;  // rho0
+  double stiffness = 0.0;     // k in p = k (rho - rho0)
+  double viscosity = 0.0;     // mu
+  glm::dvec3 gravity{0.0, 0.0, 0.0};
+  double dt = 0.0;
+  Box box;
+  WallModel wall_model = WallModel::clamp_all;
+  double wall_damping = 0.0;  // restitution of the normal velocity at a wall
+  bool clamp_pressure = true; // p = max(p, 0)
+  KernelNormalization kernels = KernelNormalization::dimension;
+  NeighborMode neighbor_mode = NeighborMode::brute;
+  std::uint32_t workgroup_size = 128;
+  bool deterministic = false;  // grid: stable order inside a cell (bitwise reproducible runs)
+
+  bool operator==(const SimParams&) const = default;
+};
+
+// Validated parameters. Construction throws InvalidInput naming the first problem found.
+class SimConfig {
+ public:
+  explicit SimConfig(const SimParams& params);
+  const SimParams& params() const { return params_; }
+  const SimParams* operator->() const { return &params_; }
+
+ private:
+  SimParams params_;
+};
+
+// Kernel constants for a configuration; the same numbers feed the CPU reference and the GPU
+// parameter block.
+struct KernelConstants {
+  double poly6;       // W_poly6(r) = poly6 * (h^2 - r^2)^3
+  double spiky_grad;  // grad W_spiky(r) = -spiky_grad * (h - r)^2 * r_hat
+  double visc_lap;    // lap W_visc(r) = visc_lap * (h - r)
+};
+KernelConstants kernel_constants(KernelNormalization norm, int dimension, double h);
+inline KernelConstants kernel_constants(const SimParams& p) {
+  return kernel_constants(p.kernels, p.dimension, p.h);
+}
+
+}  // namespace sph
