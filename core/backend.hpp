@@ -75,12 +75,19 @@ class Backend {
   virtual NeighborMode active_neighbor_mode() const = 0;
   // Modules consumed by the last load (empty for the CPU reference).
   virtual std::vector<ModuleDigest> module_digests() const { return {}; }
+  // With BackendOptions::guard_bytes: how many canary bytes after the buffers' ends differ from
+  // the pattern written at load (0 when intact or not supported).
+  virtual std::uint64_t corrupted_guard_bytes() { return 0; }
 };
 
 struct BackendOptions {
   bool validate = false;        // Vulkan: Khronos validation layer + synchronization validation
   std::string device_selector;  // index or name substring; empty: best device
   bool debug_output = false;    // OpenGL: KHR_debug callback
+  // Test-only paths, so tests can prove that their checks are live:
+  std::uint32_t guard_bytes = 0;     // canary region after every storage buffer (see corrupted_guard_bytes)
+  bool skip_barriers = false;        // plant a known misuse: no barriers between passes
+  bool pretend_no_gl_spirv = false;  // OpenGL: behave as if GL_ARB_gl_spirv were missing
 };
 
 // Receives validation/debug messages; installed by tests to fail on any message.

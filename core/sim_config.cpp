@@ -89,8 +89,8 @@ SimConfig::SimConfig(const SimParams& p) : params_(p) {
                              p.box.min[a], " .. ", p.box.max[a], ")"));
   if (p.dimension == 2 && p.gravity.z != 0.0)
     throw InvalidInput("gravity has a z component in a 2D scene");
-  if (p.workgroup_size == 0)
-    throw InvalidInput("work-group size must be positive (got 0)");
+  if (p.workgroup_size == 0 || (p.workgroup_size & (p.workgroup_size - 1)) != 0)
+    throw InvalidInput(cat("work-group size must be a power of two (got ", p.workgroup_size, ")"));
   if (p.wall_model == WallModel::paper_one_wall && p.wall_damping > 1.0)
     throw InvalidInput(cat("wall damping above 1 adds energy at every wall hit (got ",
                            p.wall_damping, ")"));

@@ -1,0 +1,50 @@
+#pragma once
+// Helpers shared by the tests: which backends exist here, options that turn validation on, and a
+// fixture that fails a test on any validation or debug message.
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "core/backend.hpp"
+#include "core/scene.hpp"
+
+namespace sph::test {
+
+// Backends registered in this binary ("cpu" first).
+std::vector<std::string> all_backends();
+// The GPU-API backends (vulkan, opengl) only.
+std::vector<std::string> api_backends();
+// Whether `name` has a usable device here (its enumerate() returns one).
+bool backend_available(const std::string& name);
+// Options every test uses: validation layer with synchronization validation, KHR_debug.
+BackendOptions strict_options();
+
+// Collects backend messages for the life of the object; the fixture below fails on any.
+class MessageCollector {
+ public:
+  MessageCollector();
+  ~MessageCollector();
+  std::vector<std::string> take();
+
+ private:
+  std::mutex mutex_;
+  std::vector<std::string> messages_;
+};
+
+// Base fixture: any validation/debug message during the test is a failure.
+class StrictBackendTest : public ::testing::Test {
+ protected:
+  void TearDown() override;
+  MessageCollector messages_;
+};
+
+// Creates `name` with strict options, or skips the test when no device exists.
+std::unique_ptr<Backend> make_backend_or_skip(const std::string& name);
+
+// A built-in scene made concrete.
+Scene scene(const std::string& name, Preset preset, std::int64_t particles, const Overrides& o = {});
+
+}  // namespace sph::test
