@@ -19,6 +19,14 @@ std::string_view to_string(TimingSource s) {
   return "?";
 }
 
+BatchTiming Backend::frames(int, const DrawSettings&) {
+  throw Unsupported(cat("the ", device().api, " backend cannot draw (no frame mode)"));
+}
+
+Image Backend::read_image() {
+  throw Unsupported(cat("the ", device().api, " backend cannot draw (no image to read)"));
+}
+
 BackendRegistry& BackendRegistry::instance() {
   // The CPU reference is core's own backend and always present; GPU backends add themselves
   // through BackendRegistrar objects in their (whole-archive linked) libraries.

@@ -56,6 +56,28 @@ struct ModuleDigest {
   bool operator==(const ModuleDigest&) const = default;
 };
 
+// An RGBA8 image, rows top to bottom.
+struct Image {
+  std::uint32_t width = 0, height = 0;
+  std::vector<std::uint8_t> rgba;
+};
+
+enum class ColorField : std::uint32_t { none = 0, speed = 1, density = 2, pressure = 3 };
+
+// How particles are drawn into the offscreen target (frame mode, render, viewer). The paper's
+// look is the default: 1000 x 1000, black 5-pixel points on light grey, the box filling the frame.
+struct DrawSettings {
+  std::uint32_t width = 1000, height = 1000;
+  float point_size = 5.0f;
+  float background[4] = {0.92f, 0.92f, 0.92f, 1.0f};
+  float color[4] = {0.0f, 0.0f, 0.0f, 1.0f};
+  ColorField field = ColorField::none;  // none: `color` for every particle
+  float range[2] = {0.0f, 1.0f};        // field value mapped to the colour ramp's ends
+  // Column-major clip-from-world transform, OpenGL conventions (y up, z in [-1, 1]); backends
+  // adapt it to their API. Default: identity, which maps the paper's box [-1, 1]^2 to the frame.
+  float view_projection[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+};
+
 class Backend {
  public:
   virtual ~Backend() = default;
@@ -75,6 +97,12 @@ class Backend {
   virtual NeighborMode active_neighbor_mode() const = 0;
   // Modules consumed by the last load (empty for the CPU reference).
   virtual std::vector<ModuleDigest> module_digests() const { return {}; }
+  // Frame mode (the paper's loop): each frame is one step followed by one draw of the particles,
+  // straight from the simulation buffers, into an offscreen colour target; k frames per batch.
+  virtual bool can_draw() const { return false; }
+  virtual BatchTiming frames(int k, const DrawSettings& draw);
+  // The last frame drawn (RGBA8, rows top to bottom).
+  virtual Image read_image();
   // With BackendOptions::guard_bytes: how many canary bytes after the buffers' ends differ from
   // the pattern written at load (0 when intact or not supported).
   virtual std::uint64_t corrupted_guard_bytes() { return 0; }
