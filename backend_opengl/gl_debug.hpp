@@ -1,0 +1,20 @@
+#pragma once
+// KHR_debug: the driver's messages of high and medium severity, and every GL_DEBUG_TYPE_ERROR,
+// go to sph::report_backend_message (the tests fail on any). Synchronous, so a message arrives
+// inside the call that caused it.
+#include <string>
+#include <string_view>
+
+#include "backend_opengl/gl.hpp"
+
+namespace sph::gl {
+
+// Installs the callback on the current context (call after load_entry_points).
+void enable_debug_output();
+
+// Whether a message of this type and severity is forwarded.
+bool forwarded(GLenum type, GLenum severity);
+
+std::string format_debug_message(GLenum source, GLenum type, GLuint id, GLenum severity, std::string_view text);
+
+}  // namespace sph::gl

@@ -1,0 +1,78 @@
+#include "backend_opengl/gl_program.hpp"
+
+#include <algorithm>
+
+#include "backend_opengl/gl_error.hpp"
+#include "core/error.hpp"
+#include "core/format.hpp"
+
+namespace sph::gl {
+
+namespace {
+
+// Info logs are multi-line; errors reach the user as one line.
+std::string one_line(std::string log) {
+  while (!log.empty() && (log.back() == '\n' || log.back() == '\0' || log.back() == ' ')) log.pop_back();
+  for (char& c : log)
+    if (c == '\n' || c == '\r') c = ' ';
+  return log.empty() ? "(empty info log)" : log;
+}
+
+std::string shader_log(GLuint shader) {
+  GLint length = 0;
+  glGetShaderiv(shader, GL_INFO_LOG_LENGTH, &length);
+  std::string log(static_cast<std::size_t>(std::max(length, 1)), '\0');
+  glGetShaderInfoLog(shader, length, nullptr, log.data());
+  return one_line(std::move(log));
+}
+
+std::string program_log(GLuint program) {
+  GLint length = 0;
+  glGetProgramiv(program, GL_INFO_LOG_LENGTH, &length);
+  std::string log(static_cast<std::size_t>(std::max(length, 1)), '\0');
+  glGetProgramInfoLog(program, length, nullptr, log.data());
+  return one_line(std::move(log));
+}
+
+}  // namespace
+
+CompiledKernel compile_compute_program(std::string_view kernel, std::span<const std::uint32_t> spirv,
+                                       const std::vector<kernels::SpecConstant>& spec) {
+  const auto bytes = static_cast<GLsizei>(spirv.size_bytes());
+  CompiledKernel out;
+  out.digest = ModuleDigest{std::string(kernel), fnv1a64(spirv.data(), spirv.size_bytes()), spirv.size_bytes()};
+
+  Shader shader(glCreateShader(GL_COMPUTE_SHADER));
+  check(cat("glCreateShader(GL_COMPUTE_SHADER) for ", kernel));
+  if (!shader) throw Error(cat("glCreateShader(GL_COMPUTE_SHADER) returned 0 for ", kernel));
+  const GLuint name = shader.get();
+  glShaderBinary(1, &name, GL_SHADER_BINARY_FORMAT_SPIR_V_ARB, spirv.data(), bytes);
+  check(cat("glShaderBinary(GL_SHADER_BINARY_FORMAT_SPIR_V_ARB, ", bytes, " bytes) for ", kernel));
+
+  std::vector<GLuint> ids, values;
+  for (const auto& c : spec) {
+    ids.push_back(c.id);
+    values.push_back(c.value);
+  }
+  glSpecializeShaderARB(name, "main", static_cast<GLuint>(ids.size()), ids.data(), values.data());
+  GLint compiled = GL_FALSE;
+  glGetShaderiv(name, GL_COMPILE_STATUS, &compiled);
+  if (compiled != GL_TRUE)
+    throw Error(cat("glSpecializeShaderARB(\"main\", ", ids.size(), " constants) failed for ", kernel, ": ",
+                    shader_log(name)));
+  check(cat("glSpecializeShaderARB for ", kernel));
+
+  out.program = ProgramObject(glCreateProgram());
+  if (!out.program) throw Error(cat("glCreateProgram returned 0 for ", kernel));
+  const GLuint program = out.program.get();
+  glAttachShader(program, name);
+  glLinkProgram(program);
+  GLint linked = GL_FALSE;
+  glGetProgramiv(program, GL_LINK_STATUS, &linked);
+  glDetachShader(program, name);  // the program keeps its code; the shader object can go
+  if (linked != GL_TRUE) throw Error(cat("glLinkProgram failed for ", kernel, ": ", program_log(program)));
+  check(cat("glAttachShader/glLinkProgram for ", kernel));
+  return out;
+}
+
+}  // namespace sph::gl

@@ -1,0 +1,365 @@
+#include "backend_opengl/opengl_backend.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <cstring>
+
+#include "backend_opengl/gl_debug.hpp"
+#include "backend_opengl/gl_error.hpp"
+#include "backend_opengl/gl_loader.hpp"
+#include "backend_opengl/gl_program.hpp"
+#include "core/error.hpp"
+#include "core/format.hpp"
+
+namespace sph {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_between(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+// A device the headless path found, with what a short-lived context on it reported.
+struct ProbedDevice {
+  gl::HeadlessDisplay display;
+  DeviceInfo info;
+  gl::Features features;
+};
+
+std::vector<ProbedDevice> probe_headless_devices(bool pretend_no_spirv, std::string& failures) {
+  std::vector<ProbedDevice> out;
+  for (const auto& display : gl::headless_displays()) {
+    try {
+      gl::EglContext context(display, false);
+      gl::load_entry_points();
+      out.push_back({display, gl::describe_current_context(context.platform(), context.software_device()),
+                     gl::query_features(pretend_no_spirv)});
+    } catch (const Error& e) {
+      failures += cat(failures.empty() ? "" : "; ", display.platform, ": ", e.what());
+    }
+  }
+  std::stable_sort(out.begin(), out.end(),
+                   [](const ProbedDevice& a, const ProbedDevice& b) { return !a.info.software && b.info.software; });
+  return out;
+}
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+
+std::unique_ptr<gl::Context> headless_context(const BackendOptions& options) {
+  std::string failures;
+  const auto devices = probe_headless_devices(gl::pretend_no_gl_spirv(options), failures);
+  if (devices.empty())
+    throw Unsupported(cat("no OpenGL 4.5+ device could be opened headless through EGL (", failures, ")"));
+  const std::string& selector = options.device_selector;
+  const ProbedDevice* chosen = &devices.front();
+  if (!selector.empty()) {
+    chosen = nullptr;
+    const bool numeric = std::all_of(selector.begin(), selector.end(), [](unsigned char c) { return std::isdigit(c); });
+    if (numeric) {
+      const auto index = std::stoull(selector);
+      if (index < devices.size()) chosen = &devices[index];
+    } else {
+      for (const auto& d : devices)
+        if (lower(d.info.device).find(lower(selector)) != std::string::npos) {
+          chosen = &d;
+          break;
+        }
+    }
+    if (chosen == nullptr) {
+      std::string known;
+      for (std::size_t i = 0; i < devices.size(); ++i)
+        known += cat(i ? ", " : "", "[", i, "] ", devices[i].info.device);
+      throw InvalidInput(cat("no OpenGL device matches --device '", selector, "' (devices: ", known, ")"));
+    }
+  }
+  return std::make_unique<gl::EglContext>(chosen->display, options.debug_output);
+}
+
+// Canary bytes after each storage buffer's data (BackendOptions::guard_bytes).
+std::uint8_t guard_pattern(std::size_t i) { return static_cast<std::uint8_t>(0xA5u ^ (i * 37u)); }
+
+// How long the device may go without completing a milestone of a batch before we call it hung.
+constexpr std::chrono::seconds kNoProgressTimeout{60};
+constexpr int kMilestonesPerBatch = 8;
+
+}  // namespace
+
+OpenGLBackend::OpenGLBackend(const BackendOptions& options) : OpenGLBackend(headless_context(options), options) {}
+
+OpenGLBackend::OpenGLBackend(std::unique_ptr<gl::Context> context, const BackendOptions& options)
+    : context_(std::move(context)), options_(options) {
+  if (!context_) throw Error("OpenGLBackend needs a context");
+  context_->make_current();
+  gl::load_entry_points();
+  info_ = gl::describe_current_context(context_->platform(), context_->software_device());
+  const bool pretended = gl::pretend_no_gl_spirv(options_);
+  features_ = gl::query_features(pretended);
+  gl::require_features(features_, info_, pretended);
+  if (options_.debug_output) gl::enable_debug_output();
+  if (gpu_timer_usable()) {
+    GLuint queries[2] = {0, 0};
+    glCreateQueries(GL_TIMESTAMP, 2, queries);
+    query_begin_ = gl::Query(queries[0]);
+    query_end_ = gl::Query(queries[1]);
+    gl::check("glCreateQueries(GL_TIMESTAMP)");
+  }
+}
+
+OpenGLBackend::~OpenGLBackend() {
+  // The members' GL objects are deleted next; they belong to this context.
+  try {
+    context_->make_current();
+  } catch (const std::exception&) {
+    // The context is gone or lost: its objects went with it.
+  }
+}
+
+void OpenGLBackend::release_program() {
+  passes_.clear();
+  programs_.clear();
+  digests_.clear();
+  buffers_.clear();
+  params_.reset();
+  program_.reset();
+}
+
+void OpenGLBackend::load(const SimConfig& config, const ParticleState& initial) {
+  context_->make_current();
+  release_program();
+  if (initial.size() != static_cast<std::size_t>(config->particles))
+    throw InvalidInput(cat("the initial state has ", initial.size(), " particles, the configuration ",
+                           config->particles));
+  program_.emplace(config, info_);  // checks work-group size and memory against this device
+  const kernels::Program& program = *program_;
+
+  // One GL program per pass; each kernel's module reported once (the bytes handed to GL).
+  const auto& passes = program.step_passes();
+  for (const auto& pass : passes) {
+    RecordedPass r;
+    r.kind = pass.kind;
+    if (pass.kind == kernels::PassKind::dispatch) {
+      const auto kernel_name = kernels::name(pass.kernel);
+      gl::CompiledKernel compiled = gl::compile_compute_program(kernel_name, kernels::spirv(pass.kernel), pass.spec);
+      if (std::none_of(digests_.begin(), digests_.end(), [&](const auto& d) { return d.kernel == kernel_name; }))
+        digests_.push_back(compiled.digest);
+      r.program = compiled.program.get();
+      r.groups = kernels::dispatch_size(pass.invocations, pass.workgroup_size, info_.limits);
+      programs_.push_back(std::move(compiled.program));
+    }
+    passes_.push_back(r);
+  }
+
+  // Immutable storage in the program's layout, filled at creation: the packed state, zeros for
+  // the rest, and the canary pattern after each buffer's data when guard bytes are asked for.
+  const auto contents = program.upload_contents(initial);
+  const std::size_t guard = options_.guard_bytes;
+  for (std::size_t b = 0; b < program.buffers().size(); ++b) {
+    const auto& layout = program.buffers()[b];
+    std::vector<std::byte> data(layout.bytes + guard, std::byte{0});
+    if (!contents[b].empty()) std::memcpy(data.data(), contents[b].data(), std::min(contents[b].size(), data.size()));
+    for (std::size_t i = 0; i < guard; ++i) data[layout.bytes + i] = std::byte{guard_pattern(i)};
+    GLuint name = 0;
+    glCreateBuffers(1, &name);
+    StorageBuffer sb{layout, gl::Buffer(name)};
+    glNamedBufferStorage(name, static_cast<GLsizeiptr>(data.size()), data.data(), 0);
+    gl::check(cat("glNamedBufferStorage (", layout.name, " buffer, ", data.size(), " bytes)"));
+    buffers_.push_back(std::move(sb));
+  }
+  GLuint ubo = 0;
+  glCreateBuffers(1, &ubo);
+  params_ = gl::Buffer(ubo);
+  glNamedBufferStorage(ubo, sizeof(kernels::Params), &program.params(), 0);
+  gl::check("glNamedBufferStorage (parameter block)");
+
+  for (std::size_t i = 0; i < passes.size(); ++i) {
+    if (passes[i].kind == kernels::PassKind::fill_zero) {
+      auto it = std::find_if(buffers_.begin(), buffers_.end(),
+                             [&](const StorageBuffer& s) { return s.layout.binding == passes[i].fill_binding; });
+      if (it == buffers_.end()) throw Error(cat("a fill pass names binding ", passes[i].fill_binding, ", which no buffer has"));
+      passes_[i].fill_buffer = it->buffer.get();
+      passes_[i].fill_bytes = static_cast<GLsizeiptr>(it->layout.bytes);  // the guard stays untouched
+      continue;  // a clear is ordered before later commands; nothing to make visible
+    }
+    if (options_.skip_barriers) continue;
+    // Shader writes must be visible to the next pass: to its shader reads, or to a clear.
+    const auto& next = passes[(i + 1) % passes.size()];
+    passes_[i].barrier = GL_SHADER_STORAGE_BARRIER_BIT;
+    if (next.kind == kernels::PassKind::fill_zero) passes_[i].barrier |= GL_BUFFER_UPDATE_BARRIER_BIT;
+  }
+}
+
+void OpenGLBackend::bind_buffers() {
+  glBindBufferBase(GL_UNIFORM_BUFFER, kernels::kParamsBinding, params_.get());
+  for (const auto& b : buffers_) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, b.layout.binding, b.buffer.get());
+  gl::check("glBindBufferBase (parameter block and storage buffers)");
+}
+
+BatchTiming OpenGLBackend::step(int k) {
+  if (!program_) throw Error("opengl backend: step before load");
+  if (k < 0) throw InvalidInput(cat("step count must not be negative (got ", k, ")"));
+  context_->make_current();
+  bind_buffers();
+  const bool timed = gpu_timer_usable();
+  const int steps_per_milestone = std::max(1, (k + kMilestonesPerBatch - 1) / kMilestonesPerBatch);
+  std::vector<gl::Sync> milestones;
+  milestones.reserve(kMilestonesPerBatch + 1);
+
+  const auto t0 = Clock::now();
+  if (timed) glQueryCounter(query_begin_.get(), GL_TIMESTAMP);
+  for (int s = 0; s < k; ++s) {
+    for (const auto& pass : passes_) {
+      if (pass.kind == kernels::PassKind::dispatch) {
+        glUseProgram(pass.program);
+        glDispatchCompute(pass.groups.x, pass.groups.y, 1);
+      } else {
+        glClearNamedBufferSubData(pass.fill_buffer, GL_R32UI, 0, pass.fill_bytes, GL_RED_INTEGER, GL_UNSIGNED_INT,
+                                  nullptr);
+      }
+      if (pass.barrier != 0) glMemoryBarrier(pass.barrier);
+    }
+    if ((s + 1) % steps_per_milestone == 0 && s + 1 < k)
+      milestones.emplace_back(glFenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0));
+  }
+  if (timed) glQueryCounter(query_end_.get(), GL_TIMESTAMP);
+  gl::Sync done(glFenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0));
+  glFlush();
+  const auto t1 = Clock::now();
+  wait_for_batch(done.get(), milestones, k);
+  glFinish();
+  const auto t2 = Clock::now();
+  gl::check(cat("a batch of ", k, " steps (glUseProgram/glDispatchCompute/glMemoryBarrier/glFenceSync)"));
+
+  BatchTiming t;
+  t.steps = k;
+  t.cpu_seconds = seconds_between(t0, t1);
+  t.wall_seconds = seconds_between(t0, t2);
+  t.device_seconds = t.wall_seconds;
+  t.source = TimingSource::wall_clock;
+  if (timed) {
+    GLuint64 begin = 0, end = 0;
+    glGetQueryObjectui64v(query_begin_.get(), GL_QUERY_RESULT, &begin);
+    glGetQueryObjectui64v(query_end_.get(), GL_QUERY_RESULT, &end);
+    gl::check("glGetQueryObjectui64v (GL_TIMESTAMP results)");
+    // Drivers whose timers do not see compute work read zero: keep the wall clock.
+    if (begin != 0 && end > begin) {
+      t.device_seconds = static_cast<double>(end - begin) * 1e-9;
+      t.source = TimingSource::gpu_timestamps;
+    }
+  }
+  return t;
+}
+
+bool OpenGLBackend::gpu_timer_usable() const {
+  // A software rasteriser has no device clock. llvmpipe (Mesa 22.3) runs compute synchronously
+  // inside glDispatchCompute and answers a GL_TIMESTAMP query with the host clock at the moment
+  // the query is issued: the difference is the CPU time of submission (measured: 0.3357 s of
+  // timestamps against 0.3357 s of submission and 0.3396 s of wall time), not device time.
+  return features_.timestamp_bits > 0 && !info_.software;
+}
+
+void OpenGLBackend::wait_for_batch(GLsync done, const std::vector<gl::Sync>& milestones, int k) {
+  const auto slice = static_cast<GLuint64>(std::chrono::nanoseconds(kNoProgressTimeout).count());
+  std::size_t completed = 0;
+  for (;;) {
+    const GLenum r = glClientWaitSync(done, GL_SYNC_FLUSH_COMMANDS_BIT, slice);
+    if (r == GL_ALREADY_SIGNALED || r == GL_CONDITION_SATISFIED) return;
+    if (r == GL_WAIT_FAILED) {
+      gl::check("glClientWaitSync");
+      throw Error("glClientWaitSync failed (GL_WAIT_FAILED) waiting for a batch");
+    }
+    // A long batch may legitimately take minutes; a device that completes nothing in a minute is hung.
+    std::size_t now = 0;
+    for (const auto& m : milestones) {
+      GLint status = GL_UNSIGNALED;
+      glGetSynciv(m.get(), GL_SYNC_STATUS, 1, nullptr, &status);
+      if (status == GL_SIGNALED) ++now;
+    }
+    if (now == completed)
+      throw Error(cat("a batch of ", k, " steps on ", info_.device, " made no progress for ", kNoProgressTimeout.count(),
+                      " s (", now, " of ", milestones.size() + 1,
+                      " milestones done; glClientWaitSync timed out): the device appears hung"));
+    completed = now;
+  }
+}
+
+ParticleState OpenGLBackend::read_state() {
+  if (!program_) throw Error("opengl backend: read_state before load");
+  context_->make_current();
+  glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);  // shader writes -> glGetNamedBufferSubData
+  std::vector<std::vector<std::byte>> contents(buffers_.size());
+  for (std::size_t b = 0; b < buffers_.size(); ++b) {
+    if (!buffers_[b].layout.state) continue;
+    contents[b].resize(buffers_[b].layout.bytes);
+    glGetNamedBufferSubData(buffers_[b].buffer.get(), 0, static_cast<GLsizeiptr>(contents[b].size()),
+                            contents[b].data());
+  }
+  gl::check("glGetNamedBufferSubData (reading the state back)");
+  return program_->read_state(contents);
+}
+
+std::uint64_t OpenGLBackend::corrupted_guard_bytes() {
+  const std::size_t guard = options_.guard_bytes;
+  if (guard == 0 || !program_) return 0;
+  context_->make_current();
+  glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+  std::uint64_t corrupted = 0;
+  std::vector<std::uint8_t> bytes(guard);
+  for (const auto& b : buffers_) {
+    glGetNamedBufferSubData(b.buffer.get(), static_cast<GLintptr>(b.layout.bytes), static_cast<GLsizeiptr>(guard),
+                            bytes.data());
+    gl::check(cat("glGetNamedBufferSubData (guard bytes of the ", b.layout.name, " buffer)"));
+    for (std::size_t i = 0; i < guard; ++i) corrupted += bytes[i] != guard_pattern(i) ? 1 : 0;
+  }
+  return corrupted;
+}
+
+NeighborMode OpenGLBackend::active_neighbor_mode() const {
+  return program_ ? program_->neighbor_mode() : NeighborMode::brute;
+}
+
+void OpenGLBackend::plant_debug_message_for_test(const std::string& text) {
+  context_->make_current();
+  glDebugMessageInsert(GL_DEBUG_SOURCE_APPLICATION, GL_DEBUG_TYPE_ERROR, 0x5e4, GL_DEBUG_SEVERITY_HIGH,
+                       static_cast<GLsizei>(text.size()), text.c_str());
+  gl::check("glDebugMessageInsert");
+}
+
+void OpenGLBackend::plant_gl_error_for_test() {
+  context_->make_current();
+  GLint bindings = 0;
+  glGetIntegerv(GL_MAX_SHADER_STORAGE_BUFFER_BINDINGS, &bindings);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, static_cast<GLuint>(bindings), 0);  // one past the last: GL_INVALID_VALUE
+  while (glGetError() != GL_NO_ERROR) {
+  }
+}
+
+std::vector<DeviceInfo> enumerate_opengl_devices() {
+  std::string failures;
+  const bool pretend = gl::pretend_no_gl_spirv(BackendOptions{});
+  auto devices = probe_headless_devices(pretend, failures);
+  if (devices.empty()) throw Unsupported(cat("no OpenGL 4.5+ device through EGL (", failures, ")"));
+  std::vector<DeviceInfo> out;
+  for (auto& d : devices) {
+    if (!d.features.gl_spirv)
+      d.info.api_version += pretend ? " [no GL_ARB_gl_spirv: simulated]" : " [no GL_ARB_gl_spirv: unusable]";
+    else if (!d.features.compute)
+      d.info.api_version += " [no compute shaders: unusable]";
+    out.push_back(std::move(d.info));
+  }
+  return out;
+}
+
+namespace {
+const BackendRegistrar registrar{BackendFactory{
+    "opengl", "OpenGL 4.5+ compute shaders from SPIR-V (GL_ARB_gl_spirv), headless through EGL",
+    [](const BackendOptions& o) -> std::unique_ptr<Backend> { return std::make_unique<OpenGLBackend>(o); },
+    [] { return enumerate_opengl_devices(); }}};
+}  // namespace
+
+}  // namespace sph

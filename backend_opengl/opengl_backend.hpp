@@ -1,0 +1,86 @@
+#pragma once
+// The Backend on OpenGL 4.5+ with GL_ARB_gl_spirv: the same embedded SPIR-V modules and the same
+// program description (shaders/kernels.hpp) as Vulkan, one GL program per pass, immutable SSBOs,
+// storage barriers between passes, GL_TIMESTAMP queries around each batch (or a glFinish +
+// wall-clock fallback where the driver's timers do not time compute work, labelled as such).
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "backend_opengl/gl_context.hpp"
+#include "backend_opengl/gl_device.hpp"
+#include "backend_opengl/gl_objects.hpp"
+#include "core/backend.hpp"
+#include "shaders/kernels.hpp"
+
+namespace sph {
+
+class OpenGLBackend final : public Backend {
+ public:
+  // Headless: an EGL context on the device options.device_selector names (index or substring of
+  // the renderer, as `sph devices` lists them; default: the first, hardware before software).
+  explicit OpenGLBackend(const BackendOptions& options);
+  // Runs in the given context (a gl::GlfwContext for the viewer, say); the backend makes it
+  // current whenever it calls GL. With options.debug_output the context should be a debug one.
+  OpenGLBackend(std::unique_ptr<gl::Context> context, const BackendOptions& options);
+  ~OpenGLBackend() override;
+
+  const DeviceInfo& device() const override { return info_; }
+  void load(const SimConfig& config, const ParticleState& initial) override;
+  BatchTiming step(int k) override;
+  ParticleState read_state() override;
+  NeighborMode active_neighbor_mode() const override;
+  std::vector<ModuleDigest> module_digests() const override { return digests_; }
+  std::uint64_t corrupted_guard_bytes() override;
+
+  gl::Context& context() { return *context_; }
+  const gl::Features& features() const { return features_; }
+
+  // Test-only hooks that prove the KHR_debug path is live: a message inserted through
+  // glDebugMessageInsert (error type, high severity), and a deliberately invalid GL call whose
+  // error the driver itself reports.
+  void plant_debug_message_for_test(const std::string& text);
+  void plant_gl_error_for_test();
+
+ private:
+  // A pass as the step loop replays it.
+  struct RecordedPass {
+    kernels::PassKind kind = kernels::PassKind::dispatch;
+    GLuint program = 0;
+    kernels::DispatchSize groups;
+    GLbitfield barrier = 0;  // issued after the pass, for what the next pass does
+    GLuint fill_buffer = 0;
+    GLsizeiptr fill_bytes = 0;
+  };
+  struct StorageBuffer {
+    kernels::StorageBuffer layout;
+    gl::Buffer buffer;
+  };
+
+  void release_program();
+  void bind_buffers();
+  // GL_TIMESTAMP queries time the device here (else: glFinish + wall clock, labelled so).
+  bool gpu_timer_usable() const;
+  // Waits for `done`; raises if the device stops completing milestones for a minute.
+  void wait_for_batch(GLsync done, const std::vector<gl::Sync>& milestones, int k);
+
+  std::unique_ptr<gl::Context> context_;  // first member: destroyed after every GL object
+  BackendOptions options_;
+  DeviceInfo info_;
+  gl::Features features_;
+
+  std::optional<kernels::Program> program_;
+  std::vector<gl::ProgramObject> programs_;
+  std::vector<ModuleDigest> digests_;
+  std::vector<RecordedPass> passes_;
+  std::vector<StorageBuffer> buffers_;
+  gl::Buffer params_;
+  gl::Query query_begin_, query_end_;
+};
+
+// The OpenGL devices here, each probed with a short-lived headless context, hardware first:
+// what `sph devices` lists and what --device indexes.
+std::vector<DeviceInfo> enumerate_opengl_devices();
+
+}  // namespace sph
