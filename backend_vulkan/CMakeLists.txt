@@ -1,1 +1,8 @@
-# backend_vulkan: see README
+# backend_vulkan: the Vulkan compute backend (headless), registered as "vulkan". Linked whole into
+# every executable through sph_all_backends, so its static registrar runs.
+add_library(sph_backend_vulkan STATIC
+  check.cpp
+  instance.cpp
+  vulkan_backend.cpp
+  registration.cpp)
+target_link_libraries(sph_backend_vulkan PUBLIC sph_kernels Vulkan::Vulkan PRIVATE sph_warnings)
