@@ -20,18 +20,25 @@ std::string_view error_name(GLenum error) {
   return "unknown GL error";
 }
 
-void check(std::string_view call) {
-  GLenum first = glGetError();
-  if (first == GL_NO_ERROR) return;
-  std::string all(error_name(first));
-  // A lost context keeps reporting GL_CONTEXT_LOST; bound the drain.
+std::string take_errors() {
+  std::string all;
+  GLenum last = GL_NO_ERROR;
+  // A lost context keeps reporting GL_CONTEXT_LOST: bound the drain.
   for (int i = 0; i < 16; ++i) {
-    const GLenum next = glGetError();
-    if (next == GL_NO_ERROR || next == first) break;
-    all += cat(", ", error_name(next));
+    const GLenum e = glGetError();
+    if (e == GL_NO_ERROR) break;
+    if (e != last) all += cat(all.empty() ? "" : ", ", error_name(e));
+    last = e;
   }
-  const std::string message = cat(call, " failed: ", all);
-  if (first == GL_OUT_OF_MEMORY) throw Unsupported(message + " (the device ran out of memory)");
+  return all;
+}
+
+void check(std::string_view call) {
+  const std::string errors = take_errors();
+  if (errors.empty()) return;
+  const std::string message = cat(call, " failed: ", errors);
+  if (errors.find("GL_OUT_OF_MEMORY") != std::string::npos)
+    throw Unsupported(message + " (the device ran out of memory)");
   throw Error(message);
 }
 

@@ -55,12 +55,12 @@ CompiledKernel compile_compute_program(std::string_view kernel, std::span<const 
     values.push_back(c.value);
   }
   glSpecializeShaderARB(name, "main", static_cast<GLuint>(ids.size()), ids.data(), values.data());
+  const std::string errors = take_errors();
   GLint compiled = GL_FALSE;
   glGetShaderiv(name, GL_COMPILE_STATUS, &compiled);
-  if (compiled != GL_TRUE)
+  if (compiled != GL_TRUE || !errors.empty())
     throw Error(cat("glSpecializeShaderARB(\"main\", ", ids.size(), " constants) failed for ", kernel, ": ",
-                    shader_log(name)));
-  check(cat("glSpecializeShaderARB for ", kernel));
+                    errors.empty() ? "" : errors + "; ", "info log: ", shader_log(name)));
 
   out.program = ProgramObject(glCreateProgram());
   if (!out.program) throw Error(cat("glCreateProgram returned 0 for ", kernel));
@@ -70,8 +70,10 @@ CompiledKernel compile_compute_program(std::string_view kernel, std::span<const 
   GLint linked = GL_FALSE;
   glGetProgramiv(program, GL_LINK_STATUS, &linked);
   glDetachShader(program, name);  // the program keeps its code; the shader object can go
-  if (linked != GL_TRUE) throw Error(cat("glLinkProgram failed for ", kernel, ": ", program_log(program)));
-  check(cat("glAttachShader/glLinkProgram for ", kernel));
+  const std::string link_errors = take_errors();
+  if (linked != GL_TRUE || !link_errors.empty())
+    throw Error(cat("glLinkProgram failed for ", kernel, ": ", link_errors.empty() ? "" : link_errors + "; ",
+                    "info log: ", program_log(program)));
   return out;
 }
 

@@ -131,6 +131,7 @@ void OpenGLBackend::release_program() {
 
 void OpenGLBackend::load(const SimConfig& config, const ParticleState& initial) {
   context_->make_current();
+  gl::check("a GL call made before this load (not by this backend)");
   release_program();
   if (initial.size() != static_cast<std::size_t>(config->particles))
     throw InvalidInput(cat("the initial state has ", initial.size(), " particles, the configuration ",
@@ -337,6 +338,15 @@ void OpenGLBackend::plant_gl_error_for_test() {
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, static_cast<GLuint>(bindings), 0);  // one past the last: GL_INVALID_VALUE
   while (glGetError() != GL_NO_ERROR) {
   }
+}
+
+void OpenGLBackend::corrupt_guard_for_test() {
+  if (options_.guard_bytes < 4 || buffers_.empty()) throw Error("corrupt_guard_for_test needs a load with guard_bytes >= 4");
+  context_->make_current();
+  const std::uint32_t zero = 0;
+  glClearNamedBufferSubData(buffers_.front().buffer.get(), GL_R32UI, static_cast<GLintptr>(buffers_.front().layout.bytes),
+                            4, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+  gl::check("glClearNamedBufferSubData (corrupting a guard word on purpose)");
 }
 
 std::vector<DeviceInfo> enumerate_opengl_devices() {

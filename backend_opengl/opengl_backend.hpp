@@ -42,6 +42,9 @@ class OpenGLBackend final : public Backend {
   // error the driver itself reports.
   void plant_debug_message_for_test(const std::string& text);
   void plant_gl_error_for_test();
+  // Test-only: overwrites the first 4 guard bytes of the first storage buffer (needs guard_bytes
+  // >= 4), so a test can prove corrupted_guard_bytes() sees damage.
+  void corrupt_guard_for_test();
 
  private:
   // A pass as the step loop replays it.

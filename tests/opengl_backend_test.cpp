@@ -1,0 +1,216 @@
+// OpenGL-specific behaviour: the missing-extension path, the timing label, limits, the KHR_debug
+// path (proved live by planted messages), guard bytes, the modules handed to GL, the info log on a
+// bad module, and the GLFW window context (run under Xvfb by tests/cli/opengl_cli.cmake).
+#include <cstdlib>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "backend_opengl/gl_context.hpp"
+#include "backend_opengl/gl_loader.hpp"
+#include "backend_opengl/gl_program.hpp"
+#include "backend_opengl/opengl_backend.hpp"
+#include "core/error.hpp"
+#include "shaders/kernels.hpp"
+#include "tests/support.hpp"
+
+namespace sph::test {
+namespace {
+
+class OpenGLBackendTest : public StrictBackendTest {
+ protected:
+  void SetUp() override {
+    if (!backend_available("opengl")) GTEST_SKIP() << "no OpenGL device here";
+  }
+  std::unique_ptr<OpenGLBackend> make(BackendOptions options = strict_options()) {
+    return std::make_unique<OpenGLBackend>(options);
+  }
+};
+
+std::string message_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Unsupported& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    return std::string("wrong exception type: ") + e.what();
+  }
+  return "no exception";
+}
+
+// Sets an environment variable for the life of the object.
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const char* value) : name_(name) { setenv(name, value, 1); }
+  ~ScopedEnv() { unsetenv(name_); }
+
+ private:
+  const char* name_;
+};
+
+TEST_F(OpenGLBackendTest, MissingGlSpirvByOptionIsAClearError) {
+  BackendOptions o = strict_options();
+  o.pretend_no_gl_spirv = true;
+  const std::string m = message_of([&] { BackendRegistry::instance().create("opengl", o); });
+  EXPECT_NE(m.find("lacks GL_ARB_gl_spirv"), std::string::npos) << m;
+  EXPECT_NE(m.find("simulated"), std::string::npos) << m;
+}
+
+TEST_F(OpenGLBackendTest, MissingGlSpirvByEnvironmentIsAClearError) {
+  ScopedEnv env("SPH_GL_PRETEND_NO_SPIRV", "1");
+  const std::string m = message_of([&] { make(); });
+  EXPECT_NE(m.find("lacks GL_ARB_gl_spirv"), std::string::npos) << m;
+}
+
+TEST_F(OpenGLBackendTest, DeviceDescribesGlAndItsLimits) {
+  auto gl = make();
+  const DeviceInfo& d = gl->device();
+  EXPECT_EQ(d.api, "opengl");
+  EXPECT_EQ(d.api_version.rfind("4.", 0), 0u) << d.api_version;
+  EXPECT_FALSE(d.device.empty());
+  EXPECT_GE(d.limits.max_workgroup_size_x, 1024u);  // GL 4.3's minimum
+  EXPECT_GE(d.limits.max_workgroup_invocations, 1024u);
+  for (auto c : d.limits.max_workgroup_count) EXPECT_GE(c, 65535u);
+  EXPECT_GE(d.limits.max_storage_buffer_bytes, 1u << 24);  // 16 MiB minimum
+  EXPECT_GE(d.limits.max_shared_memory_bytes, 32768u);
+  EXPECT_TRUE(gl->features().debug_context) << "debug_output asked for a debug context";
+  const auto listed = BackendRegistry::instance().find("opengl").enumerate();
+  ASSERT_FALSE(listed.empty());
+  EXPECT_EQ(listed.front().device, d.device);
+}
+
+TEST_F(OpenGLBackendTest, TimingSourceIsLabelled) {
+  auto gl = make();
+  const Scene s = scene("dam_break", Preset::paper, 256);
+  gl->load(s.config, s.initial);
+  const BatchTiming t = gl->step(3);
+  EXPECT_EQ(t.steps, 3);
+  EXPECT_GT(t.device_seconds, 0.0);
+  EXPECT_GT(t.cpu_seconds, 0.0);
+  EXPECT_LE(t.cpu_seconds, t.wall_seconds);
+  if (gl->device().software) {
+    // llvmpipe's timestamps are the host clock at submission: the batch is wall-clock timed.
+    EXPECT_EQ(t.source, TimingSource::wall_clock);
+    EXPECT_DOUBLE_EQ(t.device_seconds, t.wall_seconds);
+  } else {
+    EXPECT_EQ(t.source, TimingSource::gpu_timestamps);
+    EXPECT_LE(t.device_seconds, t.wall_seconds);
+  }
+  const BatchTiming none = gl->step(0);
+  EXPECT_EQ(none.steps, 0);
+}
+
+TEST_F(OpenGLBackendTest, WorkgroupSizeOverTheLimitIsUnsupported) {
+  auto gl = make();
+  const std::uint32_t over = gl->device().limits.max_workgroup_size_x * 2;
+  const Scene s = scene("dam_break", Preset::paper, 256, {{"workgroup_size", over}});
+  const std::string m = message_of([&] { gl->load(s.config, s.initial); });
+  EXPECT_NE(m.find("exceeds this device's limit of " + std::to_string(over / 2)), std::string::npos) << m;
+  // The backend is still usable after a refused load.
+  const Scene ok = scene("dam_break", Preset::paper, 256);
+  gl->load(ok.config, ok.initial);
+  EXPECT_EQ(gl->step(1).steps, 1);
+}
+
+TEST_F(OpenGLBackendTest, PlantedDebugMessageReachesTheCollector) {
+  auto gl = make();
+  gl->plant_debug_message_for_test("planted on purpose");
+  const auto got = messages_.take();
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_NE(got[0].find("planted on purpose"), std::string::npos) << got[0];
+  EXPECT_NE(got[0].find("error"), std::string::npos) << got[0];
+}
+
+TEST_F(OpenGLBackendTest, DriverErrorReachesTheCollector) {
+  auto gl = make();
+  gl->plant_gl_error_for_test();
+  const auto got = messages_.take();
+  ASSERT_FALSE(got.empty()) << "an invalid glBindBufferBase produced no KHR_debug message";
+  EXPECT_NE(got[0].find("(error"), std::string::npos) << got[0];
+}
+
+TEST_F(OpenGLBackendTest, WithoutDebugOutputNothingIsForwarded) {
+  BackendOptions o;
+  auto gl = make(o);
+  gl->plant_gl_error_for_test();
+  EXPECT_TRUE(messages_.take().empty());
+}
+
+TEST_F(OpenGLBackendTest, ModulesHandedToGlAreTheEmbeddedOnes) {
+  auto gl = make();
+  const Scene s = scene("dam_break", Preset::paper, 256);
+  gl->load(s.config, s.initial);
+  const auto digests = gl->module_digests();
+  ASSERT_EQ(digests.size(), kernels::kKernelCount);
+  for (std::uint32_t k = 0; k < kernels::kKernelCount; ++k) {
+    const auto kernel = static_cast<kernels::Kernel>(k);
+    const auto words = kernels::spirv(kernel);
+    EXPECT_EQ(digests[k].kernel, kernels::name(kernel));
+    EXPECT_EQ(digests[k].bytes, words.size_bytes());
+    EXPECT_EQ(digests[k].fnv1a, fnv1a64(words.data(), words.size_bytes()));
+  }
+}
+
+TEST_F(OpenGLBackendTest, GuardBytesAreCountedWhenDamaged) {
+  BackendOptions o = strict_options();
+  o.guard_bytes = 64;
+  auto gl = make(o);
+  const Scene s = scene("dam_break", Preset::paper, 999);  // not a multiple of the work-group size
+  gl->load(s.config, s.initial);
+  gl->step(5);
+  EXPECT_EQ(gl->corrupted_guard_bytes(), 0u);
+  gl->corrupt_guard_for_test();
+  EXPECT_EQ(gl->corrupted_guard_bytes(), 4u);
+}
+
+TEST_F(OpenGLBackendTest, BadModuleFailsWithTheCallAndTheInfoLog) {
+  auto gl = make();  // a current context with entry points loaded
+  // A valid module specialised with a constant id it does not declare: the driver must refuse.
+  const auto words = kernels::spirv(kernels::Kernel::integrate);
+  const std::string m = [&] {
+    try {
+      gl::compile_compute_program("integrate", words, {{0, 128}, {77, 1}});
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no exception");
+  }();
+  EXPECT_NE(m.find("glSpecializeShaderARB"), std::string::npos) << m;
+  EXPECT_NE(m.find("integrate"), std::string::npos) << m;
+  messages_.take();  // the driver's KHR_debug report of the same failure is expected here
+}
+
+// A GLFW window context runs the same backend (the viewer's path). Needs a display: without one
+// it skips; tests/cli/opengl_cli.cmake runs it under Xvfb where xvfb-run exists.
+TEST_F(OpenGLBackendTest, RunsInAGlfwWindowContext) {
+  if (std::getenv("DISPLAY") == nullptr) GTEST_SKIP() << "no DISPLAY (run under xvfb-run)";
+  const Scene s = scene("dam_break", Preset::paper, 500);
+  // glvnd allows one current context per thread across EGL and GLX: the headless run goes first.
+  ParticleState b;
+  std::vector<ModuleDigest> headless_digests;
+  {
+    auto headless = make();
+    headless->load(s.config, s.initial);
+    headless->step(10);
+    b = headless->read_state();
+    headless_digests = headless->module_digests();
+  }
+  gl::WindowSettings w;
+  w.width = w.height = 64;
+  w.visible = false;
+  w.debug = true;
+  OpenGLBackend window(std::make_unique<gl::GlfwContext>(w), strict_options());
+  EXPECT_NE(window.context().platform().find("GLFW"), std::string::npos);
+  EXPECT_TRUE(window.features().debug_context);
+  window.load(s.config, s.initial);
+  window.step(10);
+  const ParticleState a = window.read_state();
+  ASSERT_EQ(a.size(), b.size());
+  double max_dx = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) max_dx = std::max(max_dx, glm::length(a.position[i] - b.position[i]));
+  EXPECT_LE(max_dx, 1e-5 * s.config->h);
+  EXPECT_EQ(window.module_digests(), headless_digests);
+}
+
+}  // namespace
+}  // namespace sph::test
