@@ -293,7 +293,8 @@ std::size_t select_device(const std::vector<PhysicalDevice>& devices, std::strin
     std::size_t index = 0;
     for (char c : selector) index = index * 10 + static_cast<std::size_t>(c - '0');
     if (selector.size() > 6 || index >= devices.size())
-      throw InvalidInput(cat("Vulkan device index ", selector, " does not exist; this machine has ", listing()));
+      throw InvalidInput(cat("no Vulkan device matches --device '", selector, "': index ", index,
+                             " does not exist; this machine has ", listing()));
     return index;
   }
   const std::string wanted = lower(selector);
@@ -303,7 +304,8 @@ std::size_t select_device(const std::vector<PhysicalDevice>& devices, std::strin
     if (best == devices.size() || better(i, best)) best = i;
   }
   if (best == devices.size())
-    throw InvalidInput(cat("no Vulkan device matches '", selector, "' (an index or a name substring); this machine has ",
+    throw InvalidInput(cat("no Vulkan device matches --device '", selector,
+                           "' (an index or a name substring); this machine has ",
                            listing()));
   return best;
 }
