@@ -109,7 +109,7 @@ std::vector<HeadlessDisplay> headless_displays() {
         EGLDisplay display = get_platform_display(EGL_PLATFORM_DEVICE_EXT, device, nullptr);
         if (display == EGL_NO_DISPLAY) continue;  // a device EGL lists but cannot open
         const char* ext = query_device_string != nullptr ? query_device_string(device, EGL_EXTENSIONS) : nullptr;
-        out.push_back({display, cat("device platform (EGL device ", i, ")"),
+        out.push_back({display, cat("device platform, device ", i),
                        has_word(ext, "EGL_MESA_device_software")});
       }
     }
@@ -134,8 +134,16 @@ EglContext::EglContext(const HeadlessDisplay& headless, bool debug)
     const char* ext = eglQueryString(display, EGL_EXTENSIONS);
     for (const char* needed : {"EGL_KHR_create_context", "EGL_KHR_surfaceless_context"})
       if (!has_word(ext, needed)) throw Unsupported(cat("the EGL ", headless.platform, " lacks ", needed));
-    if (!has_word(ext, "EGL_KHR_no_config_context") && !has_word(ext, "EGL_MESA_configless_context"))
-      throw Unsupported(cat("the EGL ", headless.platform, " lacks EGL_KHR_no_config_context"));
+    // Compute needs no framebuffer, so no config; a display without EGL_KHR_no_config_context
+    // gets any OpenGL-renderable config (the context is still made current with no surface).
+    EGLConfig config = EGL_NO_CONFIG_KHR;
+    if (!has_word(ext, "EGL_KHR_no_config_context") && !has_word(ext, "EGL_MESA_configless_context")) {
+      const EGLint wanted[] = {EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_NONE};
+      EGLint found = 0;
+      if (!eglChooseConfig(display, wanted, &config, 1, &found) || found < 1)
+        throw Unsupported(cat("the EGL ", headless.platform,
+                              " has neither EGL_KHR_no_config_context nor an OpenGL config (eglChooseConfig)"));
+    }
     if (!eglBindAPI(EGL_OPENGL_API)) throw Unsupported(egl_failure("eglBindAPI(EGL_OPENGL_API)"));
 
     // 4.6 has GL_ARB_gl_spirv in core; 4.5 with the extension is as good (llvmpipe refuses 4.6).
@@ -146,7 +154,7 @@ EglContext::EglContext(const HeadlessDisplay& headless, bool debug)
                                    EGL_CONTEXT_OPENGL_PROFILE_MASK_KHR, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT_KHR,
                                    EGL_CONTEXT_FLAGS_KHR, debug ? EGL_CONTEXT_OPENGL_DEBUG_BIT_KHR : 0,
                                    EGL_NONE};
-      context_ = eglCreateContext(display, EGL_NO_CONFIG_KHR, EGL_NO_CONTEXT, attributes);
+      context_ = eglCreateContext(display, config, EGL_NO_CONTEXT, attributes);
       if (context_ != EGL_NO_CONTEXT) break;
       failures += cat(failures.empty() ? "" : ", ", "4.", version_minor, ": ", egl_error_name(eglGetError()));
     }

@@ -19,7 +19,7 @@ class Context {
   Context& operator=(const Context&) = delete;
 
   virtual void make_current() = 0;
-  // How the context was made, e.g. "EGL 1.5 device platform (device 0)"; shown in DeviceInfo::driver.
+  // How the context was made, e.g. "EGL 1.5 device platform, device 0"; shown in DeviceInfo::driver.
   virtual std::string platform() const = 0;
   // The EGL device says it is a software rasteriser (EGL_MESA_device_software).
   virtual bool software_device() const { return false; }
@@ -31,7 +31,7 @@ class Context {
 // An EGL display the headless path can open: one per EGL device, or the surfaceless platform.
 struct HeadlessDisplay {
   void* display = nullptr;  // EGLDisplay, not yet initialised
-  std::string platform;     // "device platform (device 0)", "surfaceless platform"
+  std::string platform;     // "device platform, device 0", "surfaceless platform (Mesa)"
   bool software_device = false;
 };
 
@@ -40,8 +40,9 @@ struct HeadlessDisplay {
 // sph::Unsupported when EGL offers neither.
 std::vector<HeadlessDisplay> headless_displays();
 
-// A core-profile context on an EGL display with no config and no surface (EGL_KHR_no_config_context,
-// EGL_KHR_surfaceless_context): 4.6 when the driver gives it, else 4.5. Current after construction.
+// A core-profile context on an EGL display with no config (EGL_KHR_no_config_context; else any
+// OpenGL config) and no surface (EGL_KHR_surfaceless_context): 4.6 when the driver gives it,
+// else 4.5. Current after construction.
 class EglContext final : public Context {
  public:
   EglContext(const HeadlessDisplay& display, bool debug);

@@ -11,6 +11,8 @@ sph_cli_test(opengl_pretend_no_spirv 1 "lacks GL_ARB_gl_spirv"
   -- env SPH_GL_PRETEND_NO_SPIRV=1 $<TARGET_FILE:sph> run --backend opengl --particles 200 --steps 5)
 sph_cli_test(opengl_workgroup_over_limit 1 "work-group size 2048 exceeds this device's limit"
   -- $<TARGET_FILE:sph> run --backend opengl --particles 200 --steps 5 --wg 2048)
+sph_cli_test(opengl_device_by_index 0 "steps/s"
+  -- $<TARGET_FILE:sph> run --backend opengl --device 0 --particles 200 --steps 5)
 sph_cli_test(opengl_unknown_device 2 "no OpenGL device matches --device 'no-such-gpu'"
   -- $<TARGET_FILE:sph> run --backend opengl --device no-such-gpu --particles 200 --steps 5)
 sph_cli_test(opengl_devices_listed 0 "opengl +\\[0\\] .*\\| opengl 4\\.[5-9]"
