@@ -180,6 +180,27 @@ TEST_F(OpenGLBackendTest, BadModuleFailsWithTheCallAndTheInfoLog) {
   messages_.take();  // the driver's KHR_debug report of the same failure is expected here
 }
 
+// Two backends on the same EGL display, a device probe between their calls, one destroyed
+// before the other finishes: each call must find its own context and the display must survive
+// (eglTerminate would take every context on the display with it).
+TEST_F(OpenGLBackendTest, BackendsShareTheDisplaySafely) {
+  const Scene s = scene("dam_break", Preset::paper, 300);
+  auto a = make();
+  auto b = make();
+  a->load(s.config, s.initial);
+  b->load(s.config, s.initial);
+  a->step(4);
+  BackendRegistry::instance().find("opengl").enumerate();  // probes with short-lived contexts
+  b->step(4);
+  const ParticleState after_a = a->read_state();
+  a.reset();
+  const ParticleState after_b = b->read_state();
+  ASSERT_EQ(after_a.size(), after_b.size());
+  for (std::size_t i = 0; i < after_a.size(); ++i) ASSERT_EQ(after_a.position[i], after_b.position[i]) << i;
+  b->step(1);
+  EXPECT_NE(b->read_state().position[0], after_b.position[0]) << "the surviving backend no longer computes";
+}
+
 // A GLFW window context runs the same backend (the viewer's path). Needs a display: without one
 // it skips; tests/cli/opengl_cli.cmake runs it under Xvfb where xvfb-run exists.
 TEST_F(OpenGLBackendTest, RunsInAGlfwWindowContext) {
