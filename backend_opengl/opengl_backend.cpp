@@ -133,6 +133,15 @@ void OpenGLBackend::load(const SimConfig& config, const ParticleState& initial) 
   context_->make_current();
   gl::check("a GL call made before this load (not by this backend)");
   release_program();
+  try {
+    build_program(config, initial);
+  } catch (...) {
+    release_program();  // never leave a half-built program that step() would run
+    throw;
+  }
+}
+
+void OpenGLBackend::build_program(const SimConfig& config, const ParticleState& initial) {
   if (initial.size() != static_cast<std::size_t>(config->particles))
     throw InvalidInput(cat("the initial state has ", initial.size(), " particles, the configuration ",
                            config->particles));

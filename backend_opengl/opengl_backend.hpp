@@ -62,6 +62,7 @@ class OpenGLBackend final : public Backend {
   };
 
   void release_program();
+  void build_program(const SimConfig& config, const ParticleState& initial);
   void bind_buffers();
   // GL_TIMESTAMP queries time the device here (else: glFinish + wall clock, labelled so).
   bool gpu_timer_usable() const;

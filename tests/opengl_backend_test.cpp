@@ -106,6 +106,7 @@ TEST_F(OpenGLBackendTest, WorkgroupSizeOverTheLimitIsUnsupported) {
   const Scene s = scene("dam_break", Preset::paper, 256, {{"workgroup_size", over}});
   const std::string m = message_of([&] { gl->load(s.config, s.initial); });
   EXPECT_NE(m.find("exceeds this device's limit of " + std::to_string(over / 2)), std::string::npos) << m;
+  EXPECT_THROW(gl->step(1), Error) << "a refused load must leave nothing to step";
   // The backend is still usable after a refused load.
   const Scene ok = scene("dam_break", Preset::paper, 256);
   gl->load(ok.config, ok.initial);
