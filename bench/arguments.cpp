@@ -1,0 +1,67 @@
+#include "bench/arguments.hpp"
+
+#include <algorithm>
+#include <cctype>
+
+#include "core/error.hpp"
+#include "core/format.hpp"
+
+namespace sph::bench {
+
+namespace {
+
+bool starts_with(const std::string& s, const std::string& prefix) { return s.rfind(prefix, 0) == 0; }
+
+// Google Benchmark's spelling of booleans.
+bool parse_bool(const std::string& flag, std::string value) {
+  std::transform(value.begin(), value.end(), value.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (value.empty() || value == "true" || value == "yes" || value == "1" || value == "t" || value == "y") return true;
+  if (value == "false" || value == "no" || value == "0" || value == "f" || value == "n") return false;
+  throw InvalidInput(cat(flag, ": '", value, "' is not true or false"));
+}
+
+}  // namespace
+
+Arguments split_arguments(const std::vector<std::string>& args,
+                          const std::function<std::optional<std::string>(const char*)>& getenv) {
+  Arguments a;
+  if (auto v = getenv("BENCHMARK_OUT")) a.out = *v;
+  if (auto v = getenv("BENCHMARK_OUT_FORMAT")) a.out_format = *v;
+  if (auto v = getenv("BENCHMARK_FILTER")) a.filter = *v;
+  if (auto v = getenv("BENCHMARK_LIST_TESTS")) a.list_tests = parse_bool("BENCHMARK_LIST_TESTS", *v);
+  const std::string program = args.empty() ? "sph-bench" : args.front();
+  a.ours.push_back(program);
+  a.benchmark.push_back(program);
+  for (std::size_t i = 1; i < args.size(); ++i) {
+    const std::string& arg = args[i];
+    auto value_of = [&](const std::string& flag) -> std::optional<std::string> {
+      if (arg == flag) throw InvalidInput(cat(flag, " takes its value after '=' (", flag, "=...)"));
+      if (starts_with(arg, flag + "=")) return arg.substr(flag.size() + 1);
+      return std::nullopt;
+    };
+    if (arg == "-h" || arg == "--help") {
+      a.help = true;
+    } else if (arg == "--benchmark_list_tests") {
+      a.list_tests = true;
+    } else if (starts_with(arg, "--benchmark_list_tests=")) {
+      a.list_tests = parse_bool("--benchmark_list_tests", arg.substr(std::string("--benchmark_list_tests=").size()));
+    } else if (auto out = value_of("--benchmark_out")) {
+      a.out = *out;
+    } else if (auto format = value_of("--benchmark_out_format")) {
+      a.out_format = *format;
+    } else if (auto filter = value_of("--benchmark_filter")) {
+      a.filter = *filter;
+    } else if (starts_with(arg, "--benchmark_") || starts_with(arg, "--v=")) {
+      a.benchmark.push_back(arg);  // Google Benchmark reports the ones it does not know
+    } else if (starts_with(arg, "--") && arg.size() > 3 && arg.back() == '=') {
+      // "--counts=" is an empty value, as "--counts ''" is; CLI11 would call it missing.
+      a.ours.push_back(arg.substr(0, arg.size() - 1));
+      a.ours.emplace_back();
+    } else {
+      a.ours.push_back(arg);
+    }
+  }
+  return a;
+}
+
+}  // namespace sph::bench

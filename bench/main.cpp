@@ -1,0 +1,208 @@
+// sph-bench: the paper's studies (Table I's particle-count sweep, Fig. 1's work-group sweep) and
+// any other sweep, on every backend, as Google Benchmark benchmarks. See bench/README.md.
+#include <algorithm>
+#include <cctype>
+#include <cstdlib>
+#include <iostream>
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+#include <benchmark/benchmark.h>
+
+#include "bench/arguments.hpp"
+#include "bench/output.hpp"
+#include "bench/runner.hpp"
+#include "bench/study.hpp"
+#include "core/error.hpp"
+#include "core/format.hpp"
+
+namespace {
+
+using namespace sph;
+using namespace sph::bench;
+
+constexpr const char* kPassThroughHelp = R"(
+Google Benchmark's flags pass through (e.g. --benchmark_repetitions=5, --benchmark_min_time=2,
+--benchmark_enable_random_interleaving=true). sph-bench applies four of them itself, with the same
+meaning: --benchmark_out=PATH (written atomically: a temporary file renamed at the end, so a failed
+or interrupted run leaves no partial file), --benchmark_out_format=json|csv|console,
+--benchmark_filter=REGEX (on the names below; a leading '-' negates) and --benchmark_list_tests.
+
+Names: backend/scene/neighbour/n:N/wg:W/mode:M. Time = device time per step (manual time).
+With no study flags: the paper's two studies (Table I: N = 5000..60000 at wg 128; Fig. 1:
+wg = 16..1024 at N = 20000), paper preset, dam_break, compute and frame mode, on every GPU-API
+backend with a device here.
+
+Google Benchmark's own help:
+)";
+
+std::vector<std::string> registered_backends() {
+  std::vector<std::string> names;
+  for (const auto& f : BackendRegistry::instance().all()) names.push_back(f.name);
+  return names;
+}
+
+std::vector<std::string> backends_with_device() {
+  std::vector<std::string> names;
+  for (const auto& f : BackendRegistry::instance().all()) {
+    try {
+      if (!f.enumerate().empty()) names.push_back(f.name);
+    } catch (const std::exception&) {
+      // No driver, no device: not present here.
+    }
+  }
+  return names;
+}
+
+struct Flags {
+  StudyOptions study;
+  std::string device;
+  bool validate = false;
+  double batch_ms = 20.0;
+};
+
+void add_flags(CLI::App& app, Flags& f) {
+  auto optional = [&](const char* names, std::optional<std::string>& into, const char* help) {
+    app.add_option_function<std::string>(names, [&into](const std::string& v) { into = v; }, help);
+  };
+  optional("--sweep", f.study.sweep, "paper (default: Table I and Fig. 1) | particles | workgroup");
+  optional("-b,--backends,--backend", f.study.backends,
+           "comma list of cpu, vulkan, opengl (default: every GPU-API backend with a device)");
+  optional("-s,--scene", f.study.scene, "built-in scene or .json scene file (default dam_break)");
+  optional("-p,--preset", f.study.preset, "paper (default) | physical");
+  optional("-n,--particles,--counts", f.study.counts,
+           "particle counts: 5000,10000 or ranges 1e4:1e6:x2, 1000:5000:+1000 (particles sweep "
+           "default: Table I's; workgroup sweep default: 20000)");
+  optional("--wg,--workgroup-size", f.study.workgroups,
+           "work-group sizes, a count list (particles sweep default 128; workgroup sweep default 16,...,1024)");
+  optional("--mode", f.study.modes, "compute and/or frame, comma list (default compute,frame)");
+  optional("--neighbour,--neighbor", f.study.neighbours,
+           "brute, brute_tiled, grid, auto: comma list (default: the preset's, brute)");
+  app.add_option("--set", f.study.overrides, "parameter override key=value, repeatable (see `sph scenes`)");
+  app.add_option("--device", f.device, "device index or name substring, for every backend (default: the best)");
+  app.add_flag("--validate", f.validate,
+               "Vulkan validation layer with synchronization validation, GL KHR_debug; any message "
+               "turns that entry into an error (timings are not representative then)");
+  app.add_option("--batch-ms", f.batch_ms, "a timed batch lasts at least this long on the device (default 20)")
+      ->check(CLI::Range(0.001, 60000.0));
+}
+
+int run(int argc, char** argv) {
+  const std::vector<std::string> args(argv, argv + argc);
+  const Arguments a = split_arguments(args, [](const char* name) -> std::optional<std::string> {
+    const char* v = std::getenv(name);
+    return v ? std::optional<std::string>(v) : std::nullopt;
+  });
+
+  CLI::App app{"sph-bench: the SPH step timed on every backend (Google Benchmark)"};
+  app.set_help_flag();  // help is ours and Google Benchmark's together, printed below
+  Flags flags;
+  add_flags(app, flags);
+  if (a.help) {
+    std::cout << app.help() << kPassThroughHelp;
+    benchmark::PrintDefaultHelp();
+    return 0;
+  }
+  std::vector<const char*> ours;
+  for (const auto& s : a.ours) ours.push_back(s.c_str());
+  try {
+    app.parse(static_cast<int>(ours.size()), ours.data());
+  } catch (const CLI::ParseError& e) {
+    std::string what = e.what();
+    if (const auto nl = what.find('\n'); nl != std::string::npos) what.resize(nl);
+    throw InvalidInput(cat("usage error: ", what, " (see --help)"));
+  }
+
+  // Checked before anything runs: the output can be written, and the study is valid.
+  std::optional<ResultFile> out;
+  if (!a.out.empty()) out.emplace(a.out, a.out_format);
+  Study study = plan_study(flags.study, registered_backends(), backends_with_device());
+  const std::size_t planned = study.cases.size();
+  study.cases = filter_cases(study.cases, a.filter);
+  if (study.cases.empty())
+    throw InvalidInput(cat("--benchmark_filter '", a.filter, "' matches none of the ", planned, " planned benchmarks"));
+  if (a.list_tests) {
+    for (const auto& c : study.cases) std::cout << c.name() << '\n';
+    return 0;
+  }
+  // Only the backends the (filtered) cases use are started.
+  std::vector<std::string> used;
+  for (const auto& b : study.backends)
+    for (const auto& c : study.cases)
+      if (c.backend == b) {
+        used.push_back(b);
+        break;
+      }
+  study.backends = used;
+
+  // Google Benchmark gets its pass-through flags; the file it writes is our temporary one.
+  std::vector<std::string> gb = a.benchmark;
+  gb.push_back("--benchmark_out=" + (out ? out->temp_path().string() : std::string()));
+  gb.push_back("--benchmark_list_tests=false");
+  std::vector<char*> gb_argv;
+  for (auto& s : gb) gb_argv.push_back(s.data());
+  int gb_argc = static_cast<int>(gb_argv.size());
+  // Google Benchmark explains a malformed value on std::cerr; that sentence joins our one line.
+  std::ostringstream complaint;
+  std::streambuf* const cerr_buffer = std::cerr.rdbuf(complaint.rdbuf());
+  benchmark::Initialize(&gb_argc, gb_argv.data());
+  std::cerr.rdbuf(cerr_buffer);
+  if (gb_argc > 1) {
+    std::string unknown;
+    for (int i = 1; i < gb_argc; ++i) unknown += cat(i > 1 ? " " : "", gb_argv[static_cast<std::size_t>(i)]);
+    std::string why = complaint.str();
+    while (!why.empty() && std::isspace(static_cast<unsigned char>(why.back()))) why.pop_back();
+    std::replace(why.begin(), why.end(), '\n', ' ');
+    throw InvalidInput(cat("usage error: unknown or malformed Google Benchmark flag: ", unknown,
+                           why.empty() ? "" : " (" + why + ")", " (see --help)"));
+  }
+  std::cerr << complaint.str();
+
+  BackendOptions options;
+  options.validate = flags.validate;
+  options.debug_output = flags.validate;
+  options.device_selector = flags.device;
+  RunSettings settings;
+  settings.batch_target_seconds = flags.batch_ms * 1e-3;
+  StudyRunner runner(std::move(study), options, settings, std::cerr);
+  set_message_sink([&runner](const std::string& message) {
+    runner.messages().add(message);
+    std::cerr << "sph-bench: backend message: " << message << '\n';
+  });
+  for (const auto& [key, value] : runner.context()) benchmark::AddCustomContext(key, value);
+  std::string command;
+  for (const auto& s : args) command += (command.empty() ? "" : " ") + s;
+  benchmark::AddCustomContext("command", command);
+  runner.register_benchmarks();
+
+  std::unique_ptr<benchmark::BenchmarkReporter> display =
+      std::make_unique<NameReporter>(std::unique_ptr<benchmark::BenchmarkReporter>(benchmark::CreateDefaultDisplayReporter()));
+  std::unique_ptr<benchmark::BenchmarkReporter> file = out ? out->make_reporter() : nullptr;
+  benchmark::RunSpecifiedBenchmarks(display.get(), file.get(), ".");
+  display.reset();
+  file.reset();  // flushes nothing itself: Google Benchmark closed the file when it returned
+  set_message_sink({});
+  benchmark::Shutdown();
+  if (out) out->commit();
+
+  std::cerr << "sph-bench: " << runner.study().cases.size() << " benchmarks, " << runner.error_entries()
+            << " without a timing (see their error messages), in " << clock_text(runner.elapsed_seconds());
+  if (out) std::cerr << "; results in " << out->path().string();
+  std::cerr << '\n';
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const sph::Error& e) {
+    std::cerr << "sph-bench: " << (e.exit_code() == 2 && std::string(e.what()).rfind("usage error", 0) == 0 ? "" : "error: ")
+              << e.what() << '\n';
+    return e.exit_code();
+  } catch (const std::exception& e) {
+    std::cerr << "sph-bench: internal error: " << e.what() << '\n';
+    return 1;
+  }
+}

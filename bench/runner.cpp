@@ -1,0 +1,243 @@
+#include "bench/runner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <ostream>
+
+#include "core/error.hpp"
+#include "core/format.hpp"
+#include "core/io.hpp"
+
+namespace sph::bench {
+
+std::string clock_text(double seconds) {
+  const auto s = static_cast<long long>(std::llround(std::max(0.0, seconds)));
+  char buf[32];
+  if (s >= 3600)
+    std::snprintf(buf, sizeof buf, "%lld:%02lld:%02lld", s / 3600, s / 60 % 60, s % 60);
+  else
+    std::snprintf(buf, sizeof buf, "%lld:%02lld", s / 60, s % 60);
+  return buf;
+}
+
+namespace {
+
+void accumulate(BatchTiming& total, const BatchTiming& t) {
+  total.steps += t.steps;
+  total.device_seconds += t.device_seconds;
+  total.cpu_seconds += t.cpu_seconds;
+  total.wall_seconds += t.wall_seconds;
+  total.source = t.source;
+}
+
+}  // namespace
+
+Progress::Progress(std::size_t total, std::ostream& out) : total_(total), out_(out) {}
+
+double Progress::elapsed_seconds() const {
+  return start_ ? std::chrono::duration<double>(std::chrono::steady_clock::now() - *start_).count() : 0.0;
+}
+
+void Progress::begin(const std::string& name) {
+  if (!start_) start_ = std::chrono::steady_clock::now();
+  const double elapsed = elapsed_seconds();
+  const std::size_t done = started_++;
+  // The mean time of the cases done so far, times the cases left: crude, but honest about
+  // being an estimate, and right for sweeps whose cases are bounded by --benchmark_min_time.
+  std::string estimate = done == 0 ? "estimate after the first case"
+                                   : "~" + clock_text(elapsed / static_cast<double>(done) *
+                                                      static_cast<double>(total_ - done)) + " left";
+  out_ << "sph-bench: [" << started_ << '/' << total_ << "] " << name << "  (elapsed " << clock_text(elapsed)
+       << ", " << estimate << ")\n";
+  out_.flush();
+}
+
+void MessageLog::add(const std::string& message) {
+  std::lock_guard lock(mutex_);
+  messages_.push_back(message);
+}
+
+std::vector<std::string> MessageLog::take() {
+  std::lock_guard lock(mutex_);
+  return std::exchange(messages_, {});
+}
+
+// Everything a case keeps between Google Benchmark's invocations of it.
+struct StudyRunner::CaseState {
+  bool started = false;           // progress reported
+  bool prepared = false;          // loaded, warmed up, calibrated (on the slot's device now)
+  bool counted_error = false;
+  std::string error;              // set: every invocation reports it, nothing runs
+  int batch_steps = 0;            // k
+  std::int64_t steps_done = 0;    // since load, warm-up and calibration included
+  std::optional<SimConfig> config;
+  std::optional<BlowUpDetector> detector;
+};
+
+StudyRunner::StudyRunner(Study study, const BackendOptions& options, RunSettings settings, std::ostream& progress)
+    : study_(std::move(study)), settings_(settings), cases_(study_.cases.size()),
+      progress_(study_.cases.size(), progress) {
+  for (const auto& name : study_.backends) slots_[name].backend = BackendRegistry::instance().create(name, options);
+}
+
+StudyRunner::~StudyRunner() = default;
+
+const Backend& StudyRunner::backend(const std::string& name) const { return *slots_.at(name).backend; }
+
+std::vector<std::pair<std::string, std::string>> StudyRunner::context() const {
+  std::vector<std::pair<std::string, std::string>> kv;
+  kv.emplace_back("git_commit", git_commit());
+  kv.emplace_back("build_type", build_type());
+  kv.emplace_back("study", study_.kind);
+  kv.emplace_back("scene", study_.scene.name);
+  kv.emplace_back("preset", std::string(to_string(study_.preset)));
+  kv.emplace_back("batch_target_ms", cat(settings_.batch_target_seconds * 1e3));
+  std::string backends;
+  for (const auto& b : study_.backends) backends += (backends.empty() ? "" : ",") + b;
+  kv.emplace_back("backends", backends);
+  std::string overrides;
+  if (!study_.cases.empty())
+    for (const auto& [key, value] : study_.cases.front().overrides)
+      if (key != "workgroup_size" && key != "neighbor")
+        overrides += (overrides.empty() ? "" : " ") + key + "=" + value.dump();
+  kv.emplace_back("overrides", overrides);
+  for (const auto& name : study_.backends) {
+    const DeviceInfo& d = slots_.at(name).backend->device();
+    kv.emplace_back(name + ".api", d.api);
+    kv.emplace_back(name + ".api_version", d.api_version);
+    kv.emplace_back(name + ".device", d.device);
+    kv.emplace_back(name + ".driver", d.driver);
+    kv.emplace_back(name + ".software", d.software ? "true" : "false");
+    kv.emplace_back(name + ".max_workgroup_size", cat(d.limits.max_workgroup_size_x));
+  }
+  return kv;
+}
+
+void StudyRunner::register_benchmarks() {
+  for (std::size_t i = 0; i < study_.cases.size(); ++i)
+    benchmark::RegisterBenchmark(study_.cases[i].name().c_str(),
+                                 [this, i](benchmark::State& state) { run_case(i, state); })
+        ->UseManualTime()
+        ->Unit(benchmark::kMicrosecond);
+}
+
+BatchTiming StudyRunner::run_batch(Backend& backend, Mode mode, int k) {
+  // The paper's loop in frame mode: its look (1000 x 1000, 5-pixel points) is DrawSettings' default.
+  return mode == Mode::compute ? backend.step(k) : backend.frames(k, DrawSettings{});
+}
+
+void StudyRunner::prepare(std::size_t index, CaseState& cs, Slot& slot) {
+  const Case& c = study_.cases[index];
+  Backend& backend = *slot.backend;
+  cs.prepared = false;
+  slot.loaded.reset();
+  if (c.mode == Mode::frame && !backend.can_draw())
+    throw Unsupported(cat("the ", c.backend, " backend cannot draw: frame mode is not supported there"));
+  // Untimed: the state is built and the pipelines made and specialised here.
+  const Scene scene = build_case_scene(study_, c);
+  backend.load(scene.config, scene.initial);
+  slot.loaded = index;
+  cs.config.emplace(scene.config);
+  cs.detector.emplace(scene.config);
+  cs.detector->check(0, scene.initial);
+  cs.steps_done = 0;
+
+  // Warm-up: the first step pays for lazy driver work (shader compilation, allocation).
+  const BatchTiming warm_up = run_batch(backend, c.mode, 1);
+  cs.steps_done += warm_up.steps;
+  // Calibration by doubling: a batch must last long enough on the device that fixed costs per
+  // batch (timer resolution, submission, the wait) are small beside it. These batches warm up
+  // too. A step that alone takes ten times the target (software drivers at large N) needs none.
+  int k = 1;
+  const bool slow = warm_up.device_seconds >= 10.0 * settings_.batch_target_seconds;
+  while (!slow) {
+    const BatchTiming t = run_batch(backend, c.mode, k);
+    cs.steps_done += t.steps;
+    if (t.device_seconds >= settings_.batch_target_seconds || k >= settings_.max_batch_steps) break;
+    k = std::min(2 * k, settings_.max_batch_steps);
+  }
+  cs.batch_steps = k;
+  cs.prepared = true;
+}
+
+std::string StudyRunner::measure(std::size_t index, CaseState& cs, Slot& slot, benchmark::State& state) {
+  const Case& c = study_.cases[index];
+  Backend& backend = *slot.backend;
+  if (!cs.prepared || slot.loaded != index) prepare(index, cs, slot);
+  const int k = cs.batch_steps;
+
+  BatchTiming total{0, 0.0, 0.0, 0.0, TimingSource::cpu};
+  while (state.KeepRunningBatch(k)) {
+    const BatchTiming t = run_batch(backend, c.mode, k);
+    state.SetIterationTime(t.device_seconds);
+    accumulate(total, t);
+  }
+  cs.steps_done += total.steps;
+  const std::string label =
+      cat("timing:", to_string(total.source), " neighbour:", to_string(backend.active_neighbor_mode()));
+
+  // Outside the timed region: a run that blew up is never reported as a valid timing. Error
+  // entries carry no counters in Google Benchmark's output, so the label says it too.
+  const ParticleState after = backend.read_state();
+  if (!cs.detector->check(cs.steps_done, after)) {
+    const StabilityVerdict& v = cs.detector->verdict();
+    state.SetLabel(cat(label, " stable:0 blow_up:", to_string(v.reason)));
+    return cat("unstable: ", v.message);
+  }
+
+  const double steps = std::max(1, total.steps);
+  const double n = static_cast<double>(c.particles);
+  using benchmark::Counter;
+  state.counters["particles"] = n;
+  state.counters["wg"] = c.workgroup;
+  // Rates divide by the manual (device) time: steps per device-second.
+  state.counters["steps_per_s"] = Counter(total.steps, Counter::kIsRate);
+  state.counters["particle_updates_per_s"] = Counter(total.steps * n, Counter::kIsRate);
+  if (c.mode == Mode::frame) state.counters["frames_per_s"] = Counter(total.steps, Counter::kIsRate);
+  state.counters["gpu_ms_per_step"] = total.device_seconds / steps * 1e3;
+  state.counters["cpu_us_per_step"] = total.cpu_seconds / steps * 1e6;
+  state.counters["wall_ms_per_step"] = total.wall_seconds / steps * 1e3;
+  state.counters["batch_steps"] = k;
+  state.counters["stable"] = 1;
+  state.SetLabel(label);
+  return {};
+}
+
+void StudyRunner::run_case(std::size_t index, benchmark::State& state) {
+  CaseState& cs = cases_[index];
+  const Case& c = study_.cases[index];
+  if (!cs.started) {
+    cs.started = true;
+    progress_.begin(c.name());
+  }
+  messages_.take();  // messages of earlier cases were reported there
+  std::string error = cs.error;
+  if (error.empty()) {
+    // Unsupported (work-group size over the limit, N over the memory) and InvalidInput are the
+    // device refusing this configuration; anything else failed while running. All become an
+    // entry with the message, and the sweep goes on.
+    try {
+      error = measure(index, cs, slots_.at(c.backend), state);
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+    if (!error.empty()) {
+      cs.error = error;  // later invocations report it without touching the device again
+      slots_.at(c.backend).loaded.reset();
+    }
+  }
+  if (const auto messages = messages_.take(); !messages.empty() && error.empty()) {
+    error = cat(messages.size(), " validation/debug message(s), first: ", messages.front());
+    cs.error = error;
+  }
+  if (!error.empty()) {
+    state.SkipWithError(error.c_str());
+    if (!cs.counted_error) {
+      cs.counted_error = true;
+      ++error_entries_;
+    }
+  }
+}
+
+}  // namespace sph::bench

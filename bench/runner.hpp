@@ -1,0 +1,98 @@
+#pragma once
+// Runs the cases of a study as Google Benchmark benchmarks: one backend instance per API for the
+// whole process, each case loaded once (outside any timed region), warmed up, its batch size
+// calibrated, then timed in batches with the device time as the benchmark's manual time.
+#include <chrono>
+#include <cstdint>
+#include <iosfwd>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "bench/study.hpp"
+#include "core/backend.hpp"
+#include "core/metrics.hpp"
+
+namespace sph::bench {
+
+// 1:05 or 1:02:03.
+std::string clock_text(double seconds);
+
+struct RunSettings {
+  double batch_target_seconds = 0.020;  // a timed batch lasts at least this long on the device
+  int max_batch_steps = 1 << 16;        // ... unless it would need more steps than this
+};
+
+// Progress of a long sweep on stderr: what runs, i of n, elapsed, estimated remaining.
+class Progress {
+ public:
+  Progress(std::size_t total, std::ostream& out);
+  void begin(const std::string& name);  // once per case, when it first runs
+  std::size_t started() const { return started_; }
+  double elapsed_seconds() const;
+
+ private:
+  std::size_t total_;
+  std::size_t started_ = 0;
+  std::ostream& out_;
+  std::optional<std::chrono::steady_clock::time_point> start_;
+};
+
+// Backend validation/debug messages arrive here; any message during a case fails that case.
+class MessageLog {
+ public:
+  void add(const std::string& message);
+  std::vector<std::string> take();
+
+ private:
+  std::mutex mutex_;
+  std::vector<std::string> messages_;
+};
+
+class StudyRunner {
+ public:
+  // Creates every backend the study uses (throws sph::Error when one cannot start).
+  StudyRunner(Study study, const BackendOptions& options, RunSettings settings, std::ostream& progress);
+  ~StudyRunner();
+
+  const Study& study() const { return study_; }
+  const Backend& backend(const std::string& name) const;
+  // Google Benchmark's custom context: each backend's API, device, driver and kind, build
+  // provenance, the study. Key/value pairs in a stable order.
+  std::vector<std::pair<std::string, std::string>> context() const;
+  // Registers one benchmark per case (manual time, microseconds).
+  void register_benchmarks();
+  // Runs case `index` for one Google Benchmark invocation (there are several per case: the
+  // iteration-count trials and each repetition).
+  void run_case(std::size_t index, benchmark::State& state);
+  MessageLog& messages() { return messages_; }
+  std::size_t error_entries() const { return error_entries_; }
+  double elapsed_seconds() const { return progress_.elapsed_seconds(); }
+
+ private:
+  struct CaseState;
+  struct Slot {
+    std::unique_ptr<Backend> backend;
+    std::optional<std::size_t> loaded;  // the case whose state the device holds
+  };
+
+  void prepare(std::size_t index, CaseState& cs, Slot& slot);
+  BatchTiming run_batch(Backend& backend, Mode mode, int k);
+  // Returns an error message, or empty after a valid measurement.
+  std::string measure(std::size_t index, CaseState& cs, Slot& slot, benchmark::State& state);
+
+  Study study_;
+  RunSettings settings_;
+  std::map<std::string, Slot> slots_;
+  std::vector<CaseState> cases_;
+  Progress progress_;
+  MessageLog messages_;
+  std::size_t error_entries_ = 0;
+};
+
+}  // namespace sph::bench

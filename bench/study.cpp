@@ -1,0 +1,202 @@
+#include "bench/study.hpp"
+
+#include <algorithm>
+#include <regex.h>
+
+#include "cli/options.hpp"
+#include "core/error.hpp"
+#include "core/format.hpp"
+
+namespace sph::bench {
+
+std::string_view to_string(Mode m) { return m == Mode::compute ? "compute" : "frame"; }
+
+Mode parse_mode(std::string_view s) {
+  if (s == "compute") return Mode::compute;
+  if (s == "frame") return Mode::frame;
+  throw InvalidInput(cat("unknown mode '", s, "' (known: compute, frame)"));
+}
+
+std::string Case::name() const {
+  return cat(backend, '/', scene, '/', neighbour, "/n:", particles, "/wg:", workgroup, "/mode:", to_string(mode));
+}
+
+namespace {
+
+// First occurrence wins: a list that repeats a value measures it once, in the order given.
+template <class T>
+std::vector<T> unique_in_order(const std::vector<T>& values) {
+  std::vector<T> out;
+  for (const auto& v : values)
+    if (std::find(out.begin(), out.end(), v) == out.end()) out.push_back(v);
+  return out;
+}
+
+std::vector<std::string> parse_name_list(const std::string& text, const std::string& what) {
+  if (text.empty()) throw InvalidInput(cat(what, ": empty list"));
+  std::vector<std::string> out;
+  for (const auto& item : cli::split(text, ',')) {
+    if (item.empty()) throw InvalidInput(cat(what, ": empty entry in '", text, "'"));
+    out.push_back(item);
+  }
+  return unique_in_order(out);
+}
+
+std::vector<std::int64_t> positive_counts(const std::string& text, const std::string& what) {
+  auto values = cli::parse_count_list(text, what);
+  for (auto v : values)
+    if (v <= 0) throw InvalidInput(cat(what, " must be positive (got ", v, ")"));
+  return unique_in_order(values);
+}
+
+std::vector<std::int64_t> workgroup_sizes(const std::string& text) {
+  auto values = positive_counts(text, "work-group size");
+  for (auto v : values)
+    if (v > 65536)  // a device limit says more; this only keeps the number in range
+      throw InvalidInput(cat("work-group size ", v, " is out of range (at most 65536)"));
+  return values;
+}
+
+std::vector<std::string> choose_backends(const StudyOptions& o, const std::vector<std::string>& registered,
+                                         const std::vector<std::string>& with_device) {
+  if (o.backends) {
+    auto names = parse_name_list(*o.backends, "--backends");
+    for (const auto& n : names)
+      if (std::find(registered.begin(), registered.end(), n) == registered.end()) {
+        std::string known;
+        for (const auto& r : registered) known += (known.empty() ? "" : ", ") + r;
+        throw InvalidInput(cat("unknown backend '", n, "' (known: ", known, ")"));
+      }
+    // Registry order (cpu, vulkan, opengl), so tables read the same whatever the flag's order.
+    std::vector<std::string> ordered;
+    for (const auto& r : registered)
+      if (std::find(names.begin(), names.end(), r) != names.end()) ordered.push_back(r);
+    return ordered;
+  }
+  // The CPU reference is far too slow for the paper's counts: only when named.
+  std::vector<std::string> names;
+  for (const auto& r : registered)
+    if (r != "cpu" && std::find(with_device.begin(), with_device.end(), r) != with_device.end())
+      names.push_back(r);
+  if (names.empty())
+    throw Unsupported("no GPU-API backend (vulkan, opengl) has a usable device here; "
+                      "name one with --backends (--backends cpu runs the slow CPU reference)");
+  return names;
+}
+
+struct Axes {
+  std::string kind;
+  // Each study is a grid of counts x work-group sizes; the paper's default is two of them.
+  std::vector<std::pair<std::vector<std::int64_t>, std::vector<std::int64_t>>> grids;
+};
+
+Axes choose_axes(const StudyOptions& o) {
+  const std::vector<std::int64_t> paper_counts(std::begin(kPaperCounts), std::end(kPaperCounts));
+  const std::vector<std::int64_t> paper_wgs(std::begin(kPaperWorkgroups), std::end(kPaperWorkgroups));
+  const std::string kind = o.sweep.value_or("paper");
+  if (kind == "paper") {
+    if (o.counts || o.workgroups)
+      throw InvalidInput("--particles/--counts and --wg choose the values of one sweep: add "
+                         "--sweep particles or --sweep workgroup (the default runs the paper's two studies)");
+    return {kind, {{paper_counts, {kPaperWorkgroup}}, {{kPaperFigureParticles}, paper_wgs}}};
+  }
+  if (kind == "particles")
+    return {kind, {{o.counts ? positive_counts(*o.counts, "particle count") : paper_counts,
+                    o.workgroups ? workgroup_sizes(*o.workgroups) : std::vector<std::int64_t>{kPaperWorkgroup}}}};
+  if (kind == "workgroup")
+    return {kind, {{o.counts ? positive_counts(*o.counts, "particle count")
+                             : std::vector<std::int64_t>{kPaperFigureParticles},
+                    o.workgroups ? workgroup_sizes(*o.workgroups) : paper_wgs}}};
+  throw InvalidInput(cat("unknown sweep '", kind, "' (known: paper, particles, workgroup)"));
+}
+
+}  // namespace
+
+Study plan_study(const StudyOptions& o, const std::vector<std::string>& registered,
+                 const std::vector<std::string>& with_device) {
+  Study study;
+  const Axes axes = choose_axes(o);
+  study.kind = axes.kind;
+  study.scene = load_scene(o.scene.value_or("dam_break"));
+  study.preset = parse_preset(o.preset.value_or("paper"));
+
+  Overrides user;
+  for (const auto& assignment : o.overrides) parse_override(assignment, user);
+  for (const char* owned : {"workgroup_size", "neighbor"})
+    if (user.count(owned))
+      throw InvalidInput(cat("--set ", owned, " is a sweep axis here: use ",
+                             std::string_view(owned) == "neighbor" ? "--neighbour" : "--wg"));
+
+  std::vector<Mode> modes;
+  for (const auto& m : parse_name_list(o.modes.value_or("compute,frame"), "--mode"))
+    modes.push_back(parse_mode(m));
+
+  // No --neighbour: the preset's own mode, resolved once so the name says what was asked for.
+  std::vector<std::string> neighbours;
+  if (!o.neighbours) {
+    neighbours.push_back(std::string(to_string(
+        build_scene(study.scene, study.preset, std::nullopt, user).config->neighbor_mode)));
+  } else {
+    for (const auto& n : parse_name_list(*o.neighbours, "--neighbour"))
+      neighbours.push_back(std::string(to_string(parse_neighbor_mode(n))));
+    neighbours = unique_in_order(neighbours);
+  }
+
+  const auto backends = choose_backends(o, registered, with_device);
+
+  // Unique (count, work-group) points of all grids, in order: the paper's two studies share
+  // (20000, 128), measured once.
+  std::vector<std::pair<std::int64_t, std::int64_t>> points;
+  for (const auto& [counts, wgs] : axes.grids)
+    for (auto n : counts)
+      for (auto wg : wgs) points.emplace_back(n, wg);
+  points = unique_in_order(points);
+
+  // Backends innermost: the same case runs back to back on each API, so slow drifts (clocks,
+  // temperature) affect both columns alike.
+  for (Mode mode : modes)
+    for (const auto& neighbour : neighbours)
+      for (const auto& [n, wg] : points)
+        for (const auto& backend : backends) {
+          Case c;
+          c.backend = backend;
+          c.scene = study.scene.name;
+          c.neighbour = neighbour;
+          c.particles = n;
+          c.workgroup = static_cast<std::uint32_t>(wg);
+          c.mode = mode;
+          c.overrides = user;
+          c.overrides["workgroup_size"] = wg;
+          if (o.neighbours) c.overrides["neighbor"] = neighbour;
+          study.cases.push_back(std::move(c));
+        }
+
+  // Every configuration is validated now, before anything runs (one per point and neighbour).
+  for (const auto& c : study.cases)
+    if (c.backend == backends.front() && c.mode == modes.front()) build_case_scene(study, c);
+  study.backends = backends;
+  return study;
+}
+
+Scene build_case_scene(const Study& study, const Case& c) {
+  return build_scene(study.scene, study.preset, c.particles, c.overrides);
+}
+
+std::vector<Case> filter_cases(const std::vector<Case>& cases, const std::string& filter) {
+  if (filter.empty() || filter == "all") return cases;
+  const bool negative = filter[0] == '-';
+  const std::string pattern = negative ? filter.substr(1) : filter;
+  regex_t re;
+  if (const int rc = regcomp(&re, pattern.c_str(), REG_EXTENDED | REG_NOSUB); rc != 0) {
+    char why[256];
+    regerror(rc, &re, why, sizeof why);
+    throw InvalidInput(cat("--benchmark_filter: '", filter, "' is not a regular expression (", why, ")"));
+  }
+  std::vector<Case> out;
+  for (const auto& c : cases)
+    if ((regexec(&re, c.name().c_str(), 0, nullptr, 0) == 0) != negative) out.push_back(c);
+  regfree(&re);
+  return out;
+}
+
+}  // namespace sph::bench
