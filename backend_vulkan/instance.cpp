@@ -291,10 +291,10 @@ std::size_t select_device(const std::vector<PhysicalDevice>& devices, std::strin
 
   if (!selector.empty() && std::all_of(selector.begin(), selector.end(), [](char c) { return c >= '0' && c <= '9'; })) {
     std::size_t index = 0;
-    for (char c : selector) index = index * 10 + static_cast<std::size_t>(c - '0');
-    if (selector.size() > 6 || index >= devices.size())
-      throw InvalidInput(cat("no Vulkan device matches --device '", selector, "': index ", index,
-                             " does not exist; this machine has ", listing()));
+    for (char c : selector) index = std::min<std::size_t>(index * 10 + static_cast<std::size_t>(c - '0'), 1u << 20);
+    if (index >= devices.size())
+      throw InvalidInput(cat("no Vulkan device matches --device '", selector, "': there is no device with that index; ",
+                             "this machine has ", listing()));
     return index;
   }
   const std::string wanted = lower(selector);

@@ -246,8 +246,9 @@ VulkanBackend::VulkanBackend(const BackendOptions& options) : options_(options) 
 
 VulkanBackend::~VulkanBackend() {
   if (lost_ && device_.get() != VK_NULL_HANDLE) {
-    // A batch never finished: destroying objects the device may still be using is undefined
-    // behaviour (and vkDeviceWaitIdle could block forever), so they are deliberately leaked.
+    // A batch never finished or the device was lost: destroying objects the device may still be
+    // using is undefined behaviour (and vkDeviceWaitIdle could block forever), so they are
+    // deliberately leaked; the process is expected to report the error and exit.
     (void)loaded_.release();
     (void)fence_.release();
     (void)pool_.release();

@@ -49,6 +49,11 @@ class VulkanBackend final : public Backend {
   // without changing the buffers, like the paper's missing `i < N` guard; kernels then write past
   // the arrays' ends, into the guard regions.
   void override_kernel_particle_count_for_test(std::uint32_t n);
+  // Test-only, before load: behave as if maxComputeWorkGroupCount[0] were `groups`, so that the
+  // 2D grid of groups that very large N needs runs at a small N.
+  void pretend_max_workgroup_count_for_test(std::uint32_t groups) { info_.limits.max_workgroup_count[0] = groups; }
+  // Test-only, before load: behave as if the queue had no timestamps (the wall-clock fallback).
+  void pretend_no_timestamps_for_test() { timestamp_valid_bits_ = 0; }
 
  private:
   struct Loaded;

@@ -53,22 +53,30 @@ Checkpoint compare(const SimConfig& config, int step, const ParticleState& gpu, 
   return c;
 }
 
-// The reference's states at the checkpoints, computed once per scene for every backend and mode
-// (all of them share the reference's arithmetic: the neighbour mode only changes the GPU side).
+// The reference's states at the checkpoints, computed once per configuration for every backend
+// and neighbour mode: the mode and the work-group size only change the GPU side (the reference
+// always sums every candidate in double precision).
 const std::map<int, ParticleState>& reference_states(const Scene& s, const std::vector<int>& steps) {
-  static std::map<std::string, std::map<int, ParticleState>> cache;
-  const std::string key = s.name + "/" + std::string(to_string(s.preset)) + "/" + std::to_string(s.config->particles);
-  auto& states = cache[key];
-  if (states.empty() || states.rbegin()->first < steps.back()) {
-    states.clear();
-    ReferenceSolver reference(s.config, s.initial);
-    int done = 0;
-    for (int target : steps) {
-      for (; done < target; ++done) reference.step();
-      states.emplace(target, reference.state());
-    }
+  struct Entry {
+    SimParams params;
+    std::vector<int> steps;
+    std::map<int, ParticleState> states;
+  };
+  static std::vector<Entry> cache;
+  SimParams key = s.config.params();
+  key.neighbor_mode = NeighborMode::brute;
+  key.workgroup_size = 128;
+  for (const Entry& e : cache)
+    if (e.params == key && e.steps == steps) return e.states;
+  Entry e{key, steps, {}};
+  ReferenceSolver reference(s.config, s.initial);
+  int done = 0;
+  for (int target : steps) {
+    for (; done < target; ++done) reference.step();
+    e.states.emplace(target, reference.state());
   }
-  return states;
+  cache.push_back(std::move(e));
+  return cache.back().states;
 }
 
 // The GPU run of a scene compared with the reference at each checkpoint (ascending steps).

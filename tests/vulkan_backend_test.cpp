@@ -159,6 +159,35 @@ TEST_F(VulkanBackendTest, BatchesAreTimedByGpuTimestamps) {
   EXPECT_GT(many.device_seconds, 5.0 * one.device_seconds);
 }
 
+// Without usable timestamps a batch is timed by the wall clock around submit + finish, and says so.
+TEST_F(VulkanBackendTest, WallClockFallbackIsLabelled) {
+  auto backend = make();
+  backend->pretend_no_timestamps_for_test();
+  const Scene s = scene("dam_break", Preset::paper, 500);
+  backend->load(s.config, s.initial);
+  const BatchTiming t = backend->step(5);
+  EXPECT_EQ(t.source, TimingSource::wall_clock);
+  EXPECT_GT(t.device_seconds, 0.0);
+  EXPECT_LE(t.device_seconds, t.wall_seconds);
+}
+
+// Beyond maxComputeWorkGroupCount[0] groups a pass is dispatched as a 2D grid and the kernels
+// rebuild the particle index from gl_NumWorkGroups: the state must not change by a bit.
+TEST_F(VulkanBackendTest, TwoDimensionalGridOfGroupsGivesTheSameState) {
+  for (const char* mode : {"brute", "brute_tiled"}) {
+    // 63 groups of 16; a pretended limit of 8 per row makes an 8 x 8 grid (one idle group).
+    const Scene s = scene("dam_break", Preset::paper, 1000, {{"neighbor", mode}, {"workgroup_size", 16}});
+    auto row = make();
+    row->load(s.config, s.initial);
+    row->step(10);
+    auto grid = make();
+    grid->pretend_max_workgroup_count_for_test(8);
+    grid->load(s.config, s.initial);
+    grid->step(10);
+    EXPECT_TRUE(same_state(row->read_state(), grid->read_state())) << mode;
+  }
+}
+
 TEST_F(VulkanBackendTest, ModuleDigestsAreThoseOfTheEmbeddedSpirv) {
   auto backend = make();
   EXPECT_TRUE(backend->module_digests().empty());
