@@ -169,8 +169,18 @@ bool BlowUpDetector::check(std::int64_t step, const ParticleState& s, const Metr
       return fail(BlowUp::non_finite, step, cat("particle ", i, " has a non-finite position or velocity at step ", step));
   const Metrics m = given ? *given : compute_metrics(config_, s);
   const SimParams& p = config_.params();
-  if (m.outside_box > 0)
-    return fail(BlowUp::escaped, step, cat(m.outside_box, " particles more than ", limits_.escape_h,
+  const double escape_h = p.wall_model == WallModel::paper_one_wall
+                              ? std::max(limits_.escape_h, limits_.escape_h_one_wall)
+                              : limits_.escape_h;
+  std::int64_t escaped = 0;
+  for (const auto& x : s.position)
+    for (int a = 0; a < p.dimension; ++a)
+      if (x[a] < p.box.min[a] - escape_h * p.h || x[a] > p.box.max[a] + escape_h * p.h) {
+        ++escaped;
+        break;
+      }
+  if (escaped > 0)
+    return fail(BlowUp::escaped, step, cat(escaped, " particles more than ", escape_h,
                                            " h outside the box at step ", step));
   if (m.max_step_move_h > limits_.max_move_h)
     return fail(BlowUp::fast_move, step, cat("a particle moves ", m.max_step_move_h,

@@ -56,6 +56,12 @@ struct DetectorLimits {
   double max_move_h = 0.9;
   double energy_growth = 0.10;  // relative to the initial total energy's magnitude
   double escape_h = 1.0;        // how far outside the box counts as escaped, in h
+  // The same under the paper's one-wall-per-step rule. A particle pinned in a corner has its
+  // first wall (x) violated step after step, so its second (y) waits and it drifts outside along
+  // y for a few steps before coming back: at every count of Table I, within 300 steps, such
+  // particles reach 1.23 h outside (tests/core_scenes_test.cpp). That is the paper's behaviour,
+  // not an escape; a particle that really leaves keeps going and is caught at 2 h.
+  double escape_h_one_wall = 2.0;
 };
 
 struct StabilityVerdict {

@@ -45,16 +45,18 @@ std::optional<glm::dvec3> gravity_override(const Overrides& o, int dimension) {
   auto it = o.find("gravity");
   if (it == o.end()) return std::nullopt;
   const auto& j = it->second;
-  if (j.is_number()) return glm::dvec3(0.0, -j.get<double>(), 0.0);  // magnitude, downwards
+  // Checked here: a non-finite gravity would otherwise surface as a non-finite dt (it sets v_max).
+  auto component = [&](const nlohmann::json& c) {
+    if (!c.is_number() || !std::isfinite(c.get<double>()))
+      throw InvalidInput(cat("override 'gravity' must hold finite numbers (got ", j.dump(), ")"));
+    return c.get<double>();
+  };
+  if (j.is_number()) return glm::dvec3(0.0, -component(j), 0.0);  // magnitude, downwards
   if (!j.is_array() || static_cast<int>(j.size()) != dimension)
     throw InvalidInput(cat("override 'gravity' must be a number (downwards) or ", dimension,
                            " numbers (got ", j.dump(), ")"));
   glm::dvec3 g(0.0);
-  for (int a = 0; a < dimension; ++a) {
-    if (!j[static_cast<std::size_t>(a)].is_number())
-      throw InvalidInput(cat("override 'gravity' must hold numbers (got ", j.dump(), ")"));
-    g[a] = j[static_cast<std::size_t>(a)].get<double>();
-  }
+  for (int a = 0; a < dimension; ++a) g[a] = component(j[static_cast<std::size_t>(a)]);
   return g;
 }
 
@@ -94,7 +96,12 @@ SimParams make_params(Preset preset, const PresetInputs& in, const Overrides& o,
     p.stiffness = 2000.0;
     p.viscosity = 3000.0;
     p.gravity = {0.0, -9806.65, 0.0};
-    p.dt = 1e-4;
+    // The paper's dt at its spacing and coarser. Finer lattices need a smaller one: the explicit
+    // viscosity term's rate, mu m lap W / rho^2 with m ~ dx^3 and lap W ~ dx^-5, grows as dx^-2,
+    // and at the paper's own spacing dt times that rate is already about 1.1 of the limit 2 in
+    // the bulk (more at the free surface, where rho is lower). With dt = 1e-4 the run blows up
+    // at N = 60000 within 50 steps; dt ~ dx^2 keeps the paper's margin (tests/core_scenes_test).
+    p.dt = 1e-4 * std::min(1.0, (dx / 0.01) * (dx / 0.01));
     p.wall_model = WallModel::paper_one_wall;
     p.wall_damping = 0.3;
     p.clamp_pressure = true;
