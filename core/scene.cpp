@@ -2,7 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cctype>
 #include <fstream>
+#include <sstream>
+#include <initializer_list>
+#include <string_view>
 
 #include <nlohmann/json.hpp>
 
@@ -156,6 +160,14 @@ double as_float(double v) { return static_cast<double>(static_cast<float>(v)); }
   throw InvalidInput(cat("scene field '", field, "': ", what));
 }
 
+// `j` must be an object whose keys are all in `known`: a misspelt key is an error, not a default.
+void require_object(const json& j, const std::string& field, std::initializer_list<std::string_view> known) {
+  if (!j.is_object()) field_error(field, cat("expected an object, got ", j.dump()));
+  for (const auto& item : j.items())
+    if (std::find(known.begin(), known.end(), item.key()) == known.end())
+      field_error(field.empty() ? item.key() : field + "." + item.key(), "unknown field");
+}
+
 const json& member(const json& j, const std::string& parent, const char* key) {
   if (!j.contains(key)) field_error(parent.empty() ? key : parent + "." + key, "missing");
   return j.at(key);
@@ -194,6 +206,29 @@ Anchor parse_anchor(const json& j, const std::string& field) {
   field_error(field, cat("expected \"min\", \"max\" or \"center\", got ", j.dump()));
 }
 
+// nlohmann's message without its "[json.exception.parse_error.101] " prefix.
+std::string json_error_text(const json::exception& e) {
+  std::string what = e.what();
+  if (what.starts_with("[json.exception.")) {
+    if (const auto end = what.find("] "); end != std::string::npos) what.erase(0, end + 2);
+  }
+  return what;
+}
+
+// JSON has no NaN or infinity; when the parser stopped on such a word, say so.
+std::string non_finite_hint(const std::string& text, std::size_t byte) {
+  if (byte == 0 || byte > text.size()) return "";
+  auto alpha = [&](std::size_t i) { return std::isalpha(static_cast<unsigned char>(text[i])) != 0; };
+  std::size_t begin = byte - 1, end = byte - 1;
+  while (begin > 0 && alpha(begin - 1)) --begin;
+  while (end < text.size() && alpha(end)) ++end;
+  std::string word = text.substr(begin, end - begin);
+  std::transform(word.begin(), word.end(), word.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (word == "nan" || word == "inf" || word == "infinity")
+    return " (JSON has no NaN or infinity: every value must be a finite number)";
+  return "";
+}
+
 }  // namespace
 
 const std::vector<SceneSpec>& builtin_scenes() {
@@ -213,11 +248,8 @@ const SceneSpec& find_builtin_scene(std::string_view name) {
 
 SceneSpec scene_from_json(const json& j) {
   if (!j.is_object()) throw InvalidInput("scene file: expected a JSON object at the top level");
-  static const char* known[] = {"name", "description", "dimension", "box", "default_particles",
-                                "spacing", "blocks", "particles", "overrides"};
-  for (const auto& [key, value] : j.items())
-    if (std::find(std::begin(known), std::end(known), key) == std::end(known))
-      field_error(key, "unknown field");
+  require_object(j, "", {"name", "description", "dimension", "box", "default_particles", "spacing", "blocks",
+                         "particles", "overrides"});
   SceneSpec s;
   const json& name = member(j, "", "name");
   if (!name.is_string() || name.get<std::string>().empty()) field_error("name", "expected a non-empty string");
@@ -230,6 +262,7 @@ SceneSpec scene_from_json(const json& j) {
   if (dim != 2 && dim != 3) field_error("dimension", cat("expected 2 or 3, got ", dim.dump()));
   s.dimension = dim.get<int>();
   const json& box = member(j, "", "box");
+  require_object(box, "box", {"min", "max"});
   s.box.min = vector_of(member(box, "box", "min"), s.dimension, "box.min");
   s.box.max = vector_of(member(box, "box", "max"), s.dimension, "box.max");
   for (int a = 0; a < s.dimension; ++a)
@@ -251,6 +284,7 @@ SceneSpec scene_from_json(const json& j) {
     if (!blocks.is_array()) field_error("blocks", "expected an array");
     for (std::size_t i = 0; i < blocks.size(); ++i) {
       const std::string f = cat("blocks[", i, "]");
+      require_object(blocks[i], f, {"min", "max", "anchor", "velocity"});
       LatticeBlock b;
       b.min = vector_of(member(blocks[i], f, "min"), s.dimension, f + ".min");
       b.max = vector_of(member(blocks[i], f, "max"), s.dimension, f + ".max");
@@ -273,6 +307,7 @@ SceneSpec scene_from_json(const json& j) {
     if (!ps.is_array()) field_error("particles", "expected an array");
     for (std::size_t i = 0; i < ps.size(); ++i) {
       const std::string f = cat("particles[", i, "]");
+      require_object(ps[i], f, {"position", "velocity"});
       ExplicitParticle p;
       p.position = vector_of(member(ps[i], f, "position"), s.dimension, f + ".position");
       if (ps[i].contains("velocity"))
@@ -334,11 +369,18 @@ SceneSpec load_scene(const std::string& name_or_path) {
   if (!is_path) return find_builtin_scene(name_or_path);
   std::ifstream in(name_or_path);
   if (!in) throw InvalidInput(cat("cannot open scene file '", name_or_path, "'"));
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  const std::string text = buffer.str();
   json j;
   try {
-    j = json::parse(in);
+    j = json::parse(text);
   } catch (const json::parse_error& e) {
-    throw InvalidInput(cat("scene file '", name_or_path, "' is not valid JSON: ", e.what()));
+    throw InvalidInput(cat("scene file '", name_or_path, "' is not valid JSON: ", json_error_text(e),
+                           non_finite_hint(text, e.byte)));
+  } catch (const json::exception& e) {  // number overflow such as 1e999
+    throw InvalidInput(cat("scene file '", name_or_path, "' is not valid JSON: ", json_error_text(e),
+                           " (every number must be finite)"));
   }
   try {
     return scene_from_json(j);
@@ -438,7 +480,10 @@ Scene build_scene(const SceneSpec& s, Preset preset, std::optional<std::int64_t>
   } else if (!s.blocks.empty()) {
     dx = spacing_for(s, n_lattice);
   } else if (overrides.contains("h")) {
-    dx = overrides.at("h").get<double>() / 2.0;
+    const json& h = overrides.at("h");
+    if (!h.is_number() || !(h.get<double>() > 0.0) || !std::isfinite(h.get<double>()))
+      throw InvalidInput(cat("override 'h' must be a positive number (got ", h.dump(), ")"));
+    dx = h.get<double>() / 2.0;
   } else {
     throw InvalidInput(cat("scene '", s.name, "' lists particles but gives neither 'spacing' nor an 'h' override"));
   }

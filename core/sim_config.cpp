@@ -91,7 +91,15 @@ SimConfig::SimConfig(const SimParams& p) : params_(p) {
     throw InvalidInput("gravity has a z component in a 2D scene");
   if (p.workgroup_size == 0 || (p.workgroup_size & (p.workgroup_size - 1)) != 0)
     throw InvalidInput(cat("work-group size must be a power of two (got ", p.workgroup_size, ")"));
-  if (p.wall_model == WallModel::paper_one_wall && p.wall_damping > 1.0)
+  // Enumerations set from code rather than parsed text: a value outside the enumeration would
+  // reach the kernels' switch statements.
+  if (to_string(p.wall_model) == "?")
+    throw InvalidInput(cat("unknown wall model (value ", static_cast<std::uint32_t>(p.wall_model), ")"));
+  if (to_string(p.kernels) == "?")
+    throw InvalidInput(cat("unknown kernel normalisation (value ", static_cast<std::uint32_t>(p.kernels), ")"));
+  if (to_string(p.neighbor_mode) == "?")
+    throw InvalidInput(cat("unknown neighbour mode (value ", static_cast<std::uint32_t>(p.neighbor_mode), ")"));
+  if (p.wall_damping > 1.0)
     throw InvalidInput(cat("wall damping above 1 adds energy at every wall hit (got ",
                            p.wall_damping, ")"));
 }
@@ -100,12 +108,14 @@ KernelConstants kernel_constants(KernelNormalization norm, int dimension, double
   constexpr double pi = std::numbers::pi;
   if (norm == KernelNormalization::mueller_3d || dimension == 3) {
     return {315.0 / (64.0 * pi * std::pow(h, 9)), 45.0 / (pi * std::pow(h, 6)),
-            45.0 / (pi * std::pow(h, 6))};
+            45.0 / (pi * std::pow(h, 6)), 15.0 / (2.0 * pi * std::pow(h, 3))};
   }
-  // 2D: poly6 4/(pi h^8); spiky W 10/(pi h^5) so its gradient is 30/(pi h^5);
-  // viscosity Laplacian 40/(pi h^5) (h - r), whose second moment is 2 * dim (consistent
-  // Laplacian), see tests/kernels_test.cpp.
-  return {4.0 / (pi * std::pow(h, 8)), 30.0 / (pi * std::pow(h, 5)), 40.0 / (pi * std::pow(h, 5))};
+  // 2D: poly6 4/(pi h^8); spiky W 10/(pi h^5) so its gradient is 30/(pi h^5); viscosity
+  // W 10/(3 pi h^2). The 2D Laplacian of that W is not proportional to (h - r), so the
+  // viscosity Laplacian is the (h - r) kernel normalised directly: 40/(pi h^5) (h - r), whose
+  // second moment is 2 * dim (a consistent SPH Laplacian), see tests/core_kernels_test.cpp.
+  return {4.0 / (pi * std::pow(h, 8)), 30.0 / (pi * std::pow(h, 5)), 40.0 / (pi * std::pow(h, 5)),
+          10.0 / (3.0 * pi * std::pow(h, 2))};
 }
 
 }  // namespace sph

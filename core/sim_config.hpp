@@ -87,6 +87,11 @@ struct KernelConstants {
   double poly6;       // W_poly6(r) = poly6 * (h^2 - r^2)^3
   double spiky_grad;  // grad W_spiky(r) = -spiky_grad * (h - r)^2 * r_hat
   double visc_lap;    // lap W_visc(r) = visc_lap * (h - r)
+  // W_visc(r) = visc_w * (-r^3 / (2 h^3) + r^2 / h^2 + h / (2 r) - 1): Mueller's viscosity
+  // kernel itself. The solver needs only its Laplacian; this is here so that tests can check
+  // the kernel family's normalisation (in 3D visc_lap is exactly its Laplacian, 6 visc_w / h^3;
+  // in 2D the Laplacian of this W is not of the form (h - r), see kernel_constants).
+  double visc_w;
 };
 KernelConstants kernel_constants(KernelNormalization norm, int dimension, double h);
 inline KernelConstants kernel_constants(const SimParams& p) {
