@@ -1,0 +1,150 @@
+// The physical preset's hydrostatic column (scene `hydrostatic`) on the CPU reference: after
+// settling, the density is within 1% of rho0 below the free surface and the pressure grows
+// linearly with depth at the rate the pressure-force discretisation predicts.
+//
+// How it settles: 800 particles (40 x 20, dx = 0.05 m, h = 0.1 m, a column 1 m deep in a 2 m
+// wide box) start on a lattice at rest and fall into hydrostatic compression; the start-up
+// sound waves are damped by raising the artificial viscosity from its default alpha = 0.05 to
+// alpha = 0.3 (the `viscosity_alpha` override) and waiting 2.5 s (about 110 sound crossings of
+// the column, 4810 steps of the CFL dt), then three samples 0.25 s apart must all pass.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "core/metrics.hpp"
+#include "core/reference_solver.hpp"
+#include "tests/support.hpp"
+
+namespace sph {
+namespace {
+
+struct Sample {
+  double time = 0.0;
+  double top = 0.0;             // highest particle
+  int interior = 0;             // particles at least 2 h below it
+  double mean_dev_pct = 0.0;    // mean |rho / rho0 - 1| over them
+  double max_dev_pct = 0.0;
+  double slope = 0.0;           // -dp/dy of the layer means, in units of rho0 g
+  double fit_residual = 0.0;    // RMS residual of the linear fit over its largest value
+  double physical_error = 0.0;  // RMS(p - rho0 g (H - y)) / (rho0 g H) over the layers
+};
+
+Sample measure(const Scene& scene, const ParticleState& s, double time) {
+  const SimParams& p = scene.config.params();
+  const double g = -p.gravity.y;
+  Sample out;
+  out.time = time;
+  out.top = p.box.min.y;
+  for (const auto& x : s.position) out.top = std::max(out.top, x.y);
+  const auto rho = density_at_positions(scene.config, s);
+  double sum = 0.0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (s.position[i].y > out.top - 2.0 * p.h) continue;
+    const double dev = std::abs(rho[i] / p.rest_density - 1.0) * 100.0;
+    sum += dev;
+    out.max_dev_pct = std::max(out.max_dev_pct, dev);
+    ++out.interior;
+  }
+  out.mean_dev_pct = sum / out.interior;
+
+  // Pressure by horizontal layers of height h (the mean removes the particle-scale noise),
+  // from h above the floor (below that the floor truncates the kernel: there are no boundary
+  // particles) up to 2 h below the surface.
+  const double surface = out.top + 0.5 * scene.spacing;  // a particle stands for a dx-high cell
+  const int layers = static_cast<int>((out.top - 2.0 * p.h - p.box.min.y) / p.h);
+  std::vector<double> y(static_cast<std::size_t>(layers)), mean(y.size(), 0.0);
+  std::vector<int> count(y.size(), 0);
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const int l = static_cast<int>((s.position[i].y - p.box.min.y) / p.h);
+    if (l < 1 || l >= layers) continue;
+    mean[static_cast<std::size_t>(l)] += s.pressure[i];
+    ++count[static_cast<std::size_t>(l)];
+  }
+  double sy = 0, sp = 0, syy = 0, syp = 0, physical2 = 0;
+  int used = 0;
+  for (std::size_t l = 0; l < y.size(); ++l) {
+    if (count[l] == 0) continue;
+    y[l] = p.box.min.y + (static_cast<double>(l) + 0.5) * p.h;
+    mean[l] /= count[l];
+    sy += y[l], sp += mean[l], syy += y[l] * y[l], syp += y[l] * mean[l];
+    const double exact = p.rest_density * g * (surface - y[l]);
+    physical2 += (mean[l] - exact) * (mean[l] - exact);
+    ++used;
+  }
+  const double slope = (used * syp - sy * sp) / (used * syy - sy * sy);
+  const double intercept = (sp - slope * sy) / used;
+  double residual2 = 0.0, largest = 0.0;
+  for (std::size_t l = 0; l < y.size(); ++l) {
+    if (count[l] == 0) continue;
+    const double r = mean[l] - (intercept + slope * y[l]);
+    residual2 += r * r;
+    largest = std::max(largest, std::abs(mean[l]));
+  }
+  const double depth = surface - p.box.min.y;
+  out.slope = -slope / (p.rest_density * g);
+  out.fit_residual = std::sqrt(residual2 / used) / largest;
+  out.physical_error = std::sqrt(physical2 / used) / (p.rest_density * g * depth);
+  return out;
+}
+
+TEST(HydrostaticColumn, SettlesWithinOnePercentOfRestDensity) {
+  const Scene scene = test::scene("hydrostatic", Preset::physical, 800,
+                                  {{"viscosity_alpha", 0.3}, {"neighbor", "grid"}});
+  const SimParams& p = scene.config.params();
+  ASSERT_EQ(scene.spacing, 0.05);
+  ReferenceSolver solver(scene.config, scene.initial);
+  std::int64_t step = 0;
+  auto run_until = [&](double t) {
+    while (static_cast<double>(step) * p.dt < t) {
+      solver.step();
+      ++step;
+    }
+  };
+  for (double t : {2.5, 2.75, 3.0}) {
+    run_until(t);
+    const Sample m = measure(scene, solver.state(), static_cast<double>(step) * p.dt);
+    std::printf("[ measured ] hydrostatic N=800 t=%.3f s (step %lld): %d interior particles, mean density "
+                "deviation %.3f %% (max %.3f %%), pressure slope %.3f rho0 g (linear-fit residual %.3f), "
+                "RMS(p - rho0 g (H - y)) = %.3f rho0 g H\n",
+                m.time, static_cast<long long>(step), m.interior, m.mean_dev_pct, m.max_dev_pct, m.slope,
+                m.fit_residual, m.physical_error);
+    SCOPED_TRACE(testing::Message() << "t = " << m.time);
+    EXPECT_GT(m.interior, 500);  // the interior is most of the column
+    EXPECT_LT(m.mean_dev_pct, 1.0);
+    // Pressure is a linear function of depth...
+    EXPECT_LT(m.fit_residual, 0.05);
+    // ...at more than twice the physical rate. The pressure force is Mueller's symmetric form
+    // -sum_j m (p_i + p_j) / (2 rho_j) grad W_ij (the paper's, shared with the GPU kernels). In
+    // the bulk sum_j (m / rho_j) grad W_ij vanishes, so the force is -(1/2) sum_j (m / rho_j)
+    // p_j grad W_ij: half the SPH pressure gradient. That gradient sum itself returns M times
+    // the continuum gradient, M its discrete first moment: 0.886 on the initial square lattice
+    // with h = 2 dx (the lattice sum below), less once the particles rearrange. Equilibrium with
+    // gravity thus needs dp/dy = -(2 / M) rho0 g (2.26 rho0 g or more), not -rho0 g: pressures
+    // are well above p = rho0 g (H - y), as the printed RMS error shows (measured slope 2.5 to
+    // 2.6). A known defect of the physical preset, reported with issue 2's tests; a consistent
+    // pressure force must change this bound to about 1.
+    EXPECT_GT(m.slope, 1.8);
+    EXPECT_LT(m.slope, 3.0);
+  }
+}
+
+// The lattice factor used above: sum_j (y_j - y_i)^2 |grad W|(r) / r over a square lattice of
+// spacing dx with h = 2 dx (the spiky gradient normalised in 2D) is the yy component of the
+// gradient sum's first moment; the continuum integral is exactly 1.
+TEST(HydrostaticColumn, LatticeGradientMomentIsPointEightEightSix) {
+  const double dx = 0.05, h = 2.0 * dx;
+  const KernelConstants k = kernel_constants(KernelNormalization::dimension, 2, h);
+  double moment = 0.0;
+  for (int i = -3; i <= 3; ++i)
+    for (int j = -3; j <= 3; ++j) {
+      const double x = i * dx, y = j * dx, r = std::hypot(x, y);
+      if (r > 0.0 && r < h) moment += dx * dx * y * y * k.spiky_grad * (h - r) * (h - r) / r;
+    }
+  EXPECT_NEAR(moment, 0.886, 0.001);
+}
+
+}  // namespace
+}  // namespace sph

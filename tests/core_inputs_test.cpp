@@ -1,0 +1,415 @@
+// Every bad input is rejected with an InvalidInput whose message names the problem: SimConfig,
+// build_scene, parameter overrides and scene JSON. And scene JSON round-trips.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "core/error.hpp"
+#include "core/scene.hpp"
+#include "core/sim_config.hpp"
+
+namespace sph {
+namespace {
+
+using nlohmann::json;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Runs f, which must throw InvalidInput (exit code 2) with `fragment` in its message.
+template <class F>
+void expect_invalid(F&& f, const std::string& fragment) {
+  try {
+    f();
+    ADD_FAILURE() << "accepted; expected an error containing \"" << fragment << "\"";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos)
+        << "message \"" << e.what() << "\" lacks \"" << fragment << "\"";
+    EXPECT_EQ(e.exit_code(), 2);
+    EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << "one line: " << e.what();
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "threw something other than InvalidInput: " << e.what();
+  }
+}
+
+// ---- SimConfig ---------------------------------------------------------------------------
+
+SimParams valid_params() {
+  SimParams p;
+  p.dimension = 2;
+  p.particles = 100;
+  p.h = 0.02;
+  p.mass = 0.02;
+  p.rest_density = 1000;
+  p.stiffness = 2000;
+  p.viscosity = 3000;
+  p.gravity = {0, -9.81, 0};
+  p.dt = 1e-4;
+  p.box = {{-1, -1, 0}, {1, 1, 0}};
+  p.wall_damping = 0.3;
+  return p;
+}
+
+TEST(SimConfigValidation, AcceptsAValidConfiguration) { EXPECT_NO_THROW(SimConfig{valid_params()}); }
+
+TEST(SimConfigValidation, RejectsEachBadValueNamingIt) {
+  struct Case {
+    const char* fragment;
+    void (*change)(SimParams&);
+  };
+  const Case cases[] = {
+      {"dimension must be 2 or 3 (got 4)", [](SimParams& p) { p.dimension = 4; }},
+      {"particle count must be positive (got 0)", [](SimParams& p) { p.particles = 0; }},
+      {"particle count must be positive (got -5)", [](SimParams& p) { p.particles = -5; }},
+      {"exceeds the limit of 134217728", [](SimParams& p) { p.particles = kMaxParticles + 1; }},
+      {"smoothing length h must be positive (got 0)", [](SimParams& p) { p.h = 0; }},
+      {"smoothing length h must be positive (got -0.1)", [](SimParams& p) { p.h = -0.1; }},
+      {"smoothing length h must be finite", [](SimParams& p) { p.h = kNaN; }},
+      {"smoothing length h must be finite", [](SimParams& p) { p.h = kInf; }},
+      {"particle mass must be positive", [](SimParams& p) { p.mass = 0; }},
+      {"particle mass must be finite", [](SimParams& p) { p.mass = kNaN; }},
+      {"rest density must be positive", [](SimParams& p) { p.rest_density = -1000; }},
+      {"rest density must be finite", [](SimParams& p) { p.rest_density = kInf; }},
+      {"time step dt must be positive", [](SimParams& p) { p.dt = 0; }},
+      {"time step dt must be finite", [](SimParams& p) { p.dt = kNaN; }},
+      {"stiffness must not be negative", [](SimParams& p) { p.stiffness = -1; }},
+      {"stiffness must be finite", [](SimParams& p) { p.stiffness = kNaN; }},
+      {"viscosity must not be negative", [](SimParams& p) { p.viscosity = -1; }},
+      {"viscosity must be finite", [](SimParams& p) { p.viscosity = kInf; }},
+      {"wall damping must not be negative", [](SimParams& p) { p.wall_damping = -0.1; }},
+      {"wall damping above 1 adds energy", [](SimParams& p) { p.wall_damping = 1.5; }},
+      {"wall damping above 1 adds energy", [](SimParams& p) {
+         p.wall_damping = 1.5;
+         p.wall_model = WallModel::clamp_all;
+       }},
+      {"gravity must be finite", [](SimParams& p) { p.gravity.y = kNaN; }},
+      {"box minimum must be finite", [](SimParams& p) { p.box.min.x = -kInf; }},
+      {"box maximum must be finite", [](SimParams& p) { p.box.max.y = kNaN; }},
+      {"box must have max > min on every axis (axis x", [](SimParams& p) { p.box.max.x = p.box.min.x; }},
+      {"box must have max > min on every axis (axis y", [](SimParams& p) { p.box.max.y = -2; }},
+      {"box must have max > min on every axis (axis z", [](SimParams& p) {
+         p.dimension = 3;
+         p.box.min.z = 1;
+         p.box.max.z = 1;
+       }},
+      {"gravity has a z component in a 2D scene", [](SimParams& p) { p.gravity.z = -1; }},
+      {"work-group size must be a power of two (got 0)", [](SimParams& p) { p.workgroup_size = 0; }},
+      {"work-group size must be a power of two (got 96)", [](SimParams& p) { p.workgroup_size = 96; }},
+      {"unknown wall model (value 7)", [](SimParams& p) { p.wall_model = static_cast<WallModel>(7); }},
+      {"unknown kernel normalisation (value 9)", [](SimParams& p) { p.kernels = static_cast<KernelNormalization>(9); }},
+      {"unknown neighbour mode (value 8)", [](SimParams& p) { p.neighbor_mode = static_cast<NeighborMode>(8); }},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.fragment);
+    SimParams p = valid_params();
+    c.change(p);
+    expect_invalid([&] { SimConfig config(p); }, c.fragment);
+  }
+  // A 3D box ignores nothing: z counts; a 2D one ignores z entirely.
+  SimParams flat = valid_params();
+  flat.box.min.z = flat.box.max.z = 5;
+  EXPECT_NO_THROW(SimConfig{flat});
+  for (std::uint32_t wg : {1u, 64u, 1024u}) {
+    SimParams p = valid_params();
+    p.workgroup_size = wg;
+    EXPECT_NO_THROW(SimConfig{p}) << wg;
+  }
+}
+
+TEST(SimConfigValidation, NamesParseErrorsWithTheKnownValues) {
+  expect_invalid([] { parse_wall_model("bounce"); }, "unknown wall model 'bounce' (known: paper_one_wall, clamp_all)");
+  expect_invalid([] { parse_kernel_normalization("x"); }, "unknown kernel normalisation 'x' (known: mueller_3d, dimension)");
+  expect_invalid([] { parse_neighbor_mode("tree"); }, "unknown neighbour mode 'tree' (known: brute, brute_tiled, grid, auto)");
+  expect_invalid([] { parse_preset("fast"); }, "unknown preset 'fast' (known: paper, physical)");
+  expect_invalid([] { find_builtin_scene("lake"); }, "unknown scene 'lake' (known: dam_break, cube_drop");
+}
+
+// ---- build_scene -----------------------------------------------------------------------------
+
+SceneSpec explicit_scene() {
+  SceneSpec s;
+  s.name = "three";
+  s.box = {{-1, -1, 0}, {1, 1, 0}};
+  s.spacing = 0.01;
+  s.particles = {{{0, 0, 0}, {}}, {{0.01, 0, 0}, {}}, {{0, 0.01, 0}, {}}};
+  return s;
+}
+
+TEST(BuildSceneValidation, RejectsBadCountsAndPlacements) {
+  const SceneSpec& dam = find_builtin_scene("dam_break");
+  expect_invalid([&] { build_scene(dam, Preset::paper, 0); }, "particle count must be positive (got 0)");
+  expect_invalid([&] { build_scene(dam, Preset::paper, -3); }, "particle count must be positive (got -3)");
+  expect_invalid([&] { build_scene(dam, Preset::paper, kMaxParticles + 1); }, "exceeds the limit of 134217728");
+
+  // Explicit lists: the count is the list's.
+  const SceneSpec three = explicit_scene();
+  EXPECT_EQ(build_scene(three, Preset::paper, std::nullopt).initial.size(), 3u);
+  EXPECT_EQ(build_scene(three, Preset::paper, 3).initial.size(), 3u);
+  expect_invalid([&] { build_scene(three, Preset::paper, 5); },
+                 "is a fixed list of 3 particles; a particle count of 5 does not apply");
+
+  SceneSpec outside = three;
+  outside.particles[1].position = {1.5, 0, 0};
+  expect_invalid([&] { build_scene(outside, Preset::paper, std::nullopt); },
+                 "particle 1 at x = 1.5 lies outside the box [-1, 1]");
+  outside.particles[1].position = {0, -1.25, 0};
+  expect_invalid([&] { build_scene(outside, Preset::paper, std::nullopt); },
+                 "particle 1 at y = -1.25 lies outside the box [-1, 1]");
+
+  SceneSpec block_outside = find_builtin_scene("dam_break");
+  block_outside.blocks[0].max.x = 1.5;
+  expect_invalid([&] { build_scene(block_outside, Preset::paper, 1000); }, "lies outside the box");
+
+  SceneSpec mixed = find_builtin_scene("dam_break");
+  mixed.particles = three.particles;
+  EXPECT_EQ(build_scene(mixed, Preset::paper, 1000).initial.size(), 1000u);
+  expect_invalid([&] { build_scene(mixed, Preset::paper, 3); }, "has 3 explicit particles; the particle count must exceed that");
+
+  SceneSpec fixed = find_builtin_scene("dam_break");
+  fixed.spacing = 0.1;  // 10 x 20 lattice sites
+  EXPECT_EQ(build_scene(fixed, Preset::paper, 200).initial.size(), 200u);
+  expect_invalid([&] { build_scene(fixed, Preset::paper, 201); }, "holds 200 lattice particles at spacing 0.1, fewer than the 201");
+
+  SceneSpec no_scale = three;
+  no_scale.spacing.reset();
+  expect_invalid([&] { build_scene(no_scale, Preset::paper, std::nullopt); }, "gives neither 'spacing' nor an 'h' override");
+  EXPECT_EQ(build_scene(no_scale, Preset::paper, std::nullopt, {{"h", 0.02}}).config->h, static_cast<double>(0.02f));
+  expect_invalid([&] { build_scene(no_scale, Preset::paper, std::nullopt, {{"h", "wide"}}); },
+                 "override 'h' must be a positive number (got \"wide\")");
+  expect_invalid([&] { build_scene(no_scale, Preset::paper, std::nullopt, {{"h", -1.0}}); },
+                 "override 'h' must be a positive number (got -1");
+
+  expect_invalid([&] { build_scene(find_builtin_scene("dam_break_3d"), Preset::paper, 1000); },
+                 "the paper preset is 2D; use --preset physical for 3D scenes");
+}
+
+// ---- overrides -------------------------------------------------------------------------------
+
+TEST(OverrideValidation, ParseOverrideRejectsUnknownKeysAndMalformedAssignments) {
+  Overrides o;
+  expect_invalid([&] { parse_override("colour=red", o); }, "unknown parameter 'colour' (see `sph scenes`");
+  expect_invalid([&] { parse_override("dt", o); }, "expected key=value, got 'dt'");
+  expect_invalid([&] { parse_override("=1", o); }, "expected key=value, got '=1'");
+  EXPECT_TRUE(o.empty());
+  parse_override("dt=2e-5", o);
+  parse_override("wall_model=clamp_all", o);  // a bare name
+  parse_override("clamp_pressure=false", o);
+  parse_override("gravity=[0,-1]", o);
+  EXPECT_EQ(o.at("dt"), json(2e-5));
+  EXPECT_EQ(o.at("wall_model"), json("clamp_all"));
+  EXPECT_EQ(o.at("clamp_pressure"), json(false));
+  EXPECT_EQ(o.at("gravity"), json::array({0, -1}));
+}
+
+TEST(OverrideValidation, WrongTypesAndNonFiniteValuesAreRejectedNamingTheKey) {
+  const SceneSpec& dam = find_builtin_scene("dam_break");
+  auto build = [&](const char* assignment) {
+    Overrides o;
+    parse_override(assignment, o);
+    return build_scene(dam, Preset::physical, 500, o);
+  };
+  expect_invalid([&] { build("dt=abc"); }, "override 'dt' must be a number (got \"abc\")");
+  expect_invalid([&] { build("dt=nan"); }, "override 'dt' must be a number (got \"nan\")");
+  expect_invalid([&] { build("stiffness=1e999"); }, "override 'stiffness' must be a number");
+  expect_invalid([&] { build("mass=true"); }, "override 'mass' must be a number (got true)");
+  expect_invalid([&] { build("clamp_pressure=1"); }, "override 'clamp_pressure' must be true or false (got 1)");
+  expect_invalid([&] { build("wall_model=3"); }, "override 'wall_model' must be a name (got 3)");
+  expect_invalid([&] { build("wall_model=bounce"); }, "unknown wall model 'bounce'");
+  expect_invalid([&] { build("kernels=cubic"); }, "unknown kernel normalisation 'cubic'");
+  expect_invalid([&] { build("neighbor=tree"); }, "unknown neighbour mode 'tree'");
+  expect_invalid([&] { build("gravity=[0,-1,0]"); }, "override 'gravity' must be a number (downwards) or 2 numbers");
+  expect_invalid([&] { build("gravity=[\"a\",1]"); }, "override 'gravity' must hold finite numbers (got [\"a\",1])");
+  expect_invalid([&] { build("workgroup_size=-4"); }, "work-group size must be a positive integer (got -4)");
+  expect_invalid([&] { build("workgroup_size=2.5"); }, "work-group size must be a positive integer (got 2.5)");
+  expect_invalid([&] { build("workgroup_size=96"); }, "work-group size must be a power of two (got 96)");
+  expect_invalid([&] { build("h_factor=0"); }, "smoothing length h must be positive (got 0)");
+  expect_invalid([&] { build("mass=-1"); }, "particle mass must be positive (got -1)");
+  expect_invalid([&] { build("wall_damping=2"); }, "wall damping above 1");
+  // Values that bypass the text parser (scene files built in code, the benchmark driver).
+  expect_invalid([&] { build_scene(dam, Preset::physical, 500, {{"dt", kNaN}}); }, "override 'dt' must be finite");
+  expect_invalid([&] { build_scene(dam, Preset::physical, 500, {{"cfl", kInf}}); }, "override 'cfl' must be finite");
+  expect_invalid([&] { build_scene(dam, Preset::physical, 500, {{"gravity", json::array({kNaN, 1.0})}}); },
+                 "override 'gravity' must hold finite numbers");
+  expect_invalid([&] { build_scene(dam, Preset::physical, 500, {{"gravity", kInf}}); },
+                 "override 'gravity' must hold finite numbers");
+  // Accepted values do take effect.
+  EXPECT_EQ(build("dt=2e-5").config->dt, static_cast<double>(2e-5f));
+  EXPECT_EQ(build("gravity=[0,-1]").config->gravity, glm::dvec3(0, -1, 0));
+  EXPECT_EQ(build("gravity=3").config->gravity, glm::dvec3(0, -3, 0));
+}
+
+// ---- scene JSON --------------------------------------------------------------------------
+
+json valid_scene_json() {
+  return json::parse(R"({
+    "name": "pool", "dimension": 2,
+    "box": {"min": [0, 0], "max": [2, 1]},
+    "blocks": [{"min": [0, 0], "max": [1, 0.5], "anchor": ["min", "center"], "velocity": [1, 0]}],
+    "particles": [{"position": [1.5, 0.9], "velocity": [0, -1]}],
+    "overrides": {"viscosity_alpha": 0.2}
+  })");
+}
+
+TEST(SceneJsonValidation, AcceptsAValidScene) { EXPECT_NO_THROW(scene_from_json(valid_scene_json())); }
+
+TEST(SceneJsonValidation, RejectsEachProblemNamingTheField) {
+  struct Case {
+    const char* fragment;
+    void (*change)(json&);
+  };
+  const Case cases[] = {
+      {"expected a JSON object at the top level", [](json& j) { j = json::array(); }},
+      {"scene field 'name': missing", [](json& j) { j.erase("name"); }},
+      {"scene field 'name': expected a non-empty string", [](json& j) { j["name"] = ""; }},
+      {"scene field 'name': expected a non-empty string", [](json& j) { j["name"] = 3; }},
+      {"scene field 'description': expected a string", [](json& j) { j["description"] = 1; }},
+      {"scene field 'dimension': missing", [](json& j) { j.erase("dimension"); }},
+      {"scene field 'dimension': expected 2 or 3, got 4", [](json& j) { j["dimension"] = 4; }},
+      {"scene field 'dimension': expected 2 or 3, got \"2\"", [](json& j) { j["dimension"] = "2"; }},
+      {"scene field 'colour': unknown field", [](json& j) { j["colour"] = "blue"; }},
+      {"scene field 'box': missing", [](json& j) { j.erase("box"); }},
+      {"scene field 'box': expected an object", [](json& j) { j["box"] = json::array({0, 1}); }},
+      {"scene field 'box.min': missing", [](json& j) { j["box"].erase("min"); }},
+      {"scene field 'box.size': unknown field", [](json& j) { j["box"]["size"] = 2; }},
+      {"scene field 'box.min': expected 2 numbers, got [0,0,0]", [](json& j) { j["box"]["min"] = {0, 0, 0}; }},
+      {"scene field 'box.max': expected 2 numbers, got 2", [](json& j) { j["box"]["max"] = 2; }},
+      {"scene field 'box.max[1]': expected a number, got \"1\"", [](json& j) { j["box"]["max"][1] = "1"; }},
+      {"scene field 'box.max[0]': not finite", [](json& j) { j["box"]["max"][0] = kNaN; }},
+      {"scene field 'box.min[1]': not finite", [](json& j) { j["box"]["min"][1] = -kInf; }},
+      {"scene field 'box': max must exceed min on every axis", [](json& j) { j["box"]["max"][0] = 0; }},
+      {"scene field 'default_particles': expected a positive integer, got 0", [](json& j) { j["default_particles"] = 0; }},
+      {"scene field 'default_particles': expected a positive integer, got 2.5", [](json& j) { j["default_particles"] = 2.5; }},
+      {"scene field 'spacing': must be positive", [](json& j) { j["spacing"] = 0; }},
+      {"scene field 'spacing': not finite", [](json& j) { j["spacing"] = kNaN; }},
+      {"scene field 'spacing': expected a number, got \"fine\"", [](json& j) { j["spacing"] = "fine"; }},
+      {"scene field 'blocks': expected an array", [](json& j) { j["blocks"] = json::object(); }},
+      {"scene field 'blocks[0]': expected an object", [](json& j) { j["blocks"][0] = 1; }},
+      {"scene field 'blocks[0].min': missing", [](json& j) { j["blocks"][0].erase("min"); }},
+      {"scene field 'blocks[0].max': expected 2 numbers", [](json& j) { j["blocks"][0]["max"] = {1}; }},
+      {"scene field 'blocks[0].max[1]': not finite", [](json& j) { j["blocks"][0]["max"][1] = kInf; }},
+      {"scene field 'blocks[0]': max must not be below min", [](json& j) { j["blocks"][0]["max"][1] = -1; }},
+      {"scene field 'blocks[0].anchor': expected 2 of", [](json& j) { j["blocks"][0]["anchor"] = {"min"}; }},
+      {"scene field 'blocks[0].anchor[1]': expected \"min\", \"max\" or \"center\", got \"top\"",
+       [](json& j) { j["blocks"][0]["anchor"][1] = "top"; }},
+      {"scene field 'blocks[0].velocity[0]': not finite", [](json& j) { j["blocks"][0]["velocity"][0] = kNaN; }},
+      {"scene field 'blocks[0].veloctiy': unknown field", [](json& j) { j["blocks"][0]["veloctiy"] = {0, 0}; }},
+      {"scene field 'particles': expected an array", [](json& j) { j["particles"] = 5; }},
+      {"scene field 'particles[0]': expected an object", [](json& j) { j["particles"][0] = json::array({1, 2}); }},
+      {"scene field 'particles[0].position': missing", [](json& j) { j["particles"][0].erase("position"); }},
+      {"scene field 'particles[0].position': expected 2 numbers", [](json& j) { j["particles"][0]["position"] = {1, 2, 3}; }},
+      {"scene field 'particles[0].velocity[1]': not finite", [](json& j) { j["particles"][0]["velocity"][1] = kNaN; }},
+      {"scene field 'particles[0].mass': unknown field", [](json& j) { j["particles"][0]["mass"] = 1; }},
+      {"scene field 'blocks': a scene needs at least one block or one explicit particle", [](json& j) {
+         j.erase("blocks");
+         j.erase("particles");
+       }},
+      {"scene field 'overrides': expected an object", [](json& j) { j["overrides"] = json::array(); }},
+      {"scene field 'overrides.colour': unknown parameter", [](json& j) { j["overrides"]["colour"] = 1; }},
+      {"scene field 'overrides.dt': not finite", [](json& j) { j["overrides"]["dt"] = kNaN; }},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.fragment);
+    json j = valid_scene_json();
+    c.change(j);
+    expect_invalid([&] { scene_from_json(j); }, c.fragment);
+  }
+}
+
+// Files: the path is named, JSON syntax errors (a NaN literal, an overflowing number) included.
+class SceneFiles : public ::testing::Test {
+ protected:
+  std::filesystem::path write(const std::string& name, const std::string& text) {
+    const auto path = dir_ / name;
+    std::ofstream(path) << text;
+    return path;
+  }
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("sph-core-inputs-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::filesystem::path dir_;
+};
+
+TEST_F(SceneFiles, ErrorsNameTheFileAndTheProblem) {
+  expect_invalid([&] { load_scene((dir_ / "absent.json").string()); }, "cannot open scene file '");
+  const auto malformed = write("malformed.json", R"({"name": "x", "dimension": 2,)");
+  expect_invalid([&] { load_scene(malformed.string()); }, "malformed.json' is not valid JSON");
+  const auto nan = write("nan.json", R"({"name": "x", "dimension": 2, "box": {"min": [NaN, 0], "max": [1, 1]}})");
+  const std::string no_nan = "(JSON has no NaN or infinity: every value must be a finite number)";
+  expect_invalid([&] { load_scene(nan.string()); }, "nan.json' is not valid JSON: parse error at line 1, column 47");
+  expect_invalid([&] { load_scene(nan.string()); }, no_nan);
+  const auto inf = write("inf.json", "{\"name\": \"x\",\n \"spacing\": -Infinity}");
+  expect_invalid([&] { load_scene(inf.string()); }, "inf.json' is not valid JSON: parse error at line 2, column 14");
+  expect_invalid([&] { load_scene(inf.string()); }, no_nan);
+  const auto huge = write("huge.json", R"({"name": "x", "dimension": 2, "box": {"min": [0, 0], "max": [1e999, 1]}})");
+  expect_invalid([&] { load_scene(huge.string()); },
+                 "huge.json' is not valid JSON: number overflow parsing '1e999' (every number must be finite)");
+  expect_invalid([&] { load_scene(malformed.string()); }, "parse error at line 1");
+  try {
+    load_scene(malformed.string());
+  } catch (const InvalidInput& e) {
+    EXPECT_EQ(std::string(e.what()).find("NaN"), std::string::npos) << "no NaN hint for other errors";
+  }
+  const auto field = write("field.json", R"({"name": "x", "dimension": 2, "box": {"min": [0, 0]}})");
+  expect_invalid([&] { load_scene(field.string()); }, "field.json': scene field 'box.max': missing");
+}
+
+// ---- round trip ----------------------------------------------------------------------------
+
+void expect_round_trip(const SceneSpec& spec) {
+  const json j = scene_to_json(spec);
+  EXPECT_EQ(scene_from_json(j), spec) << j.dump(2);
+  // Through text as well, as a file would hold it.
+  EXPECT_EQ(scene_from_json(json::parse(j.dump(2))), spec);
+}
+
+TEST(SceneJsonRoundTrip, EveryBuiltinScene) {
+  for (const auto& spec : builtin_scenes()) {
+    SCOPED_TRACE(spec.name);
+    expect_round_trip(spec);
+  }
+}
+
+// tests/data/core_mixed_scene.json: two blocks with anchors and a velocity, explicit particles,
+// a fixed spacing and overrides. Its values are checked against the file's text, then it must
+// round-trip and build.
+TEST(SceneJsonRoundTrip, FileWithBlocksParticlesAndOverrides) {
+  const SceneSpec s = load_scene(std::string(SPH_TEST_DATA_DIR) + "/core_mixed_scene.json");
+  EXPECT_EQ(s.name, "mixed");
+  EXPECT_EQ(s.dimension, 2);
+  EXPECT_EQ(s.box.min, glm::dvec3(0, 0, 0));
+  EXPECT_EQ(s.box.max, glm::dvec3(3, 1.5, 0));
+  EXPECT_EQ(s.default_particles, 1200);
+  ASSERT_EQ(s.blocks.size(), 2u);
+  EXPECT_EQ(s.blocks[0].max, glm::dvec3(1, 1, 0));
+  EXPECT_EQ(s.blocks[1].anchor[0], Anchor::max);
+  EXPECT_EQ(s.blocks[1].anchor[1], Anchor::center);
+  EXPECT_EQ(s.blocks[1].velocity, glm::dvec3(-0.5, 0, 0));
+  ASSERT_EQ(s.particles.size(), 3u);
+  EXPECT_EQ(s.particles[2].position, glm::dvec3(1.5, 1.25, 0));
+  EXPECT_EQ(s.particles[2].velocity, glm::dvec3(0, -2, 0));
+  ASSERT_EQ(s.overrides.size(), 3u);
+  EXPECT_EQ(s.overrides.at("viscosity_alpha"), json(0.2));
+  EXPECT_EQ(s.overrides.at("wall_model"), json("clamp_all"));
+  EXPECT_EQ(s.overrides.at("gravity"), json::array({0, -9.81}));
+  EXPECT_FALSE(s.spacing.has_value());
+  expect_round_trip(s);
+
+  const Scene built = build_scene(s, Preset::physical, std::nullopt);
+  EXPECT_EQ(built.initial.size(), 1200u);
+  EXPECT_EQ(built.config->wall_model, WallModel::clamp_all);
+  EXPECT_EQ(built.initial.velocity.back(), glm::dvec3(0, -2, 0));  // explicit particles come last
+  SceneSpec fixed = s;
+  fixed.spacing = 0.05;
+  expect_round_trip(fixed);
+}
+
+}  // namespace
+}  // namespace sph
