@@ -116,7 +116,9 @@ int run(int argc, char** argv) {
   // Checked before anything runs: the output can be written, and the study is valid.
   std::optional<ResultFile> out;
   if (!a.out.empty()) out.emplace(a.out, a.out_format);
-  Study study = plan_study(flags.study, registered_backends(), backends_with_device());
+  // Probing devices starts every API: only when the default backend set is asked for.
+  Study study = plan_study(flags.study, registered_backends(),
+                           flags.study.backends ? std::vector<std::string>{} : backends_with_device());
   const std::size_t planned = study.cases.size();
   study.cases = filter_cases(study.cases, a.filter);
   if (study.cases.empty())

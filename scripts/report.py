@@ -1,0 +1,695 @@
+#!/usr/bin/python3
+"""Tables and plots from sph-bench results (Google Benchmark JSON).
+
+usage: /usr/bin/python3 scripts/report.py RESULTS.json [RESULTS.json ...] --out DIR [--link-prefix P]
+
+Writes into DIR:
+  report.md         Markdown, ready to include verbatim in README: per device, Table I in the
+                    paper's form (our steps/s and fps beside the paper's GTX 1070 fps, with the
+                    Vulkan/OpenGL ratio per row), the Fig. 1 work-group table, GPU time against
+                    CPU overhead per step, the entries that produced no timing, and the sources.
+  particles.png     steps/s against particle count, log-log, every backend, the paper's points.
+  workgroup.png     steps/s against work-group size (the Fig. 1 analogue), the paper's points.
+  cpu_overhead.png  CPU time per step (recording and submission) against particle count.
+
+Files whose backends ran on the same devices and drivers (say a compute-mode and a frame-mode run
+on one machine) are merged into one section; different devices get sections of their own.
+Results from software drivers (lavapipe, llvmpipe, the CPU reference) are labelled
+"CPU (software driver)". Use Debian's interpreter (/usr/bin/python3): it has matplotlib.
+"""
+
+import argparse
+import json
+import math
+import os
+import statistics
+import sys
+import tempfile
+from collections import OrderedDict
+
+# The paper: S. I. Gunadi and P. Yugopuspito, "Real-Time GPU-based SPH Fluid Simulation Using
+# Vulkan and OpenGL Compute Shaders", Universitas Pelita Harapan. Measured on a GTX 1070 with an
+# i5-6600K, Windows 10, NVIDIA driver 390.77, Vulkan SDK 1.0.65.1: frames per second counted over
+# 20 s of wall-clock time, one simulation step and one rendered frame (1000 x 1000, vsync off) per
+# loop iteration, work-group size 128.
+PAPER_SOURCE = ("Gunadi & Yugopuspito, *Real-Time GPU-based SPH Fluid Simulation Using Vulkan and "
+                "OpenGL Compute Shaders*: GTX 1070, i5-6600K, Windows 10, NVIDIA driver 390.77, "
+                "Vulkan SDK 1.0.65.1; fps over 20 s of wall-clock time, one step and one rendered "
+                "frame per loop, vsync off")
+# Table I, frame rates (fps): particles -> (Vulkan, OpenGL).
+PAPER_TABLE_I = OrderedDict([
+    (5000, (486.80, 602.90)),
+    (10000, (271.80, 302.65)),
+    (20000, (115.95, 120.80)),
+    (30000, (59.15, 58.65)),
+    (40000, (39.70, 27.50)),
+    (50000, (35.75, 20.80)),
+    (60000, (28.40, 15.25)),
+])
+PAPER_TABLE_I_WORKGROUP = 128
+# Fig. 1, work-group size -> frame rate (fps), OpenGL, 20000 particles (read from the figure).
+PAPER_FIG_1 = OrderedDict([(16, 52.0), (32, 76.45), (64, 119.8), (128, 121.3), (256, 112.1),
+                           (512, 110.65), (1024, 83.4)])
+PAPER_FIG_1_PARTICLES = 20000
+
+BACKEND_ORDER = ["vulkan", "opengl", "cpu"]
+BACKEND_TITLE = {"vulkan": "Vulkan", "opengl": "OpenGL", "cpu": "CPU reference"}
+BACKEND_COLOR = {"vulkan": "tab:red", "opengl": "tab:blue", "cpu": "tab:green"}
+GROUP_MARKERS = ["o", "s", "^", "D", "v", "P"]
+SOFTWARE = "CPU (software driver)"
+
+
+class ReportError(Exception):
+    """A result file that cannot be read: one line for the user."""
+
+
+def title(backend):
+    return BACKEND_TITLE.get(backend, backend)
+
+
+def backend_rank(backend):
+    return (BACKEND_ORDER.index(backend) if backend in BACKEND_ORDER else len(BACKEND_ORDER), backend)
+
+
+# ---------------------------------------------------------------------------------------------
+# Reading results
+
+def parse_name(name):
+    """backend/scene/neighbour/n:N/wg:W/mode:M -> dict, or None for a name of another form."""
+    parts = name.split("/")
+    if parts and parts[-1] == "manual_time":  # Google Benchmark's suffix, if another tool kept it
+        parts = parts[:-1]
+    if len(parts) != 6:
+        return None
+    fields = {"backend": parts[0], "scene": parts[1], "neighbour": parts[2]}
+    for part, key in zip(parts[3:], ("n", "wg", "mode")):
+        k, sep, v = part.partition(":")
+        if k != key or not sep or not v:
+            return None
+        fields[key] = v
+    try:
+        fields["n"] = int(fields["n"])
+        fields["wg"] = int(fields["wg"])
+    except ValueError:
+        return None
+    return fields
+
+
+COUNTERS = ["steps_per_s", "frames_per_s", "gpu_ms_per_step", "cpu_us_per_step", "wall_ms_per_step",
+            "particle_updates_per_s", "batch_steps"]
+
+
+class Case:
+    """One benchmark name in one file: its repetitions, aggregates and errors."""
+
+    def __init__(self, fields):
+        self.fields = fields
+        self.iterations = []
+        self.aggregates = {}
+        self.errors = []
+        self.label = ""
+
+    def value(self):
+        """The counters of this case (the median over repetitions), or None after any error:
+        an unstable or failed repetition makes the whole case invalid, never a timing."""
+        if self.errors or not (self.iterations or "median" in self.aggregates):
+            return None
+        if "median" in self.aggregates:
+            source = [self.aggregates["median"]]
+        else:
+            source = self.iterations
+        out = {}
+        for c in COUNTERS:
+            values = [b[c] for b in source if isinstance(b.get(c), (int, float))]
+            if values:
+                out[c] = statistics.median(values)
+        out["repetitions"] = max(1, len(self.iterations))
+        return out
+
+
+def load_results(path):
+    try:
+        with open(path, encoding="utf-8") as f:
+            doc = json.load(f)
+    except OSError as e:
+        raise ReportError(f"cannot read '{path}': {e.strerror}")
+    except json.JSONDecodeError as e:
+        raise ReportError(f"'{path}' is not JSON ({e.msg} at line {e.lineno})")
+    if not isinstance(doc, dict) or not isinstance(doc.get("benchmarks"), list):
+        raise ReportError(f"'{path}' is not a Google Benchmark JSON file (no \"benchmarks\" list)")
+    context = doc.get("context", {})
+    cases = OrderedDict()
+    skipped = 0
+    for b in doc["benchmarks"]:
+        name = b.get("run_name", b.get("name", ""))
+        fields = parse_name(name)
+        if fields is None:
+            skipped += 1
+            continue
+        case = cases.setdefault(name if not name.endswith("/manual_time") else name[:-len("/manual_time")],
+                                Case(fields))
+        if b.get("label"):
+            case.label = b["label"]
+        if b.get("error_occurred"):
+            case.errors.append(b.get("error_message", "error"))
+        elif b.get("run_type") == "aggregate":
+            case.aggregates[b.get("aggregate_name", "")] = b
+        else:
+            case.iterations.append(b)
+    if not cases:
+        raise ReportError(f"'{path}' holds no sph-bench results (names backend/scene/neighbour/n:N/wg:W/mode:M)")
+    if skipped:
+        print(f"report.py: {path}: skipped {skipped} entries with other names", file=sys.stderr)
+    backends = sorted({c.fields["backend"] for c in cases.values()}, key=backend_rank)
+    return {"path": path, "context": context, "cases": cases, "backends": backends}
+
+
+def device_of(context, backend):
+    get = lambda key, default="?": context.get(f"{backend}.{key}", default)
+    return {
+        "api": get("api", backend),
+        "api_version": get("api_version"),
+        "device": get("device"),
+        "driver": get("driver"),
+        "software": get("software", "false") == "true",
+    }
+
+
+class Group:
+    """Result files whose backends ran on the same devices and drivers."""
+
+    def __init__(self, devices):
+        self.devices = devices  # backend -> device dict
+        self.files = []
+        self.cases = OrderedDict()  # name -> [Case, ...] (one per file)
+
+    @property
+    def software(self):
+        return all(d["software"] for d in self.devices.values())
+
+    def title(self):
+        names = []
+        for b in sorted(self.devices, key=backend_rank):
+            if b == "cpu" and len(self.devices) > 1:
+                continue  # the CPU reference runs beside a GPU: name the GPU
+            if self.devices[b]["device"] not in names:
+                names.append(self.devices[b]["device"])
+        text = " / ".join(names)
+        return f"{SOFTWARE}: {text}" if self.software else text
+
+    def short_title(self):
+        text = self.title()
+        return text if len(text) <= 48 else text[:45] + "..."
+
+    def backends(self):
+        return sorted(self.devices, key=backend_rank)
+
+    def value(self, backend, scene, neighbour, n, wg, mode):
+        """(counters, None), (None, error message) or (None, None) when not measured."""
+        name = f"{backend}/{scene}/{neighbour}/n:{n}/wg:{wg}/mode:{mode}"
+        cases = self.cases.get(name, [])
+        values = [c.value() for c in cases]
+        valid = [v for v in values if v is not None]
+        if valid:  # another file may have measured what one could not
+            return {k: statistics.median([v[k] for v in valid if k in v])
+                    for k in valid[0]}, None
+        for c in cases:
+            if c.errors:
+                return None, c.errors[0]
+        return None, None
+
+    def labels(self, backend, mode):
+        out = []
+        for cases in self.cases.values():
+            for c in cases:
+                if c.fields["backend"] == backend and c.fields["mode"] == mode and c.label and not c.errors:
+                    timing = c.label.split()[0].partition(":")[2]
+                    if timing and timing not in out:
+                        out.append(timing)
+        return out
+
+
+def group_results(results):
+    groups = OrderedDict()
+    for r in results:
+        devices = {b: device_of(r["context"], b) for b in r["backends"]}
+        key = tuple(sorted((b, d["device"], d["driver"], d["api_version"]) for b, d in devices.items()))
+        group = groups.setdefault(key, Group(devices))
+        group.files.append(r)
+        for name, case in r["cases"].items():
+            group.cases.setdefault(name, []).append(case)
+    return list(groups.values())
+
+
+def studies(group):
+    """(scene, neighbour) pairs measured in this group, in first-seen order."""
+    out = []
+    for cases in group.cases.values():
+        f = cases[0].fields
+        if (f["scene"], f["neighbour"]) not in out:
+            out.append((f["scene"], f["neighbour"]))
+    return out
+
+
+def points(group, scene, neighbour):
+    pts = set()
+    for cases in group.cases.values():
+        f = cases[0].fields
+        if f["scene"] == scene and f["neighbour"] == neighbour:
+            pts.add((f["n"], f["wg"]))
+    return pts
+
+
+def particle_sweep_workgroup(pts):
+    """The work-group size of the particle-count table: the paper's 128 when measured at two or
+    more counts, else the size measured at the most counts."""
+    by_wg = {}
+    for n, wg in pts:
+        by_wg.setdefault(wg, set()).add(n)
+    if not by_wg:
+        return None
+    if len(by_wg.get(PAPER_TABLE_I_WORKGROUP, ())) >= 2:
+        return PAPER_TABLE_I_WORKGROUP
+    return max(sorted(by_wg), key=lambda wg: (len(by_wg[wg]), wg == PAPER_TABLE_I_WORKGROUP))
+
+
+def workgroup_sweep_counts(pts):
+    by_n = {}
+    for n, wg in pts:
+        by_n.setdefault(n, set()).add(wg)
+    return sorted(n for n, wgs in by_n.items() if len(wgs) >= 2)
+
+
+def modes_measured(group, backend):
+    """The modes with at least one valid timing for `backend` (the rest only has error entries,
+    listed under "Entries without a timing")."""
+    return [m for m in ("compute", "frame")
+            if any(cs[0].fields["backend"] == backend and cs[0].fields["mode"] == m
+                   and any(c.value() is not None for c in cs) for cs in group.cases.values())]
+
+
+# ---------------------------------------------------------------------------------------------
+# Formatting
+
+def sig(v, digits=3):
+    """3 significant digits, thousands separated: 0.0123, 1.23, 123, 12,345."""
+    if v == 0 or not math.isfinite(v):
+        return "0" if v == 0 else str(v)
+    decimals = digits - 1 - int(math.floor(math.log10(abs(v))))
+    if decimals <= 0:
+        return f"{round(v):,.0f}"
+    return f"{v:,.{decimals}f}"
+
+
+def ratio(a, b):
+    return f"{a / b:.2f}" if a and b else "—"
+
+
+def table(header, rows):
+    lines = ["| " + " | ".join(header) + " |", "| " + " | ".join("---" for _ in header) + " |"]
+    lines += ["| " + " | ".join(r) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def cell(group, backend, scene, neighbour, n, wg, mode, counter, fmt=sig):
+    v, err = group.value(backend, scene, neighbour, n, wg, mode)
+    if err:
+        return "error", None
+    if v is None or counter not in v:
+        return "—", None
+    return fmt(v[counter]), v[counter]
+
+
+# ---------------------------------------------------------------------------------------------
+# The report
+
+def preset_of(group):
+    presets = {r["context"].get("preset", "?") for r in group.files}
+    return presets.pop() if len(presets) == 1 else "/".join(sorted(presets))
+
+
+def table_one(group, scene, neighbour, pts):
+    wg = particle_sweep_workgroup(pts)
+    counts = sorted({n for n, w in pts if w == wg})
+    backends = group.backends()
+    paper = preset_of(group) == "paper" and any(n in PAPER_TABLE_I for n in counts)
+    compute = [b for b in backends if "compute" in modes_measured(group, b)]
+    frame = [b for b in backends if "frame" in modes_measured(group, b)]
+    pair = lambda bs: "vulkan" in bs and "opengl" in bs
+    header = ["particles"]
+    if paper:
+        header += ["paper Vulkan fps", "paper OpenGL fps", "paper Vulkan/OpenGL"]
+    header += [f"{title(b)} steps/s" for b in compute]
+    if pair(compute):
+        header.append("Vulkan/OpenGL (compute)")
+    header += [f"{title(b)} fps" for b in frame]
+    if pair(frame):
+        header.append("Vulkan/OpenGL (frame)")
+    rows = []
+    for n in counts:
+        row = [f"{n:,}"]
+        if paper:
+            pv = PAPER_TABLE_I.get(n)
+            row += [f"{pv[0]:.2f}", f"{pv[1]:.2f}", ratio(*pv)] if pv else ["—", "—", "—"]
+        for mode, bs, counter in (("compute", compute, "steps_per_s"), ("frame", frame, "steps_per_s")):
+            values = {}
+            for b in bs:
+                text, values[b] = cell(group, b, scene, neighbour, n, wg, mode, counter)
+                row.append(text)
+            if pair(bs):
+                row.append(ratio(values.get("vulkan"), values.get("opengl")))
+        rows.append(row)
+    caption = (f"#### Table I: steps per second against particle count ({scene}, {preset_of(group)} preset, "
+               f"{neighbour} neighbour search, work-group size {wg})")
+    notes = ("steps/s: simulation steps per second of GPU time (compute mode); fps: frames per second "
+             "of GPU time, each frame one step and one offscreen draw of the particles (1000 x 1000, "
+             "5-pixel points; frame mode). Ratios above 1: Vulkan faster.")
+    if paper:
+        notes += (" The paper's fps are wall-clock frames (one step and one presented frame, vsync off) "
+                  "on a GTX 1070.")
+    return wg, counts, "\n".join([caption, "", table(header, rows), "", notes])
+
+
+def figure_one(group, scene, neighbour, pts):
+    parts = []
+    backends = group.backends()
+    paper = preset_of(group) == "paper"
+    for n in workgroup_sweep_counts(pts):
+        wgs = sorted({w for m, w in pts if m == n})
+        columns = []  # (backend, mode) measured at two sizes or more at this count
+        for b in backends:
+            for mode in modes_measured(group, b):
+                valid = [w for w in wgs if group.value(b, scene, neighbour, n, w, mode)[0]]
+                if len(valid) >= 2:
+                    columns.append((b, mode))
+        header = ["work-group size"]
+        show_paper = paper and n == PAPER_FIG_1_PARTICLES
+        if show_paper:
+            header.append("paper OpenGL fps")
+        header += [f"{title(b)} {'steps/s' if m == 'compute' else 'fps'}" for b, m in columns]
+        compute_pair = ("vulkan", "compute") in columns and ("opengl", "compute") in columns
+        if compute_pair:
+            header.append("Vulkan/OpenGL (compute)")
+        # The best size per column is set in bold: the optimum on this device.
+        best = {}
+        for b, m in columns:
+            vals = [(group.value(b, scene, neighbour, n, w, m)[0] or {}).get("steps_per_s") for w in wgs]
+            vals = [(v, w) for v, w in zip(vals, wgs) if v]
+            if vals:
+                best[(b, m)] = max(vals)[1]
+        rows = []
+        for w in wgs:
+            row = [str(w)]
+            if show_paper:
+                pv = PAPER_FIG_1.get(w)
+                row.append(f"**{pv:.2f}**" if pv and w == max(PAPER_FIG_1, key=PAPER_FIG_1.get)
+                           else (f"{pv:.2f}" if pv else "—"))
+            values = {}
+            for b, m in columns:
+                text, v = cell(group, b, scene, neighbour, n, w, m, "steps_per_s")
+                values[(b, m)] = v
+                row.append(f"**{text}**" if best.get((b, m)) == w else text)
+            if compute_pair:
+                row.append(ratio(values.get(("vulkan", "compute")), values.get(("opengl", "compute"))))
+            rows.append(row)
+        parts.append("\n".join([
+            f"#### Fig. 1: steps per second against work-group size ({scene}, {preset_of(group)} preset, "
+            f"{neighbour} neighbour search, N = {n:,})", "", table(header, rows), "",
+            "Bold: the fastest size in each column."]))
+    return "\n\n".join(parts)
+
+
+def time_per_step(group, scene, neighbour, wg, counts):
+    parts = []
+    for mode in ("compute", "frame"):
+        bs = [b for b in group.backends() if mode in modes_measured(group, b)]
+        if not bs:
+            continue
+        header = ["particles"]
+        device = "device" if group.software else "GPU"
+        for b in bs:
+            header += [f"{title(b)} {device} ms", f"{title(b)} CPU µs", f"{title(b)} wall ms"]
+        pair = "vulkan" in bs and "opengl" in bs
+        if pair:
+            header.append("GPU time Vulkan/OpenGL")
+        rows = []
+        for n in counts:
+            if not any(group.value(b, scene, neighbour, n, wg, mode)[0] for b in bs):
+                continue  # not measured in this mode (errors are listed below)
+            row = [f"{n:,}"]
+            gpu = {}
+            for b in bs:
+                text, gpu[b] = cell(group, b, scene, neighbour, n, wg, mode, "gpu_ms_per_step")
+                row += [text, cell(group, b, scene, neighbour, n, wg, mode, "cpu_us_per_step")[0],
+                        cell(group, b, scene, neighbour, n, wg, mode, "wall_ms_per_step")[0]]
+            if pair:
+                row.append(ratio(gpu.get("vulkan"), gpu.get("opengl")))
+            rows.append(row)
+        sources = ", ".join(f"{title(b)} {'/'.join(group.labels(b, mode)) or '?'}" for b in bs)
+        parts.append("\n".join([
+            f"#### Time per step, {mode} mode: {device} time against CPU overhead (work-group size {wg})", "",
+            table(header, rows), "",
+            f"{device} ms: device time per step (the benchmark's time); CPU µs: host time spent recording "
+            "and submitting per step (the CPU overhead); wall ms: host wall time per step, waiting "
+            f"included. Timing source: {sources}."]))
+    return "\n\n".join(parts)
+
+
+def errors_section(group):
+    by_message = OrderedDict()
+    for name, cases in group.cases.items():
+        for c in cases:
+            if c.errors:
+                f = c.fields
+                key = (f["backend"], f["mode"], c.errors[0])
+                by_message.setdefault(key, []).append(f"n:{f['n']}/wg:{f['wg']}")
+                break
+    if not by_message:
+        return ""
+    lines = ["#### Entries without a timing", ""]
+    for (backend, mode, message), where in by_message.items():
+        shown = ", ".join(where[:4]) + (f" and {len(where) - 4} more" if len(where) > 4 else "")
+        lines.append(f"- {title(backend)}, {mode} mode ({shown}): {message}")
+    return "\n".join(lines)
+
+
+def devices_section(group):
+    lines = []
+    for b in group.backends():
+        d = group.devices[b]
+        kind = SOFTWARE if d["software"] else "hardware"
+        lines.append(f"- {title(b)}: {d['device']}; driver {d['driver']}; API {d['api_version']}; {kind}")
+    for r in group.files:
+        ctx = r["context"]
+        reps = sorted({c.value()["repetitions"] for c in r["cases"].values() if c.value()})
+        rep_text = (f"median of {reps[-1]} repetitions" if reps and reps[-1] > 1 else "one repetition")
+        lines.append(f"- from `{os.path.basename(r['path'])}`: commit {ctx.get('git_commit', '?')}, "
+                     f"{ctx.get('build_type', '?')} build, {ctx.get('date', '?')[:10]}, study "
+                     f"{ctx.get('study', '?')}, {rep_text}")
+    return "\n".join(lines)
+
+
+def write_report(groups, link_prefix, plots):
+    out = ["<!-- Generated by scripts/report.py from "
+           + ", ".join(os.path.basename(r["path"]) for g in groups for r in g.files)
+           + "; regenerate rather than edit. -->", ""]
+    for g in groups:
+        out += [f"### {g.title()}", "", devices_section(g), ""]
+        for scene, neighbour in studies(g):
+            pts = points(g, scene, neighbour)
+            wg, counts, t1 = table_one(g, scene, neighbour, pts)
+            out += [t1, ""]
+            f1 = figure_one(g, scene, neighbour, pts)
+            if f1:
+                out += [f1, ""]
+            out += [time_per_step(g, scene, neighbour, wg, counts), ""]
+        e = errors_section(g)
+        if e:
+            out += [e, ""]
+    out += ["### Plots", ""]
+    for file, alt in plots:
+        out += [f"![{alt}]({link_prefix}{file})", ""]
+    out += ["Paper figures: " + PAPER_SOURCE + ". Table I and the Fig. 1 values (read from the figure; "
+            "OpenGL, 20,000 particles) are copied into scripts/report.py.", ""]
+    return "\n".join(out)
+
+
+# ---------------------------------------------------------------------------------------------
+# Plots
+
+def plot_series(groups):
+    """(group index, group, backend, mode) for every measured series."""
+    for gi, g in enumerate(groups):
+        for b in g.backends():
+            for mode in modes_measured(g, b):
+                yield gi, g, b, mode
+
+
+def series_style(gi, backend, mode):
+    return dict(color=BACKEND_COLOR.get(backend, "tab:purple"), marker=GROUP_MARKERS[gi % len(GROUP_MARKERS)],
+                linestyle="-" if mode == "compute" else "--", markersize=5, linewidth=1.4)
+
+
+def series_label(g, backend, mode, extra=""):
+    return f"{title(backend)} {mode}{extra} — {g.short_title()}"
+
+
+def readable(path):
+    """mkstemp makes 0600 files; results are for everyone to read."""
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(path, 0o666 & ~umask)
+
+
+def save(fig, path):
+    fd, tmp = tempfile.mkstemp(dir=os.path.dirname(path) or ".", prefix=".report-", suffix=".png")
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=110, bbox_inches="tight", metadata={"Software": None})
+        readable(tmp)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
+def plot_particles(plt, groups, path):
+    fig, ax = plt.subplots(figsize=(8, 5.5))
+    any_data = False
+    for gi, g, b, mode in plot_series(groups):
+        for scene, neighbour in studies(g):
+            pts = points(g, scene, neighbour)
+            wg = particle_sweep_workgroup(pts)
+            xs, ys = [], []
+            for n in sorted({n for n, w in pts if w == wg}):
+                v, _ = g.value(b, scene, neighbour, n, wg, mode)
+                if v and v.get("steps_per_s"):
+                    xs.append(n)
+                    ys.append(v["steps_per_s"])
+            if xs:
+                any_data = True
+                extra = "" if len(studies(g)) == 1 else f", {neighbour}"
+                ax.plot(xs, ys, label=series_label(g, b, mode, extra + f", wg {wg}"), **series_style(gi, b, mode))
+    for i, api in enumerate(("Vulkan", "OpenGL")):
+        ax.plot(list(PAPER_TABLE_I), [v[i] for v in PAPER_TABLE_I.values()], color="black",
+                marker="o" if i == 0 else "s", markerfacecolor="none", linestyle=":", linewidth=1,
+                label=f"paper, GTX 1070, {api} (fps)")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("particles")
+    ax.set_ylabel("steps per second (frame mode: frames per second)")
+    ax.set_title("Steps per second against particle count" + ("" if any_data else " (no sweep measured)"))
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7, loc="best")
+    save(fig, path)
+    plt.close(fig)
+
+
+def plot_workgroups(plt, groups, path):
+    fig, ax = plt.subplots(figsize=(8, 5.5))
+    ys_all = list(PAPER_FIG_1.values())
+    ticks = set(PAPER_FIG_1)
+    for gi, g, b, mode in plot_series(groups):
+        for scene, neighbour in studies(g):
+            pts = points(g, scene, neighbour)
+            for n in workgroup_sweep_counts(pts):
+                xs, ys = [], []
+                for w in sorted({w for m, w in pts if m == n}):
+                    v, _ = g.value(b, scene, neighbour, n, w, mode)
+                    if v and v.get("steps_per_s"):
+                        xs.append(w)
+                        ys.append(v["steps_per_s"])
+                if len(xs) >= 2:  # a single size is no sweep (frame mode at wg 128 only, say)
+                    ys_all += ys
+                    ticks.update(xs)
+                    ax.plot(xs, ys, label=series_label(g, b, mode, f", N {n:,}"), **series_style(gi, b, mode))
+    ax.plot(list(PAPER_FIG_1), list(PAPER_FIG_1.values()), color="black", marker="s", markerfacecolor="none",
+            linestyle=":", linewidth=1, label=f"paper, GTX 1070, OpenGL, N {PAPER_FIG_1_PARTICLES:,} (fps)")
+    ax.set_xscale("log", base=2)
+    ax.set_xticks(sorted(ticks))
+    ax.set_xticklabels([str(t) for t in sorted(ticks)])
+    ax.minorticks_off()
+    if max(ys_all) / max(min(ys_all), 1e-12) > 30:  # devices orders of magnitude apart
+        ax.set_yscale("log")
+    ax.set_xlabel("work-group size")
+    ax.set_ylabel("steps per second (frame mode: frames per second)")
+    ax.set_title("Steps per second against work-group size (Fig. 1)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7, loc="best")
+    save(fig, path)
+    plt.close(fig)
+
+
+def plot_cpu_overhead(plt, groups, path):
+    fig, ax = plt.subplots(figsize=(8, 5.5))
+    for gi, g, b, mode in plot_series(groups):
+        for scene, neighbour in studies(g):
+            pts = points(g, scene, neighbour)
+            wg = particle_sweep_workgroup(pts)
+            xs, ys = [], []
+            for n in sorted({n for n, w in pts if w == wg}):
+                v, _ = g.value(b, scene, neighbour, n, wg, mode)
+                if v and v.get("cpu_us_per_step") is not None:
+                    xs.append(n)
+                    ys.append(max(v["cpu_us_per_step"], 1e-3))
+            if xs:
+                ax.plot(xs, ys, label=series_label(g, b, mode), **series_style(gi, b, mode))
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("particles")
+    ax.set_ylabel("CPU µs per step (recording and submission)")
+    ax.set_title("CPU overhead per step by backend")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7, loc="best")
+    save(fig, path)
+    plt.close(fig)
+
+
+def write_text(path, text):
+    fd, tmp = tempfile.mkstemp(dir=os.path.dirname(path) or ".", prefix=".report-", suffix=".md")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        readable(tmp)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
+def main(argv):
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("results", nargs="+", help="sph-bench result files (Google Benchmark JSON)")
+    parser.add_argument("--out", required=True, help="output folder (created if missing)")
+    parser.add_argument("--link-prefix", default="",
+                        help="prefix of the image links in report.md, e.g. results/ when README includes it")
+    args = parser.parse_args(argv)
+    try:
+        results = [load_results(p) for p in args.results]
+    except ReportError as e:
+        print(f"report.py: error: {e}", file=sys.stderr)
+        return 1
+    try:
+        os.makedirs(args.out, exist_ok=True)
+    except OSError as e:
+        print(f"report.py: error: cannot create '{args.out}': {e.strerror}", file=sys.stderr)
+        return 1
+    groups = group_results(results)
+
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    plots = [("particles.png", "steps per second against particle count"),
+             ("workgroup.png", "steps per second against work-group size"),
+             ("cpu_overhead.png", "CPU overhead per step by backend")]
+    plot_particles(plt, groups, os.path.join(args.out, plots[0][0]))
+    plot_workgroups(plt, groups, os.path.join(args.out, plots[1][0]))
+    plot_cpu_overhead(plt, groups, os.path.join(args.out, plots[2][0]))
+    write_text(os.path.join(args.out, "report.md"), write_report(groups, args.link_prefix, plots))
+    print(f"report.py: wrote report.md and {len(plots)} plots to {args.out}", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

@@ -1,0 +1,260 @@
+#!/usr/bin/python3
+"""Tests of scripts/report.py (run by ctest; also by hand).
+
+  /usr/bin/python3 scripts/test_report.py --data tests/data   # the committed fixtures
+  /usr/bin/python3 scripts/test_report.py --real results.json # a file sph-bench just wrote
+
+The expectations are computed here from the JSON directly, with none of report.py's code: the
+table cells must show exactly those numbers, and the plots must be real PNG images.
+"""
+
+import argparse
+import json
+import os
+import shutil
+import struct
+import subprocess
+import sys
+import tempfile
+import unittest
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPORT = os.path.join(HERE, "report.py")
+PLOTS = ["particles.png", "workgroup.png", "cpu_overhead.png"]
+ARGS = None
+
+
+def run_report(files, out, *extra):
+    return subprocess.run([sys.executable, REPORT, *files, "--out", out, *extra],
+                          capture_output=True, text=True)
+
+
+def tables(markdown):
+    """Every Markdown table as (caption, header, rows); the caption is the last heading above it."""
+    found, caption, lines = [], "", markdown.splitlines()
+    i = 0
+    while i < len(lines):
+        line = lines[i]
+        if line.startswith("#"):
+            caption = line.lstrip("#").strip()
+        if line.startswith("| ") and i + 1 < len(lines) and lines[i + 1].startswith("| ---"):
+            header = [c.strip() for c in line.strip("|").split("|")]
+            rows = []
+            i += 2
+            while i < len(lines) and lines[i].startswith("| "):
+                rows.append([c.strip() for c in lines[i].strip("|").split("|")])
+                i += 1
+            found.append((caption, header, rows))
+            continue
+        i += 1
+    return found
+
+
+def column(table, name):
+    caption, header, rows = table
+    j = header.index(name)
+    return {r[0]: r[j] for r in rows}
+
+
+def png_size(path):
+    with open(path, "rb") as f:
+        head = f.read(24)
+    assert head[:8] == b"\x89PNG\r\n\x1a\n", f"{path} is not a PNG"
+    assert head[12:16] == b"IHDR"
+    return struct.unpack(">II", head[16:24])
+
+
+def steps_per_s(doc, name):
+    """What the table must show for `name`: the median aggregate, else the single repetition;
+    nothing when any repetition failed."""
+    runs = [b for b in doc["benchmarks"] if b.get("run_name") == name]
+    if not runs or any(b.get("error_occurred") for b in runs):
+        return None
+    median = [b for b in runs if b.get("aggregate_name") == "median"]
+    return (median or runs)[0]["steps_per_s"]
+
+
+def shown(v):
+    """The report's format: 3 significant digits, thousands separated."""
+    import math
+    decimals = 2 - int(math.floor(math.log10(abs(v))))
+    return f"{round(v):,.0f}" if decimals <= 0 else f"{v:,.{decimals}f}"
+
+
+class FixtureReport(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.files = sorted(os.path.join(ARGS.data, f) for f in os.listdir(ARGS.data)
+                           if f.startswith("bench_fixture_") and f.endswith(".json"))
+        cls.docs = {os.path.basename(f): json.load(open(f)) for f in cls.files}
+        cls.out = tempfile.mkdtemp(prefix="sph-report-test-")
+        cls.result = run_report(cls.files, cls.out, "--link-prefix", "results/")
+        with open(os.path.join(cls.out, "report.md"), encoding="utf-8") as f:
+            cls.md = f.read()
+        cls.tables = tables(cls.md)
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.out, ignore_errors=True)
+
+    def table(self, starts, section=0):
+        matching = [t for t in self.tables if t[0].startswith(starts)]
+        self.assertGreater(len(matching), section, f"no table '{starts}' #{section} in:\n{self.md}")
+        return matching[section]
+
+    def test_runs_cleanly(self):
+        self.assertEqual(self.result.returncode, 0, self.result.stderr)
+        self.assertEqual(sorted(os.listdir(self.out)), sorted(PLOTS + ["report.md"]), "no temporary files left")
+
+    def test_table_one_has_the_papers_figures_ours_and_the_ratio(self):
+        t = self.table("Table I")
+        doc = self.docs["bench_fixture_gpu_compute.json"]
+        frame = self.docs["bench_fixture_gpu_frame.json"]
+        self.assertIn("work-group size 128", t[0])
+        self.assertEqual(column(t, "paper Vulkan fps")["5,000"], "486.80")
+        self.assertEqual(column(t, "paper OpenGL fps")["20,000"], "120.80")
+        self.assertEqual(column(t, "paper Vulkan/OpenGL")["5,000"], f"{486.80 / 602.90:.2f}")
+        for n in (5000, 20000):
+            vk = steps_per_s(doc, f"vulkan/dam_break/brute/n:{n}/wg:128/mode:compute")
+            gl = steps_per_s(doc, f"opengl/dam_break/brute/n:{n}/wg:128/mode:compute")
+            row = f"{n:,}"
+            self.assertEqual(column(t, "Vulkan steps/s")[row], shown(vk))
+            self.assertEqual(column(t, "OpenGL steps/s")[row], shown(gl))
+            self.assertEqual(column(t, "Vulkan/OpenGL (compute)")[row], f"{vk / gl:.2f}")
+            # Frame mode comes from the other file of the same devices: one section, merged.
+            fvk = steps_per_s(frame, f"vulkan/dam_break/brute/n:{n}/wg:128/mode:frame")
+            fgl = steps_per_s(frame, f"opengl/dam_break/brute/n:{n}/wg:128/mode:frame")
+            self.assertEqual(column(t, "Vulkan fps")[row], shown(fvk))
+            self.assertEqual(column(t, "Vulkan/OpenGL (frame)")[row], f"{fvk / fgl:.2f}")
+
+    def test_repetitions_use_the_median_and_a_failed_repetition_invalidates_the_case(self):
+        t = self.table("Table I")
+        runs = [b for b in self.docs["bench_fixture_gpu_compute.json"]["benchmarks"]
+                if b["run_name"] == "vulkan/dam_break/brute/n:5000/wg:128/mode:compute"]
+        self.assertEqual(len([b for b in runs if b["run_type"] == "iteration"]), 2)
+        self.assertEqual(column(t, "Vulkan steps/s")["5,000"], "2,000")  # the median, not a repetition
+        # OpenGL at 10000: one valid repetition, one unstable: never reported as a timing.
+        self.assertEqual(column(t, "OpenGL steps/s")["10,000"], "error")
+        self.assertEqual(column(t, "Vulkan/OpenGL (compute)")["10,000"], "—")
+        self.assertIn("unstable: 3 particles more than 1 h outside the box", self.md)
+
+    def test_figure_one_marks_the_optimum_and_lists_the_refused_size(self):
+        t = self.table("Fig. 1")
+        self.assertIn("N = 20,000", t[0])
+        vk = column(t, "Vulkan steps/s")
+        self.assertEqual(vk["256"], "**260**")
+        self.assertEqual(vk["128"], "250")
+        self.assertEqual(column(t, "OpenGL steps/s")["128"], "**200**")
+        self.assertEqual(column(t, "OpenGL steps/s")["1024"], "error")
+        self.assertEqual(column(t, "paper OpenGL fps")["128"], "**121.30**")
+        self.assertEqual(column(t, "paper OpenGL fps")["1024"], "83.40")
+        self.assertIn("OpenGL, compute mode (n:20000/wg:1024): work-group size 1024 exceeds this device's limit of 512",
+                      self.md)
+
+    def test_time_per_step_shows_gpu_time_and_cpu_overhead(self):
+        t = self.table("Time per step, compute mode")
+        doc = self.docs["bench_fixture_gpu_compute.json"]
+        b = [x for x in doc["benchmarks"] if x["run_name"] == "opengl/dam_break/brute/n:20000/wg:128/mode:compute"][0]
+        self.assertEqual(column(t, "OpenGL GPU ms")["20,000"], shown(b["gpu_ms_per_step"]))
+        self.assertEqual(column(t, "OpenGL CPU µs")["20,000"], shown(b["cpu_us_per_step"]))
+        self.assertEqual(column(t, "GPU time Vulkan/OpenGL")["20,000"], "0.80")
+
+    def test_devices_are_named_and_software_drivers_labelled_as_cpu(self):
+        self.assertIn("### Fixture GPU 9000 (synthetic)", self.md)
+        self.assertIn("### CPU (software driver): llvmpipe (LLVM 15.0.6, 256 bits)", self.md)
+        self.assertIn("- OpenGL: llvmpipe (LLVM 15.0.6, 256 bits); driver Mesa 22.3.6; API 4.5 (Core Profile) "
+                      "Mesa 22.3.6; CPU (software driver)", self.md)
+        self.assertIn("- Vulkan: Fixture GPU 9000 (synthetic); driver fixture 1.0; API 1.3.0; hardware", self.md)
+        self.assertIn("`bench_fixture_gpu_frame.json`", self.md)
+        software = self.table("Table I", section=1)
+        self.assertEqual(column(software, "OpenGL steps/s")["10,000"], "1.00")
+        self.assertNotIn("Vulkan steps/s", software[1])
+
+    def test_plots_are_images_and_linked_with_the_prefix(self):
+        for p in PLOTS:
+            w, h = png_size(os.path.join(self.out, p))
+            self.assertGreater(w, 300)
+            self.assertGreater(h, 200)
+            self.assertIn(f"](results/{p})", self.md)
+
+    def test_output_is_reproducible(self):
+        out = tempfile.mkdtemp(prefix="sph-report-test-")
+        try:
+            self.assertEqual(run_report(self.files, out, "--link-prefix", "results/").returncode, 0)
+            with open(os.path.join(out, "report.md"), encoding="utf-8") as f:
+                self.assertEqual(f.read(), self.md)
+        finally:
+            shutil.rmtree(out, ignore_errors=True)
+
+    def test_bad_input_is_one_line_and_exit_1(self):
+        out = tempfile.mkdtemp(prefix="sph-report-test-")
+        try:
+            bad = os.path.join(out, "bad.json")
+            with open(bad, "w") as f:
+                f.write("{ not json")
+            for files, expected in (([os.path.join(out, "missing.json")], "cannot read"),
+                                    ([bad], "is not JSON"),
+                                    ([os.path.join(ARGS.data, "core_mixed_scene.json")], "not a Google Benchmark")):
+                r = run_report(files, os.path.join(out, "report"))
+                self.assertEqual(r.returncode, 1, r.stderr)
+                self.assertIn(expected, r.stderr)
+                self.assertEqual(len(r.stderr.strip().splitlines()), 1, r.stderr)
+            self.assertFalse(os.path.exists(os.path.join(out, "report")), "nothing written on bad input")
+        finally:
+            shutil.rmtree(out, ignore_errors=True)
+
+
+class RealReport(unittest.TestCase):
+    """The report of a file sph-bench wrote: every valid timing appears where it belongs."""
+
+    def test_report_of_a_real_run(self):
+        doc = json.load(open(ARGS.real))
+        out = tempfile.mkdtemp(prefix="sph-report-test-")
+        try:
+            r = run_report([ARGS.real], out)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            md = open(os.path.join(out, "report.md"), encoding="utf-8").read()
+            for p in PLOTS:
+                png_size(os.path.join(out, p))
+            ctx = doc["context"]
+            for b in ctx["backends"].split(","):
+                self.assertIn(ctx[f"{b}.device"], md)
+                if ctx[f"{b}.software"] == "true":
+                    self.assertIn("CPU (software driver)", md)
+            found = tables(md)
+            fig = [t for t in found if t[0].startswith("Fig. 1")]
+            valid = 0
+            for b in doc["benchmarks"]:
+                if b.get("run_type") != "iteration" or b.get("error_occurred"):
+                    if b.get("error_occurred"):
+                        self.assertIn(b["error_message"], md)
+                    continue
+                backend, _, _, n, wg, mode = b["run_name"].split("/")
+                if mode != "mode:compute":
+                    continue
+                n, wg = int(n[2:]), int(wg[3:])
+                matching = [t for t in fig if f"N = {n:,}" in t[0]]
+                self.assertTrue(matching, f"no work-group table for N = {n}")
+                title = {"cpu": "CPU reference", "vulkan": "Vulkan", "opengl": "OpenGL"}[backend]
+                cell = column(matching[0], f"{title} steps/s")[str(wg)].strip("*")
+                self.assertEqual(cell, shown(steps_per_s(doc, b["run_name"])))
+                valid += 1
+            self.assertGreater(valid, 0, "the run produced no valid timing")
+        finally:
+            shutil.rmtree(out, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--data", help="folder with the bench_fixture_*.json files")
+    parser.add_argument("--real", help="a results file written by sph-bench")
+    ARGS, rest = parser.parse_known_args()
+    suites = []
+    if ARGS.data:
+        suites.append(unittest.defaultTestLoader.loadTestsFromTestCase(FixtureReport))
+    if ARGS.real:
+        suites.append(unittest.defaultTestLoader.loadTestsFromTestCase(RealReport))
+    if not suites:
+        parser.error("give --data and/or --real")
+    result = unittest.TextTestRunner(verbosity=2).run(unittest.TestSuite(suites))
+    sys.exit(0 if result.wasSuccessful() else 1)

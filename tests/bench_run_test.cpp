@@ -1,0 +1,304 @@
+// sph-bench run for real, tiny: the results file it writes (Google Benchmark's JSON with our
+// names, counters and context), error entries for configurations a device cannot run, unstable
+// runs, and the atomic results file when a run is interrupted.
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdlib>
+#include <fcntl.h>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <set>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "core/io.hpp"
+#include "core/reference_solver.hpp"
+#include "tests/support.hpp"
+
+extern char** environ;
+
+namespace sph::test {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// A fresh directory per test, removed afterwards.
+class TempDir {
+ public:
+  TempDir() {
+    std::string pattern = (fs::temp_directory_path() / "sph-bench-test-XXXXXX").string();
+    if (!::mkdtemp(pattern.data())) throw std::runtime_error("mkdtemp failed");
+    path_ = pattern;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  const fs::path& path() const { return path_; }
+  std::vector<std::string> entries() const {
+    std::vector<std::string> out;
+    for (const auto& e : fs::directory_iterator(path_)) out.push_back(e.path().filename().string());
+    return out;
+  }
+
+ private:
+  fs::path path_;
+};
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary | std::ios::ate);
+  std::string text;
+  if (!in) return text;
+  text.resize(static_cast<std::size_t>(in.tellg()));
+  in.seekg(0);
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  return text;
+}
+
+// sph-bench as a child process, stdout and stderr into files of `dir`.
+class BenchProcess {
+ public:
+  BenchProcess(const fs::path& dir, std::vector<std::string> args) : out_(dir / "stdout"), err_(dir / "stderr") {
+    args.insert(args.begin(), SPH_BENCH_EXE);
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, out_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&actions, 2, err_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int rc = posix_spawn(&pid_, SPH_BENCH_EXE, &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    if (rc != 0) throw std::runtime_error(std::string("cannot start ") + SPH_BENCH_EXE);
+  }
+  // Exit status, or 128 + signal.
+  int wait() {
+    int status = 0;
+    ::waitpid(pid_, &status, 0);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  }
+  pid_t pid() const { return pid_; }
+  std::string out() const { return read_file(out_); }
+  std::string err() const { return read_file(err_); }
+
+ private:
+  pid_t pid_ = 0;
+  fs::path out_, err_;
+};
+
+struct BenchRun {
+  int status;
+  std::string out, err;
+  json results;
+};
+
+// Runs sph-bench with a results file in `dir` and parses it.
+BenchRun run_bench(const TempDir& dir, std::vector<std::string> args) {
+  const fs::path results = dir.path() / "results.json";
+  args.push_back("--benchmark_out=" + results.string());
+  fs::create_directories(dir.path() / "logs");
+  BenchProcess p(dir.path() / "logs", args);
+  BenchRun r{p.wait(), p.out(), p.err(), {}};
+  if (fs::exists(results)) r.results = json::parse(read_file(results));
+  return r;
+}
+
+// Tiny and quick: small N, short batches, a short minimum time.
+std::vector<std::string> tiny(const std::string& backend, std::vector<std::string> more = {}) {
+  std::vector<std::string> args = {"--backends", backend, "--batch-ms", "1", "--benchmark_min_time=0.01"};
+  if (backend != "cpu") args.push_back("--validate");  // any validation message fails an entry
+  args.insert(args.end(), more.begin(), more.end());
+  return args;
+}
+
+// The properties every valid entry has, whatever the backend: the names we build, the counters
+// and their arithmetic against Google Benchmark's own manual time, the label.
+void expect_valid_entry(const json& b, const std::string& backend) {
+  SCOPED_TRACE(b.dump());
+  const std::string name = b.at("name");
+  std::smatch m;
+  const std::regex form(backend + "/dam_break/(brute|brute_tiled|grid|auto)/n:([0-9]+)/wg:([0-9]+)/mode:(compute|frame)");
+  ASSERT_TRUE(std::regex_match(name, m, form)) << "name " << name;
+  EXPECT_EQ(b.at("run_name"), name) << "no /manual_time or other suffix";
+  EXPECT_FALSE(b.value("error_occurred", false)) << b.value("error_message", "");
+  EXPECT_EQ(b.at("time_unit"), "us");
+  const double n = std::stod(m[2]);
+  const double wg = std::stod(m[3]);
+  EXPECT_EQ(b.at("particles").get<double>(), n);
+  EXPECT_EQ(b.at("wg").get<double>(), wg);
+  EXPECT_EQ(b.at("stable").get<double>(), 1.0);
+  const double steps_per_s = b.at("steps_per_s");
+  const double gpu_ms = b.at("gpu_ms_per_step");
+  ASSERT_GT(steps_per_s, 0.0);
+  ASSERT_GT(gpu_ms, 0.0);
+  // Manual time per iteration is the device time per step: three views of one number.
+  EXPECT_NEAR(b.at("real_time").get<double>(), gpu_ms * 1e3, 1e-6 * gpu_ms * 1e3);
+  EXPECT_NEAR(steps_per_s, 1e3 / gpu_ms, 1e-6 * steps_per_s);
+  EXPECT_NEAR(b.at("particle_updates_per_s").get<double>(), steps_per_s * n, 1e-6 * steps_per_s * n);
+  EXPECT_GE(b.at("cpu_us_per_step").get<double>(), 0.0);
+  EXPECT_GE(b.at("wall_ms_per_step").get<double>(), 0.0);
+  const double k = b.at("batch_steps");
+  EXPECT_GE(k, 1.0);
+  EXPECT_EQ(std::fmod(b.at("iterations").get<double>(), k), 0.0) << "whole batches only";
+  if (m[4] == "frame") {
+    EXPECT_NEAR(b.at("frames_per_s").get<double>(), steps_per_s, 1e-9 * steps_per_s);
+  }
+  const std::string label = b.at("label");
+  EXPECT_TRUE(std::regex_match(label, std::regex("timing:(gpu_timestamps|wall_clock_fallback|cpu_wall) "
+                                                 "neighbour:(brute|brute_tiled|grid)")))
+      << label;
+}
+
+// The custom context names the build and each backend's device, driver and kind.
+void expect_context(const json& ctx, const std::string& backend) {
+  EXPECT_EQ(ctx.at("git_commit"), git_commit());
+  EXPECT_EQ(ctx.at("build_type"), build_type());
+  EXPECT_EQ(ctx.at("backends"), backend);
+  const auto device = BackendRegistry::instance().create(backend)->device();
+  EXPECT_EQ(ctx.at(backend + ".api"), device.api);
+  EXPECT_EQ(ctx.at(backend + ".api_version"), device.api_version);
+  EXPECT_EQ(ctx.at(backend + ".device"), device.device);
+  EXPECT_EQ(ctx.at(backend + ".driver"), device.driver);
+  EXPECT_EQ(ctx.at(backend + ".software"), device.software ? "true" : "false");
+  EXPECT_EQ(ctx.at(backend + ".max_workgroup_size"), std::to_string(device.limits.max_workgroup_size_x));
+}
+
+std::vector<json> runs_named(const json& results, const std::string& name) {
+  std::vector<json> out;
+  for (const auto& b : results.at("benchmarks"))
+    if (b.at("run_name") == name) out.push_back(b);
+  return out;
+}
+
+TEST(BenchDriver, CpuResultsHaveOurNamesCountersAndContext) {
+  TempDir dir;
+  const BenchRun r = run_bench(dir, tiny("cpu", {"--sweep", "particles", "--counts", "150,300", "--wg", "32", "--mode",
+                                            "compute,frame", "--benchmark_repetitions=2"}));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(dir.entries(), (std::vector<std::string>{"logs", "results.json"})) << "a temporary file was left";
+  expect_context(r.results.at("context"), "cpu");
+  EXPECT_EQ(r.results["context"].at("study"), "particles");
+  EXPECT_EQ(r.results["context"].at("preset"), "paper");
+
+  for (const char* n : {"150", "300"}) {
+    const std::string compute = std::string("cpu/dam_break/brute/n:") + n + "/wg:32/mode:compute";
+    const auto runs = runs_named(r.results, compute);
+    ASSERT_EQ(runs.size(), 2u + 4u) << "2 repetitions + mean, median, stddev, cv";
+    std::set<std::string> aggregates;
+    for (const auto& b : runs) {
+      if (b.at("run_type") == "aggregate") {
+        aggregates.insert(b.at("aggregate_name").get<std::string>());
+        continue;
+      }
+      expect_valid_entry(b, "cpu");
+      EXPECT_EQ(b.at("label"), "timing:cpu_wall neighbour:brute");
+    }
+    EXPECT_EQ(aggregates, (std::set<std::string>{"mean", "median", "stddev", "cv"}));
+    // The CPU reference cannot draw: frame mode is an error entry and the sweep went on.
+    const auto frame = runs_named(r.results, std::string("cpu/dam_break/brute/n:") + n + "/wg:32/mode:frame");
+    ASSERT_FALSE(frame.empty());
+    for (const auto& b : frame) {
+      EXPECT_TRUE(b.value("error_occurred", false));
+      EXPECT_NE(b.value("error_message", "").find("cannot draw"), std::string::npos) << b.dump();
+    }
+  }
+  // Progress on stderr: what runs, i of n, elapsed.
+  EXPECT_NE(r.err.find("[1/4] cpu/dam_break/brute/n:150/wg:32/mode:compute  (elapsed 0:0"), std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("[4/4] cpu/dam_break/brute/n:300/wg:32/mode:frame"), std::string::npos);
+  EXPECT_NE(r.err.find(" left)"), std::string::npos);
+}
+
+TEST(BenchDriver, ApiBackendsWriteTheSameSchemaAndRefuseAWorkgroupOverTheirLimit) {
+  std::size_t ran = 0;
+  for (const auto& backend : api_backends()) {
+    if (!backend_available(backend)) continue;
+    SCOPED_TRACE(backend);
+    ++ran;
+    const auto limit = BackendRegistry::instance().create(backend)->device().limits.max_workgroup_size_x;
+    ASSERT_GT(limit, 0u);
+    const std::string over = std::to_string(std::min<std::uint32_t>(2 * limit, 65536));
+    TempDir dir;
+    // The unsupported size first: the entries after it must still run.
+    const BenchRun r = run_bench(dir, tiny(backend, {"--sweep", "workgroup", "--particles", "200", "--wg", over + ",64",
+                                                "--mode", "compute,frame"}));
+    ASSERT_EQ(r.status, 0) << r.err;
+    expect_context(r.results.at("context"), backend);
+    const bool can_draw = BackendRegistry::instance().create(backend)->can_draw();
+    for (const char* mode : {"compute", "frame"}) {
+      const std::string base = backend + "/dam_break/brute/n:200/wg:";
+      const auto refused = runs_named(r.results, base + over + "/mode:" + mode);
+      ASSERT_EQ(refused.size(), 1u);
+      EXPECT_TRUE(refused[0].value("error_occurred", false));
+      if (std::string(mode) == "compute" || can_draw) {
+        EXPECT_NE(refused[0].value("error_message", "").find(over), std::string::npos)
+            << "the message names the size: " << refused[0].dump();
+      }
+      const auto valid = runs_named(r.results, base + "64/mode:" + mode);
+      ASSERT_EQ(valid.size(), 1u);
+      if (std::string(mode) == "frame" && !can_draw) {
+        EXPECT_NE(valid[0].value("error_message", "").find("cannot draw"), std::string::npos);
+        continue;
+      }
+      expect_valid_entry(valid[0], backend);
+    }
+  }
+  if (ran == 0) GTEST_SKIP() << "no GPU-API backend has a device here";
+}
+
+TEST(BenchDriver, AnUnstableRunIsAnErrorEntryNeverATiming) {
+  TempDir dir;
+  // dt 100 times the paper's: the column flies out of the box within a few steps.
+  const BenchRun r = run_bench(dir, tiny("cpu", {"--sweep", "particles", "--counts", "200", "--mode", "compute", "--set",
+                                            "dt=0.01"}));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto runs = runs_named(r.results, "cpu/dam_break/brute/n:200/wg:128/mode:compute");
+  ASSERT_EQ(runs.size(), 1u);
+  EXPECT_TRUE(runs[0].value("error_occurred", false));
+  EXPECT_EQ(runs[0].value("error_message", "").rfind("unstable: ", 0), 0u) << runs[0].dump();
+  EXPECT_NE(runs[0].value("label", "").find("stable:0 blow_up:"), std::string::npos);
+  EXPECT_FALSE(runs[0].contains("steps_per_s"));
+  EXPECT_NE(r.err.find("1 without a timing"), std::string::npos) << r.err;
+}
+
+TEST(BenchDriver, CsvOutputPassesThrough) {
+  TempDir dir;
+  const fs::path csv = dir.path() / "results.csv";
+  BenchProcess p(dir.path(), tiny("cpu", {"--sweep", "particles", "--counts", "150", "--mode", "compute",
+                                          "--benchmark_out_format=csv", "--benchmark_out=" + csv.string()}));
+  ASSERT_EQ(p.wait(), 0) << p.err();
+  const std::string text = read_file(csv);
+  EXPECT_NE(text.find("name,iterations,real_time"), std::string::npos) << text;
+  EXPECT_NE(text.find("\"cpu/dam_break/brute/n:150/wg:128/mode:compute\""), std::string::npos) << text;
+}
+
+TEST(BenchDriver, AnInterruptedRunLeavesNoPartialFileAndKeepsThePreviousOne) {
+  TempDir dir;
+  const fs::path results = dir.path() / "results.json";
+  {
+    std::ofstream(results) << "previous results\n";
+  }
+  fs::create_directories(dir.path() / "logs");
+  // The CPU reference at N = 20000 takes seconds per case: long enough to be interrupted.
+  BenchProcess p(dir.path() / "logs", {"--backends", "cpu", "--sweep", "particles", "--counts", "20000,20000:40000:+1000",
+                                       "--mode", "compute", "--benchmark_out=" + results.string()});
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (p.err().find("[1/") == std::string::npos && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_NE(p.err().find("[1/"), std::string::npos) << "the run never started: " << p.err();
+  ::kill(p.pid(), SIGINT);
+  EXPECT_EQ(p.wait(), 128 + SIGINT) << "dies of the signal, so callers see it";
+  EXPECT_EQ(read_file(results), "previous results\n");
+  EXPECT_EQ(dir.entries().size(), 2u) << "only logs/ and the previous results: no temporary file left";
+}
+
+}  // namespace
+}  // namespace sph::test
