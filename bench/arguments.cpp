@@ -20,6 +20,22 @@ bool parse_bool(const std::string& flag, std::string value) {
   throw InvalidInput(cat(flag, ": '", value, "' is not true or false"));
 }
 
+// Google Benchmark answers a bad value of these with its usage text and exit code 0, as if all
+// went well: sph-bench refuses them itself.
+void check_choice(const std::string& arg, const std::string& flag, const std::vector<std::string>& known) {
+  if (!starts_with(arg, flag + "=")) return;
+  const std::string value = arg.substr(flag.size() + 1);
+  if (std::find(known.begin(), known.end(), value) != known.end()) return;
+  std::string list;
+  for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+  throw InvalidInput(cat(flag, ": unknown value '", value, "' (known: ", list, ")"));
+}
+
+void check_passed_through(const std::string& arg) {
+  check_choice(arg, "--benchmark_format", {"console", "json", "csv"});
+  check_choice(arg, "--benchmark_time_unit", {"ns", "us", "ms", "s"});
+}
+
 }  // namespace
 
 Arguments split_arguments(const std::vector<std::string>& args,
@@ -29,6 +45,8 @@ Arguments split_arguments(const std::vector<std::string>& args,
   if (auto v = getenv("BENCHMARK_OUT_FORMAT")) a.out_format = *v;
   if (auto v = getenv("BENCHMARK_FILTER")) a.filter = *v;
   if (auto v = getenv("BENCHMARK_LIST_TESTS")) a.list_tests = parse_bool("BENCHMARK_LIST_TESTS", *v);
+  if (auto v = getenv("BENCHMARK_FORMAT")) check_passed_through("--benchmark_format=" + *v);
+  if (auto v = getenv("BENCHMARK_TIME_UNIT")) check_passed_through("--benchmark_time_unit=" + *v);
   const std::string program = args.empty() ? "sph-bench" : args.front();
   a.ours.push_back(program);
   a.benchmark.push_back(program);
@@ -52,6 +70,7 @@ Arguments split_arguments(const std::vector<std::string>& args,
     } else if (auto filter = value_of("--benchmark_filter")) {
       a.filter = *filter;
     } else if (starts_with(arg, "--benchmark_") || starts_with(arg, "--v=")) {
+      check_passed_through(arg);
       a.benchmark.push_back(arg);  // Google Benchmark reports the ones it does not know
     } else if (starts_with(arg, "--") && arg.size() > 3 && arg.back() == '=') {
       // "--counts=" is an empty value, as "--counts ''" is; CLI11 would call it missing.

@@ -118,8 +118,7 @@ void StudyRunner::register_benchmarks() {
   for (std::size_t i = 0; i < study_.cases.size(); ++i)
     benchmark::RegisterBenchmark(study_.cases[i].name().c_str(),
                                  [this, i](benchmark::State& state) { run_case(i, state); })
-        ->UseManualTime()
-        ->Unit(benchmark::kMicrosecond);
+        ->UseManualTime();  // unit: microseconds unless --benchmark_time_unit says otherwise (main)
 }
 
 BatchTiming StudyRunner::run_batch(Backend& backend, Mode mode, int k) {

@@ -65,7 +65,7 @@ class StudyRunner {
   // Google Benchmark's custom context: each backend's API, device, driver and kind, build
   // provenance, the study. Key/value pairs in a stable order.
   std::vector<std::pair<std::string, std::string>> context() const;
-  // Registers one benchmark per case (manual time, microseconds).
+  // Registers one benchmark per case (manual time, in Google Benchmark's default time unit).
   void register_benchmarks();
   // Runs case `index` for one Google Benchmark invocation (there are several per case: the
   // iteration-count trials and each repetition).

@@ -205,6 +205,10 @@ TEST(BenchArguments, EnvironmentDefaultsLikeGoogleBenchmark) {
 TEST(BenchArguments, MalformedOutputFlagsAreRefused) {
   EXPECT_THROW(split_arguments({"sph-bench", "--benchmark_out", "r.json"}, no_env), InvalidInput);
   EXPECT_THROW(split_arguments({"sph-bench", "--benchmark_list_tests=maybe"}, no_env), InvalidInput);
+  EXPECT_THROW(split_arguments({"sph-bench", "--benchmark_format=xml"}, no_env), InvalidInput);
+  EXPECT_THROW(split_arguments({"sph-bench", "--benchmark_time_unit=ps"}, no_env), InvalidInput);
+  EXPECT_EQ(split_arguments({"sph-bench", "--benchmark_time_unit=ms"}, no_env).benchmark.back(),
+            "--benchmark_time_unit=ms");
   EXPECT_TRUE(split_arguments({"sph-bench", "--help"}, no_env).help);
 }
 

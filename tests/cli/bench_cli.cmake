@@ -62,6 +62,11 @@ sph_bench_test(unknown_benchmark_flag 2 "unknown or malformed Google Benchmark f
   -- ${bench} ${tiny} --benchmark_bogus=1)
 sph_bench_test(malformed_benchmark_flag 2 "malformed Google Benchmark flag: --benchmark_repetitions=many"
   -- ${bench} ${tiny} --benchmark_repetitions=many)
+# Google Benchmark itself answers these with its usage text and exit code 0.
+sph_bench_test(unknown_display_format 2 "--benchmark_format: unknown value 'xml'"
+  -- ${bench} ${tiny} --benchmark_format=xml)
+sph_bench_test(unknown_time_unit 2 "--benchmark_time_unit: unknown value 'ps'"
+  -- ${bench} ${tiny} --benchmark_time_unit=ps)
 sph_bench_test(filter_matches_nothing 2 "matches none of the 1 planned benchmarks"
   -- ${bench} ${tiny} --benchmark_filter=opengl)
 sph_bench_test(malformed_filter 2 "is not a regular expression"
