@@ -78,6 +78,9 @@ const std::vector<glm::dvec3>& ReferenceSolver::forces() {
     const glm::dvec3 xi = state_.position[i];
     const glm::dvec3 vi = state_.velocity[i];
     const double pi = state_.pressure[i];
+    // Without viscosity the neighbours' velocities are never read, as in the GPU kernels
+    // (HAS_VISCOSITY): a non-finite velocity then moves only its own particle.
+    const bool viscous = p.viscosity != 0.0;
     glm::dvec3 f_pressure(0.0), f_viscosity(0.0);
     for_each_candidate(i, [&](std::size_t j) {
       if (j == i) return;
@@ -91,9 +94,9 @@ const std::vector<glm::dvec3>& ReferenceSolver::forces() {
         const double q = p.h - r;
         f_pressure += (p.mass * (pi + state_.pressure[j]) / (2.0 * rho_j) * k_.spiky_grad * q * q / r) * d;
       }
-      f_viscosity += (p.mass / rho_j * k_.visc_lap * (p.h - r)) * (state_.velocity[j] - vi);
+      if (viscous) f_viscosity += (p.mass / rho_j * k_.visc_lap * (p.h - r)) * (state_.velocity[j] - vi);
     });
-    force_[i] = f_pressure + p.viscosity * f_viscosity + state_.density[i] * p.gravity;
+    force_[i] = f_pressure + (viscous ? p.viscosity * f_viscosity : glm::dvec3(0.0)) + state_.density[i] * p.gravity;
   }
   return force_;
 }

@@ -1,6 +1,6 @@
 // Shared by every kernel: specialization constants, the parameter block, the particle buffers,
-// the smoothing kernels and the dispatch index. Compiled into SPIR-V 1.0 that Vulkan 1.0 and
-// OpenGL 4.5 (GL_ARB_gl_spirv) both accept; no push constants (GL has none).
+// the smoothing kernels, the grid's cell arithmetic and the dispatch index. Compiled into SPIR-V
+// 1.0 that Vulkan 1.0 and OpenGL 4.5 (GL_ARB_gl_spirv) both accept; no push constants (GL has none).
 
 // Work-group size is specialization constant 0: a work-group sweep never recompiles.
 layout(local_size_x_id = 0) in;
@@ -12,20 +12,28 @@ layout(constant_id = 3) const bool HAS_VISCOSITY = true;  // false: neighbour ve
 layout(constant_id = 4) const bool CLAMP_PRESSURE = true; // p = max(p, 0)
 layout(constant_id = 5) const uint WALL_MODEL = 0;        // 0 paper_one_wall, 1 clamp_all
 layout(constant_id = 6) const uint NEIGHBOR_MODE = 0;     // 0 brute, 1 brute_tiled, 2 grid
+layout(constant_id = 7) const bool DETERMINISTIC = false; // grid: order inside a cell by particle id
+// Per-pass constants of the grid's prefix sum (grid_scan.comp, grid_scan_add.comp): which level
+// of the multi-level scan a pass works on, inside the cell_scan buffer.
+layout(constant_id = 8) const uint SCAN_OFFSET = 0;       // first element of the level
+layout(constant_id = 9) const uint SCAN_COUNT = 1;        // elements in the level
+layout(constant_id = 10) const uint SCAN_SUMS = 0;        // first element of the next level (block totals)
+layout(constant_id = 11) const uint SCAN_BLOCK = 256;     // elements one work group scans
 
 const uint WALL_PAPER_ONE_WALL = 0;
 const uint WALL_CLAMP_ALL = 1;
 const uint NEIGHBOR_BRUTE = 0;
 const uint NEIGHBOR_BRUTE_TILED = 1;
 const uint NEIGHBOR_GRID = 2;
+const uint SCAN_NO_SUMS = 0xffffffffu;  // SCAN_SUMS of the top level: one block, no totals
 
 // Mirrored by sph::kernels::Params (static_asserts on every offset).
 layout(std140, binding = 0) uniform Params {
   vec4 gravity;       // xyz
   vec4 box_min;       // xyz
   vec4 box_max;       // xyz
-  vec4 cell_inv;      // grid: 1 / cell width per axis
-  uvec4 grid_dims;    // grid: cells per axis, w = total cells
+  vec4 cell_inv;      // grid: cells per unit length on each axis (dims / extent)
+  uvec4 grid_dims;    // grid: cells per axis (1 beyond the dimension), w = total cells
   float h;
   float h2;
   float mass;
@@ -44,17 +52,61 @@ layout(std140, binding = 0) uniform Params {
   uint pad3;
 } P;
 
+// The particle state, in "slot" order: index order for the brute modes; for the grid, the cell
+// order of the last sort (particle_id says which particle sits in a slot).
 layout(std430, binding = 1) buffer PositionBuffer { vec4 position[]; };
 layout(std430, binding = 2) buffer VelocityBuffer { vec4 velocity[]; };
 layout(std430, binding = 3) buffer ForceBuffer { vec4 force[]; };
 layout(std430, binding = 4) buffer DensityBuffer { float density[]; };
 layout(std430, binding = 5) buffer PressureBuffer { float pressure[]; };
+// The grid's buffers (a word each in the brute modes, which never touch them).
+layout(std430, binding = 6) buffer ParticleIdBuffer { uint particle_id[]; };  // slot -> particle
+layout(std430, binding = 7) buffer CellRankBuffer { uvec2 cell_rank[]; };     // slot -> (cell, rank in cell)
+// Level 0: per-cell counts, turned in place into each cell's first sorted slot (cells + 1
+// entries: the last becomes N, so cell c's particles are [cell_scan[c], cell_scan[c + 1])).
+// Further levels: the block totals of the level below.
+layout(std430, binding = 8) buffer CellScanBuffer { uint cell_scan[]; };
+layout(std430, binding = 9) buffer SortedPositionBuffer { vec4 sorted_position[]; };
+layout(std430, binding = 10) buffer SortedVelocityBuffer { vec4 sorted_velocity[]; };
+layout(std430, binding = 11) buffer SortedIdBuffer { uint sorted_id[]; };
+layout(std430, binding = 12) buffer SortedKeyBuffer { uint sorted_key[]; };    // deterministic: ids as first scattered
 
 // Large dispatches are a 2D grid of groups (maxComputeWorkGroupCount may be 65535): rows of
 // gl_NumWorkGroups.x groups.
 uint global_index() {
   return gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x;
 }
+uint group_index() { return gl_WorkGroupID.x + gl_WorkGroupID.y * gl_NumWorkGroups.x; }
 
 // Squared distance in the scene's dimension (the z terms vanish in 2D).
 float dist2(vec3 d) { return DIM == 2 ? dot(d.xy, d.xy) : dot(d, d); }
+
+// The cell of a position. grid_count sorts by it and the neighbour loops search around it, so
+// every kernel must compute it bitwise alike: `precise` forbids contraction and reordering.
+// Outside the box clamps to the border cells (a neighbour of a clamped particle is still in the
+// cells around it); NaN goes to cell 0 (f >= 0 is false) rather than to an undefined index.
+uvec3 cell_coords(vec3 x) {
+  precise vec3 f = (x - P.box_min.xyz) * P.cell_inv.xyz;
+  uvec3 c = uvec3(0u);
+  for (uint a = 0; a < DIM; ++a) c[a] = f[a] >= 0.0 ? uint(min(f[a], float(P.grid_dims[a] - 1u))) : 0u;
+  return c;
+}
+// x fastest: the three cells x-1, x, x+1 of a row are adjacent in the sorted order, so the
+// neighbour loops read one contiguous range per row (3 rows in 2D, 9 in 3D).
+uint cell_index(uvec3 c) { return (c.z * P.grid_dims.y + c.y) * P.grid_dims.x + c.x; }
+
+// The rows of cells around `c`: y and z spans (z only in 3D) and the x span of each row.
+struct CellSpan {
+  uvec3 lo;
+  uvec3 hi;
+};
+CellSpan cells_around(uvec3 c) {
+  CellSpan s;
+  s.lo = uvec3(0u);
+  s.hi = uvec3(0u);
+  for (uint a = 0; a < DIM; ++a) {
+    s.lo[a] = c[a] == 0u ? 0u : c[a] - 1u;
+    s.hi[a] = min(c[a] + 1u, P.grid_dims[a] - 1u);
+  }
+  return s;
+}

@@ -1,40 +1,81 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 // Pass 1: density by the poly6 sum over neighbours (self included), then the equation of state.
+// brute: every particle from global memory (the paper). brute_tiled: the same sum in the same
+// order, positions staged through shared memory a work group's worth at a time (n-body style).
+// grid: the particles of the 3 (2D) or 9 (3D) rows of cells around the particle's own, on the
+// cell-sorted copy of the positions; the results land in sorted order (the slots of this step).
 #include "common.glsl"
 
-shared vec4 tile[gl_WorkGroupSize.x];
+// Only one is used once DIM is specialised: 2D stages just x and y (8 bytes a particle).
+shared vec2 tile_xy[gl_WorkGroupSize.x];
+shared vec4 tile_xyz[gl_WorkGroupSize.x];
+
+// (h^2 - r^2)^3 for r < h, else nothing. Written as a branch: in the brute modes almost every
+// pair is out of range and a warp whose lanes all miss skips the body.
+void add_pair(float r2, inout float sum) {
+  if (r2 < P.h2) {
+    const float w = P.h2 - r2;
+    sum += w * w * w;
+  }
+}
+
+float tile_r2(vec3 xi, uint k) {
+  if (DIM == 2) {
+    const vec2 d = xi.xy - tile_xy[k];
+    return dot(d, d);
+  }
+  const vec3 d = xi - tile_xyz[k].xyz;
+  return dot(d, d);
+}
 
 void main() {
   const uint i = global_index();
   const bool in_range = i < P.n;
-  const vec3 xi = in_range ? position[i].xyz : vec3(0.0);
   float sum = 0.0;  // sum of (h^2 - r^2)^3
 
   if (NEIGHBOR_MODE == NEIGHBOR_BRUTE_TILED) {
+    const vec3 xi = in_range ? position[i].xyz : vec3(0.0);
+    const uint lane = gl_LocalInvocationID.x;
+    const uint tile = gl_WorkGroupSize.x;
     // Every invocation of the group takes part in the loads and barriers, in_range or not.
-    for (uint base = 0; base < P.n; base += gl_WorkGroupSize.x) {
-      const uint j = base + gl_LocalInvocationID.x;
-      if (j < P.n) tile[gl_LocalInvocationID.x] = position[j];
+    for (uint base = 0; base < P.n; base += tile) {
+      const uint j = base + lane;
+      if (j < P.n) {
+        if (DIM == 2)
+          tile_xy[lane] = position[j].xy;
+        else
+          tile_xyz[lane] = position[j];
+      }
       barrier();
-      const uint count = min(gl_WorkGroupSize.x, P.n - base);
-      for (uint k = 0; k < count; ++k) {
-        const float r2 = dist2(xi - tile[k].xyz);
-        if (r2 < P.h2) {
-          const float w = P.h2 - r2;
-          sum += w * w * w;
+      if (base + tile <= P.n && tile % 4 == 0) {
+        // A full tile: a constant trip count, unrolled by four so that four independent
+        // distance tests are in flight per lane (the sum itself stays in ascending j order).
+        for (uint k = 0; k < tile; k += 4) {
+          add_pair(tile_r2(xi, k), sum);
+          add_pair(tile_r2(xi, k + 1), sum);
+          add_pair(tile_r2(xi, k + 2), sum);
+          add_pair(tile_r2(xi, k + 3), sum);
         }
+      } else {
+        const uint count = min(tile, P.n - base);
+        for (uint k = 0; k < count; ++k) add_pair(tile_r2(xi, k), sum);
       }
       barrier();
     }
-  } else {
-    for (uint j = 0; j < P.n; ++j) {
-      const float r2 = dist2(xi - position[j].xyz);
-      if (r2 < P.h2) {
-        const float w = P.h2 - r2;
-        sum += w * w * w;
+  } else if (NEIGHBOR_MODE == NEIGHBOR_GRID) {
+    if (!in_range) return;
+    const vec3 xi = sorted_position[i].xyz;
+    const CellSpan s = cells_around(cell_coords(xi));
+    for (uint z = s.lo.z; z <= s.hi.z; ++z)
+      for (uint y = s.lo.y; y <= s.hi.y; ++y) {
+        const uint row = (z * P.grid_dims.y + y) * P.grid_dims.x;
+        const uint end = cell_scan[row + s.hi.x + 1u];
+        for (uint j = cell_scan[row + s.lo.x]; j < end; ++j) add_pair(dist2(xi - sorted_position[j].xyz), sum);
       }
-    }
+  } else {
+    const vec3 xi = in_range ? position[i].xyz : vec3(0.0);
+    for (uint j = 0; j < P.n; ++j) add_pair(dist2(xi - position[j].xyz), sum);
   }
   if (!in_range) return;
   const float rho = P.mass * P.poly6 * sum;

@@ -2,6 +2,7 @@
 // The shared GPU program: embedded SPIR-V modules, the parameter block's C++ mirror, the
 // specialization constants, the storage buffers and the passes of one step. Both backends execute
 // exactly this description, so a new kernel or buffer is added here once, not per API.
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -14,8 +15,23 @@
 
 namespace sph::kernels {
 
-enum class Kernel : std::uint32_t { density_pressure, force, integrate };
+enum class Kernel : std::uint32_t {
+  // The step of every neighbour mode, in pass order.
+  density_pressure,
+  force,
+  integrate,
+  // The grid's rebuild, before density_pressure in grid mode (see Program).
+  grid_count,
+  grid_scan,
+  grid_scan_add,
+  grid_scatter_keys,  // deterministic runs only
+  grid_scatter,
+};
+// The kernels every neighbour mode runs, the first of the enumeration: a brute or brute_tiled
+// load uses exactly these, in this order.
 inline constexpr std::size_t kKernelCount = 3;
+// Every kernel embedded (a grid load adds the grid's kernels to the first kKernelCount).
+inline constexpr std::size_t kAllKernelCount = 8;
 std::string_view name(Kernel);
 // The module exactly as embedded (validated for vulkan1.0 and opengl4.5 at build time).
 std::span<const std::uint32_t> spirv(Kernel);
@@ -62,6 +78,29 @@ enum SpecId : std::uint32_t {
   kSpecClampPressure = 4,
   kSpecWallModel = 5,
   kSpecNeighborMode = 6,
+  kSpecDeterministic = 7,
+  // Per pass: the level of the grid's prefix sum a scan pass works on (see grid_scan.comp).
+  kSpecScanOffset = 8,
+  kSpecScanCount = 9,
+  kSpecScanSums = 10,
+  kSpecScanBlock = 11,
+};
+inline constexpr std::uint32_t kScanNoSums = 0xffffffffu;  // kSpecScanSums of the top level
+
+// Storage buffer bindings (common.glsl).
+enum Binding : std::uint32_t {
+  kBindPosition = 1,
+  kBindVelocity = 2,
+  kBindForce = 3,
+  kBindDensity = 4,
+  kBindPressure = 5,
+  kBindParticleId = 6,
+  kBindCellRank = 7,
+  kBindCellScan = 8,
+  kBindSortedPosition = 9,
+  kBindSortedVelocity = 10,
+  kBindSortedId = 11,
+  kBindSortedKey = 12,
 };
 struct SpecConstant {
   std::uint32_t id;
@@ -69,7 +108,9 @@ struct SpecConstant {
 };
 
 // A storage buffer of the program. `state` buffers are uploaded from and read back into the
-// ParticleState (see upload_contents / read_state); the others start zeroed.
+// ParticleState (see upload_contents / read_state); the others start zeroed. Every binding the
+// kernels declare is always present (one word where a mode does not use it), so each pipeline's
+// layout covers every buffer its module references.
 struct StorageBuffer {
   std::uint32_t binding;
   std::string_view name;
@@ -105,7 +146,14 @@ class Program {
   const std::vector<StorageBuffer>& buffers() const { return buffers_; }
   const std::vector<Pass>& step_passes() const { return passes_; }
   NeighborMode neighbor_mode() const { return neighbor_; }
+  // The distinct kernels of step_passes(), in first-use order (what a load compiles).
+  std::vector<Kernel> kernels() const;
   std::uint64_t device_bytes() const;  // every buffer the program needs, the UBO included
+  // Host-visible staging a backend needs besides: the state buffers once up and once back, and
+  // the parameter block. On a software device this is the same memory as device_bytes().
+  std::uint64_t staging_bytes() const;
+  // grid: cells per axis (1 beyond the dimension); all 1 in the brute modes.
+  std::array<std::uint32_t, 3> grid_dims() const;
 
   // Contents for each buffer of buffers() in order: the packed state for state buffers, empty
   // (meaning zero-filled) otherwise.
@@ -121,6 +169,18 @@ class Program {
   std::vector<StorageBuffer> buffers_;
   std::vector<Pass> passes_;
 };
+
+// `auto` picks the grid from this many particles on, brute_tiled below, by device class. The
+// grid's cost per particle is roughly constant while brute_tiled's grows with N, so one count
+// per class separates them; the scenes that matter (dam breaks) put about the same number of
+// neighbours per particle in every preset.
+// Software (lavapipe/llvmpipe on 2 shared cores): measured with sph-bench, paper preset 2D dam
+// break, grid against brute_tiled per N (shaders/README.md, "Choosing the mode").
+inline constexpr std::int64_t kSoftwareGridCrossover = 1500;
+// Hardware GPUs: a PLACEHOLDER until the lead measures the crossover on the H100 with the
+// sph-bench command in shaders/README.md (paper preset 2D, brute_tiled and grid at N = 5000 to
+// 60000); set it to the smallest N from which grid is faster there.
+inline constexpr std::int64_t kHardwareGridCrossover = 20000;
 
 // The neighbour mode `automatic` resolves to on this device for this configuration.
 NeighborMode resolve_neighbor_mode(const SimParams& p, const DeviceInfo& device);

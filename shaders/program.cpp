@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "core/cell_list.hpp"
 #include "core/error.hpp"
 #include "core/format.hpp"
 
@@ -16,6 +17,16 @@ extern const std::uint32_t force[];
 extern const std::size_t force_words;
 extern const std::uint32_t integrate[];
 extern const std::size_t integrate_words;
+extern const std::uint32_t grid_count[];
+extern const std::size_t grid_count_words;
+extern const std::uint32_t grid_scan[];
+extern const std::size_t grid_scan_words;
+extern const std::uint32_t grid_scan_add[];
+extern const std::size_t grid_scan_add_words;
+extern const std::uint32_t grid_scatter_keys[];
+extern const std::size_t grid_scatter_keys_words;
+extern const std::uint32_t grid_scatter[];
+extern const std::size_t grid_scatter_words;
 }  // namespace embedded
 
 std::string_view name(Kernel k) {
@@ -23,6 +34,11 @@ std::string_view name(Kernel k) {
     case Kernel::density_pressure: return "density_pressure";
     case Kernel::force: return "force";
     case Kernel::integrate: return "integrate";
+    case Kernel::grid_count: return "grid_count";
+    case Kernel::grid_scan: return "grid_scan";
+    case Kernel::grid_scan_add: return "grid_scan_add";
+    case Kernel::grid_scatter_keys: return "grid_scatter_keys";
+    case Kernel::grid_scatter: return "grid_scatter";
   }
   return "?";
 }
@@ -32,6 +48,11 @@ std::span<const std::uint32_t> spirv(Kernel k) {
     case Kernel::density_pressure: return {embedded::density_pressure, embedded::density_pressure_words};
     case Kernel::force: return {embedded::force, embedded::force_words};
     case Kernel::integrate: return {embedded::integrate, embedded::integrate_words};
+    case Kernel::grid_count: return {embedded::grid_count, embedded::grid_count_words};
+    case Kernel::grid_scan: return {embedded::grid_scan, embedded::grid_scan_words};
+    case Kernel::grid_scan_add: return {embedded::grid_scan_add, embedded::grid_scan_add_words};
+    case Kernel::grid_scatter_keys: return {embedded::grid_scatter_keys, embedded::grid_scatter_keys_words};
+    case Kernel::grid_scatter: return {embedded::grid_scatter, embedded::grid_scatter_words};
   }
   return {};
 }
@@ -50,14 +71,13 @@ DispatchSize dispatch_size(std::uint64_t invocations, std::uint32_t wg, const De
   return {static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y)};
 }
 
-NeighborMode resolve_neighbor_mode(const SimParams& p, const DeviceInfo&) {
+NeighborMode resolve_neighbor_mode(const SimParams& p, const DeviceInfo& device) {
   if (p.neighbor_mode != NeighborMode::automatic) return p.neighbor_mode;
-  return NeighborMode::brute_tiled;  // the fastest mode implemented so far
+  const std::int64_t crossover = device.software ? kSoftwareGridCrossover : kHardwareGridCrossover;
+  return p.particles >= crossover ? NeighborMode::grid : NeighborMode::brute_tiled;
 }
 
 namespace {
-
-constexpr std::uint32_t kPosition = 1, kVelocity = 2, kForce = 3, kDensity = 4, kPressure = 5;
 
 void copy3(float (&dst)[4], const glm::dvec3& v) {
   for (int a = 0; a < 3; ++a) dst[a] = static_cast<float>(v[a]);
@@ -78,14 +98,28 @@ std::vector<T> values_of(const std::vector<std::byte>& b) {
   return out;
 }
 
+// The prefix sum's work groups: 256 threads (512 cells a block) where the device allows it.
+std::uint32_t scan_workgroup_size(const DeviceLimits& lim) {
+  std::uint32_t wg = 256;
+  if (lim.max_workgroup_size_x) wg = std::min(wg, lim.max_workgroup_size_x);
+  if (lim.max_workgroup_invocations) wg = std::min(wg, lim.max_workgroup_invocations);
+  return std::max<std::uint32_t>(wg, 1);
+}
+
+// A buffer a mode does not use still backs its binding (see StorageBuffer): one word.
+constexpr std::uint64_t kUnusedBufferBytes = 4;
+
+std::string mib(std::uint64_t bytes) {
+  return cat(static_cast<double>(bytes) / static_cast<double>(1u << 20), " MiB");
+}
+
 }  // namespace
 
 Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(config.params()) {
   const SimParams& p = sim_;
   const DeviceLimits& lim = device.limits;
   neighbor_ = resolve_neighbor_mode(p, device);
-  if (neighbor_ == NeighborMode::grid)
-    throw Unsupported("the grid neighbour search is not implemented on the GPU backends yet");
+  const bool grid = neighbor_ == NeighborMode::grid;
 
   const std::uint32_t wg = p.workgroup_size;
   if (lim.max_workgroup_size_x && wg > lim.max_workgroup_size_x)
@@ -94,10 +128,11 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
   if (lim.max_workgroup_invocations && wg > lim.max_workgroup_invocations)
     throw Unsupported(cat("work-group size ", wg, " exceeds this device's limit of ", lim.max_workgroup_invocations,
                           " invocations (maxComputeWorkGroupInvocations)"));
-  // brute_tiled: two vec4 tiles of wg entries in shared memory (force pass).
-  if (neighbor_ == NeighborMode::brute_tiled && lim.max_shared_memory_bytes &&
-      2ull * 16ull * wg > lim.max_shared_memory_bytes)
-    throw Unsupported(cat("work-group size ", wg, " needs ", 32 * wg, " bytes of shared memory; this device has ",
+  // Shared memory the modules declare per work-group entry, whatever the mode (a driver may
+  // count every declared array): force.comp's two vec4 tiles; density_pressure.comp's vec2 + vec4.
+  const std::uint64_t shared_bytes = 32ull * wg;
+  if (lim.max_shared_memory_bytes && shared_bytes > lim.max_shared_memory_bytes)
+    throw Unsupported(cat("work-group size ", wg, " needs ", shared_bytes, " bytes of shared memory; this device has ",
                           lim.max_shared_memory_bytes));
 
   const KernelConstants k = kernel_constants(p);
@@ -118,42 +153,144 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
   params_.n = static_cast<std::uint32_t>(p.particles);
 
   const auto n = static_cast<std::uint64_t>(p.particles);
-  buffers_ = {{kPosition, "position", 16 * n, true},
-              {kVelocity, "velocity", 16 * n, true},
-              {kForce, "force", 16 * n, false},
-              {kDensity, "density", 4 * n, true},
-              {kPressure, "pressure", 4 * n, true}};
+  const std::uint32_t scan_wg = scan_workgroup_size(lim);
+  const std::uint32_t scan_block = 2 * scan_wg;
+  // The prefix sum's levels inside cell_scan: level 0 holds a count per cell plus one (which
+  // becomes N), each further level one total per block of the level below, up to one block.
+  struct ScanLevel {
+    std::uint32_t offset, count;
+  };
+  std::vector<ScanLevel> levels;
+  std::uint64_t scan_words = 1;
+  for (auto& d : params_.grid_dims) d = 1;
+  if (grid) {
+    const GridLayout layout = grid_layout(p.box, p.dimension, p.h, gpu_max_cells(p.particles));
+    for (int a = 0; a < 3; ++a) {
+      const auto axis = static_cast<std::size_t>(a);
+      params_.grid_dims[a] = static_cast<std::uint32_t>(layout.dims[axis]);
+      params_.cell_inv[a] = a < p.dimension ? static_cast<float>(layout.dims[axis] / (p.box.max[a] - p.box.min[a])) : 0.0f;
+    }
+    params_.grid_dims[3] = static_cast<std::uint32_t>(layout.cells);
+    std::uint64_t count = layout.cells + 1, offset = 0;
+    for (;;) {
+      levels.push_back({static_cast<std::uint32_t>(offset), static_cast<std::uint32_t>(count)});
+      offset += count;
+      if (count <= scan_block) break;
+      count = (count + scan_block - 1) / scan_block;
+    }
+    scan_words = offset;
+  }
+
+  auto sized = [&](std::uint64_t bytes) { return grid ? bytes : kUnusedBufferBytes; };
+  buffers_ = {{kBindPosition, "position", 16 * n, true},
+              {kBindVelocity, "velocity", 16 * n, true},
+              {kBindForce, "force", 16 * n, false},
+              {kBindDensity, "density", 4 * n, true},
+              {kBindPressure, "pressure", 4 * n, true},
+              // The permutation is state in grid mode: read_state un-sorts by it.
+              {kBindParticleId, "particle_id", sized(4 * n), grid},
+              {kBindCellRank, "cell_rank", sized(8 * n), false},
+              {kBindCellScan, "cell_scan", sized(4 * scan_words), false},
+              {kBindSortedPosition, "sorted_position", sized(16 * n), false},
+              {kBindSortedVelocity, "sorted_velocity", sized(16 * n), false},
+              {kBindSortedId, "sorted_id", sized(4 * n), false},
+              {kBindSortedKey, "sorted_key", grid && p.deterministic ? 4 * n : kUnusedBufferBytes, false}};
   for (const auto& b : buffers_)
     if (lim.max_storage_buffer_bytes && b.bytes > lim.max_storage_buffer_bytes)
-      throw Unsupported(cat("N = ", n, " needs a ", b.name, " buffer of ", b.bytes >> 20,
-                            " MiB; this device binds at most ", lim.max_storage_buffer_bytes >> 20,
-                            " MiB per storage buffer"));
-  if (lim.device_memory_bytes && device_bytes() > lim.device_memory_bytes / 10 * 9)
-    throw Unsupported(cat("N = ", n, " needs ", device_bytes() >> 20, " MiB of device memory; this device has ",
-                          lim.device_memory_bytes >> 20, " MiB"));
+      throw Unsupported(cat("N = ", n, " needs a ", b.name, " buffer of ", mib(b.bytes),
+                            "; this device binds at most ", mib(lim.max_storage_buffer_bytes),
+                            " per storage buffer"));
+  // A software device's "device memory" is the host's: the staging copies come out of it too.
+  const std::uint64_t needed = device_bytes() + (device.software ? staging_bytes() : 0);
+  if (lim.device_memory_bytes && needed > lim.device_memory_bytes / 10 * 9) {
+    std::vector<const StorageBuffer*> largest;
+    for (const auto& b : buffers_) largest.push_back(&b);
+    std::sort(largest.begin(), largest.end(), [](auto* a, auto* b) { return a->bytes > b->bytes; });
+    std::string parts;
+    for (std::size_t b = 0; b < std::min<std::size_t>(4, largest.size()); ++b)
+      parts += cat(b ? ", " : "", largest[b]->name, " ", mib(largest[b]->bytes));
+    throw Unsupported(cat("N = ", n, " (", to_string(neighbor_), ") needs ", mib(needed), " of device memory",
+                          device.software ? " (buffers and staging)" : "", ", largest buffers ", parts,
+                          "; this device has ", mib(lim.device_memory_bytes), " and a run may use 90% of it"));
+  }
 
   const std::vector<SpecConstant> spec = {
       {kSpecWorkgroupSize, wg},
       {kSpecDimension, static_cast<std::uint32_t>(p.dimension)},
       {kSpecHasGravity, glm::length(p.gravity) > 0.0 ? 1u : 0u},
-      {kSpecHasViscosity, p.viscosity > 0.0 ? 1u : 0u},
+      {kSpecHasViscosity, p.viscosity != 0.0 ? 1u : 0u},
       {kSpecClampPressure, p.clamp_pressure ? 1u : 0u},
       {kSpecWallModel, static_cast<std::uint32_t>(p.wall_model)},
       {kSpecNeighborMode, static_cast<std::uint32_t>(neighbor_)},
+      {kSpecDeterministic, grid && p.deterministic ? 1u : 0u},
   };
-  auto dispatch = [&](Kernel kernel, std::vector<std::uint32_t> writes) {
+  auto dispatch = [&](Kernel kernel, std::vector<std::uint32_t> writes, std::uint64_t invocations = 0) {
     Pass pass;
     pass.kind = PassKind::dispatch;
     pass.kernel = kernel;
-    pass.invocations = n;
+    pass.invocations = invocations ? invocations : n;
     pass.workgroup_size = wg;
     pass.spec = spec;
     pass.writes = std::move(writes);
     return pass;
   };
-  passes_ = {dispatch(Kernel::density_pressure, {kDensity, kPressure}),
-             dispatch(Kernel::force, {kForce}),
-             dispatch(Kernel::integrate, {kPosition, kVelocity})};
+  // One level of the prefix sum: its own work-group size and the level's place in cell_scan.
+  auto scan_pass = [&](Kernel kernel, std::uint64_t invocations, ScanLevel level, std::uint32_t sums) {
+    Pass pass = dispatch(kernel, {kBindCellScan}, std::max<std::uint64_t>(invocations, 1));
+    pass.workgroup_size = scan_wg;
+    pass.spec[0].value = scan_wg;
+    pass.spec.push_back({kSpecScanOffset, level.offset});
+    pass.spec.push_back({kSpecScanCount, level.count});
+    pass.spec.push_back({kSpecScanSums, sums});
+    pass.spec.push_back({kSpecScanBlock, scan_block});
+    return pass;
+  };
+
+  passes_.clear();
+  if (grid) {
+    // Rebuild the grid from this step's positions (in the last step's sorted order).
+    Pass clear;
+    clear.kind = PassKind::fill_zero;
+    clear.fill_binding = kBindCellScan;
+    clear.writes = {kBindCellScan};
+    passes_.push_back(clear);
+    passes_.push_back(dispatch(Kernel::grid_count, {kBindCellRank, kBindCellScan}));
+    for (std::size_t l = 0; l < levels.size(); ++l) {
+      const std::uint32_t sums = l + 1 < levels.size() ? levels[l + 1].offset : kScanNoSums;
+      passes_.push_back(scan_pass(Kernel::grid_scan, (levels[l].count + 1) / 2, levels[l], sums));
+    }
+    for (std::size_t l = levels.size() - 1; l-- > 0;)
+      if (levels[l].count > scan_block)
+        passes_.push_back(scan_pass(Kernel::grid_scan_add, levels[l].count - scan_block, levels[l], levels[l + 1].offset));
+    if (p.deterministic) passes_.push_back(dispatch(Kernel::grid_scatter_keys, {kBindSortedKey}));
+    passes_.push_back(dispatch(Kernel::grid_scatter, {kBindSortedPosition, kBindSortedVelocity, kBindSortedId}));
+    passes_.push_back(dispatch(Kernel::density_pressure, {kBindDensity, kBindPressure}));
+    passes_.push_back(dispatch(Kernel::force, {kBindForce}));
+    passes_.push_back(dispatch(Kernel::integrate, {kBindPosition, kBindVelocity, kBindParticleId}));
+  } else {
+    passes_ = {dispatch(Kernel::density_pressure, {kBindDensity, kBindPressure}),
+               dispatch(Kernel::force, {kBindForce}),
+               dispatch(Kernel::integrate, {kBindPosition, kBindVelocity})};
+  }
+}
+
+std::vector<Kernel> Program::kernels() const {
+  std::vector<Kernel> out;
+  for (const Pass& pass : passes_)
+    if (pass.kind == PassKind::dispatch && std::find(out.begin(), out.end(), pass.kernel) == out.end())
+      out.push_back(pass.kernel);
+  return out;
+}
+
+std::uint64_t Program::staging_bytes() const {
+  std::uint64_t total = sizeof(Params);
+  for (const auto& b : buffers_)
+    if (b.state) total += 2 * b.bytes;
+  return total;
+}
+
+std::array<std::uint32_t, 3> Program::grid_dims() const {
+  return {params_.grid_dims[0], params_.grid_dims[1], params_.grid_dims[2]};
 }
 
 std::uint64_t Program::device_bytes() const {
@@ -165,6 +302,7 @@ std::uint64_t Program::device_bytes() const {
 std::vector<std::vector<std::byte>> Program::upload_contents(const ParticleState& s) const {
   const std::size_t n = s.size();
   std::vector<float> pos(4 * n), vel(4 * n), rho(n), pr(n);
+  std::vector<std::uint32_t> ids(n);
   for (std::size_t i = 0; i < n; ++i) {
     for (int a = 0; a < 3; ++a) {
       pos[4 * i + static_cast<std::size_t>(a)] = static_cast<float>(s.position[i][a]);
@@ -172,14 +310,20 @@ std::vector<std::vector<std::byte>> Program::upload_contents(const ParticleState
     }
     rho[i] = i < s.density.size() ? static_cast<float>(s.density[i]) : 0.0f;
     pr[i] = i < s.pressure.size() ? static_cast<float>(s.pressure[i]) : 0.0f;
+    ids[i] = static_cast<std::uint32_t>(i);  // slots start in index order
   }
   std::vector<std::vector<std::byte>> out;
   for (const auto& b : buffers_) {
+    if (!b.state) {
+      out.emplace_back();
+      continue;
+    }
     switch (b.binding) {
-      case kPosition: out.push_back(bytes_of(pos)); break;
-      case kVelocity: out.push_back(bytes_of(vel)); break;
-      case kDensity: out.push_back(bytes_of(rho)); break;
-      case kPressure: out.push_back(bytes_of(pr)); break;
+      case kBindPosition: out.push_back(bytes_of(pos)); break;
+      case kBindVelocity: out.push_back(bytes_of(vel)); break;
+      case kBindDensity: out.push_back(bytes_of(rho)); break;
+      case kBindPressure: out.push_back(bytes_of(pr)); break;
+      case kBindParticleId: out.push_back(bytes_of(ids)); break;
       default: out.emplace_back(); break;
     }
   }
@@ -191,22 +335,39 @@ ParticleState Program::read_state(const std::vector<std::vector<std::byte>>& con
   s.dimension = sim_.dimension;
   const auto n = static_cast<std::size_t>(sim_.particles);
   s.resize(n);
+  // Which particle each slot holds: the grid keeps the state in cell order.
+  std::vector<std::uint32_t> particle(n);
+  for (std::size_t i = 0; i < n; ++i) particle[i] = static_cast<std::uint32_t>(i);
+  for (std::size_t b = 0; b < buffers_.size() && b < contents.size(); ++b) {
+    if (buffers_[b].state && buffers_[b].binding == kBindParticleId) {
+      const auto ids = values_of<std::uint32_t>(contents[b]);
+      if (ids.size() < n) throw Error("read_state: the particle_id buffer came back short");
+      std::vector<bool> seen(n, false);
+      for (std::size_t i = 0; i < n; ++i) {
+        if (ids[i] >= n || seen[ids[i]])
+          throw Error(cat("read_state: the grid's particle_id buffer is not a permutation (slot ", i, " holds ",
+                          ids[i], ")"));
+        seen[ids[i]] = true;
+        particle[i] = ids[i];
+      }
+    }
+  }
   for (std::size_t b = 0; b < buffers_.size() && b < contents.size(); ++b) {
     if (!buffers_[b].state) continue;
     const auto f = values_of<float>(contents[b]);
     switch (buffers_[b].binding) {
-      case kPosition:
-      case kVelocity: {
-        auto& dst = buffers_[b].binding == kPosition ? s.position : s.velocity;
+      case kBindPosition:
+      case kBindVelocity: {
+        auto& dst = buffers_[b].binding == kBindPosition ? s.position : s.velocity;
         for (std::size_t i = 0; i < n && 4 * i + 2 < f.size(); ++i)
-          dst[i] = glm::dvec3(f[4 * i], f[4 * i + 1], sim_.dimension == 3 ? f[4 * i + 2] : 0.0f);
+          dst[particle[i]] = glm::dvec3(f[4 * i], f[4 * i + 1], sim_.dimension == 3 ? f[4 * i + 2] : 0.0f);
         break;
       }
-      case kDensity:
-        for (std::size_t i = 0; i < n && i < f.size(); ++i) s.density[i] = f[i];
+      case kBindDensity:
+        for (std::size_t i = 0; i < n && i < f.size(); ++i) s.density[particle[i]] = f[i];
         break;
-      case kPressure:
-        for (std::size_t i = 0; i < n && i < f.size(); ++i) s.pressure[i] = f[i];
+      case kBindPressure:
+        for (std::size_t i = 0; i < n && i < f.size(); ++i) s.pressure[particle[i]] = f[i];
         break;
       default: break;
     }
