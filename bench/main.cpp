@@ -169,11 +169,7 @@ int run(int argc, char** argv) {
   options.device_selector = flags.device;
   RunSettings settings;
   settings.batch_target_seconds = flags.batch_ms * 1e-3;
-  StudyRunner runner(std::move(study), options, settings, std::cerr);
-  set_message_sink([&runner](const std::string& message) {
-    runner.messages().add(message);
-    std::cerr << "sph-bench: backend message: " << message << '\n';
-  });
+  StudyRunner runner(std::move(study), registry_backends(options), settings, std::cerr);
   for (const auto& [key, value] : runner.context()) benchmark::AddCustomContext(key, value);
   std::string command;
   for (const auto& s : args) command += (command.empty() ? "" : " ") + s;
@@ -186,7 +182,6 @@ int run(int argc, char** argv) {
   benchmark::RunSpecifiedBenchmarks(display.get(), file.get(), ".");
   display.reset();
   file.reset();  // flushes nothing itself: Google Benchmark closed the file when it returned
-  set_message_sink({});
   benchmark::Shutdown();
   if (out) out->commit();
 

@@ -75,13 +75,29 @@ struct StudyRunner::CaseState {
   std::optional<BlowUpDetector> detector;
 };
 
-StudyRunner::StudyRunner(Study study, const BackendOptions& options, RunSettings settings, std::ostream& progress)
-    : study_(std::move(study)), settings_(settings), cases_(study_.cases.size()),
-      progress_(study_.cases.size(), progress) {
-  for (const auto& name : study_.backends) slots_[name].backend = BackendRegistry::instance().create(name, options);
+BackendMaker registry_backends(const BackendOptions& options) {
+  return [options](const std::string& name) { return BackendRegistry::instance().create(name, options); };
 }
 
-StudyRunner::~StudyRunner() = default;
+StudyRunner::StudyRunner(Study study, const BackendMaker& make, RunSettings settings, std::ostream& progress)
+    : study_(std::move(study)), settings_(settings), cases_(study_.cases.size()),
+      progress_(study_.cases.size(), progress) {
+  set_message_sink([this, &progress](const std::string& message) {
+    messages_.add(message);
+    progress << "sph-bench: backend message: " << message << '\n';
+  });
+  try {
+    for (const auto& name : study_.backends) slots_[name].backend = make(name);
+  } catch (...) {
+    set_message_sink({});
+    throw;
+  }
+}
+
+StudyRunner::~StudyRunner() {
+  slots_.clear();  // messages from tearing the devices down still count as this run's
+  set_message_sink({});
+}
 
 const Backend& StudyRunner::backend(const std::string& name) const { return *slots_.at(name).backend; }
 

@@ -4,6 +4,7 @@
 // calibrated, then timed in batches with the device time as the benchmark's manual time.
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <iosfwd>
 #include <map>
 #include <memory>
@@ -54,11 +55,18 @@ class MessageLog {
   std::vector<std::string> messages_;
 };
 
+// Makes the backend of a name (the registry's factories; a test passes its own).
+using BackendMaker = std::function<std::unique_ptr<Backend>(const std::string& name)>;
+BackendMaker registry_backends(const BackendOptions& options);
+
 class StudyRunner {
  public:
-  // Creates every backend the study uses (throws sph::Error when one cannot start).
-  StudyRunner(Study study, const BackendOptions& options, RunSettings settings, std::ostream& progress);
+  // Creates every backend the study uses (throws sph::Error when one cannot start) and collects
+  // backend validation/debug messages (printed on `progress` too) for its lifetime.
+  StudyRunner(Study study, const BackendMaker& make, RunSettings settings, std::ostream& progress);
   ~StudyRunner();
+  StudyRunner(const StudyRunner&) = delete;
+  StudyRunner& operator=(const StudyRunner&) = delete;
 
   const Study& study() const { return study_; }
   const Backend& backend(const std::string& name) const;

@@ -1,0 +1,197 @@
+// The runner in process, against a fake backend whose every timing is known in advance: the
+// counters must come out exactly, the batch size must be the calibrated one, a case must load once,
+// and refusals, blow-ups and validation messages must become error entries with the sweep going on.
+#include <cmath>
+#include <sstream>
+
+#include <benchmark/benchmark.h>
+#include <gtest/gtest.h>
+
+#include "bench/runner.hpp"
+#include "core/error.hpp"
+#include "core/format.hpp"
+
+namespace sph::bench {
+namespace {
+
+// Steps take 1 ms of device time and 7 µs of CPU each, frames 2.5 ms: exactly.
+constexpr double kStepSeconds = 1e-3, kStepCpu = 7e-6, kFrameSeconds = 2.5e-3;
+
+struct FakeLog {
+  int loads = 0;
+  std::int64_t steps = 0, frames = 0;
+  std::vector<int> batch_sizes;
+  DrawSettings last_draw;
+};
+
+class FakeBackend : public Backend {
+ public:
+  explicit FakeBackend(FakeLog& log) : log_(log) {
+    info_.api = "fake";
+    info_.api_version = "1.0";
+    info_.device = "Fake Device";
+    info_.driver = "fake driver 2";
+    info_.limits.max_workgroup_size_x = 256;
+  }
+  const DeviceInfo& device() const override { return info_; }
+  void load(const SimConfig& config, const ParticleState& initial) override {
+    if (config->workgroup_size > 256)
+      throw Unsupported(cat("work-group size ", config->workgroup_size, " exceeds this device's limit of 256"));
+    ++log_.loads;
+    n_ = config->particles;
+    state_ = initial;
+  }
+  BatchTiming step(int k) override {
+    log_.steps += k;
+    log_.batch_sizes.push_back(k);
+    if (n_ == 400) report_backend_message("fake validation: a planted message");
+    return {k, k * kStepSeconds, k * kStepCpu, k * kStepSeconds * 1.5, TimingSource::gpu_timestamps};
+  }
+  ParticleState read_state() override {
+    ParticleState s = state_;
+    if (n_ == 300) s.position[0].x = std::nan("");  // this case "blows up"
+    return s;
+  }
+  NeighborMode active_neighbor_mode() const override { return NeighborMode::brute; }
+  bool can_draw() const override { return true; }
+  BatchTiming frames(int k, const DrawSettings& draw) override {
+    log_.frames += k;
+    log_.last_draw = draw;
+    return {k, k * kFrameSeconds, k * kStepCpu, k * kFrameSeconds, TimingSource::gpu_timestamps};
+  }
+
+ private:
+  FakeLog& log_;
+  DeviceInfo info_;
+  std::int64_t n_ = 0;
+  ParticleState state_;
+};
+
+// Collects what Google Benchmark reports.
+class Collector : public benchmark::BenchmarkReporter {
+ public:
+  bool ReportContext(const Context&) override { return true; }
+  void ReportRuns(const std::vector<Run>& reported) override {
+    runs.insert(runs.end(), reported.begin(), reported.end());
+  }
+  const Run& find(const std::string& prefix) const {
+    for (const auto& r : runs)
+      if (r.benchmark_name().rfind(prefix, 0) == 0) return r;
+    throw std::runtime_error("no run " + prefix);
+  }
+  std::vector<Run> runs;
+};
+
+class BenchRunner : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    // Google Benchmark's flags are process-wide: a short minimum time for these runs.
+    static std::string program = "sph-tests", min_time = "--benchmark_min_time=0.05";
+    static char* argv[] = {program.data(), min_time.data(), nullptr};
+    int argc = 2;
+    benchmark::Initialize(&argc, argv);
+  }
+  void TearDown() override { benchmark::ClearRegisteredBenchmarks(); }
+
+  // Plans a study on the fake backend and runs it through Google Benchmark.
+  Collector run(StudyOptions o) {
+    o.backends = "fake";
+    const Study study = plan_study(o, {"fake"}, {});
+    RunSettings settings;
+    settings.batch_target_seconds = 0.020;
+    StudyRunner runner(study, [this](const std::string&) { return std::make_unique<FakeBackend>(log_); },
+                       settings, progress_);
+    runner.register_benchmarks();
+    Collector c;
+    benchmark::RunSpecifiedBenchmarks(&c);
+    errors_ = runner.error_entries();
+    return c;
+  }
+
+  FakeLog log_;
+  std::ostringstream progress_;
+  std::size_t errors_ = 0;
+};
+
+double counter(const benchmark::BenchmarkReporter::Run& r, const char* name) {
+  const auto it = r.counters.find(name);
+  if (it == r.counters.end()) throw std::runtime_error(std::string("no counter ") + name);
+  return it->second.value;  // rates are already divided by the (manual) time here
+}
+
+TEST_F(BenchRunner, CountersFollowExactlyFromTheDeviceTimes) {
+  StudyOptions o;
+  o.sweep = "particles";
+  o.counts = "200";
+  o.modes = "compute,frame";
+  const Collector c = run(o);
+  const auto& compute = c.find("fake/dam_break/brute/n:200/wg:128/mode:compute");
+  ASSERT_FALSE(compute.error_occurred) << compute.error_message;
+  EXPECT_DOUBLE_EQ(compute.real_accumulated_time / static_cast<double>(compute.iterations), kStepSeconds)
+      << "the manual time per iteration is the device time per step";
+  EXPECT_DOUBLE_EQ(counter(compute, "steps_per_s"), 1.0 / kStepSeconds);
+  EXPECT_DOUBLE_EQ(counter(compute, "particle_updates_per_s"), 200.0 / kStepSeconds);
+  EXPECT_DOUBLE_EQ(counter(compute, "gpu_ms_per_step"), kStepSeconds * 1e3);
+  EXPECT_DOUBLE_EQ(counter(compute, "cpu_us_per_step"), kStepCpu * 1e6);
+  EXPECT_DOUBLE_EQ(counter(compute, "wall_ms_per_step"), kStepSeconds * 1.5e3);
+  EXPECT_EQ(counter(compute, "particles"), 200.0);
+  EXPECT_EQ(counter(compute, "wg"), 128.0);
+  EXPECT_EQ(counter(compute, "stable"), 1.0);
+  // 1 ms steps and a 20 ms target: doubling stops at k = 32, the first batch of at least 20 ms.
+  EXPECT_EQ(counter(compute, "batch_steps"), 32.0);
+  EXPECT_EQ(compute.iterations % 32, 0);
+  EXPECT_GE(compute.iterations * kStepSeconds, 0.05) << "at least --benchmark_min_time of device time";
+  EXPECT_EQ(compute.report_label, "timing:gpu_timestamps neighbour:brute");
+  EXPECT_EQ(compute.counters.count("frames_per_s"), 0u);
+
+  const auto& frame = c.find("fake/dam_break/brute/n:200/wg:128/mode:frame");
+  ASSERT_FALSE(frame.error_occurred) << frame.error_message;
+  EXPECT_DOUBLE_EQ(counter(frame, "frames_per_s"), 1.0 / kFrameSeconds);
+  EXPECT_DOUBLE_EQ(counter(frame, "steps_per_s"), 1.0 / kFrameSeconds);
+  EXPECT_EQ(counter(frame, "batch_steps"), 8.0);  // 2.5 ms frames: 8 x 2.5 = 20 ms
+  // The paper's look: 1000 x 1000, 5-pixel points.
+  EXPECT_EQ(log_.last_draw.width, 1000u);
+  EXPECT_EQ(log_.last_draw.height, 1000u);
+  EXPECT_EQ(log_.last_draw.point_size, 5.0f);
+
+  EXPECT_EQ(log_.loads, 2) << "each case loads once, whatever Google Benchmark's trials";
+  // Warm-up (1), calibration (1, 2, ..., 32), then whole batches of 32.
+  ASSERT_GE(log_.batch_sizes.size(), 8u);
+  EXPECT_EQ(std::vector<int>(log_.batch_sizes.begin(), log_.batch_sizes.begin() + 7),
+            (std::vector<int>{1, 1, 2, 4, 8, 16, 32}));
+  for (std::size_t i = 7; i < log_.batch_sizes.size(); ++i) EXPECT_EQ(log_.batch_sizes[i], 32);
+  EXPECT_NE(progress_.str().find("[1/2] fake/dam_break/brute/n:200/wg:128/mode:compute"), std::string::npos);
+  EXPECT_NE(progress_.str().find("[2/2] fake/dam_break/brute/n:200/wg:128/mode:frame"), std::string::npos);
+}
+
+TEST_F(BenchRunner, RefusalsBlowUpsAndMessagesAreErrorEntriesAndTheSweepGoesOn) {
+  StudyOptions o;
+  o.sweep = "particles";
+  o.counts = "300,400,200";
+  o.workgroups = "512,64";
+  o.modes = "compute";
+  const Collector c = run(o);
+  for (const char* n : {"300", "400", "200"}) {
+    const auto& refused = c.find(std::string("fake/dam_break/brute/n:") + n + "/wg:512/mode:compute");
+    EXPECT_TRUE(refused.error_occurred);
+    EXPECT_EQ(refused.error_message, "work-group size 512 exceeds this device's limit of 256");
+  }
+  const auto& unstable = c.find("fake/dam_break/brute/n:300/wg:64/mode:compute");
+  EXPECT_TRUE(unstable.error_occurred);
+  EXPECT_EQ(unstable.error_message.rfind("unstable: particle 0 has a non-finite position", 0), 0u)
+      << unstable.error_message;
+  EXPECT_EQ(unstable.report_label, "timing:gpu_timestamps neighbour:brute stable:0 blow_up:non_finite");
+  const auto& noisy = c.find("fake/dam_break/brute/n:400/wg:64/mode:compute");
+  EXPECT_TRUE(noisy.error_occurred);
+  EXPECT_NE(noisy.error_message.find("validation/debug message(s), first: fake validation: a planted message"),
+            std::string::npos)
+      << noisy.error_message;
+  const auto& fine = c.find("fake/dam_break/brute/n:200/wg:64/mode:compute");
+  EXPECT_FALSE(fine.error_occurred) << fine.error_message;
+  EXPECT_DOUBLE_EQ(counter(fine, "steps_per_s"), 1.0 / kStepSeconds);
+  EXPECT_EQ(errors_, 5u);
+  EXPECT_NE(progress_.str().find("backend message: fake validation"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace sph::bench
