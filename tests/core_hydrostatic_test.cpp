@@ -90,7 +90,7 @@ Sample measure(const Scene& scene, const ParticleState& s, double time) {
   return out;
 }
 
-TEST(HydrostaticColumn, SettlesWithinOnePercentOfRestDensity) {
+TEST(CoreHydrostaticColumn, SettlesWithinOnePercentOfRestDensity) {
   const Scene scene = test::scene("hydrostatic", Preset::physical, 800,
                                   {{"viscosity_alpha", 0.3}, {"neighbor", "grid"}});
   const SimParams& p = scene.config.params();
@@ -134,7 +134,7 @@ TEST(HydrostaticColumn, SettlesWithinOnePercentOfRestDensity) {
 // The lattice factor used above: sum_j (y_j - y_i)^2 |grad W|(r) / r over a square lattice of
 // spacing dx with h = 2 dx (the spiky gradient normalised in 2D) is the yy component of the
 // gradient sum's first moment; the continuum integral is exactly 1.
-TEST(HydrostaticColumn, LatticeGradientMomentIsPointEightEightSix) {
+TEST(CoreHydrostaticColumn, LatticeGradientMomentIsPointEightEightSix) {
   const double dx = 0.05, h = 2.0 * dx;
   const KernelConstants k = kernel_constants(KernelNormalization::dimension, 2, h);
   double moment = 0.0;

@@ -54,9 +54,9 @@ SimParams valid_params() {
   return p;
 }
 
-TEST(SimConfigValidation, AcceptsAValidConfiguration) { EXPECT_NO_THROW(SimConfig{valid_params()}); }
+TEST(CoreSimConfigValidation, AcceptsAValidConfiguration) { EXPECT_NO_THROW(SimConfig{valid_params()}); }
 
-TEST(SimConfigValidation, RejectsEachBadValueNamingIt) {
+TEST(CoreSimConfigValidation, RejectsEachBadValueNamingIt) {
   struct Case {
     const char* fragment;
     void (*change)(SimParams&);
@@ -120,7 +120,7 @@ TEST(SimConfigValidation, RejectsEachBadValueNamingIt) {
   }
 }
 
-TEST(SimConfigValidation, NamesParseErrorsWithTheKnownValues) {
+TEST(CoreSimConfigValidation, NamesParseErrorsWithTheKnownValues) {
   expect_invalid([] { parse_wall_model("bounce"); }, "unknown wall model 'bounce' (known: paper_one_wall, clamp_all)");
   expect_invalid([] { parse_kernel_normalization("x"); }, "unknown kernel normalisation 'x' (known: mueller_3d, dimension)");
   expect_invalid([] { parse_neighbor_mode("tree"); }, "unknown neighbour mode 'tree' (known: brute, brute_tiled, grid, auto)");
@@ -139,7 +139,7 @@ SceneSpec explicit_scene() {
   return s;
 }
 
-TEST(BuildSceneValidation, RejectsBadCountsAndPlacements) {
+TEST(CoreBuildSceneValidation, RejectsBadCountsAndPlacements) {
   const SceneSpec& dam = find_builtin_scene("dam_break");
   expect_invalid([&] { build_scene(dam, Preset::paper, 0); }, "particle count must be positive (got 0)");
   expect_invalid([&] { build_scene(dam, Preset::paper, -3); }, "particle count must be positive (got -3)");
@@ -189,7 +189,7 @@ TEST(BuildSceneValidation, RejectsBadCountsAndPlacements) {
 
 // ---- overrides -------------------------------------------------------------------------------
 
-TEST(OverrideValidation, ParseOverrideRejectsUnknownKeysAndMalformedAssignments) {
+TEST(CoreOverrideValidation, ParseOverrideRejectsUnknownKeysAndMalformedAssignments) {
   Overrides o;
   expect_invalid([&] { parse_override("colour=red", o); }, "unknown parameter 'colour' (see `sph scenes`");
   expect_invalid([&] { parse_override("dt", o); }, "expected key=value, got 'dt'");
@@ -205,7 +205,7 @@ TEST(OverrideValidation, ParseOverrideRejectsUnknownKeysAndMalformedAssignments)
   EXPECT_EQ(o.at("gravity"), json::array({0, -1}));
 }
 
-TEST(OverrideValidation, WrongTypesAndNonFiniteValuesAreRejectedNamingTheKey) {
+TEST(CoreOverrideValidation, WrongTypesAndNonFiniteValuesAreRejectedNamingTheKey) {
   const SceneSpec& dam = find_builtin_scene("dam_break");
   auto build = [&](const char* assignment) {
     Overrides o;
@@ -254,9 +254,9 @@ json valid_scene_json() {
   })");
 }
 
-TEST(SceneJsonValidation, AcceptsAValidScene) { EXPECT_NO_THROW(scene_from_json(valid_scene_json())); }
+TEST(CoreSceneJsonValidation, AcceptsAValidScene) { EXPECT_NO_THROW(scene_from_json(valid_scene_json())); }
 
-TEST(SceneJsonValidation, RejectsEachProblemNamingTheField) {
+TEST(CoreSceneJsonValidation, RejectsEachProblemNamingTheField) {
   struct Case {
     const char* fragment;
     void (*change)(json&);
@@ -320,7 +320,7 @@ TEST(SceneJsonValidation, RejectsEachProblemNamingTheField) {
 }
 
 // Files: the path is named, JSON syntax errors (a NaN literal, an overflowing number) included.
-class SceneFiles : public ::testing::Test {
+class CoreSceneFiles : public ::testing::Test {
  protected:
   std::filesystem::path write(const std::string& name, const std::string& text) {
     const auto path = dir_ / name;
@@ -337,7 +337,7 @@ class SceneFiles : public ::testing::Test {
   std::filesystem::path dir_;
 };
 
-TEST_F(SceneFiles, ErrorsNameTheFileAndTheProblem) {
+TEST_F(CoreSceneFiles, ErrorsNameTheFileAndTheProblem) {
   expect_invalid([&] { load_scene((dir_ / "absent.json").string()); }, "cannot open scene file '");
   const auto malformed = write("malformed.json", R"({"name": "x", "dimension": 2,)");
   expect_invalid([&] { load_scene(malformed.string()); }, "malformed.json' is not valid JSON");
@@ -370,7 +370,7 @@ void expect_round_trip(const SceneSpec& spec) {
   EXPECT_EQ(scene_from_json(json::parse(j.dump(2))), spec);
 }
 
-TEST(SceneJsonRoundTrip, EveryBuiltinScene) {
+TEST(CoreSceneJsonRoundTrip, EveryBuiltinScene) {
   for (const auto& spec : builtin_scenes()) {
     SCOPED_TRACE(spec.name);
     expect_round_trip(spec);
@@ -380,7 +380,7 @@ TEST(SceneJsonRoundTrip, EveryBuiltinScene) {
 // tests/data/core_mixed_scene.json: two blocks with anchors and a velocity, explicit particles,
 // a fixed spacing and overrides. Its values are checked against the file's text, then it must
 // round-trip and build.
-TEST(SceneJsonRoundTrip, FileWithBlocksParticlesAndOverrides) {
+TEST(CoreSceneJsonRoundTrip, FileWithBlocksParticlesAndOverrides) {
   const SceneSpec s = load_scene(std::string(SPH_TEST_DATA_DIR) + "/core_mixed_scene.json");
   EXPECT_EQ(s.name, "mixed");
   EXPECT_EQ(s.dimension, 2);

@@ -75,14 +75,14 @@ struct Case {
   double h;
 };
 
-class PhysicalKernels : public ::testing::TestWithParam<Case> {
+class CorePhysicalKernels : public ::testing::TestWithParam<Case> {
  protected:
   Kernels kernels() const {
     return {kernel_constants(KernelNormalization::dimension, GetParam().dim, GetParam().h), GetParam().h};
   }
 };
 
-TEST_P(PhysicalKernels, EachKernelIntegratesToOneOverItsSupport) {
+TEST_P(CorePhysicalKernels, EachKernelIntegratesToOneOverItsSupport) {
   const auto [dim, h] = GetParam();
   const Kernels w = kernels();
   const std::pair<const char*, std::function<double(double)>> all[] = {
@@ -102,7 +102,7 @@ TEST_P(PhysicalKernels, EachKernelIntegratesToOneOverItsSupport) {
 
 // The SPH Laplacian sum_j V_j (f_j - f_i) L(r_ij) is exact for f = |x|^2 (whose Laplacian is
 // 2 dim) when the second moment of L is 2 dim: the condition that fixes visc_lap.
-TEST_P(PhysicalKernels, ViscosityLaplacianHasTheConsistentSecondMoment) {
+TEST_P(CorePhysicalKernels, ViscosityLaplacianHasTheConsistentSecondMoment) {
   const auto [dim, h] = GetParam();
   const Kernels w = kernels();
   const auto moment = [&](double r) { return w.viscosity_laplacian(r) * r * r; };
@@ -112,7 +112,7 @@ TEST_P(PhysicalKernels, ViscosityLaplacianHasTheConsistentSecondMoment) {
 
 // The pressure force uses -spiky_grad (h - r)^2 r_hat as grad W; check it is the derivative of
 // the W_spiky that integrates to one (central differences), at a few radii.
-TEST_P(PhysicalKernels, SpikyGradientIsTheDerivativeOfTheNormalisedKernel) {
+TEST_P(CorePhysicalKernels, SpikyGradientIsTheDerivativeOfTheNormalisedKernel) {
   const auto [dim, h] = GetParam();
   const Kernels w = kernels();
   for (double q : {0.1, 0.35, 0.6, 0.9}) {
@@ -122,7 +122,7 @@ TEST_P(PhysicalKernels, SpikyGradientIsTheDerivativeOfTheNormalisedKernel) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Dimensions, PhysicalKernels,
+INSTANTIATE_TEST_SUITE_P(Dimensions, CorePhysicalKernels,
                          ::testing::Values(Case{2, 0.02}, Case{2, 1.0}, Case{3, 0.05}, Case{3, 1.0}),
                          [](const auto& param_info) {
                            return std::to_string(param_info.param.dim) + "d_h" +
@@ -132,7 +132,7 @@ INSTANTIATE_TEST_SUITE_P(Dimensions, PhysicalKernels,
 // In 3D the viscosity Laplacian is exactly the Laplacian of W_visc, f'' + 2 f' / r, which for
 // Mueller's kernel reduces to 6 visc_w (h - r) / h^3. In 2D it is not (f'' + f' / r has other
 // terms); there the Laplacian is normalised directly, see the test above.
-TEST(PhysicalKernels3d, ViscosityLaplacianIsTheLaplacianOfTheViscosityKernel) {
+TEST(CorePhysicalKernels3d, ViscosityLaplacianIsTheLaplacianOfTheViscosityKernel) {
   const double h = 0.05;
   const Kernels w{kernel_constants(KernelNormalization::dimension, 3, h), h};
   EXPECT_NEAR(w.k.visc_lap, 6.0 * w.k.visc_w / (h * h * h), 1e-12 * w.k.visc_lap);
@@ -148,7 +148,7 @@ TEST(PhysicalKernels3d, ViscosityLaplacianIsTheLaplacianOfTheViscosityKernel) {
 // the 2D integral of its poly6 is 315 / (256 h) (about 61.5 at the paper's h = 0.02), which is
 // why a lone particle's own density m W(0) is about 3917, far above rho0 = 1000, and the paper's
 // fluid is a compressed, repulsive gas. Reproducing it is the point of the preset.
-TEST(PaperKernels, MuellerThreeDConstantsAreNotNormalisedInTwoD) {
+TEST(CorePaperKernels, MuellerThreeDConstantsAreNotNormalisedInTwoD) {
   const double h = 0.02;
   const Kernels w{kernel_constants(KernelNormalization::mueller_3d, 2, h), h};
   const double poly6_2d = radial_integral([&](double r) { return w.poly6(r); }, 2, h);

@@ -41,7 +41,7 @@ ParticleState tiny_state() {
   return s;
 }
 
-TEST(Metrics, EnergiesMomentumAndSpeedsByHand) {
+TEST(CoreMetrics, EnergiesMomentumAndSpeedsByHand) {
   const SimParams p = tiny_params();
   const Metrics m = compute_metrics(SimConfig(p), tiny_state());
   EXPECT_EQ(m.particles, 3);
@@ -70,7 +70,7 @@ TEST(Metrics, EnergiesMomentumAndSpeedsByHand) {
   EXPECT_NEAR(u.internal_energy, 3.0 * 2.0 * e, 1e-9 * 3.0 * 2.0 * e);
 }
 
-TEST(Metrics, PotentialEnergyIsMeasuredFromTheFloorGravityPointsTo) {
+TEST(CoreMetrics, PotentialEnergyIsMeasuredFromTheFloorGravityPointsTo) {
   SimParams sideways = tiny_params();
   sideways.gravity = {-10.0, 0.0, 0.0};  // the floor is x = -1
   EXPECT_DOUBLE_EQ(compute_metrics(SimConfig(sideways), tiny_state()).potential_energy,
@@ -81,7 +81,7 @@ TEST(Metrics, PotentialEnergyIsMeasuredFromTheFloorGravityPointsTo) {
                    2.0 * 10.0 * ((1.0 + 1.0) + (1.0 - 0.0) + (1.0 - 0.5)));
 }
 
-TEST(Metrics, CountsNonFiniteAndEscapedParticlesAndExcludesThemFromSums) {
+TEST(CoreMetrics, CountsNonFiniteAndEscapedParticlesAndExcludesThemFromSums) {
   const SimParams p = tiny_params();
   ParticleState s = tiny_state();
   s.velocity[1].y = kNaN;
@@ -95,7 +95,7 @@ TEST(Metrics, CountsNonFiniteAndEscapedParticlesAndExcludesThemFromSums) {
   EXPECT_EQ(compute_metrics(SimConfig(p), s).outside_box, 0);
 }
 
-TEST(Metrics, SurgeFrontIgnoresIsolatedSplashes) {
+TEST(CoreMetrics, SurgeFrontIgnoresIsolatedSplashes) {
   SimParams p = tiny_params();
   p.particles = 4;
   ParticleState s;
@@ -107,7 +107,7 @@ TEST(Metrics, SurgeFrontIgnoresIsolatedSplashes) {
   EXPECT_DOUBLE_EQ(surge_front(SimConfig(p), s, 0), 0.9 - (-1.0));
 }
 
-TEST(Metrics, CompareStatesInUnitsOfH) {
+TEST(CoreMetrics, CompareStatesInUnitsOfH) {
   const SimParams p = tiny_params();
   const ParticleState a = tiny_state();
   ParticleState b = a;
@@ -120,7 +120,7 @@ TEST(Metrics, CompareStatesInUnitsOfH) {
 
 // ---- the blow-up detector --------------------------------------------------------------------
 
-TEST(BlowUpDetector, FlagsANonFiniteValue) {
+TEST(CoreBlowUpDetector, FlagsANonFiniteValue) {
   const SimConfig c(tiny_params());
   BlowUpDetector d(c);
   EXPECT_TRUE(d.check(0, tiny_state()));
@@ -135,7 +135,7 @@ TEST(BlowUpDetector, FlagsANonFiniteValue) {
   EXPECT_EQ(d.verdict().step, 10);
 }
 
-TEST(BlowUpDetector, FlagsAnEscapedParticleBeyondTheWallModelsMargin) {
+TEST(CoreBlowUpDetector, FlagsAnEscapedParticleBeyondTheWallModelsMargin) {
   for (WallModel model : {WallModel::clamp_all, WallModel::paper_one_wall}) {
     SCOPED_TRACE(std::string(to_string(model)));
     SimParams p = tiny_params();
@@ -156,7 +156,7 @@ TEST(BlowUpDetector, FlagsAnEscapedParticleBeyondTheWallModelsMargin) {
   }
 }
 
-TEST(BlowUpDetector, LimitsAreHonoured) {
+TEST(CoreBlowUpDetector, LimitsAreHonoured) {
   DetectorLimits strict;
   strict.escape_h = 0.1;
   strict.max_move_h = 0.05;
@@ -172,7 +172,7 @@ TEST(BlowUpDetector, LimitsAreHonoured) {
 
 // A real run at 100 times the CFL time step: the first check after one step finds particles
 // moving about 2.4 h per step (free fall alone moves g dt^2 = 0.26 h).
-TEST(BlowUpDetector, FlagsAHugeTimeStepAsFastMove) {
+TEST(CoreBlowUpDetector, FlagsAHugeTimeStepAsFastMove) {
   const Scene normal = test::scene("hydrostatic", Preset::physical, 800);
   const double dt = 100.0 * normal.config->dt;
   const Scene huge = test::scene("hydrostatic", Preset::physical, 800, {{"dt", dt}, {"neighbor", "grid"}});
@@ -195,7 +195,7 @@ TEST(BlowUpDetector, FlagsAHugeTimeStepAsFastMove) {
   }
 }
 
-TEST(BlowUpDetector, FlagsDensityOutsideTheBandForNormalisedKernelsOnly) {
+TEST(CoreBlowUpDetector, FlagsDensityOutsideTheBandForNormalisedKernelsOnly) {
   // A lattice compressed to 0.8 of its spacing: density about 1 / 0.64 of rest.
   const Scene s = test::scene("hydrostatic", Preset::physical, 800);
   ParticleState squeezed = s.initial;
@@ -211,7 +211,7 @@ TEST(BlowUpDetector, FlagsDensityOutsideTheBandForNormalisedKernelsOnly) {
   EXPECT_TRUE(paper_detector.check(0, paper.initial)) << paper_detector.verdict().message;
 }
 
-TEST(BlowUpDetector, FlagsEnergyGrowth) {
+TEST(CoreBlowUpDetector, FlagsEnergyGrowth) {
   const Scene s = test::scene("hydrostatic", Preset::physical, 800);
   BlowUpDetector d(s.config);
   ASSERT_TRUE(d.check(0, s.initial));

@@ -67,13 +67,13 @@ ParticleState random_cluster(int dim, std::size_t n, double side, std::uint64_t 
   return s;
 }
 
-class MomentumConservation : public ::testing::TestWithParam<ClusterCase> {};
+class CoreMomentumConservation : public ::testing::TestWithParam<ClusterCase> {};
 
 // The solver returns force densities F_i; particle i's force is m F_i / rho_i (a_i = F_i / rho_i).
 // The symmetric pressure term m^2 (p_i + p_j) / (2 rho_i rho_j) grad W_ij and the viscosity term
 // mu m^2 (v_j - v_i) / (rho_i rho_j) lap W_ij are antisymmetric in i, j, so the particle forces
 // sum to zero to rounding: momentum is conserved.
-TEST_P(MomentumConservation, InternalForcesSumToZero) {
+TEST_P(CoreMomentumConservation, InternalForcesSumToZero) {
   const ClusterCase c = GetParam();
   const std::size_t n = c.dim == 2 ? 200 : 300;
   const double side = c.dim == 2 ? 0.7 : 0.35;
@@ -106,7 +106,7 @@ TEST_P(MomentumConservation, InternalForcesSumToZero) {
 }
 
 INSTANTIATE_TEST_SUITE_P(
-    Clusters, MomentumConservation,
+    Clusters, CoreMomentumConservation,
     ::testing::Values(ClusterCase{2, KernelNormalization::dimension, true},
                       ClusterCase{2, KernelNormalization::dimension, false},
                       ClusterCase{2, KernelNormalization::mueller_3d, true},
@@ -119,7 +119,7 @@ INSTANTIATE_TEST_SUITE_P(
 
 // Two particles at rest: equal and opposite particle forces along the line between them,
 // repulsive for positive pressure.
-TEST(PairForces, EqualOppositeAndRepulsive) {
+TEST(CorePairForces, EqualOppositeAndRepulsive) {
   SimParams p = cluster_params({2, KernelNormalization::dimension, true}, 2);
   p.rest_density = 1.0;  // both pressures positive
   ParticleState s;
@@ -202,7 +202,7 @@ void expect_vec_near(const glm::dvec3& actual, const glm::dvec3& expected, doubl
     EXPECT_NEAR(actual[a], expected[a], tol) << what << " of particle " << i << ", axis " << "xyz"[a];
 }
 
-TEST(PaperThreeParticles, DensityPressureForcesStepAndWallByHand) {
+TEST(CorePaperThreeParticles, DensityPressureForcesStepAndWallByHand) {
   const SceneSpec spec = three_particles();
   const Scene scene = build_scene(spec, Preset::paper, std::nullopt);
   const SimParams& p = scene.config.params();
@@ -247,7 +247,7 @@ TEST(PaperThreeParticles, DensityPressureForcesStepAndWallByHand) {
 
 // The pressure clamp: with a rest density between C's density and A's, C's pressure is clamped
 // to zero (and negative without the clamp) while A's stays positive; forces follow.
-TEST(PaperThreeParticles, PressureClampByHand) {
+TEST(CorePaperThreeParticles, PressureClampByHand) {
   const SceneSpec spec = three_particles();
   const HandComputation unclamped_probe(build_scene(spec, Preset::paper, std::nullopt).config.params(), spec);
   // A and B are 2u apart, C is sqrt(5)u from both: rho_A = rho_B > rho_C.
@@ -287,7 +287,7 @@ SimParams box_params(WallModel model, int dim = 2) {
   return p;
 }
 
-TEST(Walls, PaperRuleCorrectsOneWallPerCallInTheOriginalOrder) {
+TEST(CoreWalls, PaperRuleCorrectsOneWallPerCallInTheOriginalOrder) {
   const SimParams p = box_params(WallModel::paper_one_wall);
   // Past x max and y min: x first (x < min, x > max, y < min, y > max).
   glm::dvec3 x(1.5, -1.25, 0.0), v(2.0, -4.0, 0.0);
@@ -310,7 +310,7 @@ TEST(Walls, PaperRuleCorrectsOneWallPerCallInTheOriginalOrder) {
   EXPECT_EQ(v3, glm::dvec3(0.0, -0.3, 0.3));
 }
 
-TEST(Walls, ClampAllCorrectsEveryWallAtOnce) {
+TEST(CoreWalls, ClampAllCorrectsEveryWallAtOnce) {
   const SimParams p = box_params(WallModel::clamp_all, 3);
   glm::dvec3 x(-1.5, 1.25, 3.0), v(-2.0, 4.0, 1.0);
   ReferenceSolver::apply_walls(p, x, v);
@@ -321,7 +321,7 @@ TEST(Walls, ClampAllCorrectsEveryWallAtOnce) {
 // One particle past a corner of the paper's box (outside in x and y after its first step). With
 // the paper's rule the first step fixes x only and the second fixes y; with clamp_all the first
 // step fixes both.
-TEST(Walls, CornerTakesTwoStepsUnderThePaperRuleAndOneWithClampAll) {
+TEST(CoreWalls, CornerTakesTwoStepsUnderThePaperRuleAndOneWithClampAll) {
   SceneSpec s;
   s.name = "corner";
   s.box = {{-1, -1, 0}, {1, 1, 0}};
@@ -354,7 +354,7 @@ TEST(Walls, CornerTakesTwoStepsUnderThePaperRuleAndOneWithClampAll) {
 
 // The grid visits exactly the pairs brute force finds (in another order), so densities and
 // forces agree to rounding, and a short trajectory stays together far below h.
-TEST(NeighborModes, GridAgreesWithBruteForce) {
+TEST(CoreNeighborModes, GridAgreesWithBruteForce) {
   for (Preset preset : {Preset::paper, Preset::physical}) {
     SCOPED_TRACE(std::string(to_string(preset)));
     const Scene brute = test::scene("dam_break", preset, 1500, {{"neighbor", "brute"}});

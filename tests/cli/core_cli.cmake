@@ -1,6 +1,10 @@
 # Command-line behaviour of `sph` that the foundation guarantees (issue 2).
+# sph_cli_test is shared: the backends' CLI files (included after this one) use it too.
 function(sph_cli_test name code regex)
   add_test(NAME cli.${name} COMMAND ${SPH_EXPECT} ${code} ${regex} ${ARGN})
+endfunction()
+function(sph_core_cli_test name code regex)
+  add_test(NAME cli.core.${name} COMMAND ${SPH_EXPECT} ${code} ${regex} ${ARGN})
 endfunction()
 
 set(sph $<TARGET_FILE:sph>)
@@ -11,7 +15,7 @@ set(SPH_CHECK_CSV ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_csv.sh)
 
 # The issue's "done when": a CPU run of the paper dam break prints a sane summary and dumps a
 # finite CSV with the documented header, one row per particle.
-add_test(NAME cli.run_paper_dam_break_dump_csv COMMAND ${SPH_CHECK_CSV}
+add_test(NAME cli.core.run_paper_dam_break_dump_csv COMMAND ${SPH_CHECK_CSV}
   --expect "^backend +cpu: .*software: CPU numbers"
   --expect "scene +dam_break, preset paper, 2D, N = 2000, spacing 0.03125, h 0.0625, dt 0.0001"
   --expect "steps +200 in [0-9.]+ s \\(cpu_wall\\): [0-9]*[1-9][0-9]*\\.[0-9]+ steps/s"
@@ -22,17 +26,17 @@ add_test(NAME cli.run_paper_dam_break_dump_csv COMMAND ${SPH_CHECK_CSV}
   -- ${sph} run --backend cpu --preset paper --scene dam_break --particles 2000 --steps 200
      --dump ${core_out}/dam_break.csv)
 # 3D: the header gains z and vz.
-add_test(NAME cli.run_physical_3d_dump_csv COMMAND ${SPH_CHECK_CSV}
+add_test(NAME cli.core.run_physical_3d_dump_csv COMMAND ${SPH_CHECK_CSV}
   --expect "preset physical, 3D, N = 500"
   --expect "; stable"
   --csv ${core_out}/cube_3d.csv --header "x,y,z,vx,vy,vz,density,pressure" --rows 500
   -- ${sph} run --backend cpu --preset physical --scene cube_drop_3d --particles 500 --steps 20
      --dump ${core_out}/cube_3d.csv)
-sph_cli_test(run_paper_dam_break 0 "steps/s"
+sph_core_cli_test(run_paper_dam_break 0 "steps/s"
   -- ${sph} run --backend cpu --preset paper --scene dam_break --particles 500 --steps 20)
 
 # `sph scenes` lists every scene and both presets with their parameters, and the override keys.
-add_test(NAME cli.scenes_lists_scenes_presets_and_keys COMMAND ${SPH_CHECK_CSV}
+add_test(NAME cli.core.scenes_lists_scenes_presets_and_keys COMMAND ${SPH_CHECK_CSV}
   --expect "dam_break +2D, default N 20000"
   --expect "cube_drop +2D, default N 20000"
   --expect "hydrostatic +2D"
@@ -45,61 +49,61 @@ add_test(NAME cli.scenes_lists_scenes_presets_and_keys COMMAND ${SPH_CHECK_CSV}
   --expect "Presets: paper .*physical"
   --expect "viscosity_alpha"
   -- ${sph} scenes)
-sph_cli_test(scenes_json_round_trips 0 "\"name\": \"cube_drop\""
+sph_core_cli_test(scenes_json_round_trips 0 "\"name\": \"cube_drop\""
   -- ${sph} scenes --json cube_drop)
 
 # Bad input: exit code 2, one line on stderr naming the problem, no output file left behind.
-sph_cli_test(particles_zero 2 "particle count must be positive \\(got 0\\)"
+sph_core_cli_test(particles_zero 2 "particle count must be positive \\(got 0\\)"
   --no-file ${core_out}/zero.csv
   -- ${sph} run --backend cpu --preset paper --scene dam_break --particles 0 --steps 200
      --dump ${core_out}/zero.csv)
-sph_cli_test(particles_negative 2 "particle count must be positive"
+sph_core_cli_test(particles_negative 2 "particle count must be positive"
   -- ${sph} run --particles -5 --steps 1)
-sph_cli_test(particles_not_numeric 2 "'abc' is not a number"
+sph_core_cli_test(particles_not_numeric 2 "'abc' is not a number"
   -- ${sph} run --particles abc --steps 1)
-sph_cli_test(particles_over_limit 2 "exceeds the limit of 134217728"
+sph_core_cli_test(particles_over_limit 2 "exceeds the limit of 134217728"
   -- ${sph} run --particles 1e9 --steps 1)
-sph_cli_test(steps_not_numeric 2 "step count: 'ten' is not a number"
+sph_core_cli_test(steps_not_numeric 2 "step count: 'ten' is not a number"
   --no-file ${core_out}/steps.csv
   -- ${sph} run --particles 100 --steps ten --dump ${core_out}/steps.csv)
-sph_cli_test(steps_zero 2 "step count must be positive"
+sph_core_cli_test(steps_zero 2 "step count must be positive"
   -- ${sph} run --particles 100 --steps 0)
-sph_cli_test(unknown_backend 2 "unknown backend 'nope'"
+sph_core_cli_test(unknown_backend 2 "unknown backend 'nope'"
   -- ${sph} run --backend nope --steps 1)
-sph_cli_test(unknown_scene 2 "unknown scene 'nope'"
+sph_core_cli_test(unknown_scene 2 "unknown scene 'nope'"
   -- ${sph} run --scene nope --steps 1)
-sph_cli_test(unknown_preset 2 "unknown preset 'nope'"
+sph_core_cli_test(unknown_preset 2 "unknown preset 'nope'"
   -- ${sph} run --preset nope --steps 1)
-sph_cli_test(paper_preset_in_3d 2 "the paper preset is 2D"
+sph_core_cli_test(paper_preset_in_3d 2 "the paper preset is 2D"
   -- ${sph} run --preset paper --scene dam_break_3d --particles 1000 --steps 1)
-sph_cli_test(unknown_set_key 2 "unknown parameter 'colour'"
+sph_core_cli_test(unknown_set_key 2 "unknown parameter 'colour'"
   --no-file ${core_out}/set.csv
   -- ${sph} run --particles 100 --steps 1 --set colour=red --dump ${core_out}/set.csv)
-sph_cli_test(set_wrong_type 2 "override 'dt' must be a number \\(got \"fast\"\\)"
+sph_core_cli_test(set_wrong_type 2 "override 'dt' must be a number \\(got \"fast\"\\)"
   -- ${sph} run --particles 100 --steps 1 --set dt=fast)
-sph_cli_test(set_not_key_value 2 "expected key=value, got 'dt'"
+sph_core_cli_test(set_not_key_value 2 "expected key=value, got 'dt'"
   -- ${sph} run --particles 100 --steps 1 --set dt)
-sph_cli_test(scene_file_missing 2 "cannot open scene file '.*absent.json'"
+sph_core_cli_test(scene_file_missing 2 "cannot open scene file '.*absent.json'"
   -- ${sph} run --scene ${core_data}/absent.json --steps 1)
-sph_cli_test(scene_file_malformed 2 "core_malformed_scene.json' is not valid JSON: .*line 6"
+sph_core_cli_test(scene_file_malformed 2 "core_malformed_scene.json' is not valid JSON: .*line 6"
   --no-file ${core_out}/malformed.csv
   -- ${sph} run --scene ${core_data}/core_malformed_scene.json --particles 100 --steps 1
      --dump ${core_out}/malformed.csv)
-sph_cli_test(scene_file_nan 2 "core_nan_scene.json' is not valid JSON: parse error at line 5, .*JSON has no NaN or infinity"
+sph_core_cli_test(scene_file_nan 2 "core_nan_scene.json' is not valid JSON: parse error at line 5, .*JSON has no NaN or infinity"
   --no-file ${core_out}/nan.csv
   -- ${sph} run --scene ${core_data}/core_nan_scene.json --particles 100 --steps 1
      --dump ${core_out}/nan.csv)
-sph_cli_test(scene_file_particle_outside_box 2 "scene 'outside': particle [0-9]+ at y = 1.5 lies outside the box \\[-1, 1\\]"
+sph_core_cli_test(scene_file_particle_outside_box 2 "scene 'outside': particle [0-9]+ at y = 1.5 lies outside the box \\[-1, 1\\]"
   --no-file ${core_out}/outside.csv
   -- ${sph} run --scene ${core_data}/core_outside_scene.json --particles 200 --steps 1
      --dump ${core_out}/outside.csv)
-sph_cli_test(unwritable_json 2 "does not exist"
+sph_core_cli_test(unwritable_json 2 "does not exist"
   --no-file /nonexistent-dir/out.json
   -- ${sph} run --particles 100 --steps 1 --json /nonexistent-dir/out.json)
-sph_cli_test(unwritable_dump 2 "cannot write '/nonexistent-dir/out.csv': directory '/nonexistent-dir' does not exist"
+sph_core_cli_test(unwritable_dump 2 "cannot write '/nonexistent-dir/out.csv': directory '/nonexistent-dir' does not exist"
   --no-file /nonexistent-dir/out.csv
   -- ${sph} run --particles 100 --steps 1 --dump /nonexistent-dir/out.csv)
-sph_cli_test(dump_is_a_directory 2 "it is a directory"
+sph_core_cli_test(dump_is_a_directory 2 "it is a directory"
   -- ${sph} run --particles 100 --steps 1 --dump ${core_out})
-sph_cli_test(unknown_flag 2 "usage error"
+sph_core_cli_test(unknown_flag 2 "usage error"
   -- ${sph} run --no-such-flag)
