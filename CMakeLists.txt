@@ -41,6 +41,7 @@ endif()
 enable_testing()
 add_subdirectory(core)
 add_subdirectory(shaders)
+add_subdirectory(shaders/draw)  # the particle draw (issue 8): its own list, beside the kernels
 add_subdirectory(backend_vulkan)
 add_subdirectory(backend_opengl)
 

@@ -6,9 +6,11 @@ add_library(sph_backend_opengl STATIC
   gl_debug.cpp
   gl_device.cpp
   gl_error.cpp
+  gl_frames.cpp
   gl_loader.cpp
   gl_program.cpp
+  gl_renderer.cpp
   opengl_backend.cpp)
 target_link_libraries(sph_backend_opengl
-  PUBLIC sph_kernels OpenGL::EGL OpenGL::OpenGL GLEW::GLEW glfw
+  PUBLIC sph_kernels sph_draw_shaders OpenGL::EGL OpenGL::OpenGL GLEW::GLEW glfw
   PRIVATE sph_warnings)

@@ -210,9 +210,26 @@ void OpenGLBackend::bind_buffers() {
   gl::check("glBindBufferBase (parameter block and storage buffers)");
 }
 
+void OpenGLBackend::issue_step() {
+  for (const auto& pass : passes_) {
+    if (pass.kind == kernels::PassKind::dispatch) {
+      glUseProgram(pass.program);
+      glDispatchCompute(pass.groups.x, pass.groups.y, 1);
+    } else {
+      glClearNamedBufferSubData(pass.fill_buffer, GL_R32UI, 0, pass.fill_bytes, GL_RED_INTEGER, GL_UNSIGNED_INT,
+                                nullptr);
+    }
+    if (pass.barrier != 0) glMemoryBarrier(pass.barrier);
+  }
+}
+
 BatchTiming OpenGLBackend::step(int k) {
   if (!program_) throw Error("opengl backend: step before load");
   if (k < 0) throw InvalidInput(cat("step count must not be negative (got ", k, ")"));
+  return timed_batch(k, [this] { issue_step(); }, cat(k, " steps"));
+}
+
+BatchTiming OpenGLBackend::timed_batch(int k, const std::function<void()>& issue, const std::string& what) {
   context_->make_current();
   bind_buffers();
   const bool timed = gpu_timer_usable();
@@ -223,16 +240,7 @@ BatchTiming OpenGLBackend::step(int k) {
   const auto t0 = Clock::now();
   if (timed) glQueryCounter(query_begin_.get(), GL_TIMESTAMP);
   for (int s = 0; s < k; ++s) {
-    for (const auto& pass : passes_) {
-      if (pass.kind == kernels::PassKind::dispatch) {
-        glUseProgram(pass.program);
-        glDispatchCompute(pass.groups.x, pass.groups.y, 1);
-      } else {
-        glClearNamedBufferSubData(pass.fill_buffer, GL_R32UI, 0, pass.fill_bytes, GL_RED_INTEGER, GL_UNSIGNED_INT,
-                                  nullptr);
-      }
-      if (pass.barrier != 0) glMemoryBarrier(pass.barrier);
-    }
+    issue();
     if ((s + 1) % steps_per_milestone == 0 && s + 1 < k)
       milestones.emplace_back(glFenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0));
   }
@@ -243,7 +251,7 @@ BatchTiming OpenGLBackend::step(int k) {
   wait_for_batch(done.get(), milestones, k);
   glFinish();
   const auto t2 = Clock::now();
-  gl::check(cat("a batch of ", k, " steps (glUseProgram/glDispatchCompute/glMemoryBarrier/glFenceSync)"));
+  gl::check(cat("a batch of ", what, " (glUseProgram/glDispatchCompute/glMemoryBarrier/glDrawArrays/glFenceSync)"));
 
   BatchTiming t;
   t.steps = k;

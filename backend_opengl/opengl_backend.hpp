@@ -3,6 +3,7 @@
 // program description (shaders/kernels.hpp) as Vulkan, one GL program per pass, immutable SSBOs,
 // storage barriers between passes, GL_TIMESTAMP queries around each batch (or a glFinish +
 // wall-clock fallback where the driver's timers do not time compute work, labelled as such).
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -11,6 +12,7 @@
 #include "backend_opengl/gl_context.hpp"
 #include "backend_opengl/gl_device.hpp"
 #include "backend_opengl/gl_objects.hpp"
+#include "backend_opengl/gl_renderer.hpp"
 #include "core/backend.hpp"
 #include "shaders/kernels.hpp"
 
@@ -33,6 +35,16 @@ class OpenGLBackend final : public Backend {
   NeighborMode active_neighbor_mode() const override;
   std::vector<ModuleDigest> module_digests() const override { return digests_; }
   std::uint64_t corrupted_guard_bytes() override;
+
+  // Drawing (gl_renderer.cpp): the particles straight from the storage buffers, bound as vertex
+  // buffers, into an offscreen RGBA8 framebuffer.
+  bool can_draw() const override { return true; }
+  BatchTiming frames(int k, const DrawSettings& draw) override;
+  void draw(const DrawSettings& draw) override;
+  Image read_image() override;
+  // The viewer (in a gl::GlfwContext): `steps` steps, then one draw into an offscreen target of
+  // the given size, blitted to the context's default framebuffer. The caller swaps buffers.
+  void draw_to_window(int steps, const DrawSettings& draw, std::uint32_t width, std::uint32_t height);
 
   gl::Context& context() { return *context_; }
   const gl::Features& features() const { return features_; }
@@ -62,6 +74,12 @@ class OpenGLBackend final : public Backend {
   };
 
   void release_program();
+  // Issues one step's passes and barriers (the buffers bound).
+  void issue_step();
+  // Times a batch of k steps, each issued by `issue` (step() and frames()).
+  BatchTiming timed_batch(int k, const std::function<void()>& issue, const std::string& what);
+  gl::ParticleRenderer& renderer();
+  void issue_draw(const DrawSettings& draw);
   void build_program(const SimConfig& config, const ParticleState& initial);
   void bind_buffers();
   // GL_TIMESTAMP queries time the device here (else: glFinish + wall clock, labelled so).
@@ -81,6 +99,7 @@ class OpenGLBackend final : public Backend {
   std::vector<StorageBuffer> buffers_;
   gl::Buffer params_;
   gl::Query query_begin_, query_end_;
+  std::unique_ptr<gl::ParticleRenderer> renderer_;  // created on first draw
 };
 
 // The OpenGL devices here, each probed with a short-lived headless context, hardware first:

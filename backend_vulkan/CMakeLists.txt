@@ -4,5 +4,7 @@ add_library(sph_backend_vulkan STATIC
   check.cpp
   instance.cpp
   vulkan_backend.cpp
+  vulkan_renderer.cpp
+  vulkan_window.cpp
   registration.cpp)
-target_link_libraries(sph_backend_vulkan PUBLIC sph_kernels Vulkan::Vulkan PRIVATE sph_warnings)
+target_link_libraries(sph_backend_vulkan PUBLIC sph_kernels sph_draw_shaders Vulkan::Vulkan PRIVATE sph_warnings)

@@ -94,7 +94,8 @@ VKAPI_ATTR VkBool32 VKAPI_CALL on_debug_message(VkDebugUtilsMessageSeverityFlagB
 
 }  // namespace
 
-Instance::Instance(bool validate) : validate_(validate), messenger_state_(std::make_unique<MessengerState>()) {
+Instance::Instance(bool validate, const std::vector<std::string>& window_extensions)
+    : validate_(validate), messenger_state_(std::make_unique<MessengerState>()) {
   std::uint32_t loader_version = VK_API_VERSION_1_0;
   check(vkEnumerateInstanceVersion(&loader_version), "vkEnumerateInstanceVersion");
   // 1.1 gives vkGetPhysicalDeviceProperties2 (driver names); nothing here needs more than 1.3.
@@ -108,6 +109,11 @@ Instance::Instance(bool validate) : validate_(validate), messenger_state_(std::m
   if (has_extension(available, VK_KHR_PORTABILITY_ENUMERATION_EXTENSION_NAME)) {
     extensions.push_back(VK_KHR_PORTABILITY_ENUMERATION_EXTENSION_NAME);
     flags |= VK_INSTANCE_CREATE_ENUMERATE_PORTABILITY_BIT_KHR;
+  }
+  for (const std::string& name : window_extensions) {
+    if (!has_extension(available, name.c_str()))
+      throw Unsupported(cat("the Vulkan loader offers no ", name, ", which this window system needs"));
+    extensions.push_back(name.c_str());
   }
 
   VkDebugUtilsMessengerCreateInfoEXT messenger_info{};

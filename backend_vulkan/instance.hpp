@@ -25,7 +25,9 @@ class Instance {
  public:
   // Throws Unsupported("no Vulkan device ...") when the loader finds no driver, and Unsupported
   // when validation is asked for but the layer or its extensions are not installed.
-  explicit Instance(bool validate);
+  // `window_extensions`: the surface extensions a window system needs (the viewer's; empty, the
+  // default, keeps the instance headless). Unsupported names the one the loader lacks.
+  explicit Instance(bool validate, const std::vector<std::string>& window_extensions = {});
   ~Instance();
   // Callbacks hold a pointer to this object: it never moves.
   Instance(const Instance&) = delete;

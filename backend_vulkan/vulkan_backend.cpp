@@ -9,6 +9,8 @@
 #include <string>
 
 #include "backend_vulkan/check.hpp"
+#include "backend_vulkan/vulkan_renderer.hpp"
+#include "backend_vulkan/vulkan_window.hpp"
 #include "core/error.hpp"
 #include "core/format.hpp"
 
@@ -27,8 +29,9 @@ constexpr double kHangTimeoutSeconds = 60.0;
 // mistaken for hangs.
 constexpr double kPessimisticPairsPerSecond = 1e8;
 
-constexpr VkBufferUsageFlags kStorageUsage =
-    VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+// VERTEX_BUFFER: the renderer draws the particles straight from these buffers.
+constexpr VkBufferUsageFlags kStorageUsage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
+                                             VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT;
 
 struct MemoryWish {
   VkMemoryPropertyFlags required = 0;
@@ -175,8 +178,9 @@ struct VulkanBackend::Loaded {
   int recorded_step_buffers = 0;
 };
 
-VulkanBackend::VulkanBackend(const BackendOptions& options) : options_(options) {
-  instance_ = std::make_unique<Instance>(options.validate);
+VulkanBackend::VulkanBackend(const BackendOptions& options, WindowSurface window) : options_(options) {
+  instance_ = std::make_unique<Instance>(options.validate, window.instance_extensions);
+  if (window.create_surface) create_window(std::move(window));
   const std::vector<PhysicalDevice> devices = instance_->devices();
   const PhysicalDevice& chosen = devices[select_device(devices, options.device_selector)];
   physical_ = chosen.handle;
@@ -185,10 +189,12 @@ VulkanBackend::VulkanBackend(const BackendOptions& options) : options_(options) 
   VkPhysicalDeviceProperties props;
   vkGetPhysicalDeviceProperties(physical_, &props);
   non_coherent_atom_ = std::max<VkDeviceSize>(1, props.limits.nonCoherentAtomSize);
+  limits_ = props.limits;
   timestamp_period_ns_ = props.limits.timestampPeriod;
 
-  // A compute queue; among several, one that can time (timestampValidBits) and, for a future
-  // draw on the same queue, one that also does graphics.
+  // A compute queue; among several, one that can time (timestampValidBits) and one that also
+  // does graphics, so that frames draw on the same queue as the steps (no queue ownership
+  // transfers). The viewer's queue must do graphics and present to its window.
   std::uint32_t count = 0;
   vkGetPhysicalDeviceQueueFamilyProperties(physical_, &count, nullptr);
   std::vector<VkQueueFamilyProperties> families(count);
@@ -196,10 +202,14 @@ VulkanBackend::VulkanBackend(const BackendOptions& options) : options_(options) 
   int best_score = -1;
   for (std::uint32_t f = 0; f < count; ++f) {
     if (!(families[f].queueFlags & VK_QUEUE_COMPUTE_BIT) || families[f].queueCount == 0) continue;
+    if (window_ && (!(families[f].queueFlags & VK_QUEUE_GRAPHICS_BIT) || !can_present(physical_, f))) continue;
     const int score = (families[f].timestampValidBits ? 2 : 0) + ((families[f].queueFlags & VK_QUEUE_GRAPHICS_BIT) ? 1 : 0);
     if (score > best_score) best_score = score, queue_family_ = f;
   }
-  if (best_score < 0) throw Unsupported(cat("the Vulkan device ", info_.device, " has no compute queue"));
+  if (best_score < 0)
+    throw Unsupported(cat("the Vulkan device ", info_.device, " has no compute queue",
+                          window_ ? " that also draws and presents to this window" : ""));
+  graphics_queue_ = (families[queue_family_].queueFlags & VK_QUEUE_GRAPHICS_BIT) != 0;
   timestamp_valid_bits_ = timestamp_period_ns_ > 0.0 ? families[queue_family_].timestampValidBits : 0;
 
   std::uint32_t ext_count = 0;
@@ -212,7 +222,11 @@ VulkanBackend::VulkanBackend(const BackendOptions& options) : options_(options) 
   for (std::uint32_t e = 0; e < ext_count; ++e)
     if (std::strcmp(available[e].extensionName, "VK_KHR_portability_subset") == 0)
       extensions.push_back("VK_KHR_portability_subset");
-
+  if (window_) extensions.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
+  // The paper's 5-pixel points need largePoints (without it every point is one pixel wide).
+  VkPhysicalDeviceFeatures supported{};
+  vkGetPhysicalDeviceFeatures(physical_, &supported);
+  enabled_features_.largePoints = supported.largePoints;
   const float priority = 1.0f;
   VkDeviceQueueCreateInfo queue_info{};
   queue_info.sType = VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO;
@@ -225,6 +239,7 @@ VulkanBackend::VulkanBackend(const BackendOptions& options) : options_(options) 
   device_info.pQueueCreateInfos = &queue_info;
   device_info.enabledExtensionCount = static_cast<std::uint32_t>(extensions.size());
   device_info.ppEnabledExtensionNames = extensions.data();
+  device_info.pEnabledFeatures = &enabled_features_;
   VkDevice device = VK_NULL_HANDLE;
   check(vkCreateDevice(physical_, &device_info, nullptr, &device), "vkCreateDevice", info_.device);
   device_ = Device(device);
@@ -249,6 +264,8 @@ VulkanBackend::~VulkanBackend() {
     // A batch never finished or the device was lost: destroying objects the device may still be
     // using is undefined behaviour (and vkDeviceWaitIdle could block forever), so they are
     // deliberately leaked; the process is expected to report the error and exit.
+    (void)window_.release();
+    (void)graphics_.release();
     (void)loaded_.release();
     (void)fence_.release();
     (void)pool_.release();
@@ -328,6 +345,7 @@ void VulkanBackend::load(const SimConfig& config, const ParticleState& initial) 
   if (lost_) throw Error("vulkan backend: the device was lost or hung; create a new backend");
   if (loaded_) {
     check(vkDeviceWaitIdle(device_.get()), "vkDeviceWaitIdle", "releasing the previous load");
+    forget_draw_commands();
     loaded_.reset();
   }
   seconds_per_step_ = 0.0;
@@ -616,6 +634,14 @@ VkCommandBuffer VulkanBackend::step_commands(int steps) {
   // Simultaneous use: a batch longer than kMaxStepsPerCommandBuffer lists this buffer several
   // times in one submission.
   begin(cb, VK_COMMAND_BUFFER_USAGE_SIMULTANEOUS_USE_BIT);
+  record_steps(cb, steps);
+  check(vkEndCommandBuffer(cb), "vkEndCommandBuffer", cat("recording ", steps, " steps"));
+  cache.emplace_back(steps, std::move(buffer));
+  ++loaded_->recorded_step_buffers;
+  return cb;
+}
+
+void VulkanBackend::record_steps(VkCommandBuffer cb, int steps) const {
   vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_COMPUTE, loaded_->pipeline_layout.get(), 0, 1, &loaded_->set, 0,
                           nullptr);
   for (int s = 0; s < steps; ++s) {
@@ -633,10 +659,6 @@ VkCommandBuffer VulkanBackend::step_commands(int steps) {
                              static_cast<std::uint32_t>(pc.barriers.size()), pc.barriers.data(), 0, nullptr);
     }
   }
-  check(vkEndCommandBuffer(cb), "vkEndCommandBuffer", cat("recording ", steps, " steps"));
-  cache.emplace_back(steps, std::move(buffer));
-  ++loaded_->recorded_step_buffers;
-  return cb;
 }
 
 BatchTiming VulkanBackend::step(int k) {
@@ -650,19 +672,34 @@ BatchTiming VulkanBackend::step(int k) {
 
   const auto start = Clock::now();
   std::vector<VkCommandBuffer> list;
-  if (timestamp_valid_bits_) list.push_back(loaded_->timing_begin.get());
   const int full = k / kMaxStepsPerCommandBuffer, rest = k % kMaxStepsPerCommandBuffer;
   if (full > 0) list.insert(list.end(), static_cast<std::size_t>(full), step_commands(kMaxStepsPerCommandBuffer));
   if (rest > 0) list.push_back(step_commands(rest));
+  const double recording = seconds_since(start);  // host work too (a new batch size is recorded once)
+  BatchTiming r = run_batch(list, k, cat(k, " steps"));
+  r.cpu_seconds += recording;
+  r.wall_seconds += recording;
+  return r;
+}
+
+BatchTiming VulkanBackend::run_batch(const std::vector<VkCommandBuffer>& body, int k, const std::string& what) {
+  BatchTiming t;
+  t.steps = k;
+  t.source = timestamp_valid_bits_ ? TimingSource::gpu_timestamps : TimingSource::wall_clock;
+  const auto start = Clock::now();
+  std::vector<VkCommandBuffer> list;
+  list.reserve(body.size() + 2);
+  if (timestamp_valid_bits_) list.push_back(loaded_->timing_begin.get());
+  list.insert(list.end(), body.begin(), body.end());
   if (timestamp_valid_bits_) list.push_back(loaded_->timing_end.get());
 
   const auto submitted = Clock::now();
-  submit(list, cat("submitting ", k, " steps"));
+  submit(list, cat("submitting ", what));
   t.cpu_seconds = seconds_since(start);
 
   const double expected = seconds_per_step_ > 0.0 ? seconds_per_step_ * k
                                                   : loaded_->pairs_per_step * k / kPessimisticPairsPerSecond;
-  wait(fence_.get(), kHangTimeoutSeconds + 10.0 * expected, cat("a batch of ", k, " steps"));
+  wait(fence_.get(), kHangTimeoutSeconds + 10.0 * expected, cat("a batch of ", what));
   const double waited = seconds_since(submitted);
   t.wall_seconds = seconds_since(start);
 
@@ -723,6 +760,15 @@ std::uint64_t VulkanBackend::corrupted_guard_bytes() {
       if (guard[i] != pattern[i % 4]) ++changed;
   }
   return changed;
+}
+
+std::uint32_t VulkanBackend::loaded_particles() const { return loaded_ ? loaded_->program.params().n : 0; }
+
+VkBuffer VulkanBackend::storage_buffer(std::string_view buffer_name) const {
+  if (!loaded_) throw Error("vulkan backend: draw before load");
+  for (const auto& s : loaded_->storage)
+    if (s.spec->name == buffer_name) return s.gpu.buffer.get();
+  throw Error(cat("vulkan backend: the program has no '", buffer_name, "' buffer to draw from"));
 }
 
 NeighborMode VulkanBackend::active_neighbor_mode() const {

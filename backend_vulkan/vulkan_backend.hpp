@@ -2,6 +2,7 @@
 // The Vulkan compute backend: executes kernels::Program (the SPIR-V modules, buffers and passes
 // both GPU backends share) on one Vulkan device, headless.
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -24,12 +25,31 @@ inline constexpr int kMaxStepsPerCommandBuffer = 256;
 // result reproduces, so any write into a guard changes at least one byte.
 inline constexpr std::uint32_t kGuardPattern = 0x7fa5a5a5u;
 
+// What a window system (the viewer's GLFW window) supplies so that the backend can present:
+// nothing here depends on GLFW, and a backend made without it stays headless.
+struct WindowSurface {
+  std::vector<std::string> instance_extensions;               // e.g. VK_KHR_surface, VK_KHR_xcb_surface
+  std::function<VkSurfaceKHR(VkInstance)> create_surface;     // throws sph::Error on failure
+  std::function<VkExtent2D()> framebuffer_size;               // the window's size in pixels now
+  bool vsync = false;  // false: IMMEDIATE, else MAILBOX, else FIFO (what the surface offers)
+};
+
+// The timing of one presented frame of the viewer (host clock).
+struct PresentTiming {
+  int steps = 0;
+  double cpu_seconds = 0.0;  // recording and submission
+  bool recreated = false;    // the swapchain was rebuilt for this frame (resize, out of date)
+};
+
 class VulkanBackend final : public Backend {
  public:
   // Creates the instance (validation per options), picks the device and creates the compute
   // queue. Throws Unsupported("no Vulkan device ...") when there is none, InvalidInput when the
   // device selector matches nothing.
-  explicit VulkanBackend(const BackendOptions& options);
+  explicit VulkanBackend(const BackendOptions& options) : VulkanBackend(options, WindowSurface{}) {}
+  // The viewer's backend: the instance gets the window system's surface extensions, the queue
+  // must also present to its surface, and present() draws into a swapchain.
+  VulkanBackend(const BackendOptions& options, WindowSurface window);
   ~VulkanBackend() override;
 
   const DeviceInfo& device() const override { return info_; }
@@ -39,6 +59,19 @@ class VulkanBackend final : public Backend {
   NeighborMode active_neighbor_mode() const override;
   std::vector<ModuleDigest> module_digests() const override;
   std::uint64_t corrupted_guard_bytes() override;
+
+  // Drawing (backend_vulkan/vulkan_renderer.cpp): a graphics pipeline on the compute queue that
+  // reads the simulation's buffers as vertex buffers, into an offscreen RGBA8 image.
+  bool can_draw() const override;
+  BatchTiming frames(int k, const DrawSettings& draw) override;
+  void draw(const DrawSettings& draw) override;
+  Image read_image() override;
+
+  // The viewer (backend_vulkan/vulkan_window.cpp; needs the WindowSurface constructor): `steps`
+  // steps, then one draw of the particles into the next swapchain image, presented. Frames are
+  // pipelined (two in flight); DrawSettings' size is ignored: the window's is used.
+  PresentTiming present(int steps, const DrawSettings& draw);
+  std::string present_mode() const;  // "IMMEDIATE", "MAILBOX", "FIFO" (empty before present)
 
   // Whether batches are timed by GPU timestamps (the queue's timestampValidBits is non-zero).
   bool has_timestamps() const { return timestamp_valid_bits_ != 0; }
@@ -54,9 +87,27 @@ class VulkanBackend final : public Backend {
   void pretend_max_workgroup_count_for_test(std::uint32_t groups) { info_.limits.max_workgroup_count[0] = groups; }
   // Test-only, before load: behave as if the queue had no timestamps (the wall-clock fallback).
   void pretend_no_timestamps_for_test() { timestamp_valid_bits_ = 0; }
+  // Test-only planted misuse: record draws without the compute -> vertex-input barrier and its
+  // write-after-read counterpart, so that a test proves synchronization validation sees them.
+  void skip_draw_barriers_for_test() { skip_draw_barriers_ = true; }
 
  private:
   struct Loaded;
+  struct Graphics;  // vulkan_renderer.hpp
+  struct Window;    // vulkan_window.cpp
+
+  // Records `steps` steps (every pass and its barrier) into `cb`, which is recording.
+  void record_steps(VkCommandBuffer cb, int steps) const;
+  // Submits `body` as one batch of `k` steps between the timestamps and waits for it.
+  BatchTiming run_batch(const std::vector<VkCommandBuffer>& body, int k, const std::string& what);
+  // The storage buffer the program calls `name` (kernels::StorageBuffer::name), for drawing.
+  VkBuffer storage_buffer(std::string_view name) const;
+  std::uint32_t loaded_particles() const;
+  Graphics& graphics();         // created on first use
+  void forget_draw_commands();  // command buffers that name the previous load's buffers
+  // The window's surface, made right after the instance (vulkan_window.cpp).
+  void create_window(WindowSurface window);
+  bool can_present(VkPhysicalDevice device, std::uint32_t queue_family) const;
 
   // One-time submission (upload, readback) that waits for completion.
   template <class Record>
@@ -81,6 +132,13 @@ class VulkanBackend final : public Backend {
   CommandPool pool_;
   Fence fence_;
   std::unique_ptr<Loaded> loaded_;
+  // Drawing state: after the objects it uses (pool, fence), so destroyed before them.
+  bool graphics_queue_ = false;          // the queue family also does graphics
+  VkPhysicalDeviceFeatures enabled_features_{};
+  VkPhysicalDeviceLimits limits_{};
+  bool skip_draw_barriers_ = false;
+  std::unique_ptr<Graphics> graphics_;
+  std::unique_ptr<Window> window_;
   double seconds_per_step_ = 0.0;  // from the last batch: sizes the hang timeout of the next
   bool lost_ = false;              // a batch timed out or the device was lost
 };

@@ -19,7 +19,8 @@ add_library(sph_core STATIC
   presets.cpp
   reference_solver.cpp
   scene.cpp
-  sim_config.cpp)
+  sim_config.cpp
+  view.cpp)
 add_dependencies(sph_core sph_build_info)
 target_include_directories(sph_core PUBLIC ${PROJECT_SOURCE_DIR}
                                     PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

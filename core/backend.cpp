@@ -23,6 +23,10 @@ BatchTiming Backend::frames(int, const DrawSettings&) {
   throw Unsupported(cat("the ", device().api, " backend cannot draw (no frame mode)"));
 }
 
+void Backend::draw(const DrawSettings&) {
+  throw Unsupported(cat("the ", device().api, " backend cannot draw"));
+}
+
 Image Backend::read_image() {
   throw Unsupported(cat("the ", device().api, " backend cannot draw (no image to read)"));
 }

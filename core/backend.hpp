@@ -76,6 +76,7 @@ struct DrawSettings {
   // Column-major clip-from-world transform, OpenGL conventions (y up, z in [-1, 1]); backends
   // adapt it to their API. Default: identity, which maps the paper's box [-1, 1]^2 to the frame.
   float view_projection[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+  bool round_points = false;  // discs (sprites) instead of the paper's square points
 };
 
 class Backend {
@@ -101,6 +102,9 @@ class Backend {
   // straight from the simulation buffers, into an offscreen colour target; k frames per batch.
   virtual bool can_draw() const { return false; }
   virtual BatchTiming frames(int k, const DrawSettings& draw);
+  // Draws the current state into the offscreen target without stepping (the first frame of a
+  // sequence, a paused viewer).
+  virtual void draw(const DrawSettings& draw);
   // The last frame drawn (RGBA8, rows top to bottom).
   virtual Image read_image();
   // With BackendOptions::guard_bytes: how many canary bytes after the buffers' ends differ from

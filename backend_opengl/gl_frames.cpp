@@ -1,0 +1,75 @@
+// OpenGLBackend's drawing: frame mode (one step + one draw per frame, timed like step()), a draw
+// of the current state, the frame read back, and the viewer's window frames. The particles are
+// read by the vertex stage straight from the storage buffers the kernels write.
+#include "backend_opengl/gl_error.hpp"
+#include "backend_opengl/opengl_backend.hpp"
+#include "core/error.hpp"
+#include "core/format.hpp"
+
+namespace sph {
+
+gl::ParticleRenderer& OpenGLBackend::renderer() {
+  if (!renderer_) renderer_ = std::make_unique<gl::ParticleRenderer>();
+  return *renderer_;
+}
+
+void OpenGLBackend::issue_draw(const DrawSettings& s) {
+  auto buffer = [&](std::string_view name) -> GLuint {
+    for (const auto& b : buffers_)
+      if (b.layout.name == name) return b.buffer.get();
+    throw Error(cat("opengl backend: the program has no '", name, "' buffer to draw from"));
+  };
+  // The kernels wrote the buffers through shader storage; the vertex stage fetches them as
+  // attributes, which needs this bit (the paper's code issued GL_SHADER_STORAGE_BARRIER_BIT
+  // here, which orders shader storage accesses only). A draw after a draw, or right after the
+  // upload, needs nothing, and a compute pass writing after a draw read needs no barrier in GL.
+  if (!options_.skip_barriers) glMemoryBarrier(GL_VERTEX_ATTRIB_ARRAY_BARRIER_BIT);
+  renderer().draw(s, buffer(draw::kPositionBuffer), buffer(draw::field_source(s.field).buffer),
+                  static_cast<GLsizei>(program_->params().n));
+}
+
+BatchTiming OpenGLBackend::frames(int k, const DrawSettings& s) {
+  if (!program_) throw Error("opengl backend: frames before load");
+  if (k < 0) throw InvalidInput(cat("frame count must not be negative (got ", k, ")"));
+  context_->make_current();
+  renderer().check_settings(s);
+  return timed_batch(k, [&] {
+    issue_step();
+    issue_draw(s);
+  }, cat(k, " frames"));
+}
+
+void OpenGLBackend::draw(const DrawSettings& s) {
+  if (!program_) throw Error("opengl backend: draw before load");
+  context_->make_current();
+  renderer().check_settings(s);
+  issue_draw(s);
+  gl::check("drawing the particles (glMemoryBarrier/glDrawArrays)");
+}
+
+Image OpenGLBackend::read_image() {
+  if (!renderer_ || !renderer_->drawn()) throw Error("opengl backend: read_image before any frame was drawn");
+  context_->make_current();
+  return renderer_->read_image();
+}
+
+void OpenGLBackend::draw_to_window(int steps, const DrawSettings& settings, std::uint32_t width,
+                                   std::uint32_t height) {
+  if (!program_) throw Error("opengl backend: draw before load");
+  if (steps < 0) throw InvalidInput(cat("step count must not be negative (got ", steps, ")"));
+  if (width == 0 || height == 0) return;  // minimised
+  context_->make_current();
+  DrawSettings s = settings;
+  s.width = width;
+  s.height = height;
+  renderer().check_settings(s);
+  if (steps > 0) {
+    bind_buffers();
+    for (int i = 0; i < steps; ++i) issue_step();
+  }
+  issue_draw(s);
+  renderer_->blit_to_default_framebuffer();
+  gl::check("a viewer frame (glDispatchCompute/glDrawArrays/glBlitNamedFramebuffer)");
+}
+
+}  // namespace sph

@@ -1,0 +1,595 @@
+#include "backend_vulkan/vulkan_renderer.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <chrono>
+#include <cstring>
+
+#include "backend_vulkan/check.hpp"
+#include "core/error.hpp"
+#include "core/format.hpp"
+
+namespace sph::vulkan {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+std::uint64_t handle_of(const void* h) { return reinterpret_cast<std::uint64_t>(h); }
+
+CommandBuffer allocate_commands(VkDevice device, VkCommandPool pool) {
+  VkCommandBufferAllocateInfo info{};
+  info.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO;
+  info.commandPool = pool;
+  info.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+  info.commandBufferCount = 1;
+  VkCommandBuffer cb = VK_NULL_HANDLE;
+  check(vkAllocateCommandBuffers(device, &info, &cb), "vkAllocateCommandBuffers", "for drawing");
+  return CommandBuffer(device, pool, cb);
+}
+
+void begin_commands(VkCommandBuffer cb, VkCommandBufferUsageFlags flags) {
+  VkCommandBufferBeginInfo info{};
+  info.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;
+  info.flags = flags;
+  check(vkBeginCommandBuffer(cb, &info), "vkBeginCommandBuffer", "for drawing");
+}
+
+VkBufferMemoryBarrier buffer_barrier(VkBuffer buffer, VkAccessFlags src, VkAccessFlags dst) {
+  VkBufferMemoryBarrier b{};
+  b.sType = VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER;
+  b.srcAccessMask = src;
+  b.dstAccessMask = dst;
+  b.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+  b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+  b.buffer = buffer;
+  b.size = VK_WHOLE_SIZE;
+  return b;
+}
+
+VkShaderModule make_module(VkDevice device, std::span<const std::uint32_t> words, const char* what) {
+  VkShaderModuleCreateInfo info{};
+  info.sType = VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO;
+  info.codeSize = words.size_bytes();
+  info.pCode = words.data();
+  VkShaderModule m = VK_NULL_HANDLE;
+  check(vkCreateShaderModule(device, &info, nullptr, &m), "vkCreateShaderModule", what);
+  return m;
+}
+
+// The settings a recorded frame bakes into its commands (the rest lives in the uniform block).
+bool same_commands(const DrawSettings& a, const DrawSettings& b) {
+  return a.width == b.width && a.height == b.height && a.field == b.field && a.round_points == b.round_points &&
+         std::equal(a.background, a.background + 4, b.background);
+}
+
+}  // namespace
+
+std::uint32_t find_memory_type(const VkPhysicalDeviceMemoryProperties& m, std::uint32_t allowed,
+                               VkMemoryPropertyFlags required, VkMemoryPropertyFlags preferred,
+                               VkMemoryPropertyFlags avoided, const char* purpose) {
+  int best_score = -1000;
+  std::uint32_t best = UINT32_MAX;
+  for (std::uint32_t t = 0; t < m.memoryTypeCount; ++t) {
+    const VkMemoryPropertyFlags f = m.memoryTypes[t].propertyFlags;
+    if (!(allowed & (1u << t)) || (f & required) != required) continue;
+    const int score = 2 * std::popcount(f & preferred) - std::popcount(f & avoided);
+    if (score > best_score) best_score = score, best = t;
+  }
+  if (best == UINT32_MAX) throw Unsupported(cat("this Vulkan device offers no ", purpose, " memory type"));
+  return best;
+}
+
+HostBuffer create_host_buffer(VkDevice device, const VkPhysicalDeviceMemoryProperties& memory, VkDeviceSize size,
+                              VkBufferUsageFlags usage, bool cached, const std::string& what) {
+  HostBuffer b;
+  b.size = size;
+  VkBufferCreateInfo info{};
+  info.sType = VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO;
+  info.size = size;
+  info.usage = usage;
+  info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+  VkBuffer raw = VK_NULL_HANDLE;
+  check(vkCreateBuffer(device, &info, nullptr, &raw), "vkCreateBuffer", cat("creating the ", what));
+  b.buffer = Buffer(device, raw);
+  VkMemoryRequirements req;
+  vkGetBufferMemoryRequirements(device, raw, &req);
+  const VkMemoryPropertyFlags preferred =
+      VK_MEMORY_PROPERTY_HOST_COHERENT_BIT | (cached ? VK_MEMORY_PROPERTY_HOST_CACHED_BIT : 0);
+  const std::uint32_t type =
+      find_memory_type(memory, req.memoryTypeBits, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT, preferred, 0, "host-visible");
+  VkMemoryAllocateInfo alloc{};
+  alloc.sType = VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO;
+  alloc.allocationSize = req.size;
+  alloc.memoryTypeIndex = type;
+  VkDeviceMemory mem = VK_NULL_HANDLE;
+  check(vkAllocateMemory(device, &alloc, nullptr, &mem), "vkAllocateMemory",
+        cat("allocating ", req.size, " bytes of host-visible memory for the ", what));
+  b.memory = Memory(device, mem);
+  check(vkBindBufferMemory(device, raw, mem, 0), "vkBindBufferMemory", what);
+  b.coherent = (memory.memoryTypes[type].propertyFlags & VK_MEMORY_PROPERTY_HOST_COHERENT_BIT) != 0;
+  void* p = nullptr;
+  check(vkMapMemory(device, mem, 0, VK_WHOLE_SIZE, 0, &p), "vkMapMemory", what);
+  b.mapped = static_cast<std::byte*>(p);
+  return b;
+}
+
+VulkanBackend::Graphics::Graphics(VulkanBackend& b) : backend(b), device(b.device_.get()) {
+  const VkPhysicalDeviceLimits& limits = b.limits_;
+  max_point_size = b.enabled_features_.largePoints ? limits.pointSizeRange[1] : 1.0f;
+
+  // A depth format every implementation has for depth attachments (one of the two is required).
+  for (VkFormat f : {VK_FORMAT_D32_SFLOAT, VK_FORMAT_X8_D24_UNORM_PACK32, VK_FORMAT_D24_UNORM_S8_UINT}) {
+    VkFormatProperties props;
+    vkGetPhysicalDeviceFormatProperties(b.physical_, f, &props);
+    if (props.optimalTilingFeatures & VK_FORMAT_FEATURE_DEPTH_STENCIL_ATTACHMENT_BIT) {
+      depth_format = f;
+      break;
+    }
+  }
+  if (depth_format == VK_FORMAT_UNDEFINED) throw Unsupported("this Vulkan device offers no depth attachment format");
+
+  // One render pass for every target. The colour image is cleared, drawn and left ready to be
+  // copied (read_image) or blitted (the viewer). The external dependencies order a frame after
+  // the previous frame's colour and depth writes and after the copy or blit that read it (WAR),
+  // and the copy or blit after this frame's writes.
+  VkAttachmentDescription attachments[2]{};
+  attachments[0].format = kColorFormat;
+  attachments[0].samples = VK_SAMPLE_COUNT_1_BIT;
+  attachments[0].loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+  attachments[0].storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+  attachments[0].stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+  attachments[0].stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+  attachments[0].initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+  attachments[0].finalLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+  attachments[1].format = depth_format;
+  attachments[1].samples = VK_SAMPLE_COUNT_1_BIT;
+  attachments[1].loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+  attachments[1].storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+  attachments[1].stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+  attachments[1].stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+  attachments[1].initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+  attachments[1].finalLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL;
+  const VkAttachmentReference color_ref{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
+  const VkAttachmentReference depth_ref{1, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL};
+  VkSubpassDescription subpass{};
+  subpass.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
+  subpass.colorAttachmentCount = 1;
+  subpass.pColorAttachments = &color_ref;
+  subpass.pDepthStencilAttachment = &depth_ref;
+  constexpr VkPipelineStageFlags kTests =
+      VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
+  VkSubpassDependency dependencies[2]{};
+  dependencies[0].srcSubpass = VK_SUBPASS_EXTERNAL;
+  dependencies[0].dstSubpass = 0;
+  dependencies[0].srcStageMask =
+      VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT | kTests;
+  dependencies[0].srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
+  dependencies[0].dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | kTests;
+  dependencies[0].dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT |
+                                  VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT |
+                                  VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
+  dependencies[1].srcSubpass = 0;
+  dependencies[1].dstSubpass = VK_SUBPASS_EXTERNAL;
+  dependencies[1].srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+  dependencies[1].srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+  dependencies[1].dstStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT;
+  dependencies[1].dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
+  VkRenderPassCreateInfo rp{};
+  rp.sType = VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO;
+  rp.attachmentCount = 2;
+  rp.pAttachments = attachments;
+  rp.subpassCount = 1;
+  rp.pSubpasses = &subpass;
+  rp.dependencyCount = 2;
+  rp.pDependencies = dependencies;
+  VkRenderPass pass = VK_NULL_HANDLE;
+  check(vkCreateRenderPass(device, &rp, nullptr, &pass), "vkCreateRenderPass", "the particle draw");
+  render_pass = RenderPass(device, pass);
+  b.name(VK_OBJECT_TYPE_RENDER_PASS, handle_of(pass), "particles");
+
+  // The draw's own descriptor set: its parameter block, read by the vertex shader.
+  const VkDescriptorSetLayoutBinding binding{draw::kDrawParamsBinding, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1,
+                                             VK_SHADER_STAGE_VERTEX_BIT, nullptr};
+  VkDescriptorSetLayoutCreateInfo layout_info{};
+  layout_info.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO;
+  layout_info.bindingCount = 1;
+  layout_info.pBindings = &binding;
+  VkDescriptorSetLayout set_layout_raw = VK_NULL_HANDLE;
+  check(vkCreateDescriptorSetLayout(device, &layout_info, nullptr, &set_layout_raw), "vkCreateDescriptorSetLayout",
+        "the particle draw");
+  set_layout = DescriptorSetLayout(device, set_layout_raw);
+  VkPipelineLayoutCreateInfo pl{};
+  pl.sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO;
+  pl.setLayoutCount = 1;
+  pl.pSetLayouts = &set_layout_raw;
+  VkPipelineLayout pl_raw = VK_NULL_HANDLE;
+  check(vkCreatePipelineLayout(device, &pl, nullptr, &pl_raw), "vkCreatePipelineLayout", "the particle draw");
+  pipeline_layout = PipelineLayout(device, pl_raw);
+
+  const VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, static_cast<std::uint32_t>(kUniformSlots)};
+  VkDescriptorPoolCreateInfo pool_info{};
+  pool_info.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO;
+  pool_info.maxSets = static_cast<std::uint32_t>(kUniformSlots);
+  pool_info.poolSizeCount = 1;
+  pool_info.pPoolSizes = &size;
+  VkDescriptorPool pool_raw = VK_NULL_HANDLE;
+  check(vkCreateDescriptorPool(device, &pool_info, nullptr, &pool_raw), "vkCreateDescriptorPool", "the particle draw");
+  descriptor_pool = DescriptorPool(device, pool_raw);
+  for (std::size_t s = 0; s < kUniformSlots; ++s) {
+    uniforms[s] = create_host_buffer(device, b.memory_, sizeof(draw::DrawParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
+                                     false, "draw parameter block");
+    b.name(VK_OBJECT_TYPE_BUFFER, handle_of(uniforms[s].buffer.get()), cat("draw params ", s));
+    VkDescriptorSetAllocateInfo set_info{};
+    set_info.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO;
+    set_info.descriptorPool = pool_raw;
+    set_info.descriptorSetCount = 1;
+    set_info.pSetLayouts = &set_layout_raw;
+    check(vkAllocateDescriptorSets(device, &set_info, &sets[s]), "vkAllocateDescriptorSets", "the particle draw");
+    const VkDescriptorBufferInfo buffer_info{uniforms[s].buffer.get(), 0, sizeof(draw::DrawParams)};
+    VkWriteDescriptorSet w{};
+    w.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
+    w.dstSet = sets[s];
+    w.dstBinding = draw::kDrawParamsBinding;
+    w.descriptorCount = 1;
+    w.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+    w.pBufferInfo = &buffer_info;
+    vkUpdateDescriptorSets(device, 1, &w, 0, nullptr);
+  }
+
+  vertex_module = ShaderModule(device, make_module(device, draw::vertex_spirv(), "particles.vert"));
+  fragment_module = ShaderModule(device, make_module(device, draw::fragment_spirv(), "particles.frag"));
+  b.name(VK_OBJECT_TYPE_SHADER_MODULE, handle_of(vertex_module.get()), "particles.vert");
+  b.name(VK_OBJECT_TYPE_SHADER_MODULE, handle_of(fragment_module.get()), "particles.frag");
+}
+
+void VulkanBackend::Graphics::check_settings(const DrawSettings& s) const {
+  draw::check_settings(s, std::min(backend.limits_.maxFramebufferWidth, backend.limits_.maxFramebufferHeight),
+                       max_point_size);
+}
+
+VkPipeline VulkanBackend::Graphics::pipeline(ColorField field, bool round_points) {
+  Pipeline& slot = pipelines.at(static_cast<std::size_t>(field)).at(round_points ? 1 : 0);
+  if (slot) return slot.get();
+
+  const std::uint32_t field_value = static_cast<std::uint32_t>(field);
+  const VkBool32 round_value = round_points ? VK_TRUE : VK_FALSE;
+  const VkSpecializationMapEntry field_entry{draw::kSpecField, 0, 4};
+  const VkSpecializationMapEntry round_entry{draw::kSpecRoundPoints, 0, 4};
+  const VkSpecializationInfo vertex_spec{1, &field_entry, 4, &field_value};
+  const VkSpecializationInfo fragment_spec{1, &round_entry, 4, &round_value};
+  VkPipelineShaderStageCreateInfo stages[2]{};
+  stages[0].sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
+  stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
+  stages[0].module = vertex_module.get();
+  stages[0].pName = "main";
+  stages[0].pSpecializationInfo = &vertex_spec;
+  stages[1].sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
+  stages[1].stage = VK_SHADER_STAGE_FRAGMENT_BIT;
+  stages[1].module = fragment_module.get();
+  stages[1].pName = "main";
+  stages[1].pSpecializationInfo = &fragment_spec;
+
+  // Two vertex buffers, one attribute each: the simulation's positions and the field's buffer.
+  const draw::FieldSource source = draw::field_source(field);
+  const VkVertexInputBindingDescription bindings[2] = {
+      {draw::kPositionLocation, 16, VK_VERTEX_INPUT_RATE_VERTEX},
+      {draw::kFieldLocation, 4 * source.components, VK_VERTEX_INPUT_RATE_VERTEX}};
+  const VkVertexInputAttributeDescription attributes[2] = {
+      {draw::kPositionLocation, draw::kPositionLocation, VK_FORMAT_R32G32B32A32_SFLOAT, 0},
+      {draw::kFieldLocation, draw::kFieldLocation,
+       source.components == 4 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT, 0}};
+  VkPipelineVertexInputStateCreateInfo vertex_input{};
+  vertex_input.sType = VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO;
+  vertex_input.vertexBindingDescriptionCount = 2;
+  vertex_input.pVertexBindingDescriptions = bindings;
+  vertex_input.vertexAttributeDescriptionCount = 2;
+  vertex_input.pVertexAttributeDescriptions = attributes;
+  VkPipelineInputAssemblyStateCreateInfo assembly{};
+  assembly.sType = VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO;
+  assembly.topology = VK_PRIMITIVE_TOPOLOGY_POINT_LIST;
+  VkPipelineViewportStateCreateInfo viewport{};
+  viewport.sType = VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO;
+  viewport.viewportCount = 1;
+  viewport.scissorCount = 1;
+  VkPipelineRasterizationStateCreateInfo raster{};
+  raster.sType = VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO;
+  raster.polygonMode = VK_POLYGON_MODE_FILL;
+  raster.cullMode = VK_CULL_MODE_NONE;
+  raster.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
+  raster.lineWidth = 1.0f;
+  VkPipelineMultisampleStateCreateInfo multisample{};
+  multisample.sType = VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO;
+  multisample.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
+  // LESS_OR_EQUAL: in 2D every point has the same depth and the last drawn wins, as with no
+  // depth test; in 3D the nearest wins. The same rule as the OpenGL renderer.
+  VkPipelineDepthStencilStateCreateInfo depth{};
+  depth.sType = VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO;
+  depth.depthTestEnable = VK_TRUE;
+  depth.depthWriteEnable = VK_TRUE;
+  depth.depthCompareOp = VK_COMPARE_OP_LESS_OR_EQUAL;
+  VkPipelineColorBlendAttachmentState blend_attachment{};
+  blend_attachment.colorWriteMask =
+      VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT;
+  VkPipelineColorBlendStateCreateInfo blend{};
+  blend.sType = VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO;
+  blend.attachmentCount = 1;
+  blend.pAttachments = &blend_attachment;
+  const VkDynamicState dynamic_states[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
+  VkPipelineDynamicStateCreateInfo dynamic{};
+  dynamic.sType = VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO;
+  dynamic.dynamicStateCount = 2;
+  dynamic.pDynamicStates = dynamic_states;
+
+  VkGraphicsPipelineCreateInfo info{};
+  info.sType = VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO;
+  info.stageCount = 2;
+  info.pStages = stages;
+  info.pVertexInputState = &vertex_input;
+  info.pInputAssemblyState = &assembly;
+  info.pViewportState = &viewport;
+  info.pRasterizationState = &raster;
+  info.pMultisampleState = &multisample;
+  info.pDepthStencilState = &depth;
+  info.pColorBlendState = &blend;
+  info.pDynamicState = &dynamic;
+  info.layout = pipeline_layout.get();
+  info.renderPass = render_pass.get();
+  info.subpass = 0;
+  VkPipeline p = VK_NULL_HANDLE;
+  const std::string what = cat("particles coloured by ", static_cast<int>(field), round_points ? ", round" : "");
+  check(vkCreateGraphicsPipelines(device, VK_NULL_HANDLE, 1, &info, nullptr, &p), "vkCreateGraphicsPipelines", what);
+  slot = Pipeline(device, p);
+  backend.name(VK_OBJECT_TYPE_PIPELINE, handle_of(p), what);
+  return p;
+}
+
+AttachmentImage VulkanBackend::Graphics::create_attachment(std::uint32_t width, std::uint32_t height, VkFormat format,
+                                                           VkImageUsageFlags usage, VkImageAspectFlags aspect,
+                                                           const std::string& what) {
+  AttachmentImage a;
+  VkImageCreateInfo info{};
+  info.sType = VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO;
+  info.imageType = VK_IMAGE_TYPE_2D;
+  info.format = format;
+  info.extent = {width, height, 1};
+  info.mipLevels = 1;
+  info.arrayLayers = 1;
+  info.samples = VK_SAMPLE_COUNT_1_BIT;
+  info.tiling = VK_IMAGE_TILING_OPTIMAL;
+  info.usage = usage;
+  info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+  info.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+  VkImage image = VK_NULL_HANDLE;
+  check(vkCreateImage(device, &info, nullptr, &image), "vkCreateImage", cat("the ", width, " x ", height, " ", what));
+  a.image = ImageHandle(device, image);
+  backend.name(VK_OBJECT_TYPE_IMAGE, handle_of(image), what);
+  VkMemoryRequirements req;
+  vkGetImageMemoryRequirements(device, image, &req);
+  VkMemoryAllocateInfo alloc{};
+  alloc.sType = VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO;
+  alloc.allocationSize = req.size;
+  alloc.memoryTypeIndex = find_memory_type(backend.memory_, req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, 0,
+                                           VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT, "device-local image");
+  VkDeviceMemory mem = VK_NULL_HANDLE;
+  check(vkAllocateMemory(device, &alloc, nullptr, &mem), "vkAllocateMemory",
+        cat("allocating ", req.size, " bytes for the ", what));
+  a.memory = Memory(device, mem);
+  check(vkBindImageMemory(device, image, mem, 0), "vkBindImageMemory", what);
+  VkImageViewCreateInfo view{};
+  view.sType = VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO;
+  view.image = image;
+  view.viewType = VK_IMAGE_VIEW_TYPE_2D;
+  view.format = format;
+  view.subresourceRange = {aspect, 0, 1, 0, 1};
+  VkImageView v = VK_NULL_HANDLE;
+  check(vkCreateImageView(device, &view, nullptr, &v), "vkCreateImageView", what);
+  a.view = ImageView(device, v);
+  return a;
+}
+
+void VulkanBackend::Graphics::ensure_target(RenderTarget& t, std::uint32_t width, std::uint32_t height,
+                                            const std::string& what) {
+  if (t && t.width == width && t.height == height) return;
+  t = RenderTarget{};
+  t.color = create_attachment(width, height, kColorFormat,
+                              VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                              VK_IMAGE_ASPECT_COLOR_BIT, what + " colour");
+  t.depth = create_attachment(width, height, depth_format, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
+                              VK_IMAGE_ASPECT_DEPTH_BIT, what + " depth");
+  const VkImageView views[2] = {t.color.view.get(), t.depth.view.get()};
+  VkFramebufferCreateInfo info{};
+  info.sType = VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO;
+  info.renderPass = render_pass.get();
+  info.attachmentCount = 2;
+  info.pAttachments = views;
+  info.width = width;
+  info.height = height;
+  info.layers = 1;
+  VkFramebuffer fb = VK_NULL_HANDLE;
+  check(vkCreateFramebuffer(device, &info, nullptr, &fb), "vkCreateFramebuffer", what);
+  t.framebuffer = Framebuffer(device, fb);
+  t.width = width;
+  t.height = height;
+}
+
+void VulkanBackend::Graphics::write_uniforms(std::size_t slot, const DrawSettings& s) {
+  const draw::DrawParams params = draw::make_params(s, draw::ClipConvention::vulkan);
+  HostBuffer& u = uniforms.at(slot);
+  std::memcpy(u.mapped, &params, sizeof(params));
+  if (!u.coherent) {
+    VkMappedMemoryRange range{VK_STRUCTURE_TYPE_MAPPED_MEMORY_RANGE, nullptr, u.memory.get(), 0, VK_WHOLE_SIZE};
+    check(vkFlushMappedMemoryRanges(device, 1, &range), "vkFlushMappedMemoryRanges", "the draw parameters");
+  }
+}
+
+void VulkanBackend::Graphics::record_draw(VkCommandBuffer cb, const RenderTarget& target, std::size_t slot,
+                                          const DrawSettings& s) {
+  const VkBuffer position = backend.storage_buffer(draw::kPositionBuffer);
+  const VkBuffer field = backend.storage_buffer(draw::field_source(s.field).buffer);
+  const std::uint32_t n = backend.loaded_particles();
+
+  // Compute (or the upload's transfer) wrote what the vertex input now reads (RAW).
+  if (!backend.options_.skip_barriers && !backend.skip_draw_barriers_) {
+    std::vector<VkBufferMemoryBarrier> reads = {
+        buffer_barrier(position, VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT,
+                       VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT)};
+    if (field != position)
+      reads.push_back(buffer_barrier(field, VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT,
+                                     VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT));
+    vkCmdPipelineBarrier(cb, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+                         VK_PIPELINE_STAGE_VERTEX_INPUT_BIT, 0, 0, nullptr, static_cast<std::uint32_t>(reads.size()),
+                         reads.data(), 0, nullptr);
+  }
+
+  VkClearValue clear[2]{};
+  std::copy(s.background, s.background + 4, clear[0].color.float32);
+  clear[1].depthStencil = {1.0f, 0};
+  VkRenderPassBeginInfo rp{};
+  rp.sType = VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO;
+  rp.renderPass = render_pass.get();
+  rp.framebuffer = target.framebuffer.get();
+  rp.renderArea = {{0, 0}, {target.width, target.height}};
+  rp.clearValueCount = 2;
+  rp.pClearValues = clear;
+  vkCmdBeginRenderPass(cb, &rp, VK_SUBPASS_CONTENTS_INLINE);
+  vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline(s.field, s.round_points));
+  const VkViewport viewport{0.0f, 0.0f, static_cast<float>(target.width), static_cast<float>(target.height), 0.0f, 1.0f};
+  const VkRect2D scissor{{0, 0}, {target.width, target.height}};
+  vkCmdSetViewport(cb, 0, 1, &viewport);
+  vkCmdSetScissor(cb, 0, 1, &scissor);
+  vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline_layout.get(), 0, 1, &sets.at(slot), 0, nullptr);
+  const VkBuffer vertex_buffers[2] = {position, field};
+  const VkDeviceSize offsets[2] = {0, 0};
+  vkCmdBindVertexBuffers(cb, 0, 2, vertex_buffers, offsets);
+  vkCmdDraw(cb, n, 1, 0, 0);
+  vkCmdEndRenderPass(cb);
+
+  // The next step's compute passes (and clears) overwrite what the vertex input read (WAR): an
+  // execution dependency is all a write-after-read needs.
+  if (!backend.options_.skip_barriers && !backend.skip_draw_barriers_)
+    vkCmdPipelineBarrier(cb, VK_PIPELINE_STAGE_VERTEX_INPUT_BIT,
+                         VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, nullptr, 0,
+                         nullptr, 0, nullptr);
+}
+
+VkCommandBuffer VulkanBackend::Graphics::frame_commands(const DrawSettings& s) {
+  if (frame_recorded_ && same_commands(s, frame_settings_)) return frame_commands_.get();
+  ensure_target(offscreen, s.width, s.height, "offscreen frame");
+  frame_commands_ = allocate_commands(device, backend.pool_.get());
+  VkCommandBuffer cb = frame_commands_.get();
+  // Simultaneous use: a batch of k frames lists this buffer k times in one submission.
+  begin_commands(cb, VK_COMMAND_BUFFER_USAGE_SIMULTANEOUS_USE_BIT);
+  backend.record_steps(cb, 1);
+  record_draw(cb, offscreen, 0, s);
+  check(vkEndCommandBuffer(cb), "vkEndCommandBuffer", "recording a frame");
+  frame_recorded_ = true;
+  frame_settings_ = s;
+  return cb;
+}
+
+void VulkanBackend::Graphics::submit_once(const std::function<void(VkCommandBuffer)>& record, const std::string& what) {
+  CommandBuffer cb = allocate_commands(device, backend.pool_.get());
+  begin_commands(cb.get(), VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT);
+  record(cb.get());
+  check(vkEndCommandBuffer(cb.get()), "vkEndCommandBuffer", what);
+  backend.submit({cb.get()}, what);
+  backend.wait(backend.fence_.get(), 60.0, what);
+}
+
+VulkanBackend::Graphics& VulkanBackend::graphics() {
+  if (!graphics_) graphics_ = std::make_unique<Graphics>(*this);
+  return *graphics_;
+}
+
+void VulkanBackend::forget_draw_commands() {
+  if (graphics_) graphics_->forget_commands();
+}
+
+bool VulkanBackend::can_draw() const { return graphics_queue_; }
+
+namespace {
+
+void require_drawing(bool graphics_queue, bool loaded, bool lost, const std::string& device) {
+  if (!graphics_queue)
+    throw Unsupported(cat("the Vulkan device ", device, " has no queue that both computes and draws"));
+  if (!loaded) throw Error("vulkan backend: draw before load");
+  if (lost) throw Error("vulkan backend: the device was lost or hung; create a new backend");
+}
+
+}  // namespace
+
+BatchTiming VulkanBackend::frames(int k, const DrawSettings& s) {
+  require_drawing(graphics_queue_, loaded_ != nullptr, lost_, info_.device);
+  if (k < 0) throw InvalidInput(cat("frame count must not be negative (got ", k, ")"));
+  Graphics& g = graphics();
+  g.check_settings(s);
+  BatchTiming t;
+  t.steps = k;
+  t.source = timestamp_valid_bits_ ? TimingSource::gpu_timestamps : TimingSource::wall_clock;
+  if (k == 0) return t;
+
+  const auto start = Clock::now();
+  g.write_uniforms(0, s);
+  const VkCommandBuffer frame = g.frame_commands(s);
+  const double recording = seconds_since(start);
+  g.drawn = false;  // until the batch has finished
+  t = run_batch(std::vector<VkCommandBuffer>(static_cast<std::size_t>(k), frame), k, cat(k, " frames"));
+  g.drawn = true;
+  t.cpu_seconds += recording;
+  t.wall_seconds += recording;
+  return t;
+}
+
+void VulkanBackend::draw(const DrawSettings& s) {
+  require_drawing(graphics_queue_, loaded_ != nullptr, lost_, info_.device);
+  Graphics& g = graphics();
+  g.check_settings(s);
+  g.ensure_target(g.offscreen, s.width, s.height, "offscreen frame");
+  g.write_uniforms(0, s);
+  g.drawn = false;
+  g.submit_once([&](VkCommandBuffer cb) { g.record_draw(cb, g.offscreen, 0, s); }, "drawing the particles");
+  g.drawn = true;
+}
+
+Image VulkanBackend::read_image() {
+  if (!graphics_ || !graphics_->drawn) throw Error("vulkan backend: read_image before any frame was drawn");
+  if (lost_) throw Error("vulkan backend: the device was lost or hung; create a new backend");
+  Graphics& g = *graphics_;
+  const RenderTarget& t = g.offscreen;
+  const VkDeviceSize bytes = VkDeviceSize{t.width} * t.height * 4;
+  if (g.image_readback.size < bytes)
+    g.image_readback = create_host_buffer(device_.get(), memory_, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true,
+                                          "image readback buffer");
+  const VkBuffer readback = g.image_readback.buffer.get();
+  g.submit_once(
+      [&](VkCommandBuffer cb) {
+        // The render pass left the image in TRANSFER_SRC_OPTIMAL, its writes made visible to
+        // transfer reads by its external dependency.
+        VkBufferImageCopy region{};
+        region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+        region.imageExtent = {t.width, t.height, 1};
+        vkCmdCopyImageToBuffer(cb, t.color.image.get(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback, 1, &region);
+        const VkBufferMemoryBarrier to_host =
+            buffer_barrier(readback, VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_HOST_READ_BIT);
+        vkCmdPipelineBarrier(cb, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 0, nullptr, 1, &to_host,
+                             0, nullptr);
+      },
+      "reading the frame back");
+  if (!g.image_readback.coherent) {
+    VkMappedMemoryRange range{VK_STRUCTURE_TYPE_MAPPED_MEMORY_RANGE, nullptr, g.image_readback.memory.get(), 0,
+                              VK_WHOLE_SIZE};
+    check(vkInvalidateMappedMemoryRanges(device_.get(), 1, &range), "vkInvalidateMappedMemoryRanges",
+          "reading the frame back");
+  }
+  Image image;
+  image.width = t.width;
+  image.height = t.height;
+  // Framebuffer row 0 is the top row (y = -1 in Vulkan's clip space, +1 in DrawSettings').
+  image.rgba.resize(bytes);
+  std::memcpy(image.rgba.data(), g.image_readback.mapped, bytes);
+  return image;
+}
+
+}  // namespace sph::vulkan

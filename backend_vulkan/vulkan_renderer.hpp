@@ -1,0 +1,113 @@
+#pragma once
+// The Vulkan particle renderer (private to backend_vulkan): one graphics pipeline per colouring
+// field and point shape, specialised from the shared draw SPIR-V (shaders/draw), reading the
+// simulation's storage buffers as vertex buffers; an offscreen colour + depth target; the
+// barriers between the compute passes and the draw. Frame mode, draw(), read_image() and the
+// viewer's swapchain frames all record through it.
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <vulkan/vulkan.h>
+
+#include "backend_vulkan/handles.hpp"
+#include "backend_vulkan/vulkan_backend.hpp"
+#include "shaders/draw/draw_shaders.hpp"
+
+namespace sph::vulkan {
+
+using RenderPass = DeviceObject<VkRenderPass, vkDestroyRenderPass>;
+using Framebuffer = DeviceObject<VkFramebuffer, vkDestroyFramebuffer>;
+using ImageHandle = DeviceObject<VkImage, vkDestroyImage>;
+using ImageView = DeviceObject<VkImageView, vkDestroyImageView>;
+using Semaphore = DeviceObject<VkSemaphore, vkDestroySemaphore>;
+
+// The offscreen image the particles are drawn into: RGBA8 (rows top to bottom, as read_image
+// returns them) with a depth buffer for the 3D views.
+inline constexpr VkFormat kColorFormat = VK_FORMAT_R8G8B8A8_UNORM;
+
+// An image with its own memory and a view of it.
+struct AttachmentImage {
+  ImageHandle image;
+  Memory memory;
+  ImageView view;
+};
+
+struct RenderTarget {
+  std::uint32_t width = 0, height = 0;
+  AttachmentImage color, depth;
+  Framebuffer framebuffer;
+  explicit operator bool() const { return static_cast<bool>(framebuffer); }
+};
+
+// A host-visible buffer, mapped for its lifetime.
+struct HostBuffer {
+  Buffer buffer;
+  Memory memory;
+  VkDeviceSize size = 0;
+  std::byte* mapped = nullptr;
+  bool coherent = true;
+};
+
+// Uniform slots: 0 for frames() and draw(), the others for the viewer's frames in flight (a slot
+// is written by the host only once the frame that last read it has finished).
+inline constexpr std::size_t kFramesInFlight = 2;
+inline constexpr std::size_t kUniformSlots = 1 + kFramesInFlight;
+
+struct VulkanBackend::Graphics {
+  explicit Graphics(VulkanBackend& backend);
+
+  // Throws InvalidInput / Unsupported for settings this device cannot draw.
+  void check_settings(const DrawSettings& settings) const;
+  // A target of this size (rebuilt when the size changes; the device must be idle then).
+  // `transfer_src`: the render pass leaves the colour image ready to be copied or blitted.
+  void ensure_target(RenderTarget& target, std::uint32_t width, std::uint32_t height, const std::string& what);
+  void write_uniforms(std::size_t slot, const DrawSettings& settings);
+  // Records the draw of the current state into `target`: the barrier that makes the compute
+  // passes' writes visible to vertex input, the render pass, and the barrier that keeps the next
+  // compute pass from overwriting what the draw still reads.
+  void record_draw(VkCommandBuffer cb, const RenderTarget& target, std::size_t slot, const DrawSettings& settings);
+  // The cached command buffer of one frame (one step + one draw into `offscreen`), recorded
+  // again when a setting it bakes in changes.
+  VkCommandBuffer frame_commands(const DrawSettings& settings);
+  void forget_commands() { frame_recorded_ = false; }
+  // A one-time command buffer on the backend's queue, submitted and waited for.
+  void submit_once(const std::function<void(VkCommandBuffer)>& record, const std::string& what);
+
+  VulkanBackend& backend;
+  VkDevice device;
+  VkFormat depth_format = VK_FORMAT_UNDEFINED;
+  float max_point_size = 1.0f;
+  RenderPass render_pass;
+  DescriptorSetLayout set_layout;
+  PipelineLayout pipeline_layout;
+  DescriptorPool descriptor_pool;
+  ShaderModule vertex_module, fragment_module;
+  std::array<std::array<Pipeline, 2>, 4> pipelines;  // by ColorField, by round_points
+  std::array<HostBuffer, kUniformSlots> uniforms;
+  std::array<VkDescriptorSet, kUniformSlots> sets{};  // freed with the pool
+  RenderTarget offscreen;
+  HostBuffer image_readback;
+  bool drawn = false;  // offscreen holds a frame (read_image)
+
+ private:
+  VkPipeline pipeline(ColorField field, bool round_points);
+  AttachmentImage create_attachment(std::uint32_t width, std::uint32_t height, VkFormat format,
+                                    VkImageUsageFlags usage, VkImageAspectFlags aspect, const std::string& what);
+
+  CommandBuffer frame_commands_;
+  bool frame_recorded_ = false;
+  DrawSettings frame_settings_;  // what frame_commands_ was recorded for
+};
+
+// Memory for buffers and images (the backend's own allocation rules, here for the renderer).
+std::uint32_t find_memory_type(const VkPhysicalDeviceMemoryProperties& memory, std::uint32_t allowed,
+                               VkMemoryPropertyFlags required, VkMemoryPropertyFlags preferred,
+                               VkMemoryPropertyFlags avoided, const char* purpose);
+HostBuffer create_host_buffer(VkDevice device, const VkPhysicalDeviceMemoryProperties& memory, VkDeviceSize size,
+                              VkBufferUsageFlags usage, bool cached, const std::string& what);
+
+}  // namespace sph::vulkan

@@ -1,0 +1,51 @@
+#pragma once
+// The viewer's window state (private to backend_vulkan; see vulkan_window.cpp): the surface, the
+// swapchain and the frames in flight.
+#include <array>
+#include <vector>
+
+#include <vulkan/vulkan.h>
+
+#include "backend_vulkan/vulkan_renderer.hpp"
+
+namespace sph::vulkan {
+
+using Swapchain = DeviceObject<VkSwapchainKHR, vkDestroySwapchainKHR>;
+
+// Owns the surface; declared first in Window so that it goes after the swapchain.
+struct Surface {
+  VkInstance instance = VK_NULL_HANDLE;
+  VkSurfaceKHR surface = VK_NULL_HANDLE;
+  Surface() = default;
+  Surface(VkInstance i, VkSurfaceKHR s) : instance(i), surface(s) {}
+  Surface(const Surface&) = delete;
+  Surface& operator=(const Surface&) = delete;
+  ~Surface() {
+    if (surface != VK_NULL_HANDLE) vkDestroySurfaceKHR(instance, surface, nullptr);
+  }
+};
+
+struct VulkanBackend::Window {
+  Surface surface;  // first: destroyed last
+  WindowSurface spec;
+  // Everything below belongs to the device.
+  Swapchain swapchain;
+  VkFormat format = VK_FORMAT_UNDEFINED;
+  VkExtent2D extent{0, 0};
+  VkPresentModeKHR mode = VK_PRESENT_MODE_FIFO_KHR;
+  std::vector<VkImage> images;             // owned by the swapchain
+  std::vector<Semaphore> render_finished;  // one per swapchain image: presentation waits on it
+  bool stale = false;                      // suboptimal or resized: rebuild before the next frame
+  RenderTarget target;                     // window-sized offscreen image the frame is drawn into
+  CommandPool pool;                        // resettable buffers, re-recorded every frame
+  struct Slot {
+    CommandBuffer commands;
+    Fence done;
+    Semaphore image_available;
+    bool in_flight = false;
+  };
+  std::array<Slot, kFramesInFlight> slots;
+  std::size_t next = 0;
+};
+
+}  // namespace sph::vulkan
