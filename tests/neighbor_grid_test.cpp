@@ -1,0 +1,474 @@
+// The GPU neighbour modes on every GPU-API backend (value-parameterised over api_backends()):
+// grid, brute and brute_tiled give the densities, pressures and forces of the double-precision
+// CPU reference to float rounding on random and lattice states built to catch a wrong cell search
+// (pairs across every cell boundary, coincident particles in the box's corners, particles
+// outside the box); the grid follows the reference through dam breaks; the deterministic option
+// is bitwise reproducible; the multi-level prefix sum, the guard regions and (Vulkan) the 2D grid
+// of groups hold in grid mode. Plus the program's memory plan (CPU only): exact, refused with a
+// clear message when it does not fit, and 16 million particles dispatchable. Any validation or
+// debug message fails a test (StrictBackendTest).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "backend_vulkan/vulkan_backend.hpp"
+#include "core/cell_list.hpp"
+#include "core/error.hpp"
+#include "core/metrics.hpp"
+#include "core/reference_solver.hpp"
+#include "shaders/kernels.hpp"
+#include "tests/support.hpp"
+
+namespace sph::test {
+namespace {
+
+// A configuration made from parameters directly, with a state of our choosing.
+struct Case {
+  std::string label;
+  SimConfig config;
+  ParticleState initial;
+};
+
+// Weakly compressible parameters in a box that is not centred on the origin, h = 0.1 (2D) or
+// 0.2 (3D), a lattice of spacing h / 2 at rest density; viscosity and gravity on.
+SimParams base_params(int dimension, NeighborMode mode) {
+  SimParams p;
+  p.dimension = dimension;
+  p.box = Box{{-1.0, -0.5, -0.75}, {1.0, 0.5, 0.25}};
+  if (dimension == 2) p.box.min.z = p.box.max.z = 0.0;
+  p.h = dimension == 2 ? 0.1 : 0.2;
+  p.rest_density = 1000.0;
+  p.mass = p.rest_density * std::pow(p.h / 2, dimension);
+  p.stiffness = 100.0;
+  p.viscosity = 20.0;
+  p.gravity = {0.0, -9.81, 0.0};
+  p.dt = 1e-3;
+  p.wall_model = WallModel::clamp_all;
+  p.wall_damping = 0.5;
+  p.clamp_pressure = false;
+  p.kernels = KernelNormalization::dimension;
+  p.neighbor_mode = mode;
+  return p;
+}
+
+Case make_case(std::string label, SimParams p, std::vector<glm::dvec3> positions, std::uint32_t seed) {
+  p.particles = static_cast<std::int64_t>(positions.size());
+  ParticleState s;
+  s.dimension = p.dimension;
+  const std::size_t n = positions.size();
+  s.position = std::move(positions);
+  s.velocity.assign(n, glm::dvec3(0.0));
+  s.density = std::vector<double>(n, 0.0);
+  s.pressure = std::vector<double>(n, 0.0);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (auto& v : s.velocity)
+    for (int a = 0; a < p.dimension; ++a) v[a] = u(rng);
+  // The GPU gets the state in float: the reference starts from exactly those values, so what
+  // is compared is the arithmetic (and the neighbours found), not the upload's rounding.
+  for (std::size_t i = 0; i < n; ++i)
+    for (int a = 0; a < 3; ++a) {
+      s.position[i][a] = static_cast<float>(s.position[i][a]);
+      s.velocity[i][a] = static_cast<float>(s.velocity[i][a]);
+    }
+  return Case{std::move(label), SimConfig(p), std::move(s)};
+}
+
+std::string cat_label(const char* what, int dimension) { return std::string(what) + " " + std::to_string(dimension) + "D"; }
+
+// Uniform in the box, 2% of them up to h / 2 outside it.
+Case random_case(int dimension, NeighborMode mode, std::uint32_t seed) {
+  SimParams p = base_params(dimension, mode);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const int n = dimension == 2 ? 3000 : 4000;
+  std::vector<glm::dvec3> x;
+  for (int i = 0; i < n; ++i) {
+    glm::dvec3 q(0.0);
+    const double pad = i % 50 == 0 ? p.h / 2 : 0.0;
+    for (int a = 0; a < dimension; ++a) q[a] = p.box.min[a] - pad + u(rng) * (p.box.max[a] - p.box.min[a] + 2 * pad);
+    x.push_back(q);
+  }
+  return make_case(cat_label("random", dimension), p, std::move(x), seed);
+}
+
+
+// The lattice of half the GPU grid's cell width: every other layer exactly on a cell boundary
+// (after rounding to float, on either side of it), the outer layers on the faces, edges and
+// corners; each corner point twice more (coincident pairs, r = 0) and once 0.3 h beyond the
+// corner (clamped into the corner cell).
+Case boundary_case(int dimension, NeighborMode mode) {
+  SimParams p = base_params(dimension, mode);
+  p.particles = 1;
+  const GridLayout g = grid_layout(p.box, dimension, p.h, gpu_max_cells(1));
+  std::vector<glm::dvec3> x;
+  const int zn = dimension == 3 ? 2 * g.dims[2] : 0;
+  for (int z = 0; z <= zn; ++z)
+    for (int y = 0; y <= 2 * g.dims[1]; ++y)
+      for (int xi = 0; xi <= 2 * g.dims[0]; ++xi) {
+        const int k[3] = {xi, y, z};
+        glm::dvec3 q(0.0);
+        for (int a = 0; a < dimension; ++a) q[a] = p.box.min[a] + k[a] * 0.5 * g.width[a];
+        x.push_back(q);
+      }
+  for (int corner = 0; corner < (1 << dimension); ++corner) {
+    glm::dvec3 q(0.0), beyond(0.0);
+    for (int a = 0; a < dimension; ++a) {
+      const bool high = (corner >> a) & 1;
+      q[a] = high ? p.box.max[a] : p.box.min[a];
+      beyond[a] = q[a] + (high ? 0.3 : -0.3) * p.h;
+    }
+    x.push_back(q);
+    x.push_back(q);
+    x.push_back(beyond);
+  }
+  // The lattice is at rest density only at spacing h / 2; this one is a little coarser.
+  p.mass = p.rest_density * std::pow(0.5 * g.width[0], dimension);
+  return make_case(cat_label("boundary lattice", dimension), p, std::move(x), 5u + static_cast<std::uint32_t>(dimension));
+}
+
+class NeighborGrid : public StrictBackendTest, public ::testing::WithParamInterface<std::string> {
+ protected:
+  std::unique_ptr<Backend> backend_or_skip(const BackendOptions& options = strict_options()) {
+    if (!backend_available(GetParam())) return nullptr;
+    return BackendRegistry::instance().create(GetParam(), options);
+  }
+};
+
+#define SPH_BACKEND_OR_SKIP(var, ...)                      \
+  auto var = backend_or_skip(__VA_ARGS__);                 \
+  if (!var) GTEST_SKIP() << GetParam() << ": no device on this machine"
+
+struct OneStepError {
+  double density = 0.0;       // max |rho - rho_ref| / rho_ref
+  double pressure = 0.0;      // max |p - p_ref| / (k rho_ref)
+  double acceleration = 0.0;  // max |a - a_ref| / rms |a_ref|, a = (v1 - v0) / dt
+};
+
+// One GPU step against the reference's passes on the same state.
+OneStepError one_step_error(Backend& backend, const Case& c, ParticleState* gpu_out = nullptr) {
+  backend.load(c.config, c.initial);
+  backend.step(1);
+  const ParticleState gpu = backend.read_state();
+  if (gpu_out) *gpu_out = gpu;
+  ReferenceSolver ref(c.config, c.initial);
+  ref.density_pressure();
+  const std::vector<glm::dvec3> force = ref.forces();
+  const SimParams& p = c.config.params();
+  double rms = 0.0;
+  for (std::size_t i = 0; i < force.size(); ++i) rms += glm::dot(force[i], force[i]) / std::pow(ref.state().density[i], 2);
+  rms = std::sqrt(rms / static_cast<double>(force.size()));
+  OneStepError e;
+  for (std::size_t i = 0; i < force.size(); ++i) {
+    const double rho = ref.state().density[i];
+    e.density = std::max(e.density, std::abs(gpu.density[i] - rho) / rho);
+    e.pressure = std::max(e.pressure, std::abs(gpu.pressure[i] - ref.state().pressure[i]) / (p.stiffness * rho));
+    const glm::dvec3 a_gpu = (gpu.velocity[i] - c.initial.velocity[i]) / p.dt;
+    // Walls may have reflected the velocity: compare only particles the step left inside.
+    bool inside = true;
+    for (int a = 0; a < p.dimension; ++a)
+      inside = inside && gpu.position[i][a] > p.box.min[a] && gpu.position[i][a] < p.box.max[a];
+    if (inside) e.acceleration = std::max(e.acceleration, glm::length(a_gpu - force[i] / rho) / rms);
+  }
+  return e;
+}
+
+// Float sums of a few dozen terms: relative 1e-5 for densities and pressures. The acceleration
+// is read through v1 = v0 + dt a in float (v ~ 1, dt a ~ 1e-2): 1e-7 of v over dt is ~1e-4 of a.
+constexpr double kDensityTolerance = 1e-5;
+constexpr double kAccelerationTolerance = 2e-3;
+
+TEST_P(NeighborGrid, EveryModeGivesTheReferenceDensitiesAndForcesOnBoundaryStates) {
+  SPH_BACKEND_OR_SKIP(backend);
+  for (int d : {2, 3}) {
+    for (bool deterministic : {false, true}) {
+      for (NeighborMode mode : {NeighborMode::brute, NeighborMode::brute_tiled, NeighborMode::grid}) {
+        if (deterministic && mode != NeighborMode::grid) continue;
+        for (Case c : {random_case(d, mode, 21u), boundary_case(d, mode)}) {
+          SimParams p = c.config.params();
+          p.deterministic = deterministic;
+          c.config = SimConfig(p);
+          const OneStepError e = one_step_error(*backend, c);
+          EXPECT_EQ(backend->active_neighbor_mode(), mode);
+          std::printf("[ measured ] %s %s N=%lld %s%s: density %.2g, pressure %.2g, acceleration %.2g (relative)\n",
+                      GetParam().c_str(), c.label.c_str(), static_cast<long long>(c.initial.size()),
+                      std::string(to_string(mode)).c_str(), deterministic ? " deterministic" : "", e.density,
+                      e.pressure, e.acceleration);
+          EXPECT_LE(e.density, kDensityTolerance) << c.label << " " << to_string(mode);
+          EXPECT_LE(e.pressure, kDensityTolerance) << c.label << " " << to_string(mode);
+          EXPECT_LE(e.acceleration, kAccelerationTolerance) << c.label << " " << to_string(mode);
+        }
+      }
+    }
+  }
+}
+
+// The three modes against each other on the GPU: the same pairs, summed in another order only
+// by the grid, so brute and brute_tiled agree to the last bits and the grid to float rounding.
+TEST_P(NeighborGrid, ModesAgreeWithEachOtherAfterTenSteps) {
+  SPH_BACKEND_OR_SKIP(backend);
+  for (const char* scene_name : {"dam_break", "dam_break_3d"}) {
+    std::vector<ParticleState> states;
+    Scene s = scene(scene_name, Preset::physical, 1200);
+    for (const char* mode : {"brute", "brute_tiled", "grid"}) {
+      s = scene(scene_name, Preset::physical, 1200, {{"neighbor", mode}});
+      backend->load(s.config, s.initial);
+      backend->step(10);
+      states.push_back(backend->read_state());
+    }
+    const StateDeviation tiled = compare_states(s.config, states[1], states[0]);
+    const StateDeviation grid = compare_states(s.config, states[2], states[0]);
+    std::printf("[ measured ] %s %s after 10 steps vs brute: brute_tiled max |dx| %.3g h, grid %.3g h\n",
+                GetParam().c_str(), scene_name, tiled.max_position_h, grid.max_position_h);
+    EXPECT_LE(tiled.max_position_h, 1e-6) << scene_name;
+    EXPECT_LE(grid.max_position_h, 1e-5) << scene_name;
+    EXPECT_LE(grid.max_density_rel, 1e-4) << scene_name;
+  }
+}
+
+// The grid through whole runs, against the double reference (the agreement suite's bounds).
+TEST_P(NeighborGrid, GridFollowsTheReferenceThroughDamBreaks) {
+  SPH_BACKEND_OR_SKIP(backend);
+  struct Run {
+    const char* scene;
+    Preset preset;
+    std::int64_t n;
+    int steps;  // the paper's lattice is followed until its floor landing (see backend_agreement_test)
+  };
+  for (const Run& r : {Run{"dam_break", Preset::physical, 1000, 100}, Run{"dam_break_3d", Preset::physical, 1000, 100},
+                       Run{"dam_break", Preset::paper, 2000, 40}}) {
+    const Scene s = scene(r.scene, r.preset, r.n, {{"neighbor", "grid"}});
+    ReferenceSolver ref(s.config, s.initial);
+    backend->load(s.config, s.initial);
+    EXPECT_EQ(backend->active_neighbor_mode(), NeighborMode::grid);
+    ref.step();
+    backend->step(1);
+    const double first = compare_states(s.config, backend->read_state(), ref.state()).max_position_h;
+    for (int k = 1; k < r.steps; ++k) ref.step();
+    backend->step(r.steps - 1);
+    const ParticleState gpu = backend->read_state();
+    const double last = compare_states(s.config, gpu, ref.state()).max_position_h;
+    std::printf("[ measured ] %s grid %s/%s N=%lld: max |dx| %.3g h after 1 step, %.3g h after %d\n",
+                GetParam().c_str(), r.scene, std::string(to_string(r.preset)).c_str(), static_cast<long long>(r.n), first,
+                last, r.steps);
+    EXPECT_LE(first, 1e-5) << r.scene;
+    EXPECT_LE(last, 1e-3) << r.scene;
+  }
+}
+
+bool bitwise_equal(const ParticleState& a, const ParticleState& b) {
+  auto same = [](const auto& x, const auto& y) {
+    return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(x[0])) == 0;
+  };
+  return same(a.position, b.position) && same(a.velocity, b.velocity) && same(a.density, b.density) &&
+         same(a.pressure, b.pressure);
+}
+
+// Two runs of a splashing scene with the deterministic option are bitwise identical, and so is a
+// run at another work-group size (the sort and every sum's order do not depend on it). Whether
+// two runs without the option differ is recorded, not asserted: a driver may run the atomics in
+// the same order every time.
+TEST_P(NeighborGrid, DeterministicGridIsBitwiseReproducible) {
+  SPH_BACKEND_OR_SKIP(backend);
+  auto run = [&](bool deterministic, int wg) {
+    const Scene s = scene("dam_break", Preset::paper, 3000,
+                          {{"neighbor", "grid"}, {"deterministic", deterministic}, {"workgroup_size", wg}});
+    backend->load(s.config, s.initial);
+    backend->step(150);
+    return backend->read_state();
+  };
+  const ParticleState a = run(true, 128), b = run(true, 128), c = run(true, 32);
+  EXPECT_TRUE(bitwise_equal(a, b)) << "two deterministic runs differ";
+  EXPECT_TRUE(bitwise_equal(a, c)) << "work-group size 32 changed a deterministic run";
+  const bool free_runs_equal = bitwise_equal(run(false, 128), run(false, 128));
+  RecordProperty("non_deterministic_runs_bitwise_equal", free_runs_equal ? "true" : "false");
+  std::printf("[ record   ] %s: two grid runs without the deterministic option are %s\n", GetParam().c_str(),
+              free_runs_equal ? "bitwise equal here" : "different (atomic order)");
+}
+
+// Clumps of fluid in a box far larger than they are: the cell budget (8 N + 65536) caps the
+// grid at about 3e5 cells, a prefix sum of three levels (512 cells a block). Every clump's
+// density still matches the reference's.
+TEST_P(NeighborGrid, MultiLevelPrefixSumOverManyCells) {
+  SPH_BACKEND_OR_SKIP(backend);
+  SimParams p = base_params(2, NeighborMode::grid);
+  p.box = Box{{0.0, 0.0, 0.0}, {60.0, 60.0, 0.0}};
+  p.h = 0.06;
+  p.mass = p.rest_density * std::pow(p.h / 2, 2);
+  std::vector<glm::dvec3> x;
+  std::mt19937 rng(3u);
+  std::uniform_real_distribution<double> u(2.0, 58.0);
+  for (int clump = 0; clump < 40; ++clump) {
+    const glm::dvec3 origin(u(rng), u(rng), 0.0);
+    for (int i = 0; i < 28; ++i)
+      for (int j = 0; j < 28; ++j) x.push_back(origin + glm::dvec3(i * p.h / 2, j * p.h / 2, 0.0));
+  }
+  const Case c = make_case("clumps", p, std::move(x), 4u);
+  const kernels::Program program(c.config, backend->device());
+  std::size_t scans = 0;
+  for (const auto& pass : program.step_passes()) scans += pass.kernel == kernels::Kernel::grid_scan ? 1 : 0;
+  ASSERT_EQ(scans, 3u) << "the case should need a three-level prefix sum (" << program.params().grid_dims[3] << " cells)";
+  const OneStepError e = one_step_error(*backend, c);
+  std::printf("[ measured ] %s clumps N=%zu, %u cells: density %.2g, acceleration %.2g\n", GetParam().c_str(),
+              c.initial.size(), program.params().grid_dims[3], e.density, e.acceleration);
+  EXPECT_LE(e.density, kDensityTolerance);
+  EXPECT_LE(e.acceleration, kAccelerationTolerance);
+}
+
+// N = 1999 is a multiple of no work-group size: the grid's passes (their own sizes too, the
+// prefix sum's) must write nothing past their buffers; canaries after each must survive.
+TEST_P(NeighborGrid, GuardRegionsUntouchedInGridMode) {
+  BackendOptions options = strict_options();
+  options.guard_bytes = 256;
+  SPH_BACKEND_OR_SKIP(backend, options);
+  for (const bool deterministic : {false, true}) {
+    const Scene s = scene("dam_break_3d", Preset::physical, 1999,
+                          {{"neighbor", "grid"}, {"deterministic", deterministic}, {"workgroup_size", 64}});
+    backend->load(s.config, s.initial);
+    EXPECT_EQ(backend->corrupted_guard_bytes(), 0u);
+    backend->step(30);
+    EXPECT_EQ(backend->corrupted_guard_bytes(), 0u) << (deterministic ? "deterministic" : "");
+    EXPECT_EQ(compute_metrics(s.config, backend->read_state()).non_finite, 0);
+  }
+}
+
+// `auto` follows the device class's crossover and says what it chose.
+TEST_P(NeighborGrid, AutoPicksByParticleCountAndReportsIt) {
+  SPH_BACKEND_OR_SKIP(backend);
+  const std::int64_t crossover =
+      backend->device().software ? kernels::kSoftwareGridCrossover : kernels::kHardwareGridCrossover;
+  for (const std::int64_t n : {crossover - 1, crossover}) {
+    const Scene s = scene("dam_break", Preset::paper, n, {{"neighbor", "auto"}});
+    backend->load(s.config, s.initial);
+    backend->step(1);
+    EXPECT_EQ(backend->active_neighbor_mode(), n >= crossover ? NeighborMode::grid : NeighborMode::brute_tiled) << n;
+  }
+}
+
+std::string backend_name(const ::testing::TestParamInfo<std::string>& info) { return info.param; }
+INSTANTIATE_TEST_SUITE_P(ApiBackends, NeighborGrid, ::testing::ValuesIn(api_backends()), backend_name);
+
+// Vulkan: beyond maxComputeWorkGroupCount[0] groups every pass is a 2D grid of groups, the
+// prefix sum's too (it indexes blocks by gl_WorkGroupID): a deterministic run must not change.
+TEST(NeighborGridVulkan, TwoDimensionalGridOfGroupsGivesTheSameState) {
+  if (!backend_available("vulkan")) GTEST_SKIP() << "no Vulkan device on this machine";
+  MessageCollector messages;
+  const Scene s = scene("dam_break", Preset::physical, 3000, {{"neighbor", "grid"}, {"deterministic", true}, {"workgroup_size", 64}});
+  vulkan::VulkanBackend row(strict_options());
+  row.load(s.config, s.initial);
+  row.step(20);
+  vulkan::VulkanBackend grid(strict_options());
+  grid.pretend_max_workgroup_count_for_test(2);  // 3 scan blocks and 47 particle groups: all 2D
+  grid.load(s.config, s.initial);
+  grid.step(20);
+  EXPECT_TRUE(bitwise_equal(row.read_state(), grid.read_state()));
+  for (const auto& m : messages.take()) ADD_FAILURE() << "backend message: " << m;
+}
+
+// ---- the memory plan (no device needed) -----------------------------------------------------
+
+DeviceInfo fake_device(std::uint64_t memory, bool software) {
+  DeviceInfo d;
+  d.api = "test";
+  d.software = software;
+  d.limits.max_workgroup_size_x = 1024;
+  d.limits.max_workgroup_invocations = 1024;
+  d.limits.max_workgroup_count[0] = d.limits.max_workgroup_count[1] = d.limits.max_workgroup_count[2] = 65535;
+  d.limits.max_storage_buffer_bytes = std::uint64_t{4} << 30;
+  d.limits.device_memory_bytes = memory;
+  d.limits.max_shared_memory_bytes = 49152;
+  return d;
+}
+
+// The physical 3D dam break's parameters at N particles without building its state (16 million
+// particles of initial state would be a gigabyte of host memory for a test that needs none).
+SimConfig dam_break_3d_config(std::int64_t n, bool deterministic) {
+  const SceneSpec& spec = find_builtin_scene("dam_break_3d");
+  SimParams p = scene("dam_break_3d", Preset::physical, 1000).config.params();
+  const double dx = spacing_for(spec, n);
+  p.particles = n;
+  p.h = 2.0 * dx;
+  p.mass = p.rest_density * dx * dx * dx;
+  p.neighbor_mode = NeighborMode::grid;
+  p.deterministic = deterministic;
+  return SimConfig(p);
+}
+
+TEST(NeighborGridMemory, DeviceBytesAreExactForTheGridBuffers) {
+  for (const bool deterministic : {false, true}) {
+    const std::int64_t n = 100000;
+    const SimConfig config = dam_break_3d_config(n, deterministic);
+    const kernels::Program program(config, fake_device(0, false));
+    const GridLayout g = grid_layout(config->box, 3, config->h, gpu_max_cells(n));
+    // The prefix sum's levels: cells + 1, then one total per 512 (2 x 256 threads).
+    std::uint64_t scan = 0;
+    for (std::uint64_t level = g.cells + 1;; level = (level + 511) / 512) {
+      scan += level;
+      if (level <= 512) break;
+    }
+    const auto N = static_cast<std::uint64_t>(n);
+    // position, velocity, force, sorted position and velocity (vec4); density, pressure,
+    // particle_id, sorted_id (float/uint); sorted_key (deterministic, else one word); cell_rank
+    // (uvec2); the UBO.
+    const std::uint64_t expected = 5 * 16 * N + 4 * 4 * N + (deterministic ? 4 * N : 4) + 8 * N + 4 * scan +
+                                   sizeof(kernels::Params);
+    EXPECT_EQ(program.device_bytes(), expected) << (deterministic ? "deterministic" : "");
+    std::uint64_t sum = sizeof(kernels::Params);
+    for (const auto& b : program.buffers()) sum += b.bytes;
+    EXPECT_EQ(program.device_bytes(), sum);
+    // Staging: position, velocity, density, pressure and the permutation, up and back.
+    EXPECT_EQ(program.staging_bytes(), 2 * (16 + 16 + 4 + 4 + 4) * N + sizeof(kernels::Params));
+  }
+  // The brute modes carry no grid: one word for each unused grid buffer.
+  const Scene s = scene("dam_break", Preset::paper, 5000, {{"neighbor", "brute_tiled"}});
+  const kernels::Program brute(s.config, fake_device(0, false));
+  EXPECT_EQ(brute.device_bytes(), (16 + 16 + 16 + 4 + 4) * 5000u + 7 * 4 + sizeof(kernels::Params));
+}
+
+TEST(NeighborGridMemory, SixteenMillionParticlesFitAnH100AndDispatch) {
+  const SimConfig config = dam_break_3d_config(16'000'000, false);
+  const DeviceInfo h100 = fake_device(std::uint64_t{80} << 30, false);
+  const kernels::Program program(config, h100);
+  EXPECT_LT(program.device_bytes(), std::uint64_t{3} << 30);
+  std::printf("[ measured ] 16e6 particles, 3D dam break grid: %.0f MiB of device memory, %u x %u x %u cells\n",
+              static_cast<double>(program.device_bytes()) / (1 << 20), program.grid_dims()[0], program.grid_dims()[1],
+              program.grid_dims()[2]);
+  for (const auto& pass : program.step_passes()) {
+    if (pass.kind != kernels::PassKind::dispatch) continue;
+    const kernels::DispatchSize groups = kernels::dispatch_size(pass.invocations, pass.workgroup_size, h100.limits);
+    EXPECT_GE(static_cast<std::uint64_t>(groups.x) * groups.y * pass.workgroup_size, pass.invocations);
+    EXPECT_LE(groups.x, 65535u);
+  }
+}
+
+TEST(NeighborGridMemory, ARunThatDoesNotFitIsRefusedWithTheNumbers) {
+  const SimConfig config = dam_break_3d_config(4'000'000, false);
+  const kernels::Program fits(config, fake_device(std::uint64_t{80} << 30, false));
+  const std::uint64_t needed = fits.device_bytes();
+  // Just enough (90% of the memory may be used) and just too little.
+  EXPECT_NO_THROW(kernels::Program(config, fake_device(needed / 9 * 10 + 64, false)));
+  try {
+    kernels::Program(config, fake_device(needed, false));
+    FAIL() << "a device with exactly the bytes needed (90% usable) must refuse";
+  } catch (const Unsupported& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("N = 4000000"), std::string::npos) << what;
+    EXPECT_NE(what.find("MiB of device memory"), std::string::npos) << what;
+    EXPECT_NE(what.find("sorted_position"), std::string::npos) << what;
+  }
+  // A software device's staging comes out of the same memory.
+  EXPECT_THROW(kernels::Program(config, fake_device(needed / 9 * 10 + 64, true)), Unsupported);
+  // One buffer over the binding limit.
+  DeviceInfo small = fake_device(0, false);
+  small.limits.max_storage_buffer_bytes = 16 * 4'000'000 - 1;
+  EXPECT_THROW(kernels::Program(config, small), Unsupported);
+}
+
+}  // namespace
+}  // namespace sph::test
