@@ -36,7 +36,10 @@ void install_cleanup() {
   if (installed) return;
   installed = true;
   std::atexit(remove_pending_temp);  // Google Benchmark calls exit(1) on some errors
-  for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGABRT, SIGSEGV, SIGBUS, SIGFPE}) {
+  // Every signal whose default action ends the process (SIGPIPE: `sph-bench ... | head`), but
+  // SIGKILL, which cannot be caught: after it the hidden temporary file stays behind.
+  for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE, SIGALRM, SIGUSR1, SIGUSR2, SIGXCPU, SIGXFSZ, SIGABRT,
+                  SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGSYS}) {
     struct sigaction action {};
     action.sa_handler = remove_on_signal;
     sigemptyset(&action.sa_mask);

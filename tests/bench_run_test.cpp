@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstring>
 #include <cstdlib>
 #include <fcntl.h>
 #include <filesystem>
@@ -281,23 +282,28 @@ TEST(BenchDriver, CsvOutputPassesThrough) {
 }
 
 TEST(BenchDriver, AnInterruptedRunLeavesNoPartialFileAndKeepsThePreviousOne) {
-  TempDir dir;
-  const fs::path results = dir.path() / "results.json";
-  {
-    std::ofstream(results) << "previous results\n";
+  // Ctrl-C, a kill, and a closed pipe (`sph-bench ... | head`).
+  for (int sig : {SIGINT, SIGTERM, SIGPIPE}) {
+    SCOPED_TRACE(strsignal(sig));
+    TempDir dir;
+    const fs::path results = dir.path() / "results.json";
+    {
+      std::ofstream(results) << "previous results\n";
+    }
+    fs::create_directories(dir.path() / "logs");
+    // The CPU reference at N = 20000 takes a while per case: long enough to be interrupted.
+    BenchProcess p(dir.path() / "logs", {"--backends", "cpu", "--sweep", "particles", "--counts",
+                                         "20000:40000:+1000", "--mode", "compute",
+                                         "--benchmark_out=" + results.string()});
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (p.err().find("[1/") == std::string::npos && std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    ASSERT_NE(p.err().find("[1/"), std::string::npos) << "the run never started: " << p.err();
+    ::kill(p.pid(), sig);
+    EXPECT_EQ(p.wait(), 128 + sig) << "dies of the signal, so callers see it";
+    EXPECT_EQ(read_file(results), "previous results\n");
+    EXPECT_EQ(dir.entries().size(), 2u) << "only logs/ and the previous results: no temporary file left";
   }
-  fs::create_directories(dir.path() / "logs");
-  // The CPU reference at N = 20000 takes seconds per case: long enough to be interrupted.
-  BenchProcess p(dir.path() / "logs", {"--backends", "cpu", "--sweep", "particles", "--counts", "20000,20000:40000:+1000",
-                                       "--mode", "compute", "--benchmark_out=" + results.string()});
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (p.err().find("[1/") == std::string::npos && std::chrono::steady_clock::now() < deadline)
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  ASSERT_NE(p.err().find("[1/"), std::string::npos) << "the run never started: " << p.err();
-  ::kill(p.pid(), SIGINT);
-  EXPECT_EQ(p.wait(), 128 + SIGINT) << "dies of the signal, so callers see it";
-  EXPECT_EQ(read_file(results), "previous results\n");
-  EXPECT_EQ(dir.entries().size(), 2u) << "only logs/ and the previous results: no temporary file left";
 }
 
 }  // namespace
