@@ -124,7 +124,7 @@ TEST(CoreHydrostaticColumn, SettlesWithinOnePercentOfRestDensity) {
     // with h = 2 dx (the lattice sum below), less once the particles rearrange. Equilibrium with
     // gravity thus needs dp/dy = -(2 / M) rho0 g (2.26 rho0 g or more), not -rho0 g: pressures
     // are well above p = rho0 g (H - y), as the printed RMS error shows (measured slope 2.5 to
-    // 2.6). A known defect of the physical preset, reported with issue 2's tests; a consistent
+    // 2.7). A known defect of the physical preset, reported with issue 2's tests; a consistent
     // pressure force must change this bound to about 1.
     EXPECT_GT(m.slope, 1.8);
     EXPECT_LT(m.slope, 3.0);
