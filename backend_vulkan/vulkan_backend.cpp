@@ -521,24 +521,31 @@ void VulkanBackend::load(const SimConfig& config, const ParticleState& initial) 
     L->passes.push_back(std::move(pc));
   }
 
-  // Upload: the state (or zeros) and the guard pattern through one staging buffer.
+  // Upload: the state and the guard patterns through one staging buffer; buffers that start
+  // zeroed are filled on the device (staging them would double the host memory a large N needs:
+  // the grid's buffers are most of the total, see kernels::Program::staging_bytes).
   {
     const auto contents = program.upload_contents(initial);
+    auto staged = [&](std::size_t b) { return b < contents.size() && !contents[b].empty(); };
     VkDeviceSize staging_bytes = sizeof(kernels::Params);
-    for (const auto& s : L->storage) staging_bytes += s.data_bytes + s.guard_bytes;
+    for (std::size_t b = 0; b < L->storage.size(); ++b)
+      staging_bytes += (staged(b) ? L->storage[b].data_bytes : 0) + L->storage[b].guard_bytes;
     AllocatedBuffer staging = buffers.create(staging_bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, kUploadMemory, "upload");
-    std::vector<VkDeviceSize> offsets;
+    std::vector<VkDeviceSize> offsets;  // of each buffer's data (staged) or guard (zero-filled)
     VkDeviceSize at = 0;
     for (std::size_t b = 0; b < L->storage.size(); ++b) {
       const auto& s = L->storage[b];
       offsets.push_back(at);
       std::byte* dst = staging.mapped + at;
-      if (b < contents.size() && !contents[b].empty())
-        std::memcpy(dst, contents[b].data(), std::min<std::size_t>(contents[b].size(), s.data_bytes));
-      else
-        std::memset(dst, 0, s.data_bytes);
-      for (VkDeviceSize g = 0; g < s.guard_bytes; g += 4) std::memcpy(dst + s.data_bytes + g, &kGuardPattern, 4);
-      at += s.data_bytes + s.guard_bytes;
+      if (staged(b)) {
+        const std::size_t copied = std::min<std::size_t>(contents[b].size(), s.data_bytes);
+        std::memcpy(dst, contents[b].data(), copied);
+        std::memset(dst + copied, 0, s.data_bytes - copied);
+        dst += s.data_bytes;
+        at += s.data_bytes;
+      }
+      for (VkDeviceSize g = 0; g < s.guard_bytes; g += 4) std::memcpy(dst + g, &kGuardPattern, 4);
+      at += s.guard_bytes;
     }
     std::memcpy(staging.mapped + at, &program.params(), sizeof(kernels::Params));
     if (!staging.coherent) {
@@ -550,8 +557,16 @@ void VulkanBackend::load(const SimConfig& config, const ParticleState& initial) 
           std::vector<VkBufferMemoryBarrier> after;
           for (std::size_t b = 0; b < L->storage.size(); ++b) {
             const auto& s = L->storage[b];
-            const VkBufferCopy region{offsets[b], 0, s.data_bytes + s.guard_bytes};
-            vkCmdCopyBuffer(cb, staging.buffer.get(), s.gpu.buffer.get(), 1, &region);
+            if (staged(b)) {
+              const VkBufferCopy region{offsets[b], 0, s.data_bytes + s.guard_bytes};
+              vkCmdCopyBuffer(cb, staging.buffer.get(), s.gpu.buffer.get(), 1, &region);
+            } else {
+              vkCmdFillBuffer(cb, s.gpu.buffer.get(), 0, s.data_bytes, 0);  // data sizes are whole words
+              if (s.guard_bytes) {
+                const VkBufferCopy guard_region{offsets[b], s.data_bytes, s.guard_bytes};
+                vkCmdCopyBuffer(cb, staging.buffer.get(), s.gpu.buffer.get(), 1, &guard_region);
+              }
+            }
             after.push_back(buffer_barrier(s.gpu.buffer.get(), VK_ACCESS_TRANSFER_WRITE_BIT,
                                            VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT |
                                                VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT));

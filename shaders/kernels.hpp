@@ -174,9 +174,11 @@ class Program {
 // grid's cost per particle is roughly constant while brute_tiled's grows with N, so one count
 // per class separates them; the scenes that matter (dam breaks) put about the same number of
 // neighbours per particle in every preset.
-// Software (lavapipe/llvmpipe on 2 shared cores): measured with sph-bench, paper preset 2D dam
-// break, grid against brute_tiled per N (shaders/README.md, "Choosing the mode").
-inline constexpr std::int64_t kSoftwareGridCrossover = 1500;
+// Software (lavapipe/llvmpipe, 2 shared cores): measured with sph-bench, paper preset 2D dam
+// break, brute_tiled against grid at N = 16..4000 (shaders/README.md, "Choosing the mode"): the
+// grid is faster from N ~ 128-256 on both APIs (below that both take under 2 ms a step and the
+// order flips with the machine's load); at 500 it is 4.6x faster.
+inline constexpr std::int64_t kSoftwareGridCrossover = 256;
 // Hardware GPUs: a PLACEHOLDER until the lead measures the crossover on the H100 with the
 // sph-bench command in shaders/README.md (paper preset 2D, brute_tiled and grid at N = 5000 to
 // 60000); set it to the smallest N from which grid is faster there.
