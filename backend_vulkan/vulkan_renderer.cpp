@@ -392,6 +392,7 @@ AttachmentImage VulkanBackend::Graphics::create_attachment(std::uint32_t width, 
 void VulkanBackend::Graphics::ensure_target(RenderTarget& t, std::uint32_t width, std::uint32_t height,
                                             const std::string& what) {
   if (t && t.width == width && t.height == height) return;
+  if (&t == &offscreen) frame_buffers_.clear();  // they name the framebuffer about to go
   t = RenderTarget{};
   t.color = create_attachment(width, height, kColorFormat,
                               VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
@@ -474,18 +475,27 @@ void VulkanBackend::Graphics::record_draw(VkCommandBuffer cb, const RenderTarget
                          nullptr, 0, nullptr);
 }
 
-VkCommandBuffer VulkanBackend::Graphics::frame_commands(const DrawSettings& s) {
-  if (frame_recorded_ && same_commands(s, frame_settings_)) return frame_commands_.get();
+VkCommandBuffer VulkanBackend::Graphics::frame_commands(const DrawSettings& s, int frames) {
+  if (!frame_buffers_.empty() && !same_commands(s, frame_settings_)) frame_buffers_.clear();
+  for (auto it = frame_buffers_.begin(); it != frame_buffers_.end(); ++it)
+    if (it->first == frames) {
+      std::rotate(it, it + 1, frame_buffers_.end());
+      return frame_buffers_.back().second.get();
+    }
+  constexpr std::size_t kCachedBuffers = 4;  // a benchmark's warm-up and timed batch, the remainder
+  if (frame_buffers_.size() >= kCachedBuffers) frame_buffers_.erase(frame_buffers_.begin());
   ensure_target(offscreen, s.width, s.height, "offscreen frame");
-  frame_commands_ = allocate_commands(device, backend.pool_.get());
-  VkCommandBuffer cb = frame_commands_.get();
-  // Simultaneous use: a batch of k frames lists this buffer k times in one submission.
+  CommandBuffer buffer = allocate_commands(device, backend.pool_.get());
+  VkCommandBuffer cb = buffer.get();
+  // Simultaneous use: a batch of more frames lists this buffer several times in one submission.
   begin_commands(cb, VK_COMMAND_BUFFER_USAGE_SIMULTANEOUS_USE_BIT);
-  backend.record_steps(cb, 1);
-  record_draw(cb, offscreen, 0, s);
-  check(vkEndCommandBuffer(cb), "vkEndCommandBuffer", "recording a frame");
-  frame_recorded_ = true;
+  for (int f = 0; f < frames; ++f) {
+    backend.record_steps(cb, 1);
+    record_draw(cb, offscreen, 0, s);
+  }
+  check(vkEndCommandBuffer(cb), "vkEndCommandBuffer", cat("recording ", frames, " frames"));
   frame_settings_ = s;
+  frame_buffers_.emplace_back(frames, std::move(buffer));
   return cb;
 }
 
@@ -532,10 +542,14 @@ BatchTiming VulkanBackend::frames(int k, const DrawSettings& s) {
 
   const auto start = Clock::now();
   g.write_uniforms(0, s);
-  const VkCommandBuffer frame = g.frame_commands(s);
+  std::vector<VkCommandBuffer> list;
+  const int full = k / kMaxStepsPerCommandBuffer, rest = k % kMaxStepsPerCommandBuffer;
+  if (full > 0)
+    list.insert(list.end(), static_cast<std::size_t>(full), g.frame_commands(s, kMaxStepsPerCommandBuffer));
+  if (rest > 0) list.push_back(g.frame_commands(s, rest));
   const double recording = seconds_since(start);
   g.drawn = false;  // until the batch has finished
-  t = run_batch(std::vector<VkCommandBuffer>(static_cast<std::size_t>(k), frame), k, cat(k, " frames"));
+  t = run_batch(list, k, cat(k, " frames"));
   g.drawn = true;
   t.cpu_seconds += recording;
   t.wall_seconds += recording;

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <vulkan/vulkan.h>
@@ -70,10 +71,12 @@ struct VulkanBackend::Graphics {
   // passes' writes visible to vertex input, the render pass, and the barrier that keeps the next
   // compute pass from overwriting what the draw still reads.
   void record_draw(VkCommandBuffer cb, const RenderTarget& target, std::size_t slot, const DrawSettings& settings);
-  // The cached command buffer of one frame (one step + one draw into `offscreen`), recorded
-  // again when a setting it bakes in changes.
-  VkCommandBuffer frame_commands(const DrawSettings& settings);
-  void forget_commands() { frame_recorded_ = false; }
+  // A cached command buffer of `frames` frames (each one step + one draw into `offscreen`, at
+  // most kMaxStepsPerCommandBuffer), recorded again when a setting it bakes in changes. Frames
+  // follow each other inside one buffer, so synchronization validation checks the hazards
+  // between one frame's draw and the next frame's compute passes at record time.
+  VkCommandBuffer frame_commands(const DrawSettings& settings, int frames);
+  void forget_commands() { frame_buffers_.clear(); }
   // A one-time command buffer on the backend's queue, submitted and waited for.
   void submit_once(const std::function<void(VkCommandBuffer)>& record, const std::string& what);
 
@@ -98,9 +101,8 @@ struct VulkanBackend::Graphics {
   AttachmentImage create_attachment(std::uint32_t width, std::uint32_t height, VkFormat format,
                                     VkImageUsageFlags usage, VkImageAspectFlags aspect, const std::string& what);
 
-  CommandBuffer frame_commands_;
-  bool frame_recorded_ = false;
-  DrawSettings frame_settings_;  // what frame_commands_ was recorded for
+  std::vector<std::pair<int, CommandBuffer>> frame_buffers_;  // by frame count, most recently used last
+  DrawSettings frame_settings_;  // what frame_buffers_ were recorded for
 };
 
 // Memory for buffers and images (the backend's own allocation rules, here for the renderer).

@@ -1,5 +1,6 @@
 #include "cli/commands.hpp"
 
+#include "cli/render_commands.hpp"
 #include "cli/simulation_options.hpp"
 
 namespace sph::cli {
@@ -13,6 +14,8 @@ Commands::Commands(CLI::App& app) : impl_(std::make_unique<Impl>()) {
   all.push_back(make_run_command());
   all.push_back(make_scenes_command());
   all.push_back(make_devices_command());
+  all.push_back(make_view_command());
+  all.push_back(make_render_command());
   for (auto& s : all) {
     CLI::App* sub = s->setup(app);
     impl_->subcommands.emplace_back(sub, std::move(s));

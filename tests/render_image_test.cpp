@@ -39,12 +39,16 @@ DrawSettings sparse_settings() {
   return s;
 }
 
-void expect_matches(const Image& got, const Image& want, const std::string& what) {
+// Every pixel as the reference says (one level of rounding: float -> 8-bit conversion may
+// truncate or round). These states put point centres on pixel centres, where no pixel is
+// ambiguous; the orbit test, which cannot, skips the few that are.
+void expect_matches(const Image& got, const ReferenceImage& reference, const std::string& what) {
+  const Image& want = reference.image;
   ASSERT_EQ(got.width, want.width) << what;
   ASSERT_EQ(got.height, want.height) << what;
   ASSERT_EQ(got.rgba.size(), want.rgba.size()) << what;
-  // One level of rounding (float -> 8-bit conversion may truncate or round).
-  const ImageDifference d = difference(got, want, 1);
+  EXPECT_LE(reference.ambiguous_count(), want.width * want.height / 100) << what;
+  const ImageDifference d = difference(got, want, 1, &reference.ambiguous);
   EXPECT_EQ(d.pixels, 0u) << what << ": " << d.pixels << " pixels differ, first at (" << d.first_x << ", "
                           << d.first_y << "): got " << describe(pixel(got, d.first_x, d.first_y)) << ", expected "
                           << describe(pixel(want, d.first_x, d.first_y));
@@ -64,8 +68,10 @@ TEST_P(RenderImageTest, SparseStateGivesTheExpectedPixels) {
   backend->load(sc.config, sc.initial);
   backend->draw(s);
   const Image image = backend->read_image();
-  expect_matches(image, reference_points(s, sc.initial, std::vector<Rgba>(positions.size(), rgba(s.color))),
-                 "sparse state");
+  const ReferenceImage reference =
+      reference_points(s, sc.initial, std::vector<Rgba>(positions.size(), rgba(s.color)));
+  EXPECT_EQ(reference.ambiguous_count(), 0u) << "the test's points should sit on pixel centres";
+  expect_matches(image, reference, "sparse state");
   // Spelled out for the first particle: the 5 x 5 block around (10, 8) and nothing beyond it.
   EXPECT_LE(channel_distance(pixel(image, 8, 6), rgba(s.color)), 1);
   EXPECT_LE(channel_distance(pixel(image, 12, 10), rgba(s.color)), 1);
@@ -124,7 +130,9 @@ TEST_P(RenderImageTest, RoundPointsAreDiscs) {
   const Image image = backend->read_image();
   // Centred on a pixel, the disc of radius 4.5 has no pixel centre on its rim (20.25 is not a sum
   // of two squared integers), so the reference decides every pixel.
-  expect_matches(image, reference_points(s, sc.initial, {rgba(s.color), rgba(s.color)}), "round points");
+  const ReferenceImage reference = reference_points(s, sc.initial, {rgba(s.color), rgba(s.color)});
+  EXPECT_EQ(reference.ambiguous_count(), 0u);
+  expect_matches(image, reference, "round points");
   EXPECT_LE(channel_distance(pixel(image, 16, 16), rgba(s.background)), 1) << "a square point's corner";
   EXPECT_LE(channel_distance(pixel(image, 20, 16), rgba(s.color)), 1);
 }
@@ -168,25 +176,9 @@ TEST_P(RenderImageTest, OrbitCameraPutsParticlesWhereTheCameraProjectsThemNeares
   const Image image = backend->read_image();
   std::vector<Rgba> colors;
   for (const auto& v : velocities) colors.push_back(rgb(ramp_color(glm::length(v))));
-  // Off pixel centres here: the square's edges may fall on a pixel centre only by accident, so
-  // a pixel is checked only where the reference is unambiguous (its centre at least 0.01 px
-  // inside or outside every point's square).
-  const Image want = reference_points(s, sc.initial, colors);
-  std::size_t checked = 0, wrong = 0;
-  for (std::uint32_t y = 0; y < s.height; ++y)
-    for (std::uint32_t x = 0; x < s.width; ++x) {
-      bool ambiguous = false;
-      for (const auto& p : positions) {
-        const PixelPosition c = project_to_pixel(m, p, s.width, s.height);
-        const double dx = std::abs(x + 0.5 - c.x), dy = std::abs(y + 0.5 - c.y);
-        ambiguous |= (std::abs(dx - 1.5) < 0.01 && dy < 1.51) || (std::abs(dy - 1.5) < 0.01 && dx < 1.51);
-      }
-      if (ambiguous) continue;
-      ++checked;
-      wrong += channel_distance(pixel(image, x, y), pixel(want, x, y)) > 1;
-    }
-  EXPECT_GT(checked, s.width * s.height * 9 / 10);
-  EXPECT_EQ(wrong, 0u);
+  // Off pixel centres here: the few pixels whose centres lie within 1/64 pixel of a point's edge
+  // are left out (ReferenceImage::ambiguous).
+  expect_matches(image, reference_points(s, sc.initial, colors), "orbit view");
   // The near (slow: the ramp's start) particle hides the far (fast) one behind it.
   const auto cx = static_cast<std::uint32_t>(near_px.x), cy = static_cast<std::uint32_t>(near_px.y);
   EXPECT_LE(channel_distance(pixel(image, cx, cy), rgb(ramp_color(0.0))), 1) << "the far particle is in front";

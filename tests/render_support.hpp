@@ -12,6 +12,7 @@
 #include <glm/vec3.hpp>
 
 #include "core/backend.hpp"
+#include "core/format.hpp"
 #include "core/scene.hpp"
 #include "core/view.hpp"
 #include "tests/support.hpp"
@@ -56,19 +57,32 @@ inline int channel_distance(const Rgba& a, const Rgba& b) {
 }
 
 inline std::string describe(const Rgba& c) {
-  return "(" + std::to_string(c.r) + ", " + std::to_string(c.g) + ", " + std::to_string(c.b) + ", " +
-         std::to_string(c.a) + ")";
+  return cat("(", int{c.r}, ", ", int{c.g}, ", ", int{c.b}, ", ", int{c.a}, ")");
 }
 
 // The points as the APIs' rules draw them, computed on the CPU: a square point of side s centred
 // on the projected position covers the pixels whose centres lie inside it; a round point also
 // needs the centre within the inscribed disc. Later particles overwrite earlier ones where the
 // depth test (less or equal) lets them. `colors[i]` per particle.
-inline Image reference_points(const DrawSettings& s, const ParticleState& state, const std::vector<Rgba>& colors) {
-  Image out;
+//
+// Rasterisers snap vertex positions to a sub-pixel grid (lavapipe and llvmpipe: 1/256 pixel) and
+// break ties on a point's edge by their own rules, so a pixel whose centre lies within `margin`
+// pixels of a point's edge, or the whole point when its centre is that close to the edge of the
+// view (clipped or not), may legitimately go either way: `ambiguous` marks those pixels.
+struct ReferenceImage {
+  Image image;
+  std::vector<bool> ambiguous;  // per pixel, row by row from the top
+  std::size_t ambiguous_count() const { return static_cast<std::size_t>(std::count(ambiguous.begin(), ambiguous.end(), true)); }
+};
+
+inline ReferenceImage reference_points(const DrawSettings& s, const ParticleState& state,
+                                       const std::vector<Rgba>& colors, double margin = 1.0 / 64.0) {
+  ReferenceImage ref;
+  Image& out = ref.image;
   out.width = s.width;
   out.height = s.height;
   out.rgba.resize(std::size_t{s.width} * s.height * 4);
+  ref.ambiguous.assign(std::size_t{s.width} * s.height, false);
   std::vector<double> depth(std::size_t{s.width} * s.height, 1.0);
   const Rgba bg = rgba(s.background);
   for (std::size_t p = 0; p < depth.size(); ++p) {
@@ -78,24 +92,32 @@ inline Image reference_points(const DrawSettings& s, const ParticleState& state,
   const double half = static_cast<double>(s.point_size) / 2.0;
   for (std::size_t i = 0; i < state.size(); ++i) {
     const PixelPosition c = project_to_pixel(m, state.position[i], s.width, s.height);
-    if (!c.in_view) continue;  // clipped points vanish whole
+    const bool near_view_edge = std::abs(c.x) < margin || std::abs(c.x - s.width) < margin ||
+                                std::abs(c.y) < margin || std::abs(c.y - s.height) < margin;
+    if (!c.in_view && !near_view_edge) continue;  // clipped points vanish whole
     const int x0 = std::max(0, static_cast<int>(std::floor(c.x - half - 1))),
               x1 = std::min(static_cast<int>(s.width) - 1, static_cast<int>(std::ceil(c.x + half + 1)));
     const int y0 = std::max(0, static_cast<int>(std::floor(c.y - half - 1))),
               y1 = std::min(static_cast<int>(s.height) - 1, static_cast<int>(std::ceil(c.y + half + 1)));
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x) {
-        const double dx = x + 0.5 - c.x, dy = y + 0.5 - c.y;
-        if (std::abs(dx) >= half || std::abs(dy) >= half) continue;
-        if (s.round_points && std::hypot(dx, dy) > half) continue;
+        const double dx = std::abs(x + 0.5 - c.x), dy = std::abs(y + 0.5 - c.y);
         const std::size_t p = std::size_t(y) * s.width + std::size_t(x);
+        const bool inside_square = dx < half && dy < half;
+        const bool on_square_edge = (std::abs(dx - half) < margin && dy < half + margin) ||
+                                    (std::abs(dy - half) < margin && dx < half + margin);
+        const double r = std::hypot(dx, dy);
+        const bool on_rim = s.round_points && std::abs(r - half) < margin;
+        if (near_view_edge && (inside_square || on_square_edge)) ref.ambiguous[p] = true;
+        if (on_square_edge || (on_rim && dx < half + margin && dy < half + margin)) ref.ambiguous[p] = true;
+        if (!c.in_view || !inside_square || (s.round_points && r > half)) continue;
         if (c.depth > depth[p]) continue;
         depth[p] = c.depth;
         const Rgba& k = colors[i];
         out.rgba[4 * p] = k.r, out.rgba[4 * p + 1] = k.g, out.rgba[4 * p + 2] = k.b, out.rgba[4 * p + 3] = k.a;
       }
   }
-  return out;
+  return ref;
 }
 
 struct ImageDifference {
@@ -103,10 +125,13 @@ struct ImageDifference {
   int max_channel = 0;         // the largest channel difference anywhere
   std::uint32_t first_x = 0, first_y = 0;
 };
-inline ImageDifference difference(const Image& a, const Image& b, int tolerance) {
+// Pixels marked in `skip` (ReferenceImage::ambiguous) are left out.
+inline ImageDifference difference(const Image& a, const Image& b, int tolerance,
+                                  const std::vector<bool>* skip = nullptr) {
   ImageDifference d;
   for (std::uint32_t y = 0; y < a.height; ++y)
     for (std::uint32_t x = 0; x < a.width; ++x) {
+      if (skip != nullptr && (*skip)[std::size_t{y} * a.width + x]) continue;
       const int c = channel_distance(pixel(a, x, y), pixel(b, x, y));
       d.max_channel = std::max(d.max_channel, c);
       if (c > tolerance && d.pixels++ == 0) d.first_x = x, d.first_y = y;
