@@ -13,19 +13,22 @@ gl::ParticleRenderer& OpenGLBackend::renderer() {
   return *renderer_;
 }
 
-void OpenGLBackend::issue_draw(const DrawSettings& s) {
+void OpenGLBackend::prepare_draw(const DrawSettings& s) {
   auto buffer = [&](std::string_view name) -> GLuint {
     for (const auto& b : buffers_)
       if (b.layout.name == name) return b.buffer.get();
     throw Error(cat("opengl backend: the program has no '", name, "' buffer to draw from"));
   };
+  renderer().prepare(s, buffer(draw::kPositionBuffer), buffer(draw::field_source(s.field).buffer));
+}
+
+void OpenGLBackend::issue_draw() {
   // The kernels wrote the buffers through shader storage; the vertex stage fetches them as
   // attributes, which needs this bit (the paper's code issued GL_SHADER_STORAGE_BARRIER_BIT
-  // here, which orders shader storage accesses only). A draw after a draw, or right after the
-  // upload, needs nothing, and a compute pass writing after a draw read needs no barrier in GL.
+  // here, which orders shader storage accesses only). A compute pass that writes what a draw
+  // read needs no barrier in GL: write-after-read is ordered by the API.
   if (!options_.skip_barriers) glMemoryBarrier(GL_VERTEX_ATTRIB_ARRAY_BARRIER_BIT);
-  renderer().draw(s, buffer(draw::kPositionBuffer), buffer(draw::field_source(s.field).buffer),
-                  static_cast<GLsizei>(program_->params().n));
+  renderer_->draw(static_cast<GLsizei>(program_->params().n));
 }
 
 BatchTiming OpenGLBackend::frames(int k, const DrawSettings& s) {
@@ -33,9 +36,10 @@ BatchTiming OpenGLBackend::frames(int k, const DrawSettings& s) {
   if (k < 0) throw InvalidInput(cat("frame count must not be negative (got ", k, ")"));
   context_->make_current();
   renderer().check_settings(s);
+  prepare_draw(s);
   return timed_batch(k, [&] {
     issue_step();
-    issue_draw(s);
+    issue_draw();
   }, cat(k, " frames"));
 }
 
@@ -43,7 +47,8 @@ void OpenGLBackend::draw(const DrawSettings& s) {
   if (!program_) throw Error("opengl backend: draw before load");
   context_->make_current();
   renderer().check_settings(s);
-  issue_draw(s);
+  prepare_draw(s);
+  issue_draw();
   gl::check("drawing the particles (glMemoryBarrier/glDrawArrays)");
 }
 
@@ -67,7 +72,8 @@ void OpenGLBackend::draw_to_window(int steps, const DrawSettings& settings, std:
     bind_buffers();
     for (int i = 0; i < steps; ++i) issue_step();
   }
-  issue_draw(s);
+  prepare_draw(s);
+  issue_draw();
   renderer_->blit_to_default_framebuffer();
   gl::check("a viewer frame (glDispatchCompute/glDrawArrays/glBlitNamedFramebuffer)");
 }

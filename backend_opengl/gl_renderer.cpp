@@ -159,7 +159,7 @@ void ParticleRenderer::ensure_target(std::uint32_t width, std::uint32_t height) 
   drawn_ = false;
 }
 
-void ParticleRenderer::draw(const DrawSettings& s, GLuint position_buffer, GLuint field_buffer, GLsizei n) {
+void ParticleRenderer::prepare(const DrawSettings& s, GLuint position_buffer, GLuint field_buffer) {
   ensure_target(s.width, s.height);
   const GLuint vao = vertex_array_.get();
   const draw::FieldSource source = draw::field_source(s.field);
@@ -168,27 +168,33 @@ void ParticleRenderer::draw(const DrawSettings& s, GLuint position_buffer, GLuin
   glVertexArrayAttribFormat(vao, draw::kFieldLocation, static_cast<GLint>(source.components), GL_FLOAT, GL_FALSE, 0);
   const draw::DrawParams params = draw::make_params(s, draw::ClipConvention::opengl);
   glNamedBufferSubData(uniforms_.get(), 0, sizeof(params), &params);
+  glBindBufferBase(GL_UNIFORM_BUFFER, draw::kDrawParamsBinding, uniforms_.get());
+  prepared_program_ = program(s.field, s.round_points);
+  std::copy(s.background, s.background + 4, background_);
 
-  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, framebuffer_.get());
+  // Fixed state; the kernels change none of it. LESS_OR_EQUAL: the last drawn point wins in 2D
+  // (equal depths), the nearest in 3D, the same rule as the Vulkan renderer. The shader sets the
+  // point size; sprites' origin is the top left, as in Vulkan.
   glViewport(0, 0, static_cast<GLsizei>(s.width), static_cast<GLsizei>(s.height));
   glDisable(GL_SCISSOR_TEST);
   glDisable(GL_BLEND);
   glDisable(GL_CULL_FACE);
-  // LESS_OR_EQUAL: the last drawn point wins in 2D (equal depths), the nearest in 3D; the same
-  // rule as the Vulkan renderer. The shader sets the point size; sprites' origin is top left, as
-  // in Vulkan.
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LEQUAL);
   glDepthMask(GL_TRUE);
   glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
   glEnable(GL_PROGRAM_POINT_SIZE);
   glPointParameteri(GL_POINT_SPRITE_COORD_ORIGIN, GL_UPPER_LEFT);
+  check("preparing the particle draw (vertex array, parameter block, fixed state)");
+}
+
+void ParticleRenderer::draw(GLsizei n) {
   const GLfloat depth_one = 1.0f;
-  glClearNamedFramebufferfv(framebuffer_.get(), GL_COLOR, 0, s.background);
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, framebuffer_.get());
+  glClearNamedFramebufferfv(framebuffer_.get(), GL_COLOR, 0, background_);
   glClearNamedFramebufferfv(framebuffer_.get(), GL_DEPTH, 0, &depth_one);
-  glUseProgram(program(s.field, s.round_points));
-  glBindBufferBase(GL_UNIFORM_BUFFER, draw::kDrawParamsBinding, uniforms_.get());
-  glBindVertexArray(vao);
+  glUseProgram(prepared_program_);
+  glBindVertexArray(vertex_array_.get());
   glDrawArrays(GL_POINTS, 0, n);
   glBindVertexArray(0);
   drawn_ = true;

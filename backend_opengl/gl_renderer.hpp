@@ -33,10 +33,13 @@ class ParticleRenderer {
 
   // Throws InvalidInput / Unsupported for settings this context cannot draw.
   void check_settings(const DrawSettings& settings) const;
-  // Draws `n` particles from the given buffers (the program's position buffer and the field's,
-  // see draw::field_source) into the offscreen framebuffer, resized to the settings. The caller
-  // has made the compute passes' writes visible to vertex attribute fetches first.
-  void draw(const DrawSettings& settings, GLuint position_buffer, GLuint field_buffer, GLsizei n);
+  // Sets up a run of draws with these settings: the offscreen framebuffer (resized to them), the
+  // vertex array on the given buffers (the program's position buffer and the field's, see
+  // draw::field_source) and the parameter block. Once per batch, not per frame.
+  void prepare(const DrawSettings& settings, GLuint position_buffer, GLuint field_buffer);
+  // Draws `n` particles as prepared. The caller has made the compute passes' writes visible to
+  // vertex attribute fetches first.
+  void draw(GLsizei n);
   // Copies the offscreen frame into the bound window's default framebuffer (the viewer).
   void blit_to_default_framebuffer() const;
   // The last frame, rows top to bottom (GL's rows start at the bottom).
@@ -55,6 +58,8 @@ class ParticleRenderer {
   Framebuffer framebuffer_;
   Renderbuffer color_, depth_;
   std::uint32_t width_ = 0, height_ = 0;
+  GLuint prepared_program_ = 0;
+  float background_[4] = {0, 0, 0, 0};
   bool drawn_ = false;
 };
 

@@ -79,7 +79,8 @@ class OpenGLBackend final : public Backend {
   // Times a batch of k steps, each issued by `issue` (step() and frames()).
   BatchTiming timed_batch(int k, const std::function<void()>& issue, const std::string& what);
   gl::ParticleRenderer& renderer();
-  void issue_draw(const DrawSettings& draw);
+  void prepare_draw(const DrawSettings& draw);  // once per batch
+  void issue_draw();                            // per frame: the barrier and the draw
   void build_program(const SimConfig& config, const ParticleState& initial);
   void bind_buffers();
   // GL_TIMESTAMP queries time the device here (else: glFinish + wall clock, labelled so).
