@@ -7,3 +7,5 @@ add_executable(sph main.cpp commands.cpp run_command.cpp
 target_link_libraries(sph PRIVATE sph_cli_options sph_all_backends sph_warnings)
 # stb_image_write's implementation compiles in png.cpp; as a system header it is exempt from -Werror.
 target_include_directories(sph SYSTEM PRIVATE ${STB_INCLUDE_DIR})
+find_package(ZLIB REQUIRED)  # PNG deflate at the best level (png.cpp)
+target_link_libraries(sph PRIVATE ZLIB::ZLIB)

@@ -4,8 +4,29 @@
 #include <string>
 #include <vector>
 
+#include <zlib.h>
+
+#include <cstdlib>
+
+namespace {
+// zlib at its best compression instead of stb's own deflate: paper frames (mostly one grey)
+// come out about a third smaller, which matters for frames committed to the repository.
+unsigned char* zlib_compress(unsigned char* data, int length, int* out_length, int /*quality*/) {
+  uLongf size = compressBound(static_cast<uLong>(length));
+  auto* out = static_cast<unsigned char*>(std::malloc(size));
+  if (out == nullptr) return nullptr;
+  if (compress2(out, &size, data, static_cast<uLong>(length), Z_BEST_COMPRESSION) != Z_OK) {
+    std::free(out);
+    return nullptr;
+  }
+  *out_length = static_cast<int>(size);
+  return out;
+}
+}  // namespace
+
 // The implementation lives in the header; its directory is a SYSTEM include, so the project's
 // warning flags do not apply to stb's code.
+#define STBIW_ZLIB_COMPRESS zlib_compress
 #define STB_IMAGE_WRITE_IMPLEMENTATION
 #define STBI_WRITE_NO_STDIO  // only the in-memory writer: the file is written atomically below
 #include <stb_image_write.h>

@@ -90,6 +90,8 @@ class RenderCommand : public Subcommand {
     sub->add_option("--prefix", prefix_, "file name prefix: PREFIXstep_000100.png");
     sub->add_option("--video", video_, "also encode the frames into this video (needs ffmpeg)");
     sub->add_option("--fps", fps_, "frames per second of the video")->capture_default_str();
+    sub->add_flag("--keep-going", keep_going_,
+                  "go on drawing after the blow-up detector flags the run (exit code 3 all the same)");
     return sub;
   }
 
@@ -145,7 +147,9 @@ class RenderCommand : public Subcommand {
     double device_seconds = 0.0;
     TimingSource source = TimingSource::cpu;
     bool stable = true;
+    std::int64_t steps_done = 0;
     for (std::int64_t done = 0;;) {
+      steps_done = done;
       backend->draw(settings);
       std::string number = std::to_string(done);
       number.insert(0, static_cast<std::size_t>(std::max(0, digits - static_cast<int>(number.size()))), '0');
@@ -155,9 +159,11 @@ class RenderCommand : public Subcommand {
       std::printf("frame     step %lld (t = %.6g s) -> %s\n", static_cast<long long>(done),
                   static_cast<double>(done) * scene.config->dt, file.c_str());
       std::fflush(stdout);
-      if (done > 0 && !detector.check(done, backend->read_state())) {
+      if (stable && done > 0 && !detector.check(done, backend->read_state())) {
         stable = false;
-        break;
+        std::printf("unstable  at step %lld: %s%s\n", static_cast<long long>(done), detector.verdict().message.c_str(),
+                    keep_going_ ? " (--keep-going: the frames go on)" : "");
+        if (!keep_going_) break;
       }
       if (done >= steps) break;
       const int k = static_cast<int>(std::min(every, steps - done));
@@ -166,7 +172,7 @@ class RenderCommand : public Subcommand {
       source = t.source;
       done += k;
     }
-    std::printf("done      %d frames; %lld steps in %.4g s (%s)%s\n", written, static_cast<long long>(steps),
+    std::printf("done      %d frames; %lld steps in %.4g s (%s)%s\n", written, static_cast<long long>(steps_done),
                 device_seconds, std::string(to_string(source)).c_str(),
                 stable ? "" : ("; UNSTABLE: " + detector.verdict().message).c_str());
     messages.check();
@@ -192,6 +198,7 @@ class RenderCommand : public Subcommand {
   std::string prefix_;
   std::string video_;
   double fps_ = 30.0;
+  bool keep_going_ = false;
 };
 
 }  // namespace
