@@ -19,7 +19,9 @@ void OpenGLBackend::prepare_draw(const DrawSettings& s) {
       if (b.layout.name == name) return b.buffer.get();
     throw Error(cat("opengl backend: the program has no '", name, "' buffer to draw from"));
   };
-  renderer().prepare(s, buffer(draw::kPositionBuffer), buffer(draw::field_source(s.field).buffer));
+  const kernels::Params& p = program_->params();
+  renderer().prepare(s, buffer(draw::kPositionBuffer), buffer(draw::field_source(s.field).buffer),
+                     s.box_outline ? draw::box_outline_vertices(p.box_min, p.box_max, dimension_) : std::vector<float>{});
 }
 
 void OpenGLBackend::issue_draw() {

@@ -103,9 +103,13 @@ void ParticleRenderer::check_settings(const DrawSettings& s) const {
 
 GLuint ParticleRenderer::program(ColorField field, bool round_points) {
   ProgramObject& slot = programs_.at(static_cast<std::size_t>(field)).at(round_points ? 1 : 0);
-  if (slot) return slot.get();
-  const Shader vertex = specialised_shader(GL_VERTEX_SHADER, "particles.vert", draw::vertex_spirv(), draw::kSpecField,
-                                           static_cast<std::uint32_t>(field));
+  if (!slot) slot = link(static_cast<std::uint32_t>(field), round_points);
+  return slot.get();
+}
+
+ProgramObject ParticleRenderer::link(std::uint32_t field, bool round_points) const {
+  const Shader vertex =
+      specialised_shader(GL_VERTEX_SHADER, "particles.vert", draw::vertex_spirv(), draw::kSpecField, field);
   const Shader fragment = specialised_shader(GL_FRAGMENT_SHADER, "particles.frag", draw::fragment_spirv(),
                                              draw::kSpecRoundPoints, round_points ? 1u : 0u);
   ProgramObject p(glCreateProgram());
@@ -126,8 +130,7 @@ GLuint ParticleRenderer::program(ColorField field, bool round_points) {
     throw Error(cat("glLinkProgram failed for the particle draw: ", errors.empty() ? "" : errors + "; ",
                     "info log: ", one_line(std::move(log))));
   }
-  slot = std::move(p);
-  return slot.get();
+  return p;
 }
 
 void ParticleRenderer::ensure_target(std::uint32_t width, std::uint32_t height) {
@@ -159,7 +162,8 @@ void ParticleRenderer::ensure_target(std::uint32_t width, std::uint32_t height) 
   drawn_ = false;
 }
 
-void ParticleRenderer::prepare(const DrawSettings& s, GLuint position_buffer, GLuint field_buffer) {
+void ParticleRenderer::prepare(const DrawSettings& s, GLuint position_buffer, GLuint field_buffer,
+                               const std::vector<float>& outline) {
   ensure_target(s.width, s.height);
   const GLuint vao = vertex_array_.get();
   const draw::FieldSource source = draw::field_source(s.field);
@@ -171,6 +175,28 @@ void ParticleRenderer::prepare(const DrawSettings& s, GLuint position_buffer, GL
   glBindBufferBase(GL_UNIFORM_BUFFER, draw::kDrawParamsBinding, uniforms_.get());
   prepared_program_ = program(s.field, s.round_points);
   std::copy(s.background, s.background + 4, background_);
+  outline_vertices_ = 0;
+  if (s.box_outline) {
+    if (!outline_program_) outline_program_ = link(draw::kFieldVertexColor, false);
+    if (!outline_array_) {
+      GLuint names[1] = {0};
+      glCreateVertexArrays(1, names);
+      outline_array_ = VertexArray(names[0]);
+      for (GLuint location : {draw::kPositionLocation, draw::kFieldLocation}) {
+        glEnableVertexArrayAttrib(names[0], location);
+        glVertexArrayAttribBinding(names[0], location, 0);  // one interleaved buffer
+      }
+      glVertexArrayAttribFormat(names[0], draw::kPositionLocation, 4, GL_FLOAT, GL_FALSE, 0);
+      glVertexArrayAttribFormat(names[0], draw::kFieldLocation, 4, GL_FLOAT, GL_FALSE, 16);
+    }
+    // The box may change with every load: a small buffer made again each batch.
+    GLuint b = 0;
+    glCreateBuffers(1, &b);
+    outline_buffer_ = Buffer(b);
+    glNamedBufferStorage(b, static_cast<GLsizeiptr>(outline.size() * sizeof(float)), outline.data(), 0);
+    glVertexArrayVertexBuffer(outline_array_.get(), 0, b, 0, static_cast<GLsizei>(draw::kOutlineStride));
+    outline_vertices_ = static_cast<GLsizei>(outline.size() * sizeof(float) / draw::kOutlineStride);
+  }
 
   // Fixed state; the kernels change none of it. LESS_OR_EQUAL: the last drawn point wins in 2D
   // (equal depths), the nearest in 3D, the same rule as the Vulkan renderer. The shader sets the
@@ -193,6 +219,11 @@ void ParticleRenderer::draw(GLsizei n) {
   glBindFramebuffer(GL_DRAW_FRAMEBUFFER, framebuffer_.get());
   glClearNamedFramebufferfv(framebuffer_.get(), GL_COLOR, 0, background_);
   glClearNamedFramebufferfv(framebuffer_.get(), GL_DEPTH, 0, &depth_one);
+  if (outline_vertices_ > 0) {  // first, so that particles at the same depth (2D) cover it
+    glUseProgram(outline_program_.get());
+    glBindVertexArray(outline_array_.get());
+    glDrawArrays(GL_LINES, 0, outline_vertices_);
+  }
   glUseProgram(prepared_program_);
   glBindVertexArray(vertex_array_.get());
   glDrawArrays(GL_POINTS, 0, n);

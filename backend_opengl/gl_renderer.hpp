@@ -6,6 +6,7 @@
 // the viewer blits to its window.
 #include <array>
 #include <cstdint>
+#include <vector>
 
 #include "backend_opengl/gl_objects.hpp"
 #include "core/backend.hpp"
@@ -36,7 +37,8 @@ class ParticleRenderer {
   // Sets up a run of draws with these settings: the offscreen framebuffer (resized to them), the
   // vertex array on the given buffers (the program's position buffer and the field's, see
   // draw::field_source) and the parameter block. Once per batch, not per frame.
-  void prepare(const DrawSettings& settings, GLuint position_buffer, GLuint field_buffer);
+  void prepare(const DrawSettings& settings, GLuint position_buffer, GLuint field_buffer,
+               const std::vector<float>& outline_vertices);
   // Draws `n` particles as prepared. The caller has made the compute passes' writes visible to
   // vertex attribute fetches first.
   void draw(GLsizei n);
@@ -48,12 +50,17 @@ class ParticleRenderer {
 
  private:
   GLuint program(ColorField field, bool round_points);
+  ProgramObject link(std::uint32_t field, bool round_points) const;
   void ensure_target(std::uint32_t width, std::uint32_t height);
 
   float max_point_size_ = 1.0f;
   std::uint32_t max_image_size_ = 0;
   std::array<std::array<ProgramObject, 2>, 4> programs_;  // by ColorField, by round_points
+  ProgramObject outline_program_;                         // lines coloured per vertex
   VertexArray vertex_array_;
+  VertexArray outline_array_;
+  Buffer outline_buffer_;
+  GLsizei outline_vertices_ = 0;  // 0: no outline this batch
   Buffer uniforms_;
   Framebuffer framebuffer_;
   Renderbuffer color_, depth_;

@@ -146,6 +146,7 @@ void OpenGLBackend::build_program(const SimConfig& config, const ParticleState& 
     throw InvalidInput(cat("the initial state has ", initial.size(), " particles, the configuration ",
                            config->particles));
   program_.emplace(config, info_);  // checks work-group size and memory against this device
+  dimension_ = config->dimension;
   const kernels::Program& program = *program_;
 
   // One GL program per pass; each kernel's module reported once (the bytes handed to GL).

@@ -101,6 +101,7 @@ class OpenGLBackend final : public Backend {
   gl::Buffer params_;
   gl::Query query_begin_, query_end_;
   std::unique_ptr<gl::ParticleRenderer> renderer_;  // created on first draw
+  int dimension_ = 2;                               // of the loaded configuration (the box outline)
 };
 
 // The OpenGL devices here, each probed with a short-lived headless context, hardware first:

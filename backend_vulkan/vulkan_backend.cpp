@@ -349,6 +349,7 @@ void VulkanBackend::load(const SimConfig& config, const ParticleState& initial) 
     loaded_.reset();
   }
   seconds_per_step_ = 0.0;
+  loaded_dimension_ = config->dimension;
   const SimParams& p = config.params();
   if (static_cast<std::int64_t>(initial.size()) != p.particles)
     throw InvalidInput(cat("the initial state has ", initial.size(), " particles but the configuration ",
@@ -778,6 +779,12 @@ std::uint64_t VulkanBackend::corrupted_guard_bytes() {
 }
 
 std::uint32_t VulkanBackend::loaded_particles() const { return loaded_ ? loaded_->program.params().n : 0; }
+
+std::vector<float> VulkanBackend::loaded_box_outline() const {
+  if (!loaded_) return {};
+  const kernels::Params& p = loaded_->program.params();
+  return draw::box_outline_vertices(p.box_min, p.box_max, loaded_dimension_);
+}
 
 VkBuffer VulkanBackend::storage_buffer(std::string_view buffer_name) const {
   if (!loaded_) throw Error("vulkan backend: draw before load");

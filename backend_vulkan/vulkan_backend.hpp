@@ -103,6 +103,7 @@ class VulkanBackend final : public Backend {
   // The storage buffer the program calls `name` (kernels::StorageBuffer::name), for drawing.
   VkBuffer storage_buffer(std::string_view name) const;
   std::uint32_t loaded_particles() const;
+  std::vector<float> loaded_box_outline() const;  // draw::box_outline_vertices of the loaded box
   Graphics& graphics();         // created on first use
   void forget_draw_commands();  // command buffers that name the previous load's buffers
   // The window's surface, made right after the instance (vulkan_window.cpp).
@@ -140,6 +141,7 @@ class VulkanBackend final : public Backend {
   std::unique_ptr<Graphics> graphics_;
   std::unique_ptr<Window> window_;
   double seconds_per_step_ = 0.0;  // from the last batch: sizes the hang timeout of the next
+  int loaded_dimension_ = 2;
   bool lost_ = false;              // a batch timed out or the device was lost
 };
 

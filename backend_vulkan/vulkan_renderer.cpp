@@ -58,10 +58,20 @@ VkShaderModule make_module(VkDevice device, std::span<const std::uint32_t> words
   return m;
 }
 
+std::string to_string_field(ColorField f) {
+  switch (f) {
+    case ColorField::none: return "none";
+    case ColorField::speed: return "speed";
+    case ColorField::density: return "density";
+    case ColorField::pressure: return "pressure";
+  }
+  return "?";
+}
+
 // The settings a recorded frame bakes into its commands (the rest lives in the uniform block).
 bool same_commands(const DrawSettings& a, const DrawSettings& b) {
   return a.width == b.width && a.height == b.height && a.field == b.field && a.round_points == b.round_points &&
-         std::equal(a.background, a.background + 4, b.background);
+         a.box_outline == b.box_outline && std::equal(a.background, a.background + 4, b.background);
 }
 
 }  // namespace
@@ -251,9 +261,15 @@ void VulkanBackend::Graphics::check_settings(const DrawSettings& s) const {
 
 VkPipeline VulkanBackend::Graphics::pipeline(ColorField field, bool round_points) {
   Pipeline& slot = pipelines.at(static_cast<std::size_t>(field)).at(round_points ? 1 : 0);
-  if (slot) return slot.get();
+  if (!slot)
+    slot = Pipeline(device, create_pipeline(static_cast<std::uint32_t>(field), round_points, false,
+                                            cat("particles coloured by ", to_string_field(field),
+                                                round_points ? ", round" : "")));
+  return slot.get();
+}
 
-  const std::uint32_t field_value = static_cast<std::uint32_t>(field);
+VkPipeline VulkanBackend::Graphics::create_pipeline(std::uint32_t field_value, bool round_points, bool outline,
+                                                     const std::string& what) {
   const VkBool32 round_value = round_points ? VK_TRUE : VK_FALSE;
   const VkSpecializationMapEntry field_entry{draw::kSpecField, 0, 4};
   const VkSpecializationMapEntry round_entry{draw::kSpecRoundPoints, 0, 4};
@@ -271,24 +287,30 @@ VkPipeline VulkanBackend::Graphics::pipeline(ColorField field, bool round_points
   stages[1].pName = "main";
   stages[1].pSpecializationInfo = &fragment_spec;
 
-  // Two vertex buffers, one attribute each: the simulation's positions and the field's buffer.
-  const draw::FieldSource source = draw::field_source(field);
-  const VkVertexInputBindingDescription bindings[2] = {
+  // Particles: two vertex buffers, one attribute each, the simulation's positions and the
+  // field's buffer. The outline: one interleaved buffer of positions and colours.
+  const draw::FieldSource source =
+      draw::field_source(outline ? ColorField::none : static_cast<ColorField>(field_value));
+  const VkVertexInputBindingDescription particle_bindings[2] = {
       {draw::kPositionLocation, 16, VK_VERTEX_INPUT_RATE_VERTEX},
       {draw::kFieldLocation, 4 * source.components, VK_VERTEX_INPUT_RATE_VERTEX}};
-  const VkVertexInputAttributeDescription attributes[2] = {
+  const VkVertexInputAttributeDescription particle_attributes[2] = {
       {draw::kPositionLocation, draw::kPositionLocation, VK_FORMAT_R32G32B32A32_SFLOAT, 0},
       {draw::kFieldLocation, draw::kFieldLocation,
        source.components == 4 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT, 0}};
+  const VkVertexInputBindingDescription outline_binding{0, draw::kOutlineStride, VK_VERTEX_INPUT_RATE_VERTEX};
+  const VkVertexInputAttributeDescription outline_attributes[2] = {
+      {draw::kPositionLocation, 0, VK_FORMAT_R32G32B32A32_SFLOAT, 0},
+      {draw::kFieldLocation, 0, VK_FORMAT_R32G32B32A32_SFLOAT, 16}};
   VkPipelineVertexInputStateCreateInfo vertex_input{};
   vertex_input.sType = VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO;
-  vertex_input.vertexBindingDescriptionCount = 2;
-  vertex_input.pVertexBindingDescriptions = bindings;
+  vertex_input.vertexBindingDescriptionCount = outline ? 1 : 2;
+  vertex_input.pVertexBindingDescriptions = outline ? &outline_binding : particle_bindings;
   vertex_input.vertexAttributeDescriptionCount = 2;
-  vertex_input.pVertexAttributeDescriptions = attributes;
+  vertex_input.pVertexAttributeDescriptions = outline ? outline_attributes : particle_attributes;
   VkPipelineInputAssemblyStateCreateInfo assembly{};
   assembly.sType = VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO;
-  assembly.topology = VK_PRIMITIVE_TOPOLOGY_POINT_LIST;
+  assembly.topology = outline ? VK_PRIMITIVE_TOPOLOGY_LINE_LIST : VK_PRIMITIVE_TOPOLOGY_POINT_LIST;
   VkPipelineViewportStateCreateInfo viewport{};
   viewport.sType = VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO;
   viewport.viewportCount = 1;
@@ -338,9 +360,7 @@ VkPipeline VulkanBackend::Graphics::pipeline(ColorField field, bool round_points
   info.renderPass = render_pass.get();
   info.subpass = 0;
   VkPipeline p = VK_NULL_HANDLE;
-  const std::string what = cat("particles coloured by ", static_cast<int>(field), round_points ? ", round" : "");
   check(vkCreateGraphicsPipelines(device, VK_NULL_HANDLE, 1, &info, nullptr, &p), "vkCreateGraphicsPipelines", what);
-  slot = Pipeline(device, p);
   backend.name(VK_OBJECT_TYPE_PIPELINE, handle_of(p), what);
   return p;
 }
@@ -461,6 +481,29 @@ void VulkanBackend::Graphics::record_draw(VkCommandBuffer cb, const RenderTarget
   vkCmdSetViewport(cb, 0, 1, &viewport);
   vkCmdSetScissor(cb, 0, 1, &scissor);
   vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline_layout.get(), 0, 1, &sets.at(slot), 0, nullptr);
+  if (s.box_outline) {
+    // First, so that particles at the same depth (2D) cover it.
+    if (!outline_pipeline)
+      outline_pipeline = Pipeline(device, create_pipeline(draw::kFieldVertexColor, false, true, "box outline"));
+    if (!outline_buffer.buffer) {
+      const std::vector<float> vertices = backend.loaded_box_outline();
+      outline_buffer = create_host_buffer(device, backend.memory_, vertices.size() * sizeof(float),
+                                   VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, false, "box outline vertices");
+      std::memcpy(outline_buffer.mapped, vertices.data(), vertices.size() * sizeof(float));
+      if (!outline_buffer.coherent) {
+        VkMappedMemoryRange range{VK_STRUCTURE_TYPE_MAPPED_MEMORY_RANGE, nullptr, outline_buffer.memory.get(), 0,
+                                  VK_WHOLE_SIZE};
+        check(vkFlushMappedMemoryRanges(device, 1, &range), "vkFlushMappedMemoryRanges", "the box outline");
+      }
+      outline_vertices = static_cast<std::uint32_t>(vertices.size() * sizeof(float) / draw::kOutlineStride);
+    }
+    vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, outline_pipeline.get());
+    const VkBuffer lines = outline_buffer.buffer.get();
+    const VkDeviceSize zero = 0;
+    vkCmdBindVertexBuffers(cb, 0, 1, &lines, &zero);
+    vkCmdDraw(cb, outline_vertices, 1, 0, 0);
+    vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline(s.field, s.round_points));
+  }
   const VkBuffer vertex_buffers[2] = {position, field};
   const VkDeviceSize offsets[2] = {0, 0};
   vkCmdBindVertexBuffers(cb, 0, 2, vertex_buffers, offsets);

@@ -76,7 +76,10 @@ struct VulkanBackend::Graphics {
   // follow each other inside one buffer, so synchronization validation checks the hazards
   // between one frame's draw and the next frame's compute passes at record time.
   VkCommandBuffer frame_commands(const DrawSettings& settings, int frames);
-  void forget_commands() { frame_buffers_.clear(); }
+  void forget_commands() {
+    frame_buffers_.clear();
+    outline_buffer = HostBuffer{};  // the next load may have another box
+  }
   // A one-time command buffer on the backend's queue, submitted and waited for.
   void submit_once(const std::function<void(VkCommandBuffer)>& record, const std::string& what);
 
@@ -90,6 +93,9 @@ struct VulkanBackend::Graphics {
   DescriptorPool descriptor_pool;
   ShaderModule vertex_module, fragment_module;
   std::array<std::array<Pipeline, 2>, 4> pipelines;  // by ColorField, by round_points
+  Pipeline outline_pipeline;                          // the box's edges: lines coloured per vertex
+  HostBuffer outline_buffer;                                 // their vertices (draw::box_outline_vertices)
+  std::uint32_t outline_vertices = 0;
   std::array<HostBuffer, kUniformSlots> uniforms;
   std::array<VkDescriptorSet, kUniformSlots> sets{};  // freed with the pool
   RenderTarget offscreen;
@@ -98,6 +104,7 @@ struct VulkanBackend::Graphics {
 
  private:
   VkPipeline pipeline(ColorField field, bool round_points);
+  VkPipeline create_pipeline(std::uint32_t field, bool round_points, bool outline, const std::string& what);
   AttachmentImage create_attachment(std::uint32_t width, std::uint32_t height, VkFormat format,
                                     VkImageUsageFlags usage, VkImageAspectFlags aspect, const std::string& what);
 

@@ -68,6 +68,8 @@ void DrawOptions::add_to(CLI::App& app) {
   app.add_option("--background", background, "background grey level or r,g,b in [0, 1]")->capture_default_str();
   app.add_option("--camera", camera, "auto | ortho (the box seen flat, filling the frame) | orbit (3D)")
       ->capture_default_str();
+  app.add_option("--outline", outline, "draw the box's edges: auto (with the orbit camera) | on | off")
+      ->capture_default_str();
   app.add_option("--yaw", orbit.yaw_deg, "orbit camera: degrees about the vertical axis")->capture_default_str();
   app.add_option("--pitch", orbit.pitch_deg, "orbit camera: degrees above the horizon")->capture_default_str();
   app.add_option("--distance", orbit.distance, "orbit camera: distance in box half-diagonals")->capture_default_str();
@@ -80,6 +82,8 @@ void DrawOptions::validate() const {
   (void)parse_background(background);
   if (!(point_size > 0.0f) || !std::isfinite(point_size))
     throw InvalidInput(cat("--point-size must be positive (got ", point_size, ")"));
+  if (outline != "auto" && outline != "on" && outline != "off")
+    throw InvalidInput(cat("--outline takes auto, on or off (got '", outline, "')"));
   if (camera != "auto" && camera != "ortho" && camera != "orbit")
     throw InvalidInput(cat("unknown camera '", camera, "' (known: auto, ortho, orbit)"));
   if (!std::isfinite(orbit.yaw_deg) || !std::isfinite(orbit.pitch_deg) || !(orbit.distance > 1.0))
@@ -103,6 +107,7 @@ DrawSettings DrawOptions::settings(const Scene& scene, const ParticleState& stat
   const auto bg = parse_background(background);
   std::copy(bg.begin(), bg.end(), s.background);
   s.field = f;
+  s.box_outline = outline == "on" || (outline == "auto" && orbit_camera(scene));
   const auto given = f == field() ? parse_range(range) : std::nullopt;
   const auto r = given ? *given : default_field_range(f, scene.config.params(), scene.fluid_height, state);
   s.range[0] = r[0];

@@ -23,6 +23,7 @@ struct DrawOptions {
   std::string size = "1000x1000";
   std::string background = "0.92";  // a grey level or r,g,b
   std::string camera = "auto";       // auto | ortho | orbit
+  std::string outline = "auto";      // auto (with the orbit camera) | on | off
   OrbitCamera orbit;
 
   void add_to(CLI::App& app);

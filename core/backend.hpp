@@ -77,6 +77,7 @@ struct DrawSettings {
   // adapt it to their API. Default: identity, which maps the paper's box [-1, 1]^2 to the frame.
   float view_projection[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
   bool round_points = false;  // discs (sprites) instead of the paper's square points
+  bool box_outline = false;   // the simulation box's edges as grey lines (orientation in 3D views)
 };
 
 class Backend {

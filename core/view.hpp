@@ -24,11 +24,11 @@ glm::mat4 ortho_box_view(const Box& box, std::uint32_t width, std::uint32_t heig
 
 // A perspective camera orbiting the box's centre. Angles in degrees: yaw about the vertical (y)
 // axis, 0 looking along -z; pitch above the horizon. `distance` is in units of the box's
-// half-diagonal, large enough by default that the whole box is in view.
+// half-diagonal, by default just enough that the whole box is in view.
 struct OrbitCamera {
   double yaw_deg = 35.0;
   double pitch_deg = 25.0;
-  double distance = 3.2;
+  double distance = 3.0;  // the whole box in view at the default field of view and angles
   double fov_y_deg = 40.0;
 };
 glm::mat4 orbit_view(const Box& box, const OrbitCamera& camera, std::uint32_t width, std::uint32_t height);

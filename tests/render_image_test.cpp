@@ -11,6 +11,7 @@
 
 #include "core/error.hpp"
 #include "core/view.hpp"
+#include "shaders/draw/draw_shaders.hpp"
 #include "tests/render_support.hpp"
 
 namespace sph::test {
@@ -182,6 +183,41 @@ TEST_P(RenderImageTest, OrbitCameraPutsParticlesWhereTheCameraProjectsThemNeares
   // The near (slow: the ramp's start) particle hides the far (fast) one behind it.
   const auto cx = static_cast<std::uint32_t>(near_px.x), cy = static_cast<std::uint32_t>(near_px.y);
   EXPECT_LE(channel_distance(pixel(image, cx, cy), rgb(ramp_color(0.0))), 1) << "the far particle is in front";
+}
+
+TEST_P(RenderImageTest, BoxOutlineIsDrawnAndParticlesCoverIt) {
+  auto backend = make();
+  if (!backend) GTEST_SKIP() << GetParam() << " has no device here";
+  DrawSettings s = sparse_settings();
+  s.box_outline = true;
+  // The paper's box [-1, 1]^2 at 80 % of the frame: its edges at x = 8 and 72, y = 6 and 54 px.
+  set_view_projection(s, glm::mat4(glm::vec4(0.8f, 0, 0, 0), glm::vec4(0, 0.8f, 0, 0), glm::vec4(0, 0, 1, 0),
+                                   glm::vec4(0, 0, 0, 1)));
+  // One particle on the left edge (pixel centre (8.5, 30.5) in the scaled view), one inside.
+  const Scene sc = state_with({{-1.0, 0.0 - 0.5 / 30.0 / 0.8, 0.0}, {0.0, 0.0, 0.0}});
+  backend->load(sc.config, sc.initial);
+  backend->draw(s);
+  const Image image = backend->read_image();
+  const Rgba grey = rgba(draw::kOutlineColor), bg = rgba(s.background), fg = rgba(s.color);
+  // Every column of the top and bottom edges, every row of the left and right ones, shows the
+  // outline within a pixel of where it belongs (the APIs' line rules differ by that much).
+  auto near_grey = [&](std::uint32_t x, std::uint32_t y, bool along_x) {
+    for (int d = -1; d <= 1; ++d) {
+      const std::uint32_t px = along_x ? x : x + d, py = along_x ? y + d : y;
+      if (channel_distance(pixel(image, px, py), grey) <= 1) return true;
+    }
+    return false;
+  };
+  int missing = 0;
+  for (std::uint32_t x = 12; x < 68; ++x) missing += !near_grey(x, 6, true) + !near_grey(x, 53, true);
+  for (std::uint32_t y = 10; y < 50; ++y) {
+    if (y >= 27 && y <= 33) continue;  // under the particle on the left edge
+    missing += !near_grey(8, y, false) + !near_grey(71, y, false);
+  }
+  EXPECT_EQ(missing, 0);
+  EXPECT_LE(channel_distance(pixel(image, 8, 30), fg), 1) << "the particle on the edge is drawn over the outline";
+  EXPECT_LE(channel_distance(pixel(image, 40, 20), bg), 1) << "inside the box stays background";
+  EXPECT_LE(channel_distance(pixel(image, 3, 3), bg), 1) << "outside the box stays background";
 }
 
 TEST_P(RenderImageTest, BadSettingsAndOrderAreRefusedWithAClearError) {

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <iterator>
 
 #include "core/error.hpp"
 #include "core/format.hpp"
@@ -46,6 +47,24 @@ FieldSource field_source(ColorField field) {
     case ColorField::none: break;
   }
   return {kPositionBuffer, 4};
+}
+
+std::vector<float> box_outline_vertices(const float (&lo)[4], const float (&hi)[4], int dimension) {
+  std::vector<float> out;
+  auto corner = [&](int bits) {
+    const float z = dimension == 3 ? ((bits & 4) ? hi[2] : lo[2]) : 0.0f;
+    out.insert(out.end(), {(bits & 1) ? hi[0] : lo[0], (bits & 2) ? hi[1] : lo[1], z, 1.0f});
+    out.insert(out.end(), std::begin(kOutlineColor), std::end(kOutlineColor));
+  };
+  // Corners as bit masks (x = 1, y = 2, z = 4); an edge joins two corners one bit apart.
+  const int corners = dimension == 3 ? 8 : 4;
+  for (int a = 0; a < corners; ++a)
+    for (int bit = 1; bit < corners; bit <<= 1)
+      if (!(a & bit)) {
+        corner(a);
+        corner(a | bit);
+      }
+  return out;
 }
 
 void check_settings(const DrawSettings& s, std::uint32_t max_image_size, float max_point_size) {

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <span>
 #include <string_view>
+#include <vector>
 
 #include "core/backend.hpp"
 
@@ -24,6 +25,8 @@ inline constexpr std::uint32_t kFieldLocation = 1;     // the colouring field's 
 
 // Specialization constant ids: the vertex shader's field, the fragment shader's point shape.
 enum SpecId : std::uint32_t { kSpecField = 0, kSpecRoundPoints = 1 };
+// kSpecField's value for the box outline: colour from the vertex (not a ColorField).
+inline constexpr std::uint32_t kFieldVertexColor = 4;
 
 // std140 mirror of `uniform DrawParams` in particles.vert.
 struct DrawParams {
@@ -52,6 +55,13 @@ struct FieldSource {
 };
 FieldSource field_source(ColorField field);
 inline constexpr std::string_view kPositionBuffer = "position";
+
+// The box outline (DrawSettings::box_outline): line-list vertices, each a position (x, y, z, 1)
+// followed by its colour (r, g, b, a), interleaved (32-byte stride: position at 0, colour at
+// 16). 12 edges in 3D, the rectangle's 4 in 2D (at z = 0).
+inline constexpr std::uint32_t kOutlineStride = 32;
+inline constexpr float kOutlineColor[4] = {0.45f, 0.45f, 0.45f, 1.0f};
+std::vector<float> box_outline_vertices(const float (&box_min)[4], const float (&box_max)[4], int dimension);
 
 // Throws InvalidInput for settings no device could draw (an empty image, a point size that is
 // not positive, a non-finite matrix or range), Unsupported for ones over this device's limits.

@@ -4,10 +4,12 @@
 // particles (velocity, density or pressure; the position buffer again when uncoloured). No round
 // trip through the host. Compiled once; both APIs consume these bytes.
 
-// Which field colours the points: 0 none (DrawParams.color), 1 speed, 2 density, 3 pressure.
+// Which field colours the points: 0 none (DrawParams.color), 1 speed, 2 density, 3 pressure;
+// 4: the colour is the attribute itself (the box outline's lines, from a small vertex buffer).
 layout(constant_id = 0) const uint FIELD = 0;
 const uint FIELD_NONE = 0;
 const uint FIELD_SPEED = 1;
+const uint FIELD_VERTEX_COLOR = 4;
 
 // Mirrored by sph::draw::DrawParams (static_asserts on every offset). Its own binding, apart from
 // the compute kernels' parameter block (binding 0), so neither API rebinds between step and draw.
@@ -18,7 +20,7 @@ layout(std140, binding = 7) uniform DrawParams {
 } D;
 
 layout(location = 0) in vec4 position;  // xyz (w unused)
-layout(location = 1) in vec4 field;     // velocity xyz, or the density / pressure in x
+layout(location = 1) in vec4 field;     // velocity xyz, the density / pressure in x, or a colour
 
 layout(location = 0) flat out vec4 v_color;
 
@@ -42,6 +44,8 @@ void main() {
   gl_PointSize = D.ramp.z;
   if (FIELD == FIELD_NONE) {
     v_color = D.color;
+  } else if (FIELD == FIELD_VERTEX_COLOR) {
+    v_color = field;
   } else {
     // A 2D state keeps z = 0 in velocity, so |v| needs no dimension switch.
     const float value = FIELD == FIELD_SPEED ? length(field.xyz) : field.x;
