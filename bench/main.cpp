@@ -144,10 +144,10 @@ int run(int argc, char** argv) {
   std::vector<char*> gb_argv;
   for (auto& s : gb) gb_argv.push_back(s.data());
   int gb_argc = static_cast<int>(gb_argv.size());
-  // Google Benchmark explains a malformed value on std::cerr; that sentence joins our one line.
   // Microseconds suit a step (tens of them on a big GPU, seconds on a software driver);
   // --benchmark_time_unit, applied by Initialize, still wins.
   benchmark::SetDefaultTimeUnit(benchmark::kMicrosecond);
+  // Google Benchmark explains a malformed value on std::cerr; that sentence joins our one line.
   std::ostringstream complaint;
   std::streambuf* const cerr_buffer = std::cerr.rdbuf(complaint.rdbuf());
   benchmark::Initialize(&gb_argc, gb_argv.data());

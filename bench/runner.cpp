@@ -71,7 +71,6 @@ struct StudyRunner::CaseState {
   std::string error;              // set: every invocation reports it, nothing runs
   int batch_steps = 0;            // k
   std::int64_t steps_done = 0;    // since load, warm-up and calibration included
-  std::optional<SimConfig> config;
   std::optional<BlowUpDetector> detector;
 };
 
@@ -98,8 +97,6 @@ StudyRunner::~StudyRunner() {
   slots_.clear();  // messages from tearing the devices down still count as this run's
   set_message_sink({});
 }
-
-const Backend& StudyRunner::backend(const std::string& name) const { return *slots_.at(name).backend; }
 
 std::vector<std::pair<std::string, std::string>> StudyRunner::context() const {
   std::vector<std::pair<std::string, std::string>> kv;
@@ -153,7 +150,6 @@ void StudyRunner::prepare(std::size_t index, CaseState& cs, Slot& slot) {
   const Scene scene = build_case_scene(study_, c);
   backend.load(scene.config, scene.initial);
   slot.loaded = index;
-  cs.config.emplace(scene.config);
   cs.detector.emplace(scene.config);
   cs.detector->check(0, scene.initial);
   cs.steps_done = 0;

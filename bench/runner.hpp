@@ -69,7 +69,6 @@ class StudyRunner {
   StudyRunner& operator=(const StudyRunner&) = delete;
 
   const Study& study() const { return study_; }
-  const Backend& backend(const std::string& name) const;
   // Google Benchmark's custom context: each backend's API, device, driver and kind, build
   // provenance, the study. Key/value pairs in a stable order.
   std::vector<std::pair<std::string, std::string>> context() const;
@@ -78,7 +77,6 @@ class StudyRunner {
   // Runs case `index` for one Google Benchmark invocation (there are several per case: the
   // iteration-count trials and each repetition).
   void run_case(std::size_t index, benchmark::State& state);
-  MessageLog& messages() { return messages_; }
   std::size_t error_entries() const { return error_entries_; }
   double elapsed_seconds() const { return progress_.elapsed_seconds(); }
 

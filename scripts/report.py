@@ -123,7 +123,9 @@ class Case:
             values = [b[c] for b in source if isinstance(b.get(c), (int, float))]
             if values:
                 out[c] = statistics.median(values)
-        out["repetitions"] = max(1, len(self.iterations))
+        # With --benchmark_report_aggregates_only the repetitions themselves are not in the file.
+        out["repetitions"] = max(1, len(self.iterations),
+                                 int(self.aggregates.get("median", {}).get("repetitions", 1)))
         return out
 
 
