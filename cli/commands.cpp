@@ -2,6 +2,7 @@
 
 #include "cli/render_commands.hpp"
 #include "cli/simulation_options.hpp"
+#include "cli/validate_command.hpp"
 
 namespace sph::cli {
 
@@ -16,6 +17,7 @@ Commands::Commands(CLI::App& app) : impl_(std::make_unique<Impl>()) {
   all.push_back(make_devices_command());
   all.push_back(make_view_command());
   all.push_back(make_render_command());
+  all.push_back(make_validate_command());
   for (auto& s : all) {
     CLI::App* sub = s->setup(app);
     impl_->subcommands.emplace_back(sub, std::move(s));

@@ -26,3 +26,4 @@ target_include_directories(sph_core PUBLIC ${PROJECT_SOURCE_DIR}
                                     PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(sph_core PUBLIC glm::glm nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
                                PRIVATE sph_warnings)
+add_subdirectory(studies)  # the validation studies (issue 7)

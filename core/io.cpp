@@ -153,7 +153,9 @@ nlohmann::json to_json(const DeviceInfo& d) {
 }
 
 nlohmann::json to_json(const StabilityVerdict& v) {
-  return {{"stable", v.stable}, {"reason", to_string(v.reason)}, {"step", v.step}, {"message", v.message}};
+  return {{"stable", v.stable},           {"reason", to_string(v.reason)}, {"step", v.step},
+          {"message", v.message},         {"warning", v.warning},
+          {"max_step_move_h", v.max_step_move_h}};
 }
 
 std::string git_commit() { return kGitCommit; }

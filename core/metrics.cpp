@@ -156,8 +156,33 @@ BlowUpDetector::BlowUpDetector(const SimConfig& config, DetectorLimits limits)
   if (config->kernels != KernelNormalization::dimension) limits_.check_density = false;
 }
 
+namespace {
+
+// The box's extent along gravity (along y without gravity).
+double height_along_gravity(const SimParams& p) {
+  const double g = glm::length(p.gravity);
+  const glm::dvec3 down = g > 0.0 ? p.gravity / g : glm::dvec3(0.0, -1.0, 0.0);
+  double L = 0.0;
+  for (int a = 0; a < p.dimension; ++a) L += std::abs(down[a]) * (p.box.max[a] - p.box.min[a]);
+  return L;
+}
+
+}  // namespace
+
+double speed_bound(const SimConfig& c, const ParticleState& s) {
+  const SimParams& p = c.params();
+  double v0 = 0.0, e0 = 0.0;
+  for (const auto& v : s.velocity)
+    if (finite(v)) v0 = std::max(v0, glm::length(v));
+  for (const double rho : density_at_positions(c, s)) e0 = std::max(e0, eos_energy(p, rho));
+  return std::sqrt(v0 * v0 + 2.0 * glm::length(p.gravity) * height_along_gravity(p) + 2.0 * e0);
+}
+
 bool BlowUpDetector::fail(BlowUp reason, std::int64_t step, std::string message) {
-  verdict_ = {false, reason, step, std::move(message)};
+  verdict_.stable = false;
+  verdict_.reason = reason;
+  verdict_.step = step;
+  verdict_.message = std::move(message);
   return false;
 }
 
@@ -169,6 +194,7 @@ bool BlowUpDetector::check(std::int64_t step, const ParticleState& s, const Metr
       return fail(BlowUp::non_finite, step, cat("particle ", i, " has a non-finite position or velocity at step ", step));
   const Metrics m = given ? *given : compute_metrics(config_, s);
   const SimParams& p = config_.params();
+  if (!have_initial_) speed_limit_ = limits_.fast_speed_factor * speed_bound(config_, s);
   const double escape_h = p.wall_model == WallModel::paper_one_wall
                               ? std::max(limits_.escape_h, limits_.escape_h_one_wall)
                               : limits_.escape_h;
@@ -182,9 +208,18 @@ bool BlowUpDetector::check(std::int64_t step, const ParticleState& s, const Metr
   if (escaped > 0)
     return fail(BlowUp::escaped, step, cat(escaped, " particles more than ", escape_h,
                                            " h outside the box at step ", step));
-  if (m.max_step_move_h > limits_.max_move_h)
-    return fail(BlowUp::fast_move, step, cat("a particle moves ", m.max_step_move_h,
-                                             " h in one step (limit ", limits_.max_move_h, ") at step ", step));
+  verdict_.max_step_move_h = std::max(verdict_.max_step_move_h, m.max_step_move_h);
+  if (m.max_step_move_h > limits_.max_move_h) {
+    if (limits_.fast_speed_factor <= 0.0 || m.max_speed > speed_limit_)
+      return fail(BlowUp::fast_move, step,
+                  cat("a particle moves ", m.max_step_move_h, " h in one step (limit ", limits_.max_move_h,
+                      ") at ", m.max_speed, ", faster than the scene's energy allows (limit ", speed_limit_,
+                      ") at step ", step));
+    if (verdict_.warning.empty())
+      verdict_.warning = cat("a particle moves ", m.max_step_move_h, " h in one step at step ", step,
+                             ": the time step does not resolve it, but its speed ", m.max_speed,
+                             " is within the energy bound (", speed_limit_, "): bounded, not a blow-up");
+  }
   if (limits_.check_density) {
     // High side over all particles. Low side only where a particle has a full neighbourhood:
     // free-surface and splash particles are legitimately light in SPH.
@@ -195,10 +230,14 @@ bool BlowUpDetector::check(std::int64_t step, const ParticleState& s, const Metr
       std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
       interior_neighbors_ = sorted.empty() ? 0 : sorted[sorted.size() / 2];
     }
+    // With the pressure clamped at zero a rarefied region feels no pressure at all (there is no
+    // tension to resist it), so a low density is no sign of instability there: a dam break's
+    // splashing flow at low resolution goes below -30 % among many neighbours (N = 400).
+    const bool low_side = !p.clamp_pressure;
     for (std::size_t i = 0; i < s.size(); ++i) {
       const double dev = rho[i] / p.rest_density - 1.0;
       const bool interior = count[i] >= interior_neighbors_ && interior_neighbors_ > 0;
-      if (dev > limits_.density_band || (interior && dev < -limits_.density_band))
+      if (dev > limits_.density_band || (low_side && interior && dev < -limits_.density_band))
         return fail(BlowUp::density, step, cat("particle ", i, " has density ", rho[i], " (", dev * 100.0,
                                                "% from rest, limit ", limits_.density_band * 100.0,
                                                "%) at step ", step));
@@ -207,7 +246,11 @@ bool BlowUpDetector::check(std::int64_t step, const ParticleState& s, const Metr
   if (!have_initial_) {
     have_initial_ = true;
     initial_energy_ = m.total_energy;
-    energy_scale_ = std::max(std::abs(m.total_energy), m.potential_energy + m.kinetic_energy + m.internal_energy);
+    // Near zero (no gravity, a fluid at rest) the initial energy is no scale: any rounding
+    // would count as growth. The floor: the whole mass falling 1 % of the box height.
+    const double g = glm::length(p.gravity);
+    const double fall = 0.01 * static_cast<double>(s.size()) * p.mass * (g > 0.0 ? g : 9.80665) * height_along_gravity(p);
+    energy_scale_ = std::max({std::abs(m.total_energy), m.potential_energy + m.kinetic_energy + m.internal_energy, fall});
     if (energy_scale_ <= 0.0) energy_scale_ = 1e-300;
   } else if (m.total_energy > initial_energy_ + limits_.energy_growth * energy_scale_) {
     return fail(BlowUp::energy_growth, step,

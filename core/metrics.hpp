@@ -49,12 +49,28 @@ enum class BlowUp { none, non_finite, escaped, density, fast_move, energy_growth
 std::string_view to_string(BlowUp);
 
 struct DetectorLimits {
-  double density_band = 0.30;  // |rho/rho0 - 1| (see check_density)
+  // |rho/rho0 - 1|: above rest for every particle; below rest only where the pressure is not
+  // clamped at zero and the particle has a full neighbourhood (free-surface and splash particles
+  // are legitimately light, and a clamped pressure offers no tension against rarefaction).
+  double density_band = 0.30;
   // The density band applies to configurations whose kernels are normalised (physical); the
   // paper preset's 3D kernels in 2D put every density far above rho0 by construction.
   bool check_density = true;
+  // A move of more than max_move_h in one step says the time step no longer resolves the
+  // particle's interactions. It is a blow-up only when the particle is also faster than
+  // fast_speed_factor times the fastest speed the scene's energy allows (speed_bound() below):
+  // the paper's own dt moves free-falling particles 0.86-0.99 h per step at N = 20000 (at most
+  // the free-fall speed, and the energy keeps falling), which is under-resolved but bounded, and
+  // is reported as the verdict's warning instead. The factor 2 leaves room for the surge of a
+  // dam break, whose front runs at up to 2 sqrt(g H), sqrt(2) times the free-fall speed from H.
+  // 0 makes every move over max_move_h a blow-up.
   double max_move_h = 0.9;
-  double energy_growth = 0.10;  // relative to the initial total energy's magnitude
+  double fast_speed_factor = 2.0;
+  // Total energy may not grow by more than this fraction of max(|E0|, 0.01 M g L): the initial
+  // energy or, when that is near zero (no gravity, a fluid at rest: any rounding would count as
+  // growth), the energy of the whole mass M falling 1 % of the box height L (standard gravity
+  // when the scene has none).
+  double energy_growth = 0.10;
   double escape_h = 1.0;        // how far outside the box counts as escaped, in h
   // The same under the paper's one-wall-per-step rule. A particle pinned in a corner has its
   // first wall (x) violated step after step, so its second (y) waits and it drifts outside along
@@ -69,7 +85,16 @@ struct StabilityVerdict {
   BlowUp reason = BlowUp::none;
   std::int64_t step = -1;  // the sample step at which it was first detected
   std::string message;
+  // Not a blow-up: the first sample at which a particle moved more than max_move_h in a step at
+  // a speed within the energy bound (an under-resolved time step, such as the paper's own).
+  std::string warning;
+  double max_step_move_h = 0.0;  // the largest seen at any sample
 };
+
+// The fastest speed a scene's energy allows a particle: sqrt(v0^2 + 2 |g| L + 2 e0), with v0
+// the largest initial speed, L the box's extent along gravity and e0 the largest initial
+// equation-of-state energy per unit mass (pressure turning into motion).
+double speed_bound(const SimConfig& config, const ParticleState& initial);
 
 // Checks successive states (at sample points); keeps the first failure.
 class BlowUpDetector {
@@ -86,6 +111,7 @@ class BlowUpDetector {
   bool have_initial_ = false;
   double initial_energy_ = 0.0;
   double energy_scale_ = 0.0;
+  double speed_limit_ = 0.0;  // fast_speed_factor * speed_bound of the first state
   int interior_neighbors_ = 0;
   StabilityVerdict verdict_;
 };

@@ -160,6 +160,7 @@ TEST(CoreBlowUpDetector, LimitsAreHonoured) {
   DetectorLimits strict;
   strict.escape_h = 0.1;
   strict.max_move_h = 0.05;
+  strict.fast_speed_factor = 0.0;  // every move over max_move_h counts, whatever the speed
   ParticleState s = tiny_state();
   s.position[0].x = 1.0 + 0.2 * 0.5;
   BlowUpDetector escape(SimConfig(tiny_params()), strict);
@@ -170,9 +171,11 @@ TEST(CoreBlowUpDetector, LimitsAreHonoured) {
   EXPECT_EQ(move.verdict().reason, BlowUp::fast_move);
 }
 
-// A real run at 100 times the CFL time step: the first check after one step finds particles
-// moving about 2.4 h per step (free fall alone moves g dt^2 = 0.26 h).
-TEST(CoreBlowUpDetector, FlagsAHugeTimeStepAsFastMove) {
+// A real run at 100 times the CFL time step: after one step the particles move about 2.4 h per
+// step (free fall alone moves g dt^2 = 0.26 h) and the total energy has doubled. The move alone
+// is not the verdict (it is within twice the speed the scene's energy allows, see DetectorLimits
+// and tests/stability_detector_test.cpp); the energy doubling in one step is.
+TEST(CoreBlowUpDetector, FlagsAHugeTimeStep) {
   const Scene normal = test::scene("hydrostatic", Preset::physical, 800);
   const double dt = 100.0 * normal.config->dt;
   const Scene huge = test::scene("hydrostatic", Preset::physical, 800, {{"dt", dt}, {"neighbor", "grid"}});
@@ -184,8 +187,9 @@ TEST(CoreBlowUpDetector, FlagsAHugeTimeStepAsFastMove) {
     solver.step();
     d.check(++step, solver.state());
   }
-  EXPECT_EQ(d.verdict().reason, BlowUp::fast_move) << d.verdict().message;
+  EXPECT_EQ(d.verdict().reason, BlowUp::energy_growth) << d.verdict().message;
   EXPECT_LE(d.verdict().step, 3);
+  EXPECT_GT(d.verdict().max_step_move_h, 0.9);
   // The same scene at its own dt passes those steps.
   ReferenceSolver calm(normal.config, normal.initial);
   BlowUpDetector ok(normal.config);

@@ -120,11 +120,11 @@ TEST(CorePaperScenes, ScalingRuleAtEveryTableICount) {
 // test), the blow-up detector checking every 20 steps. The grid gives the same neighbours as
 // brute force (tests/core_solver_test.cpp) and is much faster.
 //
-// Not longer: at the paper's own N = 20000 and dt = 1e-4, falling particles approach free-fall
-// speed over the box, sqrt(2 g 2) = 198 m/s, i.e. 0.99 h per step; the largest move reaches
-// 0.86 h per step at step 200, 0.96 at 225 and 0.98 at 250, past the detector's 0.9 h limit.
-// That is the paper's time step at its own resolution (energy keeps decaying, nothing blows
-// up), reported with issue 2's tests rather than hidden by a looser limit here.
+// At the paper's own N = 20000 and dt = 1e-4, falling particles approach free-fall speed over
+// the box, sqrt(2 g 2) = 198 m/s, i.e. 0.99 h per step; the largest move reaches 0.86 h per step
+// at step 200, 0.96 at 225 and 0.98 at 250, past 0.9 h. That is the paper's time step at its own
+// resolution (energy keeps decaying, nothing blows up): the detector reports it as a warning
+// because the speed stays within the energy bound (tests/stability_detector_test.cpp runs it).
 struct StabilityCase {
   const char* scene;
   std::int64_t n;
@@ -180,13 +180,18 @@ INSTANTIATE_TEST_SUITE_P(TableI, CorePaperStability,
                            return std::string(param_info.param.scene) + "_" + std::to_string(param_info.param.n);
                          });
 
-// Why dt shrinks with dx^2: the paper's dt = 1e-4 kept at N = 40000 (dx 0.00704, about twice
-// the paper's viscous rate times dt) is flagged by the detector within 100 steps.
+// Why dt shrinks with dx^2: the paper's dt = 1e-4 kept at N = 60000 (dx 0.0058, about three
+// times the paper's viscous rate times dt) blows up: by step 20 a particle runs at more than
+// twice the speed the scene's energy allows (455 m/s at step 10, 3.95 h per step). At N = 40000
+// the same dt moves particles 1.05-1.5 h per step but at most 208 m/s, barely above free fall
+// over the box (198 m/s), and the energy keeps falling over 300 steps: under-resolved but
+// bounded, which the detector reports as a warning, not a blow-up (core/metrics.hpp).
 TEST(CorePaperScenes, PapersFixedTimeStepIsUnstableOnFinerLattices) {
-  const RunResult r = run_paper("dam_break", 40000, 100, {{"dt", 1e-4}});
-  std::printf("[ measured ] paper dam_break N=40000 with dt 1e-4: %s\n",
+  const RunResult r = run_paper("dam_break", 60000, 100, {{"dt", 1e-4}});
+  std::printf("[ measured ] paper dam_break N=60000 with dt 1e-4: %s\n",
               r.verdict.stable ? "stable" : r.verdict.message.c_str());
   EXPECT_FALSE(r.verdict.stable);
+  EXPECT_EQ(r.verdict.reason, BlowUp::fast_move) << r.verdict.message;
 }
 
 // ---- physical preset ---------------------------------------------------------------------

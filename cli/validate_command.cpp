@@ -1,0 +1,471 @@
+// sph validate <study>: agreement, dam-break, hydrostatic, cost, stability, stress, or all of
+// them. Every study takes its backend(s), sizes and step counts on the command line, so the same
+// command runs small on the CPU and software drivers (CI) and at full size on a GPU.
+#include "cli/validate_command.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <mutex>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "cli/options.hpp"
+#include "core/error.hpp"
+#include "core/format.hpp"
+#include "core/io.hpp"
+#include "core/studies/agreement.hpp"
+#include "core/studies/cost.hpp"
+#include "core/studies/dam_break.hpp"
+#include "core/studies/hydrostatic.hpp"
+#include "core/studies/stability.hpp"
+
+namespace sph::cli {
+
+namespace {
+
+using namespace sph::studies;
+
+std::vector<double> parse_number_list(const std::string& text, const std::string& what) {
+  std::vector<double> out;
+  for (const auto& item : split(text, ',')) {
+    char* end = nullptr;
+    const double v = std::strtod(item.c_str(), &end);
+    if (item.empty() || end != item.c_str() + item.size() || !std::isfinite(v) || !(v > 0.0))
+      throw InvalidInput(cat(what, ": '", item, "' is not a positive number"));
+    out.push_back(v);
+  }
+  return out;
+}
+
+std::vector<std::int64_t> positive_counts(const std::string& text, const std::string& what) {
+  auto v = parse_count_list(text, what);
+  for (const auto n : v)
+    if (n <= 0) throw InvalidInput(cat(what, " must be positive (got ", n, ")"));
+  return v;
+}
+
+std::vector<std::string> names(const std::string& text, const std::string& what) {
+  std::vector<std::string> out = split(text, ',');
+  for (const auto& n : out)
+    if (n.empty()) throw InvalidInput(cat(what, ": empty entry in '", text, "'"));
+  return out;
+}
+
+std::string command_line() {
+  // The arguments as given (Linux), for the results' provenance.
+  std::ifstream in("/proc/self/cmdline", std::ios::binary);
+  std::string all, arg;
+  while (std::getline(in, arg, '\0')) all += (all.empty() ? "" : " ") + arg;
+  return all;
+}
+
+// Options every study shares.
+struct Common {
+  std::string out = "out/validate";
+  std::string device;
+  bool validate = false;
+  std::vector<std::string> overrides;
+
+  void add_to(CLI::App& app) {
+    app.add_option("-o,--out", out, "output folder for the JSON results (created if missing)")->capture_default_str();
+    app.add_option("--device", device, "device index or name substring, for every backend");
+    app.add_flag("--validate", validate, "Vulkan validation layer with synchronization validation, GL KHR_debug; any message is an error");
+    app.add_option("--set", overrides, "parameter override key=value for every run, repeatable (see `sph scenes`)");
+  }
+  Overrides extra() const {
+    Overrides o;
+    for (const auto& a : overrides) parse_override(a, o);
+    return o;
+  }
+  BackendOptions backend_options() const {
+    BackendOptions b;
+    b.validate = validate;
+    b.debug_output = validate;
+    b.device_selector = device;
+    return b;
+  }
+  std::filesystem::path prepare(const std::string& file) const {
+    std::error_code ec;
+    std::filesystem::create_directories(out, ec);
+    if (ec) throw InvalidInput(cat("cannot create the output folder '", out, "': ", ec.message()));
+    const auto path = std::filesystem::path(out) / file;
+    check_writable(path);
+    return path;
+  }
+};
+
+// Validation/debug messages of the backends, counted for the whole command: a run with any is an
+// error (exit 1) once its results are written, so they are not lost.
+class Messages {
+ public:
+  explicit Messages(bool active) : active_(active) {
+    if (active_)
+      set_message_sink([this](const std::string& m) {
+        std::lock_guard lock(mutex_);
+        ++count_;
+        std::cerr << "sph validate: backend message: " << m << '\n';
+      });
+  }
+  ~Messages() {
+    if (active_) set_message_sink({});
+  }
+  Messages(const Messages&) = delete;
+  Messages& operator=(const Messages&) = delete;
+  void check() {
+    std::lock_guard lock(mutex_);
+    if (count_ > 0) throw Error(cat(count_, " validation or debug message(s) during the study (printed above)"));
+  }
+
+ private:
+  bool active_;
+  std::mutex mutex_;
+  std::size_t count_ = 0;
+};
+
+void write(const Common& common, const std::string& file, nlohmann::json j, const BackendPool& pool) {
+  j["provenance"] = provenance(pool, command_line());
+  const auto path = std::filesystem::path(common.out) / file;
+  write_json_atomically(path, j);
+  std::cerr << "sph validate: wrote " << path.string() << '\n';
+}
+
+// ---- the studies, each a function of its parsed options ------------------------------------
+
+struct AgreementOptions {
+  std::string backends = "vulkan,opengl";
+  std::string cases;  // scene:preset,...
+  std::string particles = "2000";
+  std::string steps = "1,10,100,1000";
+  std::string neighbours;
+  void add_to(CLI::App& app) {
+    app.add_option("-b,--backend,--backends", backends, "backends compared with the CPU reference (comma list)")->capture_default_str();
+    app.add_option("--cases", cases, "scene:preset list (default: every built-in scene with every preset it supports)");
+    app.add_option("-n,--particles", particles, "particle count of every case")->capture_default_str();
+    app.add_option("--steps", steps, "checkpoints (step counts)")->capture_default_str();
+    app.add_option("--neighbour,--neighbor", neighbours, "neighbour modes the backends run (default: the preset's)");
+  }
+  AgreementSettings settings(const Overrides& extra) const {
+    AgreementSettings s;
+    s.backends = names(backends, "--backend");
+    if (!cases.empty()) {
+      s.cases.clear();
+      for (const auto& c : names(cases, "--cases")) {
+        const auto parts = split(c, ':');
+        if (parts.size() != 2) throw InvalidInput(cat("--cases: expected scene:preset, got '", c, "'"));
+        load_scene(parts[0]);
+        s.cases.push_back({parts[0], parse_preset(parts[1])});
+      }
+    }
+    const auto n = positive_counts(particles, "--particles");
+    if (n.size() != 1) throw InvalidInput("--particles: the agreement study takes one count");
+    s.particles = n.front();
+    s.checkpoints = positive_counts(steps, "--steps");
+    if (!neighbours.empty()) {
+      s.neighbours = names(neighbours, "--neighbour");
+      for (const auto& m : s.neighbours) parse_neighbor_mode(m);
+    }
+    s.extra = extra;
+    return s;
+  }
+};
+
+std::vector<Variant> parse_variants(const std::vector<std::string>& texts) {
+  std::vector<Variant> v;
+  for (const auto& t : texts) v.push_back(parse_variant(t));
+  if (v.empty()) v.push_back({"default", {}});
+  return v;
+}
+
+struct DamBreakOptions {
+  std::string backend = "cpu";
+  std::string scene = "martin_moyce";
+  std::string particles = "1250,5000,20000";
+  std::vector<std::string> variants;
+  double t_end = 3.5, t_sample = 0.05;
+  void add_to(CLI::App& app) {
+    app.add_option("-b,--backend", backend, "backend")->capture_default_str();
+    app.add_option("-s,--scene", scene, "dam-break scene (its first block is the column)")->capture_default_str();
+    app.add_option("-n,--particles", particles, "resolutions (particle counts)")->capture_default_str();
+    app.add_option("--variant", variants, "label:key=value;key=value, repeatable: configurations compared (default: the preset's)");
+    app.add_option("--t-end", t_end, "last sample, in T = t sqrt(2 g / a)")->capture_default_str();
+    app.add_option("--t-sample", t_sample, "sampling interval in T")->capture_default_str();
+  }
+  DamBreakSettings settings(const Overrides& extra) const {
+    DamBreakSettings s;
+    s.backend = backend;
+    s.scene = scene;
+    load_scene(scene);
+    s.particles = positive_counts(particles, "--particles");
+    s.variants = parse_variants(variants);
+    s.extra = extra;
+    if (!(t_end > 0.0) || !(t_sample > 0.0)) throw InvalidInput("--t-end and --t-sample must be positive");
+    s.T_end = t_end;
+    s.T_sample = t_sample;
+    return s;
+  }
+};
+
+struct HydrostaticOptions {
+  std::string backend = "cpu";
+  std::string scenes = "hydrostatic,hydrostatic_3d";
+  std::string particles = "800,2000";
+  std::string variant;
+  double settle_alpha = 0.3, settle_time = 0.0, hold_time = 0.0;
+  void add_to(CLI::App& app) {
+    app.add_option("-b,--backend", backend, "backend")->capture_default_str();
+    app.add_option("--scenes", scenes, "column scenes")->capture_default_str();
+    app.add_option("-n,--particles", particles, "particle count per scene (the last repeats)")->capture_default_str();
+    app.add_option("--variant", variant, "label:key=value;key=value: the configuration measured");
+    app.add_option("--settle-alpha", settle_alpha, "artificial viscosity while settling")->capture_default_str();
+    app.add_option("--settle-time", settle_time, "settling time in s (0: four e-foldings of the slowest mode)")->capture_default_str();
+    app.add_option("--hold-time", hold_time, "time at the configuration's own viscosity, averaged (0: two periods of the column's breathing)")->capture_default_str();
+  }
+  HydrostaticSettings settings(const Overrides& extra) const {
+    HydrostaticSettings s;
+    s.backend = backend;
+    s.scenes = names(scenes, "--scenes");
+    for (const auto& n : s.scenes) load_scene(n);
+    s.particles = positive_counts(particles, "--particles");
+    if (!variant.empty()) s.variant = parse_variant(variant);
+    s.extra = extra;
+    if (!(settle_alpha > 0.0) || settle_time < 0.0 || hold_time < 0.0)
+      throw InvalidInput("--settle-alpha must be positive, --settle-time and --hold-time not negative");
+    s.settle_alpha = settle_alpha;
+    s.settle_time = settle_time;
+    s.hold_time = hold_time;
+    return s;
+  }
+};
+
+struct CostOptions {
+  std::string backends = "cpu";
+  std::string neighbours = "brute,grid";
+  std::string particles = "1250,5000,20000";
+  std::string cfls = "0.05,0.1,0.15,0.25,0.35,0.5,0.7,1,1.4,2";
+  std::string scene = "martin_moyce";
+  std::string variant;
+  double t_end = 3.5, t_sample = 0.05, t_agreement = 1.0;
+  std::string default_particles;
+  void add_to(CLI::App& app) {
+    app.add_option("-b,--backend,--backends", backends, "backends (comma list)")->capture_default_str();
+    app.add_option("--neighbour,--neighbor", neighbours, "neighbour modes")->capture_default_str();
+    app.add_option("-n,--particles", particles, "resolutions")->capture_default_str();
+    app.add_option("--cfl", cfls, "CFL numbers, swept upwards until a run is unstable")->capture_default_str();
+    app.add_option("-s,--scene", scene, "dam-break scene")->capture_default_str();
+    app.add_option("--variant", variant, "label:key=value;key=value: the configuration swept");
+    app.add_option("--t-end", t_end, "last front sample, in T")->capture_default_str();
+    app.add_option("--t-sample", t_sample, "front sampling interval in T")->capture_default_str();
+    app.add_option("--t-agreement", t_agreement, "T of the agreement comparison")->capture_default_str();
+    app.add_option("--default-particles", default_particles, "the default configuration's count (default: the scene's)");
+  }
+  CostSettings settings(const Overrides& extra) const {
+    CostSettings s;
+    s.backends = names(backends, "--backend");
+    s.neighbours = names(neighbours, "--neighbour");
+    for (const auto& m : s.neighbours) parse_neighbor_mode(m);
+    s.particles = positive_counts(particles, "--particles");
+    s.cfls = parse_number_list(cfls, "--cfl");
+    s.scene = scene;
+    load_scene(scene);
+    if (!variant.empty()) s.variant = parse_variant(variant);
+    s.extra = extra;
+    if (!(t_end > 0.0) || !(t_sample > 0.0) || !(t_agreement > 0.0) || t_agreement > t_end)
+      throw InvalidInput("--t-end, --t-sample and --t-agreement must be positive, --t-agreement at most --t-end");
+    s.T_end = t_end;
+    s.T_sample = t_sample;
+    s.T_agreement = t_agreement;
+    if (!default_particles.empty()) s.default_particles = positive_counts(default_particles, "--default-particles").front();
+    return s;
+  }
+};
+
+struct StabilityOptions {
+  std::string backend = "cpu";
+  std::string presets = "paper,physical";
+  std::string particles = "1000";
+  std::string dt_factors = "0.25,0.5,1,2,4,8,16";
+  std::string stiffness_factors = "0.1,0.3,1,3,10,30,100";
+  std::string base_steps = "1500";
+  int checks = 100, bisections = 4;
+  void add_to(CLI::App& app) {
+    app.add_option("-b,--backend", backend, "backend")->capture_default_str();
+    app.add_option("--presets", presets, "presets mapped (paper: dam_break, physical: martin_moyce)")->capture_default_str();
+    app.add_option("-n,--particles", particles, "particle count")->capture_default_str();
+    app.add_option("--dt-factors", dt_factors, "time steps, in units of the preset's")->capture_default_str();
+    app.add_option("--stiffness-factors", stiffness_factors, "stiffness, in units of the preset's")->capture_default_str();
+    app.add_option("--base-steps", base_steps, "simulated time of each run, in steps of the preset's dt")->capture_default_str();
+    app.add_option("--checks", checks, "detector checks per run")->capture_default_str();
+    app.add_option("--bisections", bisections, "refinements of the largest stable dt")->capture_default_str();
+  }
+  std::vector<StabilityMapSettings> settings(const Overrides& extra) const {
+    std::vector<StabilityMapSettings> out;
+    for (const auto& name : names(presets, "--presets")) {
+      StabilityMapSettings s;
+      s.backend = backend;
+      s.preset = parse_preset(name);
+      s.particles = positive_counts(particles, "--particles").front();
+      s.dt_factors = parse_number_list(dt_factors, "--dt-factors");
+      s.stiffness_factors = parse_number_list(stiffness_factors, "--stiffness-factors");
+      s.base_steps = positive_counts(base_steps, "--base-steps").front();
+      if (checks <= 0 || bisections < 0) throw InvalidInput("--checks must be positive, --bisections not negative");
+      s.checks = checks;
+      s.bisections = bisections;
+      s.extra = extra;
+      out.push_back(s);
+    }
+    return out;
+  }
+};
+
+struct StressOptions {
+  std::string backends = "cpu,vulkan,opengl";
+  std::string cases;
+  std::string long_steps = "5000";
+  void add_to(CLI::App& app) {
+    app.add_option("-b,--backend,--backends", backends, "backends (comma list; those without a device are skipped)")->capture_default_str();
+    app.add_option("--cases", cases, "case names (default: all; see core/studies/README.md)");
+    app.add_option("--long-steps", long_steps, "steps of the long paper run")->capture_default_str();
+  }
+  std::vector<StressCase> selected() const {
+    auto all = stress_cases(positive_counts(long_steps, "--long-steps").front());
+    if (cases.empty()) return all;
+    std::vector<StressCase> out;
+    for (const auto& name : names(cases, "--cases")) {
+      auto it = std::find_if(all.begin(), all.end(), [&](const StressCase& c) { return c.name == name; });
+      if (it == all.end()) {
+        std::string known;
+        for (const auto& c : all) known += (known.empty() ? "" : ", ") + c.name;
+        throw InvalidInput(cat("unknown stress case '", name, "' (known: ", known, ")"));
+      }
+      out.push_back(*it);
+    }
+    return out;
+  }
+};
+
+// ---- running -----------------------------------------------------------------------------
+
+void run_agreement(const Common& c, const AgreementOptions& o, BackendPool& pool) {
+  const auto settings = o.settings(c.extra());
+  c.prepare("agreement.json");
+  Progress progress(std::cerr, "agreement");
+  write(c, "agreement.json", to_json(run_agreement_study(settings, pool, progress)), pool);
+}
+
+void run_dam_break(const Common& c, const DamBreakOptions& o, BackendPool& pool) {
+  const auto settings = o.settings(c.extra());
+  c.prepare("dam_break.json");
+  Progress progress(std::cerr, "dam-break");
+  write(c, "dam_break.json", to_json(run_dam_break_study(settings, pool, progress)), pool);
+}
+
+void run_hydrostatic(const Common& c, const HydrostaticOptions& o, BackendPool& pool) {
+  const auto settings = o.settings(c.extra());
+  c.prepare("hydrostatic.json");
+  Progress progress(std::cerr, "hydrostatic");
+  write(c, "hydrostatic.json", to_json(run_hydrostatic_study(settings, pool, progress)), pool);
+}
+
+void run_cost(const Common& c, const CostOptions& o, BackendPool& pool) {
+  const auto settings = o.settings(c.extra());
+  c.prepare("cost.json");
+  Progress progress(std::cerr, "cost");
+  write(c, "cost.json", to_json(run_cost_study(settings, pool, progress)), pool);
+}
+
+void run_stability(const Common& c, const StabilityOptions& o, BackendPool& pool) {
+  const auto all = o.settings(c.extra());
+  c.prepare("stability_map.json");
+  Progress progress(std::cerr, "stability");
+  nlohmann::json maps = nlohmann::json::array();
+  for (const auto& s : all) {
+    const StabilityMap map = run_stability_map(s, pool, progress);
+    progress.line(cat(to_string(s.preset), ": largest stable dt ", map.largest_stable_dt_factor,
+                      " x the preset's, CFL number ", map.largest_stable_cfl));
+    maps.push_back(to_json(map));
+  }
+  write(c, "stability_map.json", {{"study", "stability_map"}, {"schema", 1}, {"maps", maps}}, pool);
+}
+
+void run_stress(const Common& c, const StressOptions& o, BackendPool& pool) {
+  const auto cases = o.selected();
+  c.prepare("stress.json");
+  Progress progress(std::cerr, "stress");
+  nlohmann::json j = to_json(run_stress_study(names(o.backends, "--backend"), cases, pool, progress));
+  j["study"] = "stress";
+  j["schema"] = 1;
+  write(c, "stress.json", j, pool);
+}
+
+class ValidateCommand : public Subcommand {
+ public:
+  CLI::App* setup(CLI::App& app) override {
+    CLI::App* sub = app.add_subcommand("validate", "Accuracy and stability studies, JSON results (see core/studies/README.md)");
+    sub->require_subcommand(1);
+    auto study = [&](const char* name, const char* help) {
+      CLI::App* s = sub->add_subcommand(name, help);
+      return s;
+    };
+    CLI::App* agreement = study("agreement", "each backend against the CPU double reference after 1, 10, 100, 1000 steps");
+    common_[0].add_to(*agreement);
+    agreement_.add_to(*agreement);
+    CLI::App* dam = study("dam-break", "the Martin & Moyce dam break: front Z/a against T at several resolutions");
+    common_[1].add_to(*dam);
+    dam_.add_to(*dam);
+    CLI::App* hydro = study("hydrostatic", "a column at rest: density deviation and pressure profile");
+    common_[2].add_to(*hydro);
+    hydro_.add_to(*hydro);
+    CLI::App* cost = study("cost", "run time against error: CFL, resolution, neighbour mode and backend, Pareto fronts");
+    common_[3].add_to(*cost);
+    cost_.add_to(*cost);
+    CLI::App* stability = study("stability", "stability maps over dt and stiffness, largest stable CFL number");
+    common_[4].add_to(*stability);
+    stability_.add_to(*stability);
+    CLI::App* stress = study("stress", "coincident particles, walls and corners, dense overlap, viscosity, zero gravity, long run");
+    common_[5].add_to(*stress);
+    stress_.add_to(*stress);
+    subs_ = {agreement, dam, hydro, cost, stability, stress};
+    return sub;
+  }
+
+  int run() override {
+    for (std::size_t i = 0; i < subs_.size(); ++i) {
+      if (!subs_[i]->parsed()) continue;
+      const Common& c = common_[i];
+      Messages messages(c.validate);
+      BackendPool pool(registry_backends(c.backend_options()));
+      switch (i) {
+        case 0: run_agreement(c, agreement_, pool); break;
+        case 1: run_dam_break(c, dam_, pool); break;
+        case 2: run_hydrostatic(c, hydro_, pool); break;
+        case 3: run_cost(c, cost_, pool); break;
+        case 4: run_stability(c, stability_, pool); break;
+        default: run_stress(c, stress_, pool); break;
+      }
+      messages.check();
+      return 0;
+    }
+    return 2;
+  }
+
+ private:
+  Common common_[6];
+  AgreementOptions agreement_;
+  DamBreakOptions dam_;
+  HydrostaticOptions hydro_;
+  CostOptions cost_;
+  StabilityOptions stability_;
+  StressOptions stress_;
+  std::vector<CLI::App*> subs_;
+};
+
+}  // namespace
+
+std::unique_ptr<Subcommand> make_validate_command() { return std::make_unique<ValidateCommand>(); }
+
+}  // namespace sph::cli

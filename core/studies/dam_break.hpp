@@ -1,0 +1,101 @@
+#pragma once
+// Study 2: the dam break against Martin & Moyce (1952). A column a wide and 2a high collapses
+// along the floor; its surge front Z (from the left wall) is recorded against time,
+// non-dimensionally Z/a against T = t sqrt(2 g / a), and compared with the experiment's points
+// up to T = 3.5 (../shared/reference/validation.md).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/studies/run.hpp"
+
+namespace sph::studies {
+
+struct ExperimentPoint {
+  double T;  // t sqrt(2 g / a)
+  double Z;  // front / a
+};
+// Martin & Moyce (1952), Fig. 3, the series for a = 2.25 in (n^2 = 2), as digitised in
+// validation.md: 15 points, T = 0.832 ... 9.237.
+const std::vector<ExperimentPoint>& martin_moyce_experiment();
+// The error is taken over the points up to this T (the tank of `martin_moyce` is 5a long; the
+// front reaches its end wall near T = 4).
+inline constexpr double kMartinMoyceErrorTmax = 3.5;
+
+// How the front is read from the particles (x measured from the left wall, in units of a).
+enum class FrontDefinition {
+  neighbors,   // the furthest particle with at least 2 neighbours within h (Metrics::surge_front)
+  percentile,  // the 99.5th percentile of the particles' x
+};
+std::string_view to_string(FrontDefinition);
+inline constexpr FrontDefinition kFrontDefinitions[] = {FrontDefinition::neighbors, FrontDefinition::percentile};
+
+// The front of a state by one definition, in the scene's length units.
+double front_position(const SimConfig& config, const ParticleState& state, FrontDefinition def);
+
+struct FrontSample {
+  double T = 0.0;
+  double Z_neighbors = 0.0;   // front / a
+  double Z_percentile = 0.0;
+  double Z(FrontDefinition d) const { return d == FrontDefinition::neighbors ? Z_neighbors : Z_percentile; }
+};
+
+// The simulation interpolated linearly in T at each experimental point up to T_max; the error is
+// the RMS of (Z_sim - Z_exp) / Z_exp over those points. Points beyond the simulated range are
+// left out; `points` says how many were compared.
+struct FrontError {
+  std::vector<double> T, experiment, simulation, relative;
+  double rms = 0.0;
+  double mean = 0.0;  // mean relative error: its sign says ahead (+) or behind (-)
+  int points = 0;
+};
+FrontError front_error(const std::vector<FrontSample>& curve, FrontDefinition def,
+                       double T_max = kMartinMoyceErrorTmax);
+
+struct DamBreakSettings {
+  std::string backend = "cpu";
+  std::string scene = "martin_moyce";  // any 2D scene whose first block is the column
+  std::vector<std::int64_t> particles = {1250, 5000, 20000};
+  std::vector<Variant> variants = {{"default", {}}};
+  Overrides extra;            // applied to every run after the variant's
+  double T_end = 3.5;         // last sample
+  double T_sample = 0.05;     // sampling interval of the front
+};
+
+struct DamBreakRun {
+  Variant variant;
+  std::int64_t particles = 0;
+  double spacing = 0.0, h = 0.0, dt = 0.0;
+  double a = 0.0;  // column width
+  nlohmann::json config;
+  std::vector<FrontSample> curve;
+  FrontError error_neighbors, error_percentile;
+  const FrontError& error(FrontDefinition d) const {
+    return d == FrontDefinition::neighbors ? error_neighbors : error_percentile;
+  }
+  StabilityVerdict verdict;
+  nlohmann::json timing;
+  double simulated_per_device_second = 0.0;
+};
+
+// The column width a of a dam-break scene: the x extent of its first block.
+double column_width(const SceneSpec& spec);
+
+// One dam break sampled every T_sample up to T_end (an unstable run stops where it failed).
+// With `captured`, the state after `capture_step` steps is stored there too (the cost study's
+// agreement error); it stays empty when the run failed before.
+DamBreakRun run_dam_break(Backend& backend, const SceneSpec& spec, std::int64_t particles, const Variant& variant,
+                          const Overrides& extra, double T_end, double T_sample, std::int64_t capture_step = -1,
+                          ParticleState* captured = nullptr);
+
+struct DamBreakStudy {
+  DamBreakSettings settings;
+  std::vector<DamBreakRun> runs;  // variant-major, then particles in the order given
+};
+DamBreakStudy run_dam_break_study(const DamBreakSettings& settings, BackendPool& pool, Progress& progress);
+// The study's results file (schema in core/studies/README.md).
+nlohmann::json to_json(const DamBreakStudy& study);
+
+}  // namespace sph::studies

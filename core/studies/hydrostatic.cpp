@@ -1,0 +1,230 @@
+#include "core/studies/hydrostatic.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "core/error.hpp"
+#include "core/format.hpp"
+#include "core/io.hpp"
+
+namespace sph::studies {
+
+namespace {
+
+// Samples of the hold window averaged per particle: what is left of the slowest mode (the
+// column breathing at period 4 H / c) averages out over whole periods.
+constexpr int kHoldSamples = 8;
+
+// Rest depth of the fluid: its volume at rest density over the box's footprint.
+double rest_depth(const Scene& scene) {
+  const SimParams& p = scene.config.params();
+  double footprint = 1.0;
+  for (int a = 0; a < p.dimension; ++a)
+    if (a != 1) footprint *= p.box.max[a] - p.box.min[a];
+  return static_cast<double>(p.particles) * (p.mass / p.rest_density) / footprint;
+}
+
+}  // namespace
+
+void measure_hydrostatic(const Scene& scene, const ParticleState& s, HydrostaticResult& out) {
+  const SimParams& p = scene.config.params();
+  const double g = -p.gravity.y;
+  if (!(g > 0.0) || glm::length(p.gravity) != g)
+    throw InvalidInput("the hydrostatic study needs gravity along -y");
+  const double H = rest_depth(scene);
+  const double floor = p.box.min.y;
+  const double scale = p.rest_density * g * H;
+  out.depth = H;
+  const auto rho = density_at_positions(scene.config, s);
+  double dev_sum = 0.0, err2 = 0.0;
+  out.interior = 0;
+  out.density_dev_max_pct = 0.0;
+  out.max_speed = 0.0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const double y = s.position[i].y - floor;
+    const double exact = p.rest_density * g * std::max(0.0, H - y);
+    err2 += (s.pressure[i] - exact) * (s.pressure[i] - exact);
+    out.max_speed = std::max(out.max_speed, glm::length(s.velocity[i]));
+    if (y > H - 2.0 * p.h) continue;
+    const double dev = std::abs(rho[i] / p.rest_density - 1.0) * 100.0;
+    dev_sum += dev;
+    out.density_dev_max_pct = std::max(out.density_dev_max_pct, dev);
+    ++out.interior;
+  }
+  out.density_dev_mean_pct = out.interior > 0 ? dev_sum / static_cast<double>(out.interior) : kNaN;
+  out.profile_error = std::sqrt(err2 / static_cast<double>(s.size())) / scale;
+
+  // Layers of height h from the floor to the surface: mean pressure against the exact value at
+  // the layer's mean height, and a linear fit for the slope.
+  const int layers = std::max(1, static_cast<int>(std::ceil(H / p.h)));
+  std::vector<double> sum_p(static_cast<std::size_t>(layers), 0.0), sum_y(sum_p.size(), 0.0);
+  std::vector<int> count(sum_p.size(), 0);
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const int l = std::clamp(static_cast<int>((s.position[i].y - floor) / p.h), 0, layers - 1);
+    sum_p[static_cast<std::size_t>(l)] += s.pressure[i];
+    sum_y[static_cast<std::size_t>(l)] += s.position[i].y - floor;
+    ++count[static_cast<std::size_t>(l)];
+  }
+  out.layer_y.clear();
+  out.layer_pressure.clear();
+  out.layer_exact.clear();
+  double lerr2 = 0.0, sy = 0, sp = 0, syy = 0, syp = 0;
+  for (std::size_t l = 0; l < sum_p.size(); ++l) {
+    if (count[l] == 0) continue;
+    const double y = sum_y[l] / count[l], pm = sum_p[l] / count[l];
+    const double exact = p.rest_density * g * std::max(0.0, H - y);
+    out.layer_y.push_back(y);
+    out.layer_pressure.push_back(pm);
+    out.layer_exact.push_back(exact);
+    lerr2 += (pm - exact) * (pm - exact);
+    // The fit leaves out the top layer, where the truncated kernel under-counts density.
+    if (y < H - p.h) sy += y, sp += pm, syy += y * y, syp += y * pm;
+  }
+  const auto used = static_cast<double>(std::count_if(out.layer_y.begin(), out.layer_y.end(),
+                                                      [&](double y) { return y < H - p.h; }));
+  out.layer_profile_error = out.layer_y.empty() ? kNaN : std::sqrt(lerr2 / static_cast<double>(out.layer_y.size())) / scale;
+  out.pressure_slope = used >= 2 ? -(used * syp - sy * sp) / (used * syy - sy * sy) / (p.rest_density * g) : kNaN;
+}
+
+HydrostaticResult run_hydrostatic(Backend& backend, const SceneSpec& spec, std::int64_t particles,
+                                  const HydrostaticSettings& settings) {
+  Overrides o = settings.variant.overrides;
+  for (const auto& [k, v] : settings.extra) o[k] = v;
+  const Scene scene = build_scene(spec, Preset::physical, particles, o);
+  const SimParams& p = scene.config.params();
+  HydrostaticResult r;
+  r.scene = spec.name;
+  r.dimension = p.dimension;
+  r.particles = p.particles;
+  r.spacing = scene.spacing;
+  r.h = p.h;
+  r.dt = p.dt;
+  r.config = to_json(p);
+  r.sound_speed = std::sqrt(p.stiffness);
+  const double H = rest_depth(scene);
+  r.depth = H;
+
+  // Settling: the slowest mode (wave number pi / 2H) decays at nu k^2 under the raised
+  // viscosity nu = rho0-free alpha h c / (2 (dim + 2)); four e-foldings unless a time is given.
+  Overrides settle_o = o;
+  settle_o["viscosity_alpha"] = settings.settle_alpha;
+  const Scene settling = build_scene(spec, Preset::physical, particles, settle_o);
+  const double nu = settings.settle_alpha * p.h * r.sound_speed / (2.0 * (p.dimension + 2));
+  const double k = std::numbers::pi / (2.0 * H);
+  r.settle_time = settings.settle_time > 0.0 ? settings.settle_time : 4.0 / (nu * k * k);
+  const double period = 4.0 * H / r.sound_speed;
+  r.hold_time = settings.hold_time > 0.0 ? settings.hold_time : 2.0 * period;
+
+  BatchTiming total{0, 0.0, 0.0, 0.0, TimingSource::cpu};
+  auto add = [&](const SimulationRun& run) {
+    total.steps += run.timing().steps;
+    total.device_seconds += run.timing().device_seconds;
+    total.wall_seconds += run.timing().wall_seconds;
+    total.source = run.timing().source;
+  };
+  ParticleState settled;
+  {
+    SimulationRun run(backend, settling);
+    run.advance_to(run.step_at(r.settle_time));
+    add(run);
+    r.verdict = run.verdict();
+    settled = run.state();
+  }
+  if (r.verdict.stable) {
+    Scene held = scene;
+    held.initial = settled;
+    SimulationRun run(backend, held);
+    const std::int64_t end = run.step_at(r.hold_time);
+    ParticleState mean = settled;
+    std::fill(mean.position.begin(), mean.position.end(), glm::dvec3(0.0));
+    std::fill(mean.velocity.begin(), mean.velocity.end(), glm::dvec3(0.0));
+    std::fill(mean.pressure.begin(), mean.pressure.end(), 0.0);
+    std::fill(mean.density.begin(), mean.density.end(), 0.0);
+    for (int sample = 1; sample <= kHoldSamples && run.stable(); ++sample) {
+      if (!run.advance_to(end * sample / kHoldSamples)) break;
+      const ParticleState& s = run.state();
+      for (std::size_t i = 0; i < s.size(); ++i) {
+        mean.position[i] += s.position[i] / double{kHoldSamples};
+        mean.velocity[i] += s.velocity[i] / double{kHoldSamples};
+        mean.pressure[i] += s.pressure[i] / double{kHoldSamples};
+        mean.density[i] += s.density[i] / double{kHoldSamples};
+      }
+    }
+    add(run);
+    r.verdict = run.verdict();
+    if (r.verdict.stable) {
+      measure_hydrostatic(scene, mean, r);
+      // The speed left at the end, not the mean velocity (which averages the breathing out).
+      r.max_speed = 0.0;
+      for (const auto& v : run.state().velocity) r.max_speed = std::max(r.max_speed, glm::length(v));
+    }
+  }
+  r.timing = {{"steps", total.steps},
+              {"device_seconds", total.device_seconds},
+              {"wall_seconds", total.wall_seconds},
+              {"source", to_string(total.source)}};
+  return r;
+}
+
+HydrostaticStudy run_hydrostatic_study(const HydrostaticSettings& settings, BackendPool& pool, Progress& progress) {
+  if (settings.particles.empty()) throw InvalidInput("the hydrostatic study needs a particle count");
+  HydrostaticStudy study{settings, {}};
+  Backend& backend = pool.get(settings.backend);
+  for (std::size_t i = 0; i < settings.scenes.size(); ++i) {
+    const SceneSpec spec = load_scene(settings.scenes[i]);
+    const std::int64_t n = settings.particles[std::min(i, settings.particles.size() - 1)];
+    HydrostaticResult r = run_hydrostatic(backend, spec, n, settings);
+    progress.line(cat(settings.backend, " ", r.scene, " N = ", r.particles, ": density deviation mean ",
+                      r.density_dev_mean_pct, " % (max ", r.density_dev_max_pct, " %), profile error ",
+                      r.profile_error * 100.0, " % of rho0 g H (layers ", r.layer_profile_error * 100.0,
+                      " %), slope ", r.pressure_slope, r.verdict.stable ? "" : "; UNSTABLE: " + r.verdict.message));
+    study.results.push_back(std::move(r));
+  }
+  return study;
+}
+
+nlohmann::json to_json(const HydrostaticStudy& study) {
+  const HydrostaticSettings& s = study.settings;
+  nlohmann::json results = nlohmann::json::array();
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+  for (const auto& r : study.results)
+    results.push_back({{"scene", r.scene},
+                       {"dimension", r.dimension},
+                       {"particles", r.particles},
+                       {"spacing", r.spacing},
+                       {"h", r.h},
+                       {"dt", r.dt},
+                       {"depth", r.depth},
+                       {"sound_speed", r.sound_speed},
+                       {"settle_time", r.settle_time},
+                       {"hold_time", r.hold_time},
+                       {"config", r.config},
+                       {"interior_particles", r.interior},
+                       {"density_dev_mean_pct", num(r.density_dev_mean_pct)},
+                       {"density_dev_max_pct", num(r.density_dev_max_pct)},
+                       {"profile_error", num(r.profile_error)},
+                       {"layer_profile_error", num(r.layer_profile_error)},
+                       {"pressure_slope", num(r.pressure_slope)},
+                       {"layers", {{"y", r.layer_y}, {"pressure", r.layer_pressure}, {"exact", r.layer_exact}}},
+                       {"max_speed_end", r.max_speed},
+                       {"meets_goals", r.meets_goals()},
+                       {"stability", sph::to_json(r.verdict)},
+                       {"timing", r.timing}});
+  return {{"study", "hydrostatic"},
+          {"schema", 1},
+          {"settings",
+           {{"backend", s.backend},
+            {"scenes", s.scenes},
+            {"particles", s.particles},
+            {"variant", to_json(s.variant)},
+            {"extra_overrides", nlohmann::json(s.extra)},
+            {"settle_alpha", s.settle_alpha},
+            {"settle_time", s.settle_time},
+            {"hold_time", s.hold_time},
+            {"hold_samples", kHoldSamples}}},
+          {"goals", {{"density_dev_mean_pct", "< 1"}, {"profile_error", "< 0.05 (RMS(p - rho0 g (H - y)) / (rho0 g H))"}}},
+          {"results", results}};
+}
+
+}  // namespace sph::studies

@@ -1,0 +1,110 @@
+#include "core/studies/run.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "core/error.hpp"
+#include "core/format.hpp"
+#include "core/io.hpp"
+
+namespace sph::studies {
+
+BackendMaker registry_backends(const BackendOptions& options) {
+  return [options](const std::string& name) { return BackendRegistry::instance().create(name, options); };
+}
+
+Backend& BackendPool::get(const std::string& name) {
+  auto it = backends_.find(name);
+  if (it == backends_.end()) it = backends_.emplace(name, make_(name)).first;
+  return *it->second;
+}
+
+nlohmann::json BackendPool::devices() const {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [name, backend] : backends_) j[name] = to_json(backend->device());
+  return j;
+}
+
+Variant parse_variant(const std::string& text) {
+  Variant v;
+  const auto colon = text.find(':');
+  v.label = text.substr(0, colon);
+  if (v.label.empty()) throw InvalidInput(cat("variant '", text, "': expected label:key=value;key=value"));
+  if (colon == std::string::npos) return v;
+  std::string rest = text.substr(colon + 1);
+  std::size_t start = 0;
+  while (start <= rest.size()) {
+    const auto end = std::min(rest.find(';', start), rest.size());
+    const std::string item = rest.substr(start, end - start);
+    if (!item.empty()) {
+      try {
+        parse_override(item, v.overrides);
+      } catch (const InvalidInput& e) {
+        throw InvalidInput(cat("variant '", v.label, "': ", e.what()));
+      }
+    }
+    start = end + 1;
+  }
+  return v;
+}
+
+nlohmann::json to_json(const Variant& v) { return {{"label", v.label}, {"overrides", nlohmann::json(v.overrides)}}; }
+
+SimulationRun::SimulationRun(Backend& backend, const Scene& scene, DetectorLimits limits)
+    : backend_(backend), scene_(scene), dt_(scene.config->dt), state_(scene.initial),
+      detector_(scene.config, limits) {
+  backend_.load(scene_.config, scene_.initial);
+  detector_.check(0, state_);
+}
+
+std::int64_t SimulationRun::step_at(double t) const {
+  // The tolerance keeps t = k dt (up to rounding) at step k rather than k + 1.
+  return static_cast<std::int64_t>(std::ceil(t / dt_ - 1e-9));
+}
+
+bool SimulationRun::advance_to(std::int64_t step) {
+  if (!stable()) return false;
+  if (step <= steps_) return true;
+  while (steps_ < step) {
+    const int k = static_cast<int>(std::min<std::int64_t>(kMaxBatch, step - steps_));
+    const BatchTiming t = backend_.step(k);
+    timing_.steps += t.steps;
+    timing_.device_seconds += t.device_seconds;
+    timing_.cpu_seconds += t.cpu_seconds;
+    timing_.wall_seconds += t.wall_seconds;
+    timing_.source = t.source;
+    steps_ += k;
+  }
+  state_ = backend_.read_state();
+  return detector_.check(steps_, state_);
+}
+
+double SimulationRun::simulated_per_device_second() const {
+  return timing_.device_seconds > 0.0 ? time() / timing_.device_seconds : 0.0;
+}
+
+nlohmann::json SimulationRun::timing_json() const {
+  return {{"steps", timing_.steps},
+          {"simulated_seconds", time()},
+          {"device_seconds", timing_.device_seconds},
+          {"cpu_seconds", timing_.cpu_seconds},
+          {"wall_seconds", timing_.wall_seconds},
+          {"source", to_string(timing_.source)},
+          {"simulated_per_device_second", simulated_per_device_second()}};
+}
+
+nlohmann::json provenance(const BackendPool& pool, const std::string& command) {
+  const auto now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  char date[32];
+  std::strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+  return {{"git_commit", git_commit()},
+          {"build_type", build_type()},
+          {"date", date},
+          {"command", command},
+          {"devices", pool.devices()}};
+}
+
+void Progress::line(const std::string& text) { out_ << "sph validate " << study_ << ": " << text << std::endl; }
+
+}  // namespace sph::studies

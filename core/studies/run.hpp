@@ -1,0 +1,105 @@
+#pragma once
+// What every validation study is built from: backends made once per study and reused, and one
+// simulation on one backend advanced to sample points, its device time summed and every sample
+// judged by the blow-up detector.
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <map>
+#include <memory>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/backend.hpp"
+#include "core/metrics.hpp"
+#include "core/scene.hpp"
+
+namespace sph::studies {
+
+inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Makes the backend of a name: the registry with the command line's options in `sph validate`,
+// strict options (validation on) in the tests.
+using BackendMaker = std::function<std::unique_ptr<Backend>(const std::string& name)>;
+BackendMaker registry_backends(const BackendOptions& options);
+
+// One backend per name for the life of a study: creating a Vulkan instance or an EGL display
+// costs more than many of the runs, and load() may be called again with another configuration.
+class BackendPool {
+ public:
+  explicit BackendPool(BackendMaker make) : make_(std::move(make)) {}
+  Backend& get(const std::string& name);
+  // Every backend made so far, by name (for the results' provenance).
+  nlohmann::json devices() const;
+
+ private:
+  BackendMaker make_;
+  std::map<std::string, std::unique_ptr<Backend>> backends_;
+};
+
+// A labelled set of parameter overrides: one configuration a study compares with others
+// (a wall model, a viscosity, a resolution rule).
+struct Variant {
+  std::string label;
+  Overrides overrides;
+};
+// "label:key=value;key=value" (the label alone means no overrides). Throws InvalidInput.
+Variant parse_variant(const std::string& text);
+nlohmann::json to_json(const Variant& v);
+
+// One simulation on one backend. Loading is untimed; steps run in batches between samples and
+// only their device time counts (BatchTiming::device_seconds), so the rate below is the
+// simulation's own, without the read-backs and metrics of the samples.
+class SimulationRun {
+ public:
+  SimulationRun(Backend& backend, const Scene& scene, DetectorLimits limits = {});
+
+  // Steps until `step` (batches of at most kMaxBatch), reads the state back and checks it.
+  // Returns false once the detector has judged the run unstable; no step is taken after that.
+  bool advance_to(std::int64_t step);
+  // The step at which simulated time reaches `t` (rounded up).
+  std::int64_t step_at(double t) const;
+
+  std::int64_t steps() const { return steps_; }
+  double time() const { return static_cast<double>(steps_) * dt_; }
+  const ParticleState& state() const { return state_; }
+  const BatchTiming& timing() const { return timing_; }
+  const StabilityVerdict& verdict() const { return detector_.verdict(); }
+  bool stable() const { return detector_.verdict().stable; }
+  const Scene& scene() const { return scene_; }
+  Backend& backend() { return backend_; }
+  // Simulated seconds per second of device time (0 before any step).
+  double simulated_per_device_second() const;
+  nlohmann::json timing_json() const;
+
+  static constexpr int kMaxBatch = 1000;
+
+ private:
+  Backend& backend_;
+  Scene scene_;
+  double dt_;
+  std::int64_t steps_ = 0;
+  ParticleState state_;
+  BatchTiming timing_{0, 0.0, 0.0, 0.0, TimingSource::cpu};
+  BlowUpDetector detector_;
+};
+
+// Provenance every results file carries: build, devices, the command line.
+nlohmann::json provenance(const BackendPool& pool, const std::string& command);
+
+// The progress of a study, one line per run on `out` (stderr in the CLI, a null stream in tests).
+class Progress {
+ public:
+  Progress(std::ostream& out, std::string study) : out_(out), study_(std::move(study)) {}
+  void line(const std::string& text);
+
+ private:
+  std::ostream& out_;
+  std::string study_;
+};
+
+}  // namespace sph::studies
