@@ -1,11 +1,16 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_control_flow_attributes : require
 // Pass 2: pressure (symmetric spiky gradient form), viscosity (Laplacian form) and gravity.
 // Coincident particles (r = 0) have no direction: their pair's pressure force is zero.
 // brute skips j == i as the paper does. brute_tiled and grid do not test it: the self pair adds
 // exactly nothing (r = 0 gives no pressure term, and v_i - v_i = 0 no viscous term), so the
 // sums are those of brute. Without viscosity no neighbour velocity is read (HAS_VISCOSITY).
 #include "common.glsl"
+
+// The pair body (a square root and two divisions) is a real branch, never if-converted
+// ([[dont_flatten]]): in the brute modes nearly every pair is out of range, and a warp whose
+// lanes all miss must skip it rather than compute and discard it.
 
 // brute_tiled staging, both dimensions in 32 bytes a particle; the distance test reads only
 // tile_a (its .xy in 2D), the rest is read for the few pairs in range.
@@ -26,7 +31,7 @@ void add_tile_pair(vec3 xi, vec3 vi, float pi, uint k, inout vec3 fp, inout vec3
   const vec4 a = tile_a[k];
   const vec3 d = DIM == 2 ? vec3(xi.xy - a.xy, 0.0) : xi - a.xyz;
   const float r2 = dist2(d);
-  if (r2 < P.h2) {
+  [[dont_flatten]] if (r2 < P.h2) {
     const vec4 b = tile_b[k];
     if (DIM == 2)
       add_pair(d, r2, vi, pi, b.x, b.y, vec3(a.zw, 0.0), fp, fv);
@@ -91,7 +96,7 @@ void main() {
           const vec3 d = xi - sorted_position[j].xyz;
           const float r2 = dist2(d);
           // The neighbour's other data is loaded only for pairs in range.
-          if (r2 < P.h2)
+          [[dont_flatten]] if (r2 < P.h2)
             add_pair(d, r2, vi, pi, pressure[j], density[j], HAS_VISCOSITY ? sorted_velocity[j].xyz : vec3(0.0), fp,
                      fv);
         }
@@ -105,7 +110,7 @@ void main() {
       if (j == i) continue;
       const vec3 d = xi - position[j].xyz;
       const float r2 = dist2(d);
-      if (r2 < P.h2)
+      [[dont_flatten]] if (r2 < P.h2)
         add_pair(d, r2, vi, pi, pressure[j], density[j], HAS_VISCOSITY ? velocity[j].xyz : vec3(0.0), fp, fv);
     }
     if (!in_range) return;

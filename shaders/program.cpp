@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 
 #include "core/cell_list.hpp"
@@ -110,7 +111,9 @@ std::uint32_t scan_workgroup_size(const DeviceLimits& lim) {
 constexpr std::uint64_t kUnusedBufferBytes = 4;
 
 std::string mib(std::uint64_t bytes) {
-  return cat(static_cast<double>(bytes) / static_cast<double>(1u << 20), " MiB");
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f MiB", static_cast<double>(bytes) / static_cast<double>(1u << 20));
+  return text;
 }
 
 }  // namespace

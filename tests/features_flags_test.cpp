@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <limits>
 #include <random>
 #include <string>
@@ -98,10 +99,21 @@ ParticleState feature_state(int dimension) {
 
 constexpr int kSteps = 5;
 
-ParticleState reference_run(const SimParams& p, const ParticleState& initial) {
-  ReferenceSolver ref(SimConfig(p), initial);
+// The reference's run of a configuration, computed once for every backend and neighbour mode.
+const ParticleState& reference_run(const SimParams& p, const ParticleState& initial) {
+  struct Entry {
+    SimParams params;
+    ParticleState state;
+  };
+  static std::deque<Entry> cache;  // push_back keeps references to earlier entries valid
+  SimParams key = p;
+  key.neighbor_mode = NeighborMode::brute;
+  for (const Entry& e : cache)
+    if (e.params == key) return e.state;
+  ReferenceSolver ref(SimConfig(key), initial);
   for (int k = 0; k < kSteps; ++k) ref.step();
-  return ref.state();
+  cache.push_back({key, ref.state()});
+  return cache.back().state;
 }
 
 // Largest particle deviation: position in h, velocity relative to the largest speed.

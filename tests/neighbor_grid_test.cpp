@@ -458,6 +458,7 @@ TEST(NeighborGridMemory, ARunThatDoesNotFitIsRefusedWithTheNumbers) {
     FAIL() << "a device with exactly the bytes needed (90% usable) must refuse";
   } catch (const Unsupported& e) {
     const std::string what = e.what();
+    std::printf("[ message  ] %s\n", what.c_str());
     EXPECT_NE(what.find("N = 4000000"), std::string::npos) << what;
     EXPECT_NE(what.find("MiB of device memory"), std::string::npos) << what;
     EXPECT_NE(what.find("sorted_position"), std::string::npos) << what;
