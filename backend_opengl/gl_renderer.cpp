@@ -30,7 +30,7 @@ void require_entry_points() {
       SPH_GL_FN(glClearNamedFramebufferfv), SPH_GL_FN(glBlitNamedFramebuffer), SPH_GL_FN(glCreateRenderbuffers),
       SPH_GL_FN(glDeleteRenderbuffers), SPH_GL_FN(glNamedRenderbufferStorage), SPH_GL_FN(glNamedBufferSubData),
       SPH_GL_FN(glPointParameteri), SPH_GL_FN(glShaderBinary), SPH_GL_FN(glSpecializeShaderARB),
-      SPH_GL_FN(glMemoryBarrier)};
+      SPH_GL_FN(glMemoryBarrier), SPH_GL_FN(glClipControl)};
 #undef SPH_GL_FN
   std::string missing;
   for (const auto& e : all)
@@ -170,7 +170,7 @@ void ParticleRenderer::prepare(const DrawSettings& s, GLuint position_buffer, GL
   glVertexArrayVertexBuffer(vao, draw::kPositionLocation, position_buffer, 0, 16);
   glVertexArrayVertexBuffer(vao, draw::kFieldLocation, field_buffer, 0, static_cast<GLsizei>(4 * source.components));
   glVertexArrayAttribFormat(vao, draw::kFieldLocation, static_cast<GLint>(source.components), GL_FLOAT, GL_FALSE, 0);
-  const draw::DrawParams params = draw::make_params(s, draw::ClipConvention::opengl);
+  const draw::DrawParams params = draw::make_params(s, draw::ClipConvention::opengl_upper_left);
   glNamedBufferSubData(uniforms_.get(), 0, sizeof(params), &params);
   glBindBufferBase(GL_UNIFORM_BUFFER, draw::kDrawParamsBinding, uniforms_.get());
   prepared_program_ = program(s.field, s.round_points);
@@ -198,9 +198,12 @@ void ParticleRenderer::prepare(const DrawSettings& s, GLuint position_buffer, GL
     outline_vertices_ = static_cast<GLsizei>(outline.size() * sizeof(float) / draw::kOutlineStride);
   }
 
-  // Fixed state; the kernels change none of it. LESS_OR_EQUAL: the last drawn point wins in 2D
-  // (equal depths), the nearest in 3D, the same rule as the Vulkan renderer. The shader sets the
-  // point size; sprites' origin is the top left, as in Vulkan.
+  // Fixed state; the kernels change none of it. Vulkan's window conventions (see
+  // draw::ClipConvention): window y grows down the image, depth in [0, 1]. LESS_OR_EQUAL: the
+  // last drawn point wins in 2D (equal depths), the nearest in 3D, the same rule as the Vulkan
+  // renderer. The shader sets the point size; a sprite's t = 0 is at the lowest window y, which
+  // is now the image's top, as in Vulkan.
+  glClipControl(GL_UPPER_LEFT, GL_ZERO_TO_ONE);
   glViewport(0, 0, static_cast<GLsizei>(s.width), static_cast<GLsizei>(s.height));
   glDisable(GL_SCISSOR_TEST);
   glDisable(GL_BLEND);
@@ -210,7 +213,7 @@ void ParticleRenderer::prepare(const DrawSettings& s, GLuint position_buffer, GL
   glDepthMask(GL_TRUE);
   glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
   glEnable(GL_PROGRAM_POINT_SIZE);
-  glPointParameteri(GL_POINT_SPRITE_COORD_ORIGIN, GL_UPPER_LEFT);
+  glPointParameteri(GL_POINT_SPRITE_COORD_ORIGIN, GL_LOWER_LEFT);
   check("preparing the particle draw (vertex array, parameter block, fixed state)");
 }
 
@@ -232,8 +235,9 @@ void ParticleRenderer::draw(GLsizei n) {
 }
 
 void ParticleRenderer::blit_to_default_framebuffer() const {
+  // The offscreen image's row 0 is the top; a window's row 0 is its bottom: flipped on the way.
   const auto w = static_cast<GLint>(width_), h = static_cast<GLint>(height_);
-  glBlitNamedFramebuffer(framebuffer_.get(), 0, 0, 0, w, h, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  glBlitNamedFramebuffer(framebuffer_.get(), 0, 0, 0, w, h, 0, h, w, 0, GL_COLOR_BUFFER_BIT, GL_NEAREST);
 }
 
 Image ParticleRenderer::read_image() const {
@@ -241,16 +245,13 @@ Image ParticleRenderer::read_image() const {
   Image image;
   image.width = width_;
   image.height = height_;
-  const std::size_t row = std::size_t{width_} * 4;
-  std::vector<std::uint8_t> bottom_up(row * height_);
+  image.rgba.resize(std::size_t{width_} * height_ * 4);
+  // Drawn with the upper-left origin: glReadPixels' first row is the image's top row.
   glBindFramebuffer(GL_READ_FRAMEBUFFER, framebuffer_.get());
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   glReadPixels(0, 0, static_cast<GLsizei>(width_), static_cast<GLsizei>(height_), GL_RGBA, GL_UNSIGNED_BYTE,
-               bottom_up.data());
+               image.rgba.data());
   check("glReadPixels (reading the frame back)");
-  image.rgba.resize(bottom_up.size());
-  for (std::uint32_t y = 0; y < height_; ++y)
-    std::memcpy(image.rgba.data() + row * y, bottom_up.data() + row * (height_ - 1 - y), row);
   return image;
 }
 

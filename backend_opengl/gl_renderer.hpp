@@ -44,7 +44,7 @@ class ParticleRenderer {
   void draw(GLsizei n);
   // Copies the offscreen frame into the bound window's default framebuffer (the viewer).
   void blit_to_default_framebuffer() const;
-  // The last frame, rows top to bottom (GL's rows start at the bottom).
+  // The last frame, rows top to bottom.
   Image read_image() const;
   bool drawn() const { return drawn_; }
 

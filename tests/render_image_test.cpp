@@ -148,7 +148,7 @@ TEST_P(RenderImageTest, OrbitCameraPutsParticlesWhereTheCameraProjectsThemNeares
   s.field = ColorField::speed;
   s.range[0] = 0.0f;
   s.range[1] = 1.0f;
-  const Scene probe = scene("dam_break_3d", Preset::physical, 4);
+  const Scene probe = state_with({glm::dvec3(0.0)}, 3);
   OrbitCamera camera;
   camera.yaw_deg = 30.0;
   camera.pitch_deg = 20.0;

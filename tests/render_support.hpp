@@ -14,6 +14,7 @@
 #include "core/backend.hpp"
 #include "core/format.hpp"
 #include "core/scene.hpp"
+#include "core/sim_config.hpp"
 #include "core/view.hpp"
 #include "tests/support.hpp"
 
@@ -21,10 +22,16 @@ namespace sph::test {
 
 // A valid configuration whose initial state is replaced by these particles (at rest unless
 // velocities are given). Nothing steps: the tests draw the state as loaded.
+// The parameters (h, dt, ...) are a 1000-particle scene's: a scene built for a handful of
+// particles would get a smoothing length as large as the box.
 inline Scene state_with(const std::vector<glm::dvec3>& positions, int dimension = 2,
                         const std::vector<glm::dvec3>& velocities = {}) {
-  Scene s = scene(dimension == 2 ? "dam_break" : "dam_break_3d", dimension == 2 ? Preset::paper : Preset::physical,
-                  static_cast<std::int64_t>(positions.size()));
+  const Scene base = scene(dimension == 2 ? "dam_break" : "dam_break_3d",
+                           dimension == 2 ? Preset::paper : Preset::physical, 1000);
+  SimParams p = base.config.params();
+  p.particles = static_cast<std::int64_t>(positions.size());
+  Scene s{base.name, base.preset, SimConfig(p), base.initial, base.spacing, base.fluid_height};
+  s.initial.resize(positions.size());
   for (std::size_t i = 0; i < positions.size(); ++i) {
     s.initial.position[i] = positions[i];
     s.initial.velocity[i] = i < velocities.size() ? velocities[i] : glm::dvec3(0.0);

@@ -22,14 +22,12 @@ std::span<const std::uint32_t> fragment_spirv() { return {embedded::particles_fr
 DrawParams make_params(const DrawSettings& s, ClipConvention convention) {
   DrawParams p{};
   std::memcpy(p.clip_from_world, s.view_projection, sizeof(p.clip_from_world));
-  if (convention == ClipConvention::vulkan) {
-    // clip' = F * clip with F = diag(1, -1, 1/2, 1) + (z' += w / 2): applied to each column
-    // (x, y, z, w) of the column-major matrix.
-    for (int c = 0; c < 4; ++c) {
-      float* col = p.clip_from_world + 4 * c;
-      col[1] = -col[1];
-      col[2] = 0.5f * (col[2] + col[3]);
-    }
+  // clip' = F * clip with F = diag(1, -1 (Vulkan only), 1/2, 1) + (z' += w / 2): applied to
+  // each column (x, y, z, w) of the column-major matrix.
+  for (int c = 0; c < 4; ++c) {
+    float* col = p.clip_from_world + 4 * c;
+    if (convention == ClipConvention::vulkan) col[1] = -col[1];
+    col[2] = 0.5f * (col[2] + col[3]);
   }
   std::memcpy(p.color, s.color, sizeof(p.color));
   const float span = s.range[1] - s.range[0];

@@ -39,11 +39,14 @@ static_assert(offsetof(DrawParams, color) == 64);
 static_assert(offsetof(DrawParams, ramp) == 80);
 static_assert(sizeof(DrawParams) == 96);
 
-// DrawSettings' matrix is in OpenGL's conventions (clip y up, z in [-w, w]). Vulkan's clip y
-// points down (row 0 of the framebuffer is y = -1) and its z runs over [0, w]: the Vulkan
-// renderer folds y -> -y and z -> (z + w) / 2 into the matrix, so both APIs put every particle
-// on the same pixel of an image stored top row first, at the same depth.
-enum class ClipConvention { opengl, vulkan };
+// DrawSettings' matrix is in OpenGL's default conventions (clip y up, z in [-w, w]). Both
+// renderers rasterise in Vulkan's: framebuffer row 0 at the top, depth z / w in [0, 1]. The
+// OpenGL renderer gets there with glClipControl(GL_UPPER_LEFT, GL_ZERO_TO_ONE), which flips y
+// itself; the Vulkan renderer folds y -> -y into the matrix. Both fold z -> (z + w) / 2 in. So
+// both APIs compute the same window coordinates with the same arithmetic and break the same
+// ties (a point edge exactly on a pixel centre, as on the paper's lattice) the same way, and the
+// image is stored top row first in both, as read_image returns it.
+enum class ClipConvention { opengl_upper_left, vulkan };
 DrawParams make_params(const DrawSettings& settings, ClipConvention convention);
 
 // Which of the program's storage buffers (kernels::StorageBuffer::name) feeds kFieldLocation,
