@@ -351,6 +351,35 @@ TEST_P(NeighborGrid, AutoPicksByParticleCountAndReportsIt) {
   }
 }
 
+// A load compiles the kernels its mode's passes use and no others: the paper's three for the
+// brute modes, the grid's rebuild besides (the keys pass only when deterministic), each from the
+// embedded SPIR-V byte for byte.
+TEST_P(NeighborGrid, ALoadCompilesExactlyItsModesKernels) {
+  SPH_BACKEND_OR_SKIP(backend);
+  struct Expect {
+    const char* mode;
+    bool deterministic;
+    std::size_t kernels;
+  };
+  for (const Expect& e : {Expect{"brute", false, kernels::kKernelCount}, Expect{"brute_tiled", false, kernels::kKernelCount},
+                          Expect{"grid", false, kernels::kAllKernelCount - 1}, Expect{"grid", true, kernels::kAllKernelCount}}) {
+    // 1444 cells: a two-level prefix sum, so grid_scan_add runs too.
+    const Scene s = scene("dam_break", Preset::physical, 3000, {{"neighbor", e.mode}, {"deterministic", e.deterministic}});
+    backend->load(s.config, s.initial);
+    const kernels::Program program(s.config, backend->device());
+    const std::vector<kernels::Kernel> used = program.kernels();
+    EXPECT_EQ(used.size(), e.kernels) << e.mode;
+    const auto digests = backend->module_digests();
+    ASSERT_EQ(digests.size(), used.size()) << e.mode;
+    for (kernels::Kernel k : used) {
+      const auto words = kernels::spirv(k);
+      const ModuleDigest expected{std::string(kernels::name(k)), fnv1a64(words.data(), words.size_bytes()),
+                                  words.size_bytes()};
+      EXPECT_NE(std::find(digests.begin(), digests.end(), expected), digests.end()) << e.mode << " " << kernels::name(k);
+    }
+  }
+}
+
 std::string backend_name(const ::testing::TestParamInfo<std::string>& info) { return info.param; }
 INSTANTIATE_TEST_SUITE_P(ApiBackends, NeighborGrid, ::testing::ValuesIn(api_backends()), backend_name);
 
