@@ -1,6 +1,9 @@
 // OpenGLBackend's drawing: frame mode (one step + one draw per frame, timed like step()), a draw
 // of the current state, the frame read back, and the viewer's window frames. The particles are
 // read by the vertex stage straight from the storage buffers the kernels write.
+#include <cstring>
+#include <vector>
+
 #include "backend_opengl/gl_error.hpp"
 #include "backend_opengl/opengl_backend.hpp"
 #include "core/error.hpp"
@@ -78,6 +81,25 @@ void OpenGLBackend::draw_to_window(int steps, const DrawSettings& settings, std:
   issue_draw();
   renderer_->blit_to_default_framebuffer();
   gl::check("a viewer frame (glDispatchCompute/glDrawArrays/glBlitNamedFramebuffer)");
+}
+
+Image OpenGLBackend::window_image_for_test(std::uint32_t width, std::uint32_t height) {
+  context_->make_current();
+  Image image;
+  image.width = width;
+  image.height = height;
+  const std::size_t row = std::size_t{width} * 4;
+  std::vector<std::uint8_t> bottom_up(row * height);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+  glReadBuffer(GL_BACK);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, static_cast<GLsizei>(width), static_cast<GLsizei>(height), GL_RGBA, GL_UNSIGNED_BYTE,
+               bottom_up.data());
+  gl::check("glReadPixels (the window's back buffer)");
+  image.rgba.resize(bottom_up.size());
+  for (std::uint32_t y = 0; y < height; ++y)  // a window's rows start at its bottom
+    std::memcpy(image.rgba.data() + row * y, bottom_up.data() + row * (height - 1 - y), row);
+  return image;
 }
 
 }  // namespace sph

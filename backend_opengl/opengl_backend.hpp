@@ -45,6 +45,9 @@ class OpenGLBackend final : public Backend {
   // The viewer (in a gl::GlfwContext): `steps` steps, then one draw into an offscreen target of
   // the given size, blitted to the context's default framebuffer. The caller swaps buffers.
   void draw_to_window(int steps, const DrawSettings& draw, std::uint32_t width, std::uint32_t height);
+  // Test-only: the window's back buffer after draw_to_window (before the swap), RGBA, rows top to
+  // bottom, so a test can check what the viewer shows.
+  Image window_image_for_test(std::uint32_t width, std::uint32_t height);
 
   gl::Context& context() { return *context_; }
   const gl::Features& features() const { return features_; }

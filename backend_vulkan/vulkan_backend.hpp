@@ -72,6 +72,11 @@ class VulkanBackend final : public Backend {
   // pipelined (two in flight); DrawSettings' size is ignored: the window's is used.
   PresentTiming present(int steps, const DrawSettings& draw);
   std::string present_mode() const;  // "IMMEDIATE", "MAILBOX", "FIFO" (empty before present)
+  // Test-only: the next present() also copies the swapchain image it presents (after the blit,
+  // before presentation) to the host; presented_image_for_test() returns it as RGBA, rows top
+  // to bottom, once that frame has finished. Needs a surface that allows TRANSFER_SRC.
+  void capture_next_present_for_test();
+  Image presented_image_for_test();
 
   // Whether batches are timed by GPU timestamps (the queue's timestampValidBits is non-zero).
   bool has_timestamps() const { return timestamp_valid_bits_ != 0; }

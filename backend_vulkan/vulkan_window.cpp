@@ -5,6 +5,7 @@
 // read_image and the PNG frames hold).
 #include <algorithm>
 #include <chrono>
+#include <cstring>
 
 #include "backend_vulkan/check.hpp"
 #include "backend_vulkan/vulkan_window.hpp"
@@ -69,6 +70,37 @@ bool VulkanBackend::can_present(VkPhysicalDevice device, std::uint32_t family) c
   check(vkGetPhysicalDeviceSurfaceSupportKHR(device, family, window_->surface.surface, &supported),
         "vkGetPhysicalDeviceSurfaceSupportKHR");
   return supported == VK_TRUE;
+}
+
+void VulkanBackend::capture_next_present_for_test() {
+  if (!window_) throw Error("vulkan backend: capture needs a backend made with a WindowSurface");
+  window_->capture_requested = true;
+}
+
+Image VulkanBackend::presented_image_for_test() {
+  if (!window_ || window_->captured_fence == VK_NULL_HANDLE) {
+    if (window_ && window_->swapchain && !window_->can_capture)
+      throw Unsupported("this surface's images cannot be copied (no TRANSFER_SRC usage)");
+    throw Error("vulkan backend: no presented frame was captured");
+  }
+  Window& w = *window_;
+  VkFence fence = w.captured_fence;
+  check(vkWaitForFences(device_.get(), 1, &fence, VK_TRUE, kFrameTimeoutNs), "vkWaitForFences",
+        "waiting for the captured frame");
+  if (!w.capture.coherent) {
+    VkMappedMemoryRange range{VK_STRUCTURE_TYPE_MAPPED_MEMORY_RANGE, nullptr, w.capture.memory.get(), 0, VK_WHOLE_SIZE};
+    check(vkInvalidateMappedMemoryRanges(device_.get(), 1, &range), "vkInvalidateMappedMemoryRanges", "the capture");
+  }
+  Image image;
+  image.width = w.captured_extent.width;
+  image.height = w.captured_extent.height;
+  image.rgba.resize(std::size_t{image.width} * image.height * 4);
+  std::memcpy(image.rgba.data(), w.capture.mapped, image.rgba.size());
+  const bool bgra = w.format == VK_FORMAT_B8G8R8A8_UNORM || w.format == VK_FORMAT_B8G8R8A8_SRGB;
+  if (bgra)
+    for (std::size_t p = 0; p < image.rgba.size(); p += 4) std::swap(image.rgba[p], image.rgba[p + 2]);
+  w.captured_fence = VK_NULL_HANDLE;
+  return image;
 }
 
 std::string VulkanBackend::present_mode() const {
@@ -195,7 +227,9 @@ PresentTiming VulkanBackend::present(int steps, const DrawSettings& settings) {
     info.imageColorSpace = VK_COLOR_SPACE_SRGB_NONLINEAR_KHR;
     info.imageExtent = extent;
     info.imageArrayLayers = 1;
-    info.imageUsage = VK_IMAGE_USAGE_TRANSFER_DST_BIT;
+    // TRANSFER_SRC only so that a test can read what was presented (never used otherwise).
+    w.can_capture = (caps.supportedUsageFlags & VK_IMAGE_USAGE_TRANSFER_SRC_BIT) != 0;
+    info.imageUsage = VK_IMAGE_USAGE_TRANSFER_DST_BIT | (w.can_capture ? VK_IMAGE_USAGE_TRANSFER_SRC_BIT : 0);
     info.imageSharingMode = VK_SHARING_MODE_EXCLUSIVE;
     info.preTransform = caps.currentTransform;
     info.compositeAlpha = alpha;
@@ -261,9 +295,38 @@ PresentTiming VulkanBackend::present(int steps, const DrawSettings& settings) {
   blit.dstOffsets[1] = blit.srcOffsets[1];
   vkCmdBlitImage(cb, w.target.color.image.get(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, image,
                  VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &blit, VK_FILTER_NEAREST);
-  const VkImageMemoryBarrier to_present = image_barrier(image, VK_ACCESS_TRANSFER_WRITE_BIT, 0,
-                                                        VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
-                                                        VK_IMAGE_LAYOUT_PRESENT_SRC_KHR);
+  VkImageLayout layout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+  const bool capture = w.capture_requested && w.can_capture;
+  if (capture) {
+    const VkDeviceSize bytes = VkDeviceSize{w.extent.width} * w.extent.height * 4;
+    if (w.capture.size < bytes)
+      w.capture = create_host_buffer(dev, memory_, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true, "presented image");
+    const VkImageMemoryBarrier to_source =
+        image_barrier(image, VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_TRANSFER_READ_BIT,
+                      VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
+    vkCmdPipelineBarrier(cb, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, nullptr, 0, nullptr,
+                         1, &to_source);
+    VkBufferImageCopy region{};
+    region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    region.imageExtent = {w.extent.width, w.extent.height, 1};
+    vkCmdCopyImageToBuffer(cb, image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, w.capture.buffer.get(), 1, &region);
+    VkBufferMemoryBarrier to_host{};
+    to_host.sType = VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER;
+    to_host.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+    to_host.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+    to_host.srcQueueFamilyIndex = to_host.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    to_host.buffer = w.capture.buffer.get();
+    to_host.size = VK_WHOLE_SIZE;
+    vkCmdPipelineBarrier(cb, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 0, nullptr, 1, &to_host, 0,
+                         nullptr);
+    layout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+    w.captured_extent = w.extent;
+    w.captured_fence = slot.done.get();
+    w.capture_requested = false;
+  }
+  const VkImageMemoryBarrier to_present =
+      image_barrier(image, capture ? VK_ACCESS_TRANSFER_READ_BIT : VK_ACCESS_TRANSFER_WRITE_BIT, 0, layout,
+                    VK_IMAGE_LAYOUT_PRESENT_SRC_KHR);
   vkCmdPipelineBarrier(cb, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, 0, 0, nullptr, 0,
                        nullptr, 1, &to_present);
   check(vkEndCommandBuffer(cb), "vkEndCommandBuffer", "a viewer frame");

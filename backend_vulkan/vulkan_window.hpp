@@ -46,6 +46,12 @@ struct VulkanBackend::Window {
   };
   std::array<Slot, kFramesInFlight> slots;
   std::size_t next = 0;
+  // capture_next_present_for_test
+  bool capture_requested = false;
+  bool can_capture = false;  // the surface allows TRANSFER_SRC
+  HostBuffer capture;
+  VkExtent2D captured_extent{0, 0};
+  VkFence captured_fence = VK_NULL_HANDLE;  // the frame that copied it
 };
 
 }  // namespace sph::vulkan

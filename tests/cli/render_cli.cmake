@@ -72,6 +72,9 @@ if(SPH_XVFB_RUN)
     --expect "colour +speed over \\[0, [0-9.]+\\]" --expect "viewer +60 frames, 120 steps"
     -- ${SPH_XVFB_RUN} -a ${sph_exe} view --backend vulkan --validate --scene dam_break_3d --preset physical
        --particles 400 --frames 60 --steps-per-frame 2 --color speed --round --size 400x300)
+  # What the window shows is the expected frame (the swapchain image / the back buffer read back).
+  sph_cli_test(view_window_pixels_under_xvfb 0 "\\[  PASSED  \\] 2 tests"
+    -- ${SPH_XVFB_RUN} -a $<TARGET_FILE:sph-tests> --gtest_filter=RenderWindowTest.*)
   sph_cli_test(view_opengl_paused_draws_without_stepping 0 "viewer +60 frames, 0 steps"
     -- ${SPH_XVFB_RUN} -a ${sph_exe} view --backend opengl --validate --particles 300 --frames 60 --paused)
 else()
