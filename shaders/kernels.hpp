@@ -179,10 +179,13 @@ class Program {
 // grid is faster from N ~ 128-256 on both APIs (below that both take under 2 ms a step and the
 // order flips with the machine's load); at 500 it is 4.6x faster.
 inline constexpr std::int64_t kSoftwareGridCrossover = 256;
-// Hardware GPUs: a PLACEHOLDER until the lead measures the crossover on the H100 with the
-// sph-bench command in shaders/README.md (paper preset 2D, brute_tiled and grid at N = 5000 to
-// 60000); set it to the smallest N from which grid is faster there.
-inline constexpr std::int64_t kHardwareGridCrossover = 20000;
+// Hardware GPUs: an ESTIMATE, not a measurement, until the lead measures the crossover on the
+// H100 with the crossover command in shaders/README.md (paper preset 2D, brute_tiled against
+// grid at N = 250 to 20000); set it to the smallest N from which grid is faster there. The
+// estimate: at N = 4096 brute_tiled has a quarter of a warp per H100 scheduler, and each thread
+// runs 2 x 4096 pair tests of ~8 instructions (~0.04 ms a step at an instruction a cycle), about
+// what the grid's ten short passes cost at a few microseconds each.
+inline constexpr std::int64_t kHardwareGridCrossover = 4096;
 
 // The neighbour mode `automatic` resolves to on this device for this configuration.
 NeighborMode resolve_neighbor_mode(const SimParams& p, const DeviceInfo& device);

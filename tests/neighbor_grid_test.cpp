@@ -215,9 +215,11 @@ TEST_P(NeighborGrid, ModesAgreeWithEachOtherAfterTenSteps) {
   SPH_BACKEND_OR_SKIP(backend);
   for (const char* scene_name : {"dam_break", "dam_break_3d"}) {
     std::vector<ParticleState> states;
+    // Walls that clamp: what is compared is the neighbour search, with the preset's own physics
+    // otherwise (mirror walls add image sums whose order differs between the brute loops).
     Scene s = scene(scene_name, Preset::physical, 1200);
     for (const char* mode : {"brute", "brute_tiled", "grid"}) {
-      s = scene(scene_name, Preset::physical, 1200, {{"neighbor", mode}});
+      s = scene(scene_name, Preset::physical, 1200, {{"neighbor", mode}, {"wall_model", "clamp_all"}});
       backend->load(s.config, s.initial);
       backend->step(10);
       states.push_back(backend->read_state());
@@ -243,7 +245,9 @@ TEST_P(NeighborGrid, GridFollowsTheReferenceThroughDamBreaks) {
   };
   for (const Run& r : {Run{"dam_break", Preset::physical, 1000, 100}, Run{"dam_break_3d", Preset::physical, 1000, 100},
                        Run{"dam_break", Preset::paper, 2000, 40}}) {
-    const Scene s = scene(r.scene, r.preset, r.n, {{"neighbor", "grid"}});
+    Overrides o = {{"neighbor", "grid"}};
+    if (r.preset == Preset::physical) o["wall_model"] = "clamp_all";  // as in ModesAgree...
+    const Scene s = scene(r.scene, r.preset, r.n, o);
     ReferenceSolver ref(s.config, s.initial);
     backend->load(s.config, s.initial);
     EXPECT_EQ(backend->active_neighbor_mode(), NeighborMode::grid);
