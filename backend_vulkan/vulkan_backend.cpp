@@ -170,7 +170,7 @@ struct VulkanBackend::Loaded {
   std::vector<ModuleDigest> digests;
   std::vector<Pipeline> pipelines;
   std::vector<PassCommands> passes;
-  double pairs_per_step = 0.0;  // neighbour candidates evaluated per step (brute force: N per thread)
+  double pairs_per_step = 0.0;  // neighbour candidates evaluated per step (kernels::Pass::candidates)
   QueryPool timestamps;
   CommandBuffer timing_begin, timing_end;
   CommandBuffer readback_commands;
@@ -512,7 +512,8 @@ void VulkanBackend::load(const SimConfig& config, const ParticleState& initial) 
       pc.pipeline = pipeline;
       pc.groups = kernels::dispatch_size(pass.invocations, pass.workgroup_size, info_.limits);
       pc.src_stage = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
-      L->pairs_per_step += static_cast<double>(pass.invocations) * static_cast<double>(p.particles);
+      L->pairs_per_step += static_cast<double>(pass.invocations) *
+                           static_cast<double>(pass.candidates ? pass.candidates : static_cast<std::uint64_t>(p.particles));
     }
     const VkAccessFlags src_access = pass.kind == kernels::PassKind::fill_zero ? VK_ACCESS_TRANSFER_WRITE_BIT
                                                                                : VK_ACCESS_SHADER_WRITE_BIT;

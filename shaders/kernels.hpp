@@ -128,6 +128,9 @@ struct Pass {
   std::vector<SpecConstant> spec;           // dispatch: every constant, work-group size included
   std::vector<std::uint32_t> writes;        // bindings written: the barrier after the pass covers them
   std::uint32_t fill_binding = 0;           // fill_zero: which buffer
+  // dispatch: neighbour candidates one invocation evaluates (a pessimistic count), for a
+  // backend's estimate of a step's duration before it has timed one; 0 means all N (the brute loops).
+  std::uint64_t candidates = 0;
 };
 
 struct DispatchSize {

@@ -251,25 +251,36 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
 
   passes_.clear();
   if (grid) {
+    // The grid's per-invocation work, pessimistically: the 3^dim cells around a particle, each
+    // holding four times the average per cell (or 8); the sort's passes touch one element each.
+    const std::uint64_t cells = params_.grid_dims[3];
+    const std::uint64_t per_cell = std::max<std::uint64_t>(8, (4 * n + cells - 1) / cells);
+    const std::uint64_t candidates = (p.dimension == 3 ? 27 : 9) * per_cell;
+    auto with_candidates = [](Pass pass, std::uint64_t c) {
+      pass.candidates = c;
+      return pass;
+    };
     // Rebuild the grid from this step's positions (in the last step's sorted order).
     Pass clear;
     clear.kind = PassKind::fill_zero;
     clear.fill_binding = kBindCellScan;
     clear.writes = {kBindCellScan};
     passes_.push_back(clear);
-    passes_.push_back(dispatch(Kernel::grid_count, {kBindCellRank, kBindCellScan}));
+    passes_.push_back(with_candidates(dispatch(Kernel::grid_count, {kBindCellRank, kBindCellScan}), 1));
     for (std::size_t l = 0; l < levels.size(); ++l) {
       const std::uint32_t sums = l + 1 < levels.size() ? levels[l + 1].offset : kScanNoSums;
-      passes_.push_back(scan_pass(Kernel::grid_scan, (levels[l].count + 1) / 2, levels[l], sums));
+      passes_.push_back(with_candidates(scan_pass(Kernel::grid_scan, (levels[l].count + 1) / 2, levels[l], sums), 1));
     }
     for (std::size_t l = levels.size() - 1; l-- > 0;)
       if (levels[l].count > scan_block)
-        passes_.push_back(scan_pass(Kernel::grid_scan_add, levels[l].count - scan_block, levels[l], levels[l + 1].offset));
-    if (p.deterministic) passes_.push_back(dispatch(Kernel::grid_scatter_keys, {kBindSortedKey}));
-    passes_.push_back(dispatch(Kernel::grid_scatter, {kBindSortedPosition, kBindSortedVelocity, kBindSortedId}));
-    passes_.push_back(dispatch(Kernel::density_pressure, {kBindDensity, kBindPressure}));
-    passes_.push_back(dispatch(Kernel::force, {kBindForce}));
-    passes_.push_back(dispatch(Kernel::integrate, {kBindPosition, kBindVelocity, kBindParticleId}));
+        passes_.push_back(with_candidates(
+            scan_pass(Kernel::grid_scan_add, levels[l].count - scan_block, levels[l], levels[l + 1].offset), 1));
+    if (p.deterministic) passes_.push_back(with_candidates(dispatch(Kernel::grid_scatter_keys, {kBindSortedKey}), 1));
+    passes_.push_back(with_candidates(
+        dispatch(Kernel::grid_scatter, {kBindSortedPosition, kBindSortedVelocity, kBindSortedId}), per_cell));
+    passes_.push_back(with_candidates(dispatch(Kernel::density_pressure, {kBindDensity, kBindPressure}), candidates));
+    passes_.push_back(with_candidates(dispatch(Kernel::force, {kBindForce}), candidates));
+    passes_.push_back(with_candidates(dispatch(Kernel::integrate, {kBindPosition, kBindVelocity, kBindParticleId}), 1));
   } else {
     passes_ = {dispatch(Kernel::density_pressure, {kBindDensity, kBindPressure}),
                dispatch(Kernel::force, {kBindForce}),
