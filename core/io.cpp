@@ -113,6 +113,8 @@ nlohmann::json to_json(const SimParams& p) {
           {"wall_damping", p.wall_damping},
           {"clamp_pressure", p.clamp_pressure},
           {"kernels", to_string(p.kernels)},
+          {"pressure_form", to_string(p.pressure_form)},
+          {"pressure_kernel", to_string(p.pressure_kernel)},
           {"neighbor", to_string(p.neighbor_mode)},
           {"workgroup_size", p.workgroup_size},
           {"deterministic", p.deterministic}};

@@ -6,6 +6,7 @@
 
 #include "core/cell_list.hpp"
 #include "core/format.hpp"
+#include "core/mirror_walls.hpp"
 
 namespace sph {
 
@@ -55,6 +56,26 @@ std::vector<double> density_at_positions(const SimConfig& c, const ParticleState
     const double w = h2 - r2;
     rho[i] += c->mass * k.poly6 * w * w * w;
   });
+  if (is_mirror(c->wall_model)) {
+    // The mirror walls' images belong to the configuration's density sum too.
+    CellList grid(c->box, c->dimension, c->h);
+    const auto pos = sanitized_positions(s);
+    grid.build(pos);
+    const auto n = static_cast<std::int64_t>(pos.size());
+#pragma omp parallel for schedule(static)
+    for (std::int64_t ii = 0; ii < n; ++ii) {
+      const auto i = static_cast<std::size_t>(ii);
+      const MirrorWalls walls = mirror_walls(c.params(), pos[i]);
+      if (walls.count == 0) continue;
+      grid.for_each_candidate(pos[i], [&](std::size_t j) {
+        for_each_mirror_image(walls, pos[j], [&](const glm::dvec3& x, const glm::dvec3&, const glm::dvec3&) {
+          const glm::dvec3 d = pos[i] - x;
+          const double r2 = glm::dot(d, d);
+          if (r2 < h2) rho[i] += c->mass * k.poly6 * (h2 - r2) * (h2 - r2) * (h2 - r2);
+        });
+      });
+    }
+  }
   return rho;
 }
 

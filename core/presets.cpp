@@ -62,6 +62,11 @@ std::optional<glm::dvec3> gravity_override(const Overrides& o, int dimension) {
 
 }  // namespace
 
+WallModel wall_model_for(Preset preset, const Overrides& o) {
+  if (auto v = name(o, "wall_model")) return parse_wall_model(*v);
+  return preset == Preset::paper ? WallModel::paper_one_wall : WallModel::mirror_no_slip;
+}
+
 double cfl_time_step(const SimParams& p, double v_max, double cfl) {
   const double c = std::sqrt(p.stiffness);
   double dt = std::numeric_limits<double>::infinity();
@@ -102,26 +107,31 @@ SimParams make_params(Preset preset, const PresetInputs& in, const Overrides& o,
     // the bulk (more at the free surface, where rho is lower). With dt = 1e-4 the run blows up
     // at N = 60000 within 50 steps; dt ~ dx^2 keeps the paper's margin (tests/core_scenes_test).
     p.dt = 1e-4 * std::min(1.0, (dx / 0.01) * (dx / 0.01));
-    p.wall_model = WallModel::paper_one_wall;
     p.wall_damping = 0.3;
     p.clamp_pressure = true;
     p.kernels = KernelNormalization::mueller_3d;
   } else {
     p.rest_density = 1000.0;
     p.gravity = {0.0, -9.81, 0.0};
-    p.wall_model = WallModel::clamp_all;
+    // Mirror walls, the symmetric pressure force and the Wendland gradient: a resting column
+    // then carries rho0 g (H - y) within the validation goal (core/studies/README.md); with the
+    // paper's form, spiky gradient and clamped walls it carried about 2.5 times that.
     p.wall_damping = 0.0;
     p.clamp_pressure = true;
     p.kernels = KernelNormalization::dimension;
+    p.pressure_form = PressureForm::symmetric;
+    p.pressure_kernel = PressureKernel::wendland;
   }
 
   // Overrides of the base values.
   if (auto v = number(o, "rest_density")) p.rest_density = *v;
   if (auto g = gravity_override(o, in.dimension)) p.gravity = *g;
-  if (auto v = name(o, "wall_model")) p.wall_model = parse_wall_model(*v);
+  p.wall_model = wall_model_for(preset, o);
   if (auto v = number(o, "wall_damping")) p.wall_damping = *v;
   if (auto v = boolean(o, "clamp_pressure")) p.clamp_pressure = *v;
   if (auto v = name(o, "kernels")) p.kernels = parse_kernel_normalization(*v);
+  if (auto v = name(o, "pressure_form")) p.pressure_form = parse_pressure_form(*v);
+  if (auto v = name(o, "pressure_kernel")) p.pressure_kernel = parse_pressure_kernel(*v);
   if (auto v = name(o, "neighbor")) p.neighbor_mode = parse_neighbor_mode(*v);
   if (auto v = number(o, "workgroup_size")) {
     if (*v < 0 || *v != std::floor(*v) || *v > 65536)

@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "core/error.hpp"
+#include "core/mirror_walls.hpp"
 
 namespace sph {
 
@@ -52,14 +53,19 @@ void ReferenceSolver::density_pressure() {
   for (std::int64_t ii = 0; ii < n; ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     const glm::dvec3 xi = state_.position[i];
+    const MirrorWalls walls = mirror_walls(p, xi);
     double rho = 0.0;
-    for_each_candidate(i, [&](std::size_t j) {
-      const glm::dvec3 d = xi - state_.position[j];
+    auto add = [&](const glm::dvec3& xj) {
+      const glm::dvec3 d = xi - xj;
       const double r2 = glm::dot(d, d);
       if (r2 < h2) {
         const double w = h2 - r2;
         rho += p.mass * k_.poly6 * w * w * w;
       }
+    };
+    for_each_candidate(i, [&](std::size_t j) {
+      add(state_.position[j]);
+      if (walls.count > 0) for_each_mirror_image(walls, state_.position[j], [&](const glm::dvec3& x, const glm::dvec3&, const glm::dvec3&) { add(x); });
     });
     double pressure = p.stiffness * (rho - p.rest_density);
     if (p.clamp_pressure) pressure = std::max(pressure, 0.0);
@@ -78,23 +84,44 @@ const std::vector<glm::dvec3>& ReferenceSolver::forces() {
     const glm::dvec3 xi = state_.position[i];
     const glm::dvec3 vi = state_.velocity[i];
     const double pi = state_.pressure[i];
+    const double rho_i = state_.density[i];
     // Without viscosity the neighbours' velocities are never read, as in the GPU kernels
     // (HAS_VISCOSITY): a non-finite velocity then moves only its own particle.
     const bool viscous = p.viscosity != 0.0;
+    const MirrorWalls walls = mirror_walls(p, xi);
     glm::dvec3 f_pressure(0.0), f_viscosity(0.0);
+    // One pair in range with d = x_i - x_j; `normal` is the direction to take when r = 0 (zero:
+    // none, the pair's pressure force is then zero).
+    auto add = [&](const glm::dvec3& d, double r2, std::size_t j, const glm::dvec3& vj, const glm::dvec3& normal) {
+      const double r = std::sqrt(r2);
+      const double rho_j = state_.density[j];
+      const double pj = state_.pressure[j];
+      const double coef = p.pressure_form == PressureForm::paper_mean
+                              ? p.mass * (pi + pj) / (2.0 * rho_j)
+                              : rho_i * p.mass * (pi / (rho_i * rho_i) + pj / (rho_j * rho_j));
+      const double grad = p.pressure_kernel == PressureKernel::spiky
+                              ? k_.spiky_grad * (p.h - r) * (p.h - r)
+                              : k_.wendland_grad * (r / p.h) * std::pow(1.0 - r / p.h, 3);
+      if (r > 0.0) {
+        f_pressure += (coef * grad / r) * d;
+      } else if (normal != glm::dvec3(0.0)) {
+        f_pressure += (coef * grad) * glm::normalize(normal);
+      }
+      if (viscous) f_viscosity += (p.mass / rho_j * k_.visc_lap * (p.h - r)) * (vj - vi);
+    };
+    const bool no_slip = p.wall_model == WallModel::mirror_no_slip;
     for_each_candidate(i, [&](std::size_t j) {
+      if (walls.count > 0)
+        for_each_mirror_image(walls, state_.position[j], [&](const glm::dvec3& x, const glm::dvec3& sign, const glm::dvec3& normal) {
+          const glm::dvec3 d = xi - x;
+          const double r2 = glm::dot(d, d);
+          if (r2 < h2) add(d, r2, j, no_slip ? -state_.velocity[j] : sign * state_.velocity[j], normal);
+        });
       if (j == i) return;
       const glm::dvec3 d = xi - state_.position[j];
       const double r2 = glm::dot(d, d);
-      if (r2 >= h2) return;
-      const double r = std::sqrt(r2);
-      const double rho_j = state_.density[j];
       // Coincident particles: the direction is undefined, the pair's pressure force is zero.
-      if (r > 0.0) {
-        const double q = p.h - r;
-        f_pressure += (p.mass * (pi + state_.pressure[j]) / (2.0 * rho_j) * k_.spiky_grad * q * q / r) * d;
-      }
-      if (viscous) f_viscosity += (p.mass / rho_j * k_.visc_lap * (p.h - r)) * (state_.velocity[j] - vi);
+      if (r2 < h2) add(d, r2, j, state_.velocity[j], glm::dvec3(0.0));
     });
     force_[i] = f_pressure + (viscous ? p.viscosity * f_viscosity : glm::dvec3(0.0)) + state_.density[i] * p.gravity;
   }

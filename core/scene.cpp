@@ -139,12 +139,14 @@ std::int64_t capacity(const SceneSpec& s, double dx) {
   return total;
 }
 
-double coordinate(const LatticeBlock& b, int axis, std::int64_t i, std::int64_t n, double dx) {
+// `inset` moves a block face that lies on a box wall half a spacing into the block (mirror
+// walls, see build_scene).
+double coordinate(const LatticeBlock& b, int axis, std::int64_t i, std::int64_t n, double dx, const Box* inset) {
   switch (b.anchor[axis]) {
     case Anchor::min:
-      return b.min[axis] + static_cast<double>(i) * dx;
+      return b.min[axis] + (inset && b.min[axis] <= inset->min[axis] ? 0.5 * dx : 0.0) + static_cast<double>(i) * dx;
     case Anchor::max:
-      return b.max[axis] - static_cast<double>(i) * dx;
+      return b.max[axis] - (inset && b.max[axis] >= inset->max[axis] ? 0.5 * dx : 0.0) - static_cast<double>(i) * dx;
     case Anchor::center:
       break;
   }
@@ -402,7 +404,9 @@ const std::vector<OverrideKey>& override_keys() {
       {"gravity", "a magnitude (downwards) or a vector"},
       {"dt", "time step (paper 1e-4; physical: from the CFL rule)"},
       {"cfl", "lambda in dt = lambda h / (c_s + v_max) (default 0.25)"},
-      {"wall_model", "paper_one_wall | clamp_all"},
+      {"wall_model", "paper_one_wall | clamp_all | mirror_free_slip | mirror_no_slip (physical default)"},
+      {"pressure_form", "paper_mean (paper) | symmetric (physical): the pressure force's discretisation"},
+      {"pressure_kernel", "spiky (paper) | wendland (physical): the kernel of the pressure gradient"},
       {"wall_damping", "normal-velocity restitution at walls (paper 0.3, physical 0)"},
       {"clamp_pressure", "true: p = max(p, 0)"},
       {"kernels", "mueller_3d | dimension"},
@@ -488,6 +492,12 @@ Scene build_scene(const SceneSpec& s, Preset preset, std::optional<std::int64_t>
     throw InvalidInput(cat("scene '", s.name, "' lists particles but gives neither 'spacing' nor an 'h' override"));
   }
 
+  // Under mirror walls a particle on a wall coincides with its own image (a degenerate state
+  // whose sideways forces cancel to rounding), and a particle stands for a cell dx wide: so a
+  // block face on a wall starts half a spacing inside, and the particles' cells tile the block.
+  // The paper's layouts (its one-wall rule) and clamped walls keep particles on the walls.
+  const bool inset_walls = is_mirror(wall_model_for(preset, overrides));
+  const Box* inset = inset_walls ? &s.box : nullptr;
   ParticleState st;
   st.dimension = s.dimension;
   st.resize(static_cast<std::size_t>(n));
@@ -500,8 +510,8 @@ Scene build_scene(const SceneSpec& s, Preset preset, std::optional<std::int64_t>
     for (std::int64_t iy = 0; iy < c.n[1] && remaining > 0; ++iy)
       for (std::int64_t iz = 0; iz < c.n[2] && remaining > 0; ++iz)
         for (std::int64_t ix = 0; ix < c.n[0] && remaining > 0; ++ix, --remaining, ++k) {
-          glm::dvec3 p(coordinate(b, 0, ix, c.n[0], dx), coordinate(b, 1, iy, c.n[1], dx), 0.0);
-          if (s.dimension == 3) p.z = coordinate(b, 2, iz, c.n[2], dx);
+          glm::dvec3 p(coordinate(b, 0, ix, c.n[0], dx, inset), coordinate(b, 1, iy, c.n[1], dx, inset), 0.0);
+          if (s.dimension == 3) p.z = coordinate(b, 2, iz, c.n[2], dx, inset);
           st.position[k] = p;
           st.velocity[k] = b.velocity;
         }

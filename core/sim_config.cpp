@@ -23,7 +23,14 @@ Enum parse_enum(std::string_view what, std::string_view text,
 }
 
 constexpr std::pair<std::string_view, WallModel> kWallModels[] = {
-    {"paper_one_wall", WallModel::paper_one_wall}, {"clamp_all", WallModel::clamp_all}};
+    {"paper_one_wall", WallModel::paper_one_wall},
+    {"clamp_all", WallModel::clamp_all},
+    {"mirror_free_slip", WallModel::mirror_free_slip},
+    {"mirror_no_slip", WallModel::mirror_no_slip}};
+constexpr std::pair<std::string_view, PressureForm> kPressureForms[] = {
+    {"paper_mean", PressureForm::paper_mean}, {"symmetric", PressureForm::symmetric}};
+constexpr std::pair<std::string_view, PressureKernel> kPressureKernels[] = {
+    {"spiky", PressureKernel::spiky}, {"wendland", PressureKernel::wendland}};
 constexpr std::pair<std::string_view, KernelNormalization> kNormalizations[] = {
     {"mueller_3d", KernelNormalization::mueller_3d}, {"dimension", KernelNormalization::dimension}};
 constexpr std::pair<std::string_view, NeighborMode> kNeighborModes[] = {
@@ -56,6 +63,10 @@ void require_non_negative(double v, std::string_view name) {
 std::string_view to_string(WallModel v) { return enum_name(v, kWallModels); }
 std::string_view to_string(KernelNormalization v) { return enum_name(v, kNormalizations); }
 std::string_view to_string(NeighborMode v) { return enum_name(v, kNeighborModes); }
+std::string_view to_string(PressureForm v) { return enum_name(v, kPressureForms); }
+std::string_view to_string(PressureKernel v) { return enum_name(v, kPressureKernels); }
+PressureForm parse_pressure_form(std::string_view s) { return parse_enum("pressure form", s, kPressureForms); }
+PressureKernel parse_pressure_kernel(std::string_view s) { return parse_enum("pressure kernel", s, kPressureKernels); }
 WallModel parse_wall_model(std::string_view s) { return parse_enum("wall model", s, kWallModels); }
 KernelNormalization parse_kernel_normalization(std::string_view s) {
   return parse_enum("kernel normalisation", s, kNormalizations);
@@ -97,6 +108,15 @@ SimConfig::SimConfig(const SimParams& p) : params_(p) {
     throw InvalidInput(cat("unknown wall model (value ", static_cast<std::uint32_t>(p.wall_model), ")"));
   if (to_string(p.kernels) == "?")
     throw InvalidInput(cat("unknown kernel normalisation (value ", static_cast<std::uint32_t>(p.kernels), ")"));
+  if (to_string(p.pressure_form) == "?")
+    throw InvalidInput(cat("unknown pressure form (value ", static_cast<std::uint32_t>(p.pressure_form), ")"));
+  if (to_string(p.pressure_kernel) == "?")
+    throw InvalidInput(cat("unknown pressure kernel (value ", static_cast<std::uint32_t>(p.pressure_kernel), ")"));
+  if (is_mirror(p.wall_model))
+    for (int a = 0; a < p.dimension; ++a)
+      if (p.box.max[a] - p.box.min[a] <= 2.0 * p.h)
+        throw InvalidInput(cat("mirror walls need the box wider than 2 h on every axis (axis ", "xyz"[a], ": ",
+                               p.box.max[a] - p.box.min[a], ", h = ", p.h, ")"));
   if (to_string(p.neighbor_mode) == "?")
     throw InvalidInput(cat("unknown neighbour mode (value ", static_cast<std::uint32_t>(p.neighbor_mode), ")"));
   if (p.wall_damping > 1.0)
@@ -108,14 +128,15 @@ KernelConstants kernel_constants(KernelNormalization norm, int dimension, double
   constexpr double pi = std::numbers::pi;
   if (norm == KernelNormalization::mueller_3d || dimension == 3) {
     return {315.0 / (64.0 * pi * std::pow(h, 9)), 45.0 / (pi * std::pow(h, 6)),
-            45.0 / (pi * std::pow(h, 6)), 15.0 / (2.0 * pi * std::pow(h, 3))};
+            45.0 / (pi * std::pow(h, 6)), 15.0 / (2.0 * pi * std::pow(h, 3)), 210.0 / (pi * std::pow(h, 4))};
   }
   // 2D: poly6 4/(pi h^8); spiky W 10/(pi h^5) so its gradient is 30/(pi h^5); viscosity
   // W 10/(3 pi h^2). The 2D Laplacian of that W is not proportional to (h - r), so the
   // viscosity Laplacian is the (h - r) kernel normalised directly: 40/(pi h^5) (h - r), whose
   // second moment is 2 * dim (a consistent SPH Laplacian), see tests/core_kernels_test.cpp.
+  // Wendland C2 in 2D: W = 7 / (pi h^2) (1 - q)^4 (1 + 4 q), dW/dr = -140 / (pi h^3) q (1 - q)^3.
   return {4.0 / (pi * std::pow(h, 8)), 30.0 / (pi * std::pow(h, 5)), 40.0 / (pi * std::pow(h, 5)),
-          10.0 / (3.0 * pi * std::pow(h, 2))};
+          10.0 / (3.0 * pi * std::pow(h, 2)), 140.0 / (pi * std::pow(h, 3))};
 }
 
 }  // namespace sph

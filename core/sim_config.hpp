@@ -16,6 +16,35 @@ enum class WallModel : std::uint32_t {
   paper_one_wall = 0,
   // Every wall every step: each coordinate clamped, that velocity component times -damping.
   clamp_all = 1,
+  // Mirror (ghost) particles: a particle within h of a wall sees every neighbour also reflected
+  // across that wall (and across both walls of a corner), carrying the neighbour's density and
+  // pressure. The density sum is complete at the wall and the images' pressure pushes the fluid
+  // off it. The images' velocity is the neighbour's with the normal component reversed
+  // (free slip) or all of it reversed (no slip: the wall at rest drags the fluid through the
+  // viscosity term). The clamp of clamp_all stays as the last resort (damping applies).
+  mirror_free_slip = 2,
+  mirror_no_slip = 3,
+};
+inline bool is_mirror(WallModel m) { return m == WallModel::mirror_free_slip || m == WallModel::mirror_no_slip; }
+
+// The pressure force's discretisation.
+enum class PressureForm : std::uint32_t {
+  // The paper's: F_i = -sum_j m (p_i + p_j) / (2 rho_j) grad W_ij. In the bulk it approximates
+  // only half of -grad p (sum_j (m / rho_j) grad W_ij ~ 0), so a resting column needs twice the
+  // physical pressure (core/README.md, "Known limits").
+  paper_mean = 0,
+  // The standard symmetric SPH form F_i = -rho_i sum_j m (p_i / rho_i^2 + p_j / rho_j^2) grad W_ij:
+  // exact for a linear pressure field on a symmetric neighbourhood and momentum-conserving.
+  symmetric = 1,
+};
+
+// The kernel whose gradient the pressure force uses.
+enum class PressureKernel : std::uint32_t {
+  spiky = 0,     // Mueller et al.'s spiky kernel: grad W = -C (h - r)^2 r_hat
+  // Wendland C2: grad W = -C q (1 - q)^3 r_hat with q = r / h. Its discrete first moment on an
+  // h = 2 dx lattice is 0.976 of the continuum's (spiky: 0.886, so pressure gradients came out
+  // 13 % short), and it does not pair particles up.
+  wendland = 1,
 };
 
 // Which normalisation the smoothing kernels carry.
@@ -34,6 +63,10 @@ enum class NeighborMode : std::uint32_t {
 std::string_view to_string(WallModel);
 std::string_view to_string(KernelNormalization);
 std::string_view to_string(NeighborMode);
+std::string_view to_string(PressureForm);
+std::string_view to_string(PressureKernel);
+PressureForm parse_pressure_form(std::string_view);
+PressureKernel parse_pressure_kernel(std::string_view);
 WallModel parse_wall_model(std::string_view);
 KernelNormalization parse_kernel_normalization(std::string_view);
 NeighborMode parse_neighbor_mode(std::string_view);
@@ -63,6 +96,8 @@ struct SimParams {
   double wall_damping = 0.0;  // restitution of the normal velocity at a wall
   bool clamp_pressure = true; // p = max(p, 0)
   KernelNormalization kernels = KernelNormalization::dimension;
+  PressureForm pressure_form = PressureForm::paper_mean;
+  PressureKernel pressure_kernel = PressureKernel::spiky;
   NeighborMode neighbor_mode = NeighborMode::brute;
   std::uint32_t workgroup_size = 128;
   bool deterministic = false;  // grid: stable order inside a cell (bitwise reproducible runs)
@@ -92,6 +127,10 @@ struct KernelConstants {
   // the kernel family's normalisation (in 3D visc_lap is exactly its Laplacian, 6 visc_w / h^3;
   // in 2D the Laplacian of this W is not of the form (h - r), see kernel_constants).
   double visc_w;
+  // Wendland C2's gradient: grad W(r) = -wendland_grad * q (1 - q)^3 * r_hat, q = r / h, the
+  // kernel W = sigma (1 - q)^4 (1 + 4 q) normalised in the scene's dimension (sigma = 7 / (pi h^2)
+  // in 2D, 21 / (2 pi h^3) in 3D; mueller_3d takes the 3D constant in 2D too, like its others).
+  double wendland_grad;
 };
 KernelConstants kernel_constants(KernelNormalization norm, int dimension, double h);
 inline KernelConstants kernel_constants(const SimParams& p) {

@@ -19,9 +19,19 @@ layout(constant_id = 8) const uint SCAN_OFFSET = 0;       // first element of th
 layout(constant_id = 9) const uint SCAN_COUNT = 1;        // elements in the level
 layout(constant_id = 10) const uint SCAN_SUMS = 0;        // first element of the next level (block totals)
 layout(constant_id = 11) const uint SCAN_BLOCK = 256;     // elements one work group scans
+// The pressure force (sph::PressureForm, sph::PressureKernel): the paper's mean form with the
+// spiky gradient, or the symmetric form and/or the Wendland C2 gradient (physical preset).
+layout(constant_id = 12) const uint PRESSURE_FORM = 0;    // 0 paper_mean, 1 symmetric
+layout(constant_id = 13) const uint PRESSURE_KERNEL = 0;  // 0 spiky, 1 wendland
 
 const uint WALL_PAPER_ONE_WALL = 0;
 const uint WALL_CLAMP_ALL = 1;
+const uint WALL_MIRROR_FREE_SLIP = 2;
+const uint WALL_MIRROR_NO_SLIP = 3;
+const uint PRESSURE_PAPER_MEAN = 0;
+const uint PRESSURE_SYMMETRIC = 1;
+const uint PRESSURE_SPIKY = 0;
+const uint PRESSURE_WENDLAND = 1;
 const uint NEIGHBOR_BRUTE = 0;
 const uint NEIGHBOR_BRUTE_TILED = 1;
 const uint NEIGHBOR_GRID = 2;
@@ -45,7 +55,7 @@ layout(std140, binding = 0) uniform Params {
   float poly6;        // W_poly6(r) = poly6 (h^2 - r^2)^3
   float spiky_grad;   // grad W_spiky(r) = -spiky_grad (h - r)^2 r_hat
   float visc_lap;     // lap W_visc(r) = visc_lap (h - r)
-  float pad0;
+  float wendland_grad; // grad W_wendland(r) = -wendland_grad q (1 - q)^3 r_hat, q = r / h
   uint n;             // particle count
   uint pad1;
   uint pad2;
@@ -109,4 +119,43 @@ CellSpan cells_around(uvec3 c) {
     s.hi[a] = min(c[a] + 1u, P.grid_dims[a] - 1u);
   }
   return s;
+}
+
+// ---- mirror walls (WALL_MODEL 2 and 3; sph::WallModel, core/mirror_walls.hpp) ------------------
+// A particle within h of a wall sees every neighbour also reflected across that wall (and across
+// both walls of a corner), with the neighbour's density and pressure; only neighbours within h of
+// the same wall have images in range, and they are among the cells around the particle anyway.
+bool mirror_model() { return WALL_MODEL == WALL_MIRROR_FREE_SLIP || WALL_MODEL == WALL_MIRROR_NO_SLIP; }
+
+struct MirrorWalls {
+  uint near;    // bit a: within h of a wall on axis a
+  vec3 wall;    // that wall's coordinate
+  vec3 inward;  // +1 at a min wall, -1 at a max wall
+};
+
+MirrorWalls mirror_walls(vec3 x) {
+  MirrorWalls m;
+  m.near = 0u;
+  m.wall = vec3(0.0);
+  m.inward = vec3(0.0);
+  if (!mirror_model()) return m;
+  for (uint a = 0; a < DIM; ++a) {
+    if (x[a] - P.box_min[a] < P.h) {
+      m.near |= 1u << a;
+      m.wall[a] = P.box_min[a];
+      m.inward[a] = 1.0;
+    } else if (P.box_max[a] - x[a] < P.h) {
+      m.near |= 1u << a;
+      m.wall[a] = P.box_max[a];
+      m.inward[a] = -1.0;
+    }
+  }
+  return m;
+}
+
+// The image of a neighbour at x over the walls of `mask` (a subset of m.near).
+vec3 mirror_image(vec3 x, uint mask, MirrorWalls m) {
+  for (uint a = 0; a < DIM; ++a)
+    if ((mask & (1u << a)) != 0u) x[a] = 2.0 * m.wall[a] - x[a];
+  return x;
 }

@@ -5,6 +5,7 @@
 // order, positions staged through shared memory a work group's worth at a time (n-body style).
 // grid: the particles of the 3 (2D) or 9 (3D) rows of cells around the particle's own, on the
 // cell-sorted copy of the positions; the results land in sorted order (the slots of this step).
+// Mirror walls add each neighbour's images for particles within h of a wall (common.glsl).
 #include "common.glsl"
 
 // Only one is used once DIM is specialised: 2D stages just x and y (8 bytes a particle).
@@ -29,6 +30,25 @@ float tile_r2(vec3 xi, uint k) {
   return dot(d, d);
 }
 
+// Mirror walls: the images of a neighbour at xj (only for particles near a wall).
+void add_images(vec3 xi, vec3 xj, MirrorWalls m, inout float sum) {
+  for (uint mask = 1u; mask < (1u << DIM); ++mask)
+    if ((mask & ~m.near) == 0u) add_pair(dist2(xi - mirror_image(xj, mask, m)), sum);
+}
+
+// A neighbour and its images; folds to add_pair alone without mirror walls.
+void add_neighbor(vec3 xi, vec3 xj, MirrorWalls m, inout float sum) {
+  add_pair(dist2(xi - xj), sum);
+  if (mirror_model() && m.near != 0u) add_images(xi, xj, m, sum);
+}
+
+vec3 tile_position(uint k) { return DIM == 2 ? vec3(tile_xy[k], 0.0) : tile_xyz[k].xyz; }
+
+void add_tile(vec3 xi, uint k, MirrorWalls m, inout float sum) {
+  add_pair(tile_r2(xi, k), sum);
+  if (mirror_model() && m.near != 0u) add_images(xi, tile_position(k), m, sum);
+}
+
 void main() {
   const uint i = global_index();
   const bool in_range = i < P.n;
@@ -36,6 +56,7 @@ void main() {
 
   if (NEIGHBOR_MODE == NEIGHBOR_BRUTE_TILED) {
     const vec3 xi = in_range ? position[i].xyz : vec3(0.0);
+    const MirrorWalls walls = mirror_walls(xi);
     const uint lane = gl_LocalInvocationID.x;
     const uint tile = gl_WorkGroupSize.x;
     // Every invocation of the group takes part in the loads and barriers, in_range or not.
@@ -52,30 +73,32 @@ void main() {
         // A full tile: a constant trip count, unrolled by four so that four independent
         // distance tests are in flight per lane (the sum itself stays in ascending j order).
         for (uint k = 0; k < tile; k += 4) {
-          add_pair(tile_r2(xi, k), sum);
-          add_pair(tile_r2(xi, k + 1), sum);
-          add_pair(tile_r2(xi, k + 2), sum);
-          add_pair(tile_r2(xi, k + 3), sum);
+          add_tile(xi, k, walls, sum);
+          add_tile(xi, k + 1, walls, sum);
+          add_tile(xi, k + 2, walls, sum);
+          add_tile(xi, k + 3, walls, sum);
         }
       } else {
         const uint count = min(tile, P.n - base);
-        for (uint k = 0; k < count; ++k) add_pair(tile_r2(xi, k), sum);
+        for (uint k = 0; k < count; ++k) add_tile(xi, k, walls, sum);
       }
       barrier();
     }
   } else if (NEIGHBOR_MODE == NEIGHBOR_GRID) {
     if (!in_range) return;
     const vec3 xi = sorted_position[i].xyz;
+    const MirrorWalls walls = mirror_walls(xi);
     const CellSpan s = cells_around(cell_coords(xi));
     for (uint z = s.lo.z; z <= s.hi.z; ++z)
       for (uint y = s.lo.y; y <= s.hi.y; ++y) {
         const uint row = (z * P.grid_dims.y + y) * P.grid_dims.x;
         const uint end = cell_scan[row + s.hi.x + 1u];
-        for (uint j = cell_scan[row + s.lo.x]; j < end; ++j) add_pair(dist2(xi - sorted_position[j].xyz), sum);
+        for (uint j = cell_scan[row + s.lo.x]; j < end; ++j) add_neighbor(xi, sorted_position[j].xyz, walls, sum);
       }
   } else {
     const vec3 xi = in_range ? position[i].xyz : vec3(0.0);
-    for (uint j = 0; j < P.n; ++j) add_pair(dist2(xi - position[j].xyz), sum);
+    const MirrorWalls walls = mirror_walls(xi);
+    for (uint j = 0; j < P.n; ++j) add_neighbor(xi, position[j].xyz, walls, sum);
   }
   if (!in_range) return;
   const float rho = P.mass * P.poly6 * sum;

@@ -1,8 +1,12 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
-// Pass 2: pressure (symmetric spiky gradient form), viscosity (Laplacian form) and gravity.
-// Coincident particles (r = 0) have no direction: their pair's pressure force is zero.
+// Pass 2: pressure, viscosity (Laplacian form) and gravity. The pressure force is the paper's
+// mean form -sum m (p_i + p_j) / (2 rho_j) grad W or the symmetric form
+// -rho_i sum m (p_i / rho_i^2 + p_j / rho_j^2) grad W (PRESSURE_FORM), with the spiky or the
+// Wendland C2 gradient (PRESSURE_KERNEL). Coincident particles (r = 0) have no direction: their
+// pair's pressure force is zero (a particle on a mirror wall is pushed off it by its own image
+// along the wall's normal instead). Mirror walls add every neighbour's images (common.glsl).
 // brute skips j == i as the paper does. brute_tiled and grid do not test it: the self pair adds
 // exactly nothing (r = 0 gives no pressure term, and v_i - v_i = 0 no viscous term), so the
 // sums are those of brute. Without viscosity no neighbour velocity is read (HAS_VISCOSITY).
@@ -19,24 +23,71 @@
 shared vec4 tile_a[gl_WorkGroupSize.x];
 shared vec4 tile_b[gl_WorkGroupSize.x];
 
-// One pair in range (r2 < h^2), d = x_i - x_j.
-void add_pair(vec3 d, float r2, vec3 vi, float pi, float pj, float rho_j, vec3 vj, inout vec3 fp, inout vec3 fv) {
+// One pair in range (r2 < h^2), d = x_i - x_j. `normal` is the direction of a pair at r = 0: a
+// particle on a mirror wall and its own image (zero elsewhere: no pressure force at r = 0).
+// The paper's form with the spiky gradient is the paper's expression exactly (bit for bit).
+void add_pair(vec3 d, float r2, vec3 vi, float pi, float rho_i, float pj, float rho_j, vec3 vj, vec3 normal,
+              inout vec3 fp, inout vec3 fv) {
   const float r = sqrt(r2);
   const float q = P.h - r;
-  if (r > 0.0) fp += (P.mass * (pi + pj) / (2.0 * rho_j) * P.spiky_grad * q * q / r) * d;
+  if (PRESSURE_FORM == PRESSURE_PAPER_MEAN && PRESSURE_KERNEL == PRESSURE_SPIKY) {
+    if (r > 0.0)
+      fp += (P.mass * (pi + pj) / (2.0 * rho_j) * P.spiky_grad * q * q / r) * d;
+    else if (mirror_model() && normal != vec3(0.0))
+      fp += (P.mass * (pi + pj) / (2.0 * rho_j) * P.spiky_grad * q * q) * normalize(normal);
+  } else {
+    const float coef = PRESSURE_FORM == PRESSURE_PAPER_MEAN
+                           ? P.mass * (pi + pj) / (2.0 * rho_j)
+                           : rho_i * P.mass * (pi / (rho_i * rho_i) + pj / (rho_j * rho_j));
+    const float s = r / P.h;
+    const float u = 1.0 - s;
+    const float grad = PRESSURE_KERNEL == PRESSURE_SPIKY ? P.spiky_grad * q * q : P.wendland_grad * s * u * u * u;
+    if (r > 0.0)
+      fp += (coef * grad / r) * d;
+    else if (mirror_model() && normal != vec3(0.0))
+      fp += (coef * grad) * normalize(normal);
+  }
   if (HAS_VISCOSITY) fv += (P.mass / rho_j * P.visc_lap * q) * (vj - vi);
 }
 
-void add_tile_pair(vec3 xi, vec3 vi, float pi, uint k, inout vec3 fp, inout vec3 fv) {
+// Mirror walls: the images of neighbour j (position xj, velocity vj) for a particle near a wall.
+// An image carries j's density and pressure; its velocity is j's with the mirrored components
+// reversed (free slip) or all of it reversed (no slip).
+void add_images(vec3 xi, vec3 vi, float pi, float rho_i, vec3 xj, vec3 vj, float pj, float rho_j, MirrorWalls m,
+                inout vec3 fp, inout vec3 fv) {
+  for (uint mask = 1u; mask < (1u << DIM); ++mask) {
+    if ((mask & ~m.near) != 0u) continue;
+    vec3 sign = vec3(1.0);
+    vec3 normal = vec3(0.0);
+    for (uint a = 0; a < DIM; ++a)
+      if ((mask & (1u << a)) != 0u) {
+        sign[a] = -1.0;
+        normal[a] = m.inward[a];
+      }
+    const vec3 d = xi - mirror_image(xj, mask, m);
+    const float r2 = dist2(d);
+    [[dont_flatten]] if (r2 < P.h2)
+      add_pair(d, r2, vi, pi, rho_i, pj, rho_j, WALL_MODEL == WALL_MIRROR_NO_SLIP ? -vj : sign * vj, normal, fp, fv);
+  }
+}
+
+void add_tile_pair(vec3 xi, vec3 vi, float pi, float rho_i, MirrorWalls m, uint k, inout vec3 fp, inout vec3 fv) {
   const vec4 a = tile_a[k];
   const vec3 d = DIM == 2 ? vec3(xi.xy - a.xy, 0.0) : xi - a.xyz;
   const float r2 = dist2(d);
   [[dont_flatten]] if (r2 < P.h2) {
     const vec4 b = tile_b[k];
     if (DIM == 2)
-      add_pair(d, r2, vi, pi, b.x, b.y, vec3(a.zw, 0.0), fp, fv);
+      add_pair(d, r2, vi, pi, rho_i, b.x, b.y, vec3(a.zw, 0.0), vec3(0.0), fp, fv);
     else
-      add_pair(d, r2, vi, pi, a.w, b.w, b.xyz, fp, fv);
+      add_pair(d, r2, vi, pi, rho_i, a.w, b.w, b.xyz, vec3(0.0), fp, fv);
+  }
+  if (mirror_model() && m.near != 0u) {
+    const vec4 b = tile_b[k];
+    if (DIM == 2)
+      add_images(xi, vi, pi, rho_i, vec3(a.xy, 0.0), vec3(a.zw, 0.0), b.x, b.y, m, fp, fv);
+    else
+      add_images(xi, vi, pi, rho_i, a.xyz, b.xyz, a.w, b.w, m, fp, fv);
   }
 }
 
@@ -45,12 +96,14 @@ void main() {
   const bool in_range = i < P.n;
   vec3 fp = vec3(0.0);
   vec3 fv = vec3(0.0);
-  float rho_i = 0.0;
+  float gravity_rho = 0.0;
 
   if (NEIGHBOR_MODE == NEIGHBOR_BRUTE_TILED) {
     const vec3 xi = in_range ? position[i].xyz : vec3(0.0);
     const vec3 vi = in_range && HAS_VISCOSITY ? velocity[i].xyz : vec3(0.0);
     const float pi = in_range ? pressure[i] : 0.0;
+    const float rho_i = in_range ? density[i] : 1.0;
+    const MirrorWalls walls = mirror_walls(xi);
     const uint lane = gl_LocalInvocationID.x;
     const uint tile = gl_WorkGroupSize.x;
     for (uint base = 0; base < P.n; base += tile) {
@@ -69,24 +122,26 @@ void main() {
       barrier();
       if (base + tile <= P.n && tile % 4 == 0) {
         for (uint k = 0; k < tile; k += 4) {  // see density_pressure.comp
-          add_tile_pair(xi, vi, pi, k, fp, fv);
-          add_tile_pair(xi, vi, pi, k + 1, fp, fv);
-          add_tile_pair(xi, vi, pi, k + 2, fp, fv);
-          add_tile_pair(xi, vi, pi, k + 3, fp, fv);
+          add_tile_pair(xi, vi, pi, rho_i, walls, k, fp, fv);
+          add_tile_pair(xi, vi, pi, rho_i, walls, k + 1, fp, fv);
+          add_tile_pair(xi, vi, pi, rho_i, walls, k + 2, fp, fv);
+          add_tile_pair(xi, vi, pi, rho_i, walls, k + 3, fp, fv);
         }
       } else {
         const uint count = min(tile, P.n - base);
-        for (uint k = 0; k < count; ++k) add_tile_pair(xi, vi, pi, k, fp, fv);
+        for (uint k = 0; k < count; ++k) add_tile_pair(xi, vi, pi, rho_i, walls, k, fp, fv);
       }
       barrier();
     }
     if (!in_range) return;
-    rho_i = density[i];
+    gravity_rho = rho_i;
   } else if (NEIGHBOR_MODE == NEIGHBOR_GRID) {
     if (!in_range) return;
     const vec3 xi = sorted_position[i].xyz;
     const vec3 vi = HAS_VISCOSITY ? sorted_velocity[i].xyz : vec3(0.0);
     const float pi = pressure[i];
+    const float rho_i = density[i];
+    const MirrorWalls walls = mirror_walls(xi);
     const CellSpan s = cells_around(cell_coords(xi));
     for (uint z = s.lo.z; z <= s.hi.z; ++z)
       for (uint y = s.lo.y; y <= s.hi.y; ++y) {
@@ -97,27 +152,37 @@ void main() {
           const float r2 = dist2(d);
           // The neighbour's other data is loaded only for pairs in range.
           [[dont_flatten]] if (r2 < P.h2)
-            add_pair(d, r2, vi, pi, pressure[j], density[j], HAS_VISCOSITY ? sorted_velocity[j].xyz : vec3(0.0), fp,
-                     fv);
+            add_pair(d, r2, vi, pi, rho_i, pressure[j], density[j],
+                     HAS_VISCOSITY ? sorted_velocity[j].xyz : vec3(0.0), vec3(0.0), fp, fv);
+          if (mirror_model() && walls.near != 0u)
+            add_images(xi, vi, pi, rho_i, sorted_position[j].xyz, HAS_VISCOSITY ? sorted_velocity[j].xyz : vec3(0.0),
+                       pressure[j], density[j], walls, fp, fv);
         }
       }
-    rho_i = density[i];
+    gravity_rho = rho_i;
   } else {
     const vec3 xi = in_range ? position[i].xyz : vec3(0.0);
     const vec3 vi = in_range && HAS_VISCOSITY ? velocity[i].xyz : vec3(0.0);
     const float pi = in_range ? pressure[i] : 0.0;
+    const float rho_i = in_range ? density[i] : 1.0;
+    const MirrorWalls walls = mirror_walls(xi);
     for (uint j = 0; j < P.n; ++j) {
+      // A particle's own image counts (it pushes the particle off the wall); its own pair not.
+      if (mirror_model() && walls.near != 0u)
+        add_images(xi, vi, pi, rho_i, position[j].xyz, HAS_VISCOSITY ? velocity[j].xyz : vec3(0.0), pressure[j],
+                   density[j], walls, fp, fv);
       if (j == i) continue;
       const vec3 d = xi - position[j].xyz;
       const float r2 = dist2(d);
       [[dont_flatten]] if (r2 < P.h2)
-        add_pair(d, r2, vi, pi, pressure[j], density[j], HAS_VISCOSITY ? velocity[j].xyz : vec3(0.0), fp, fv);
+        add_pair(d, r2, vi, pi, rho_i, pressure[j], density[j], HAS_VISCOSITY ? velocity[j].xyz : vec3(0.0), vec3(0.0),
+                 fp, fv);
     }
     if (!in_range) return;
-    rho_i = density[i];
+    gravity_rho = rho_i;
   }
   vec3 f = fp;
   if (HAS_VISCOSITY) f += P.viscosity * fv;
-  if (HAS_GRAVITY) f += rho_i * P.gravity.xyz;
+  if (HAS_GRAVITY) f += gravity_rho * P.gravity.xyz;
   force[i] = vec4(f, 0.0);
 }

@@ -45,7 +45,7 @@ struct Params {
   std::uint32_t grid_dims[4];
   float h, h2, mass, rest_density;
   float stiffness, viscosity, dt, wall_damping;
-  float poly6, spiky_grad, visc_lap, pad0;
+  float poly6, spiky_grad, visc_lap, wendland_grad;
   std::uint32_t n, pad1, pad2, pad3;
 };
 static_assert(offsetof(Params, gravity) == 0);
@@ -64,6 +64,7 @@ static_assert(offsetof(Params, wall_damping) == 108);
 static_assert(offsetof(Params, poly6) == 112);
 static_assert(offsetof(Params, spiky_grad) == 116);
 static_assert(offsetof(Params, visc_lap) == 120);
+static_assert(offsetof(Params, wendland_grad) == 124);
 static_assert(offsetof(Params, n) == 128);
 static_assert(sizeof(Params) == 144);
 
@@ -84,6 +85,9 @@ enum SpecId : std::uint32_t {
   kSpecScanCount = 9,
   kSpecScanSums = 10,
   kSpecScanBlock = 11,
+  // The pressure force (sph::PressureForm, sph::PressureKernel).
+  kSpecPressureForm = 12,
+  kSpecPressureKernel = 13,
 };
 inline constexpr std::uint32_t kScanNoSums = 0xffffffffu;  // kSpecScanSums of the top level
 

@@ -153,6 +153,7 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
   params_.poly6 = static_cast<float>(k.poly6);
   params_.spiky_grad = static_cast<float>(k.spiky_grad);
   params_.visc_lap = static_cast<float>(k.visc_lap);
+  params_.wendland_grad = static_cast<float>(k.wendland_grad);
   params_.n = static_cast<std::uint32_t>(p.particles);
 
   const auto n = static_cast<std::uint64_t>(p.particles);
@@ -226,6 +227,8 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
       {kSpecWallModel, static_cast<std::uint32_t>(p.wall_model)},
       {kSpecNeighborMode, static_cast<std::uint32_t>(neighbor_)},
       {kSpecDeterministic, grid && p.deterministic ? 1u : 0u},
+      {kSpecPressureForm, static_cast<std::uint32_t>(p.pressure_form)},
+      {kSpecPressureKernel, static_cast<std::uint32_t>(p.pressure_kernel)},
   };
   auto dispatch = [&](Kernel kernel, std::vector<std::uint32_t> writes, std::uint64_t invocations = 0) {
     Pass pass;

@@ -1,6 +1,8 @@
 // The physical preset's hydrostatic column (scene `hydrostatic`) on the CPU reference: after
 // settling, the density is within 1% of rho0 below the free surface and the pressure grows
-// linearly with depth at the rate the pressure-force discretisation predicts.
+// linearly with depth at the rate the pressure-force discretisation predicts: rho0 g with the
+// physical preset's symmetric form, Wendland gradient and mirror walls, about 2.5 rho0 g with
+// the paper's form (an option).
 //
 // How it settles: 800 particles (40 x 20, dx = 0.05 m, h = 0.1 m, a column 1 m deep in a 2 m
 // wide box) start on a lattice at rest and fall into hydrostatic compression; the start-up
@@ -90,42 +92,64 @@ Sample measure(const Scene& scene, const ParticleState& s, double time) {
   return out;
 }
 
-TEST(CoreHydrostaticColumn, SettlesWithinOnePercentOfRestDensity) {
-  const Scene scene = test::scene("hydrostatic", Preset::physical, 800,
-                                  {{"viscosity_alpha", 0.3}, {"neighbor", "grid"}});
+// Settles the column (overrides on top of the physical preset) and measures it at 2.5, 2.75
+// and 3 s.
+std::vector<Sample> settle(const Overrides& extra) {
+  Overrides o = extra;
+  o["viscosity_alpha"] = 0.3;
+  o["neighbor"] = "grid";
+  const Scene scene = test::scene("hydrostatic", Preset::physical, 800, o);
   const SimParams& p = scene.config.params();
-  ASSERT_EQ(scene.spacing, 0.05);
+  EXPECT_EQ(scene.spacing, 0.05);
   ReferenceSolver solver(scene.config, scene.initial);
   std::int64_t step = 0;
-  auto run_until = [&](double t) {
+  std::vector<Sample> out;
+  for (double t : {2.5, 2.75, 3.0}) {
     while (static_cast<double>(step) * p.dt < t) {
       solver.step();
       ++step;
     }
-  };
-  for (double t : {2.5, 2.75, 3.0}) {
-    run_until(t);
     const Sample m = measure(scene, solver.state(), static_cast<double>(step) * p.dt);
-    std::printf("[ measured ] hydrostatic N=800 t=%.3f s (step %lld): %d interior particles, mean density "
+    std::printf("[ measured ] hydrostatic N=800 %s/%s/%s t=%.3f s (step %lld): %d interior particles, mean density "
                 "deviation %.3f %% (max %.3f %%), pressure slope %.3f rho0 g (linear-fit residual %.3f), "
                 "RMS(p - rho0 g (H - y)) = %.3f rho0 g H\n",
-                m.time, static_cast<long long>(step), m.interior, m.mean_dev_pct, m.max_dev_pct, m.slope,
-                m.fit_residual, m.physical_error);
+                std::string(to_string(p.wall_model)).c_str(), std::string(to_string(p.pressure_form)).c_str(),
+                std::string(to_string(p.pressure_kernel)).c_str(), m.time, static_cast<long long>(step), m.interior,
+                m.mean_dev_pct, m.max_dev_pct, m.slope, m.fit_residual, m.physical_error);
+    out.push_back(m);
+  }
+  return out;
+}
+
+// The physical preset: mirror walls, the symmetric pressure force and the Wendland gradient
+// carry p = rho0 g (H - y). The slope is 1.05-1.07 rho0 g, not 1: the Wendland gradient's
+// discrete first moment on the settled (no longer square) lattice is about 0.95 of the
+// continuum's, so equilibrium needs a steeper pressure (0.976 on the initial lattice, see
+// tests/validation_pressure_test.cpp); core/studies/README.md has the goal's measurement.
+TEST(CoreHydrostaticColumn, SettlesWithinOnePercentOfRestDensity) {
+  for (const Sample& m : settle({})) {
     SCOPED_TRACE(testing::Message() << "t = " << m.time);
     EXPECT_GT(m.interior, 500);  // the interior is most of the column
     EXPECT_LT(m.mean_dev_pct, 1.0);
-    // Pressure is a linear function of depth...
+    EXPECT_LT(m.fit_residual, 0.05);  // pressure is a linear function of depth...
+    EXPECT_GT(m.slope, 0.95);         // ...at the physical rate
+    EXPECT_LT(m.slope, 1.12);
+    EXPECT_LT(m.physical_error, 0.05);
+  }
+}
+
+// The physical preset before issue 7, kept as an option: the paper's pressure force
+// -sum_j m (p_i + p_j) / (2 rho_j) grad W_ij with the spiky gradient and clamped walls. In the
+// bulk sum_j (m / rho_j) grad W_ij vanishes, so the force is -(1/2) sum_j (m / rho_j) p_j grad W_ij:
+// half the SPH pressure gradient. That gradient sum itself returns M times the continuum
+// gradient, M its discrete first moment: 0.886 on the initial square lattice with h = 2 dx (the
+// lattice sum below), less once the particles rearrange. Equilibrium with gravity thus needs
+// dp/dy = -(2 / M) rho0 g (2.26 rho0 g or more), not -rho0 g (measured slope 2.5 to 2.7).
+TEST(CoreHydrostaticColumn, PapersPressureFormCarriesTwiceThePressure) {
+  for (const Sample& m : settle({{"pressure_form", "paper_mean"}, {"pressure_kernel", "spiky"}, {"wall_model", "clamp_all"}})) {
+    SCOPED_TRACE(testing::Message() << "t = " << m.time);
+    EXPECT_LT(m.mean_dev_pct, 1.0);
     EXPECT_LT(m.fit_residual, 0.05);
-    // ...at more than twice the physical rate. The pressure force is Mueller's symmetric form
-    // -sum_j m (p_i + p_j) / (2 rho_j) grad W_ij (the paper's, shared with the GPU kernels). In
-    // the bulk sum_j (m / rho_j) grad W_ij vanishes, so the force is -(1/2) sum_j (m / rho_j)
-    // p_j grad W_ij: half the SPH pressure gradient. That gradient sum itself returns M times
-    // the continuum gradient, M its discrete first moment: 0.886 on the initial square lattice
-    // with h = 2 dx (the lattice sum below), less once the particles rearrange. Equilibrium with
-    // gravity thus needs dp/dy = -(2 / M) rho0 g (2.26 rho0 g or more), not -rho0 g: pressures
-    // are well above p = rho0 g (H - y), as the printed RMS error shows (measured slope 2.5 to
-    // 2.7). A known defect of the physical preset, reported with issue 2's tests; a consistent
-    // pressure force must change this bound to about 1.
     EXPECT_GT(m.slope, 1.8);
     EXPECT_LT(m.slope, 3.0);
   }

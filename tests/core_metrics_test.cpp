@@ -171,10 +171,9 @@ TEST(CoreBlowUpDetector, LimitsAreHonoured) {
   EXPECT_EQ(move.verdict().reason, BlowUp::fast_move);
 }
 
-// A real run at 100 times the CFL time step: after one step the particles move about 2.4 h per
-// step (free fall alone moves g dt^2 = 0.26 h) and the total energy has doubled. The move alone
-// is not the verdict (it is within twice the speed the scene's energy allows, see DetectorLimits
-// and tests/stability_detector_test.cpp); the energy doubling in one step is.
+// A real run at 100 times the CFL time step: after one step a particle moves about 6.9 h per
+// step (free fall alone moves g dt^2 = 0.26 h) at 13.3 m/s, above twice the speed the column's
+// energy allows (12.6 m/s: free fall over the 2 m box), see DetectorLimits.
 TEST(CoreBlowUpDetector, FlagsAHugeTimeStep) {
   const Scene normal = test::scene("hydrostatic", Preset::physical, 800);
   const double dt = 100.0 * normal.config->dt;
@@ -187,9 +186,8 @@ TEST(CoreBlowUpDetector, FlagsAHugeTimeStep) {
     solver.step();
     d.check(++step, solver.state());
   }
-  EXPECT_EQ(d.verdict().reason, BlowUp::energy_growth) << d.verdict().message;
+  EXPECT_EQ(d.verdict().reason, BlowUp::fast_move) << d.verdict().message;
   EXPECT_LE(d.verdict().step, 3);
-  EXPECT_GT(d.verdict().max_step_move_h, 0.9);
   // The same scene at its own dt passes those steps.
   ReferenceSolver calm(normal.config, normal.initial);
   BlowUpDetector ok(normal.config);

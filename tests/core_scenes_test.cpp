@@ -205,7 +205,9 @@ TEST(CorePhysicalPreset, DerivedValuesFollowValidationRules) {
     std::int64_t n;
     double dx, top;  // expected spacing and highest particle
   };
-  for (const Case c : {Case{"dam_break", 20000, 0.01, 0.99}, Case{"hydrostatic", 800, 0.05, -0.025}}) {
+  // Under the physical preset's mirror walls a block face on a wall starts half a spacing inside
+  // (build_scene): the dam break's top row is at 1 - dx/2, not the paper's 1 - dx.
+  for (const Case c : {Case{"dam_break", 20000, 0.01, 0.995}, Case{"hydrostatic", 800, 0.05, -0.025}}) {
     SCOPED_TRACE(c.scene);
     const Scene s = test::scene(c.scene, Preset::physical, c.n);
     const SimParams& p = s.config.params();
@@ -222,8 +224,10 @@ TEST(CorePhysicalPreset, DerivedValuesFollowValidationRules) {
     EXPECT_NEAR(p.dt, dt, 1e-6 * dt);
     EXPECT_NEAR(p.dt, 0.25 * h / (cs + v), 1e-6 * dt);  // the acoustic limit binds here
     EXPECT_NEAR(p.gravity.y, -g, 1e-6);
-    EXPECT_EQ(p.wall_model, WallModel::clamp_all);
+    EXPECT_EQ(p.wall_model, WallModel::mirror_no_slip);
     EXPECT_EQ(p.kernels, KernelNormalization::dimension);
+    EXPECT_EQ(p.pressure_form, PressureForm::symmetric);
+    EXPECT_EQ(p.pressure_kernel, PressureKernel::wendland);
   }
 }
 

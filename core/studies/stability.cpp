@@ -210,12 +210,15 @@ std::vector<StressCase> stress_cases(std::int64_t long_steps) {
   };
   for (const Preset preset : {Preset::physical, Preset::paper}) {
     const std::string suffix = preset == Preset::paper ? "_paper" : "";
+    // Under mirror walls (physical) the block's floor row sits half a spacing above the floor
+    // (build_scene): the lattice site (0, -0.75) of the paper's layout is (0, -0.71875) there.
+    const double row = preset == Preset::paper ? 0.0 : 0.03125;
     {
       StressCase c;
       c.name = "coincident_pair" + suffix;
-      c.description = "a resting block with a second particle exactly on one lattice site (0, -0.75)";
+      c.description = "a resting block with a second particle exactly on one lattice site";
       c.spec = resting_block(c.name);
-      c.spec.particles = {particle(0.0, -0.75)};
+      c.spec.particles = {particle(0.0, -0.75 + row)};
       c.preset = preset;
       c.expectation = "finite: the pair's pressure force is zero at r = 0, the pair moves as one";
       add(c);
@@ -225,7 +228,7 @@ std::vector<StressCase> stress_cases(std::int64_t long_steps) {
       c.name = "coincident_cluster" + suffix;
       c.description = "64 particles at one lattice site inside the block and 64 at one point in the air";
       c.spec = resting_block(c.name);
-      for (int k = 0; k < 64; ++k) c.spec.particles.push_back(particle(0.0, -0.75));
+      for (int k = 0; k < 64; ++k) c.spec.particles.push_back(particle(0.0, -0.75 + row));
       for (int k = 0; k < 64; ++k) c.spec.particles.push_back(particle(0.5, 0.5));
       c.preset = preset;
       c.expectation = "finite; density far above rest at the clusters (the detector's density band)";
@@ -254,7 +257,7 @@ std::vector<StressCase> stress_cases(std::int64_t long_steps) {
       c.name = "dense_overlap" + suffix;
       c.description = "a second lattice offset by dx/2 overlapping the left half of the block: twice the density there";
       c.spec = resting_block(c.name);
-      c.spec.blocks.push_back(block({-0.5 + 0.03125, -1 + 0.03125, 0}, {-0.03125, -0.5 - 0.03125, 0}));
+      c.spec.blocks.push_back(block({-0.5 + 0.03125, -1 + 0.03125 + row, 0}, {-0.03125, -0.5 - 0.03125 + row, 0}));
       c.preset = preset;
       c.expectation = "finite; the overlap expands violently (detector: density at the start)";
       add(c);
