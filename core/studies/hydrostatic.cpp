@@ -177,7 +177,7 @@ HydrostaticStudy run_hydrostatic_study(const HydrostaticSettings& settings, Back
     HydrostaticResult r = run_hydrostatic(backend, spec, n, settings);
     progress.line(cat(settings.backend, " ", r.scene, " N = ", r.particles, ": density deviation mean ",
                       r.density_dev_mean_pct, " % (max ", r.density_dev_max_pct, " %), profile error ",
-                      r.profile_error * 100.0, " % of rho0 g H (layers ", r.layer_profile_error * 100.0,
+                      r.layer_profile_error * 100.0, " % of rho0 g H (per particle ", r.profile_error * 100.0,
                       " %), slope ", r.pressure_slope, r.verdict.stable ? "" : "; UNSTABLE: " + r.verdict.message));
     study.results.push_back(std::move(r));
   }
@@ -223,7 +223,9 @@ nlohmann::json to_json(const HydrostaticStudy& study) {
             {"settle_time", s.settle_time},
             {"hold_time", s.hold_time},
             {"hold_samples", kHoldSamples}}},
-          {"goals", {{"density_dev_mean_pct", "< 1"}, {"profile_error", "< 0.05 (RMS(p - rho0 g (H - y)) / (rho0 g H))"}}},
+          {"goals",
+           {{"density_dev_mean_pct", "< 1 (interior: more than 2 h below the surface)"},
+            {"layer_profile_error", "< 0.05 (RMS over layers h thick of (p - rho0 g (H - y)) / (rho0 g H))"}}},
           {"results", results}};
 }
 
