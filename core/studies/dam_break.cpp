@@ -34,18 +34,19 @@ double front_position(const SimConfig& config, const ParticleState& state, Front
   return x[rank];
 }
 
-FrontError front_error(const std::vector<FrontSample>& curve, FrontDefinition def, double T_max) {
+FrontError front_error(const std::vector<FrontSample>& curve, FrontDefinition def, double T_max, double delay) {
   FrontError e;
   double sum2 = 0.0, sum = 0.0;
   for (const auto& point : martin_moyce_experiment()) {
     if (point.T > T_max) break;
+    const double T = point.T - delay;
     // The samples around the point (curve is in increasing T).
     std::size_t k = 1;
-    while (k < curve.size() && curve[k].T < point.T) ++k;
-    if (k >= curve.size() || curve[k - 1].T > point.T) continue;
+    while (k < curve.size() && curve[k].T < T) ++k;
+    if (k >= curve.size() || curve[k - 1].T > T) continue;
     const FrontSample& lo = curve[k - 1];
     const FrontSample& hi = curve[k];
-    const double w = hi.T > lo.T ? (point.T - lo.T) / (hi.T - lo.T) : 0.0;
+    const double w = hi.T > lo.T ? (T - lo.T) / (hi.T - lo.T) : 0.0;
     const double z = lo.Z(def) + w * (hi.Z(def) - lo.Z(def));
     const double rel = (z - point.Z) / point.Z;
     e.T.push_back(point.T);
@@ -59,6 +60,18 @@ FrontError front_error(const std::vector<FrontSample>& curve, FrontDefinition de
   if (e.points > 0) {
     e.rms = std::sqrt(sum2 / e.points);
     e.mean = sum / e.points;
+  } else {
+    e.rms = e.mean = kNaN;  // nothing compared (the run ended before the first point)
+  }
+  e.rms_after_delay = e.rms;
+  if (delay == 0.0 && e.points > 0) {
+    for (int d = 1; d <= 100; ++d) {
+      const FrontError shifted = front_error(curve, def, T_max, 0.01 * d);
+      if (shifted.points == e.points && shifted.rms < e.rms_after_delay) {
+        e.rms_after_delay = shifted.rms;
+        e.best_delay_T = 0.01 * d;
+      }
+    }
   }
   return e;
 }
@@ -140,8 +153,15 @@ DamBreakStudy run_dam_break_study(const DamBreakSettings& settings, BackendPool&
 namespace {
 
 nlohmann::json to_json(const FrontError& e) {
-  return {{"rms", e.rms}, {"mean", e.mean}, {"points", e.points}, {"T", e.T},
-          {"experiment", e.experiment}, {"simulation", e.simulation}, {"relative", e.relative}};
+  return {{"rms", e.rms},
+          {"mean", e.mean},
+          {"points", e.points},
+          {"T", e.T},
+          {"experiment", e.experiment},
+          {"simulation", e.simulation},
+          {"relative", e.relative},
+          {"diagnostic_best_delay_T", e.best_delay_T},
+          {"diagnostic_rms_after_delay", e.rms_after_delay}};
 }
 
 }  // namespace

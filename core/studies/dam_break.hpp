@@ -44,15 +44,22 @@ struct FrontSample {
 
 // The simulation interpolated linearly in T at each experimental point up to T_max; the error is
 // the RMS of (Z_sim - Z_exp) / Z_exp over those points. Points beyond the simulated range are
-// left out; `points` says how many were compared.
+// left out; `points` says how many were compared (none: rms and mean are NaN).
 struct FrontError {
   std::vector<double> T, experiment, simulation, relative;
   double rms = 0.0;
   double mean = 0.0;  // mean relative error: its sign says ahead (+) or behind (-)
   int points = 0;
+  // A diagnostic, not the error: the delay dT in [0, 1] that, applied to the simulation (its
+  // front at T - dT compared with the experiment's at T), gives the smallest RMS, and that RMS.
+  // A front that is only ahead because the experiment's gate took time to open fits well with
+  // some dT > 0; one that is too fast throughout does not.
+  double best_delay_T = 0.0;
+  double rms_after_delay = 0.0;
 };
+// `delay` shifts the simulation later by that much T (the diagnostic above; 0 for the error).
 FrontError front_error(const std::vector<FrontSample>& curve, FrontDefinition def,
-                       double T_max = kMartinMoyceErrorTmax);
+                       double T_max = kMartinMoyceErrorTmax, double delay = 0.0);
 
 struct DamBreakSettings {
   std::string backend = "cpu";

@@ -297,12 +297,15 @@ std::vector<StressCase> stress_cases(std::int64_t long_steps) {
   {
     StressCase c;
     c.name = "high_viscosity_paper";
-    c.description = "the paper dam break (N = 500) with 10x its viscosity at its own dt";
+    c.description = "the paper dam break (N = 500) with 100x its viscosity at its own dt";
     c.spec = find_builtin_scene("dam_break");
     c.preset = Preset::paper;
     c.particles = 500;
-    c.overrides["viscosity"] = 30000.0;
-    c.expectation = "unstable: the paper's dt is already half its viscous limit";
+    c.overrides["viscosity"] = 300000.0;
+    // The explicit viscous rate mu m lap W / rho^2 goes as mu dx^-2 at the paper's scaling: at
+    // N = 500 (dx 4.5x the paper's) 100x the viscosity is 5x the rate of the paper's own
+    // N = 20000, where dt is already about half the limit.
+    c.expectation = "unstable: dt is about 2.5x the explicit viscous limit";
     add(c);
   }
   {

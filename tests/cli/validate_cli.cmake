@@ -1,0 +1,52 @@
+# `sph validate` (issue 7): every study runs end to end at a tiny size on the CPU reference and
+# writes its JSON; scripts/validate_plots.py turns the six files into validation.md and PNGs;
+# bad input is one line on stderr and exit code 2, with no results file left.
+if(NOT DEFINED SPH_SYSTEM_PYTHON)
+  set(SPH_SYSTEM_PYTHON /usr/bin/python3)  # Debian's, with matplotlib
+endif()
+set(validate_out ${CMAKE_CURRENT_BINARY_DIR}/validate_cli)
+file(MAKE_DIRECTORY ${validate_out})
+function(sph_validate_test name code regex)
+  add_test(NAME cli.validate.${name} COMMAND ${SPH_EXPECT} ${code} ${regex} ${ARGN})
+endfunction()
+
+sph_validate_test(agreement 0 "wrote .*/agreement.json"
+  -- ${sph} validate agreement --backend cpu --cases dam_break:paper,martin_moyce:physical --particles 200
+     --steps 1,10 --out ${validate_out})
+sph_validate_test(dam_break 0 "cpu default N = 200: front error RMS [0-9.]+ %"
+  -- ${sph} validate dam-break -n 200 --t-end 0.9 --t-sample 0.1 --set neighbor=grid --out ${validate_out})
+sph_validate_test(hydrostatic 0 "hydrostatic N = 200: density deviation mean [0-9.]+ %"
+  -- ${sph} validate hydrostatic --scenes hydrostatic -n 200 --settle-time 0.1 --hold-time 0.02 --out ${validate_out})
+sph_validate_test(cost 0 "wrote .*/cost.json"
+  -- ${sph} validate cost --backend cpu --neighbour grid -n 200 --cfl 0.5,1 --t-end 0.9 --t-agreement 0.3
+     --default-particles 200 --out ${validate_out})
+sph_validate_test(stability 0 "physical: largest stable dt [0-9.]+ x the preset's, CFL number [0-9.]+"
+  -- ${sph} validate stability --presets physical -n 200 --dt-factors 1,16 --stiffness-factors 1 --base-steps 50
+     --checks 5 --bisections 1 --out ${validate_out})
+sph_validate_test(stress 0 "cpu coincident_pair \\(N = 129, 500 steps\\): finite"
+  -- ${sph} validate stress --backend cpu --cases coincident_pair --long-steps 100 --out ${validate_out})
+set_tests_properties(cli.validate.agreement cli.validate.dam_break cli.validate.hydrostatic cli.validate.cost
+  cli.validate.stability cli.validate.stress PROPERTIES FIXTURES_SETUP validate_results)
+add_test(NAME cli.validate.plots
+  COMMAND ${SPH_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/test_validate_plots.py ${validate_out})
+set_tests_properties(cli.validate.plots PROPERTIES FIXTURES_REQUIRED validate_results)
+
+# Bad input.
+sph_validate_test(unknown_study 2 "usage error"
+  -- ${sph} validate nonsense --out ${validate_out})
+sph_validate_test(bad_cfl 2 "--cfl: '0' is not a positive number"
+  --no-file ${validate_out}/bad/cost.json
+  -- ${sph} validate cost --cfl 0,1 --out ${validate_out}/bad)
+sph_validate_test(unknown_case 2 "unknown stress case 'melt' \\(known: coincident_pair,"
+  -- ${sph} validate stress --cases melt --out ${validate_out}/bad)
+sph_validate_test(bad_agreement_case 2 "unknown preset 'fast'"
+  -- ${sph} validate agreement --cases dam_break:fast --out ${validate_out}/bad)
+sph_validate_test(agreement_t_after_end 2 "--t-agreement at most --t-end"
+  -- ${sph} validate cost --t-end 1 --t-agreement 2 --out ${validate_out}/bad)
+sph_validate_test(bad_variant 2 "variant 'x': unknown parameter 'colour'"
+  -- ${sph} validate dam-break --variant "x:colour=red" --out ${validate_out}/bad)
+sph_validate_test(unwritable_out 2 "cannot create the output folder '/proc/sph-validate'"
+  -- ${sph} validate stress --cases coincident_pair --out /proc/sph-validate)
+sph_validate_test(dam_break_3d_scene 2 "the dam-break study is 2D. scene 'dam_break_3d' is 3D"
+  --no-file ${validate_out}/bad3d/dam_break.json
+  -- ${sph} validate dam-break --scene dam_break_3d -n 200 --out ${validate_out}/bad3d)
