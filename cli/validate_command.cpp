@@ -326,13 +326,16 @@ struct StressOptions {
   std::string backends = "cpu,vulkan,opengl";
   std::string cases;
   std::string long_steps = "5000";
+  std::string long_particles = "2000";
   void add_to(CLI::App& app) {
     app.add_option("-b,--backend,--backends", backends, "backends (comma list; those without a device are skipped)")->capture_default_str();
     app.add_option("--cases", cases, "case names (default: all; see core/studies/README.md)");
     app.add_option("--long-steps", long_steps, "steps of the long paper run")->capture_default_str();
+    app.add_option("--long-particles", long_particles, "particles of the long paper run")->capture_default_str();
   }
   std::vector<StressCase> selected() const {
-    auto all = stress_cases(positive_counts(long_steps, "--long-steps").front());
+    auto all = stress_cases(positive_counts(long_steps, "--long-steps").front(),
+                            positive_counts(long_particles, "--long-particles").front());
     if (cases.empty()) return all;
     std::vector<StressCase> out;
     for (const auto& name : names(cases, "--cases")) {

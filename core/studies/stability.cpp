@@ -202,7 +202,7 @@ std::int64_t lattice_count(const SceneSpec& s) {
 
 }  // namespace
 
-std::vector<StressCase> stress_cases(std::int64_t long_steps) {
+std::vector<StressCase> stress_cases(std::int64_t long_steps, std::int64_t long_particles) {
   std::vector<StressCase> cases;
   auto add = [&](StressCase c) {
     if (!c.particles && !c.spec.blocks.empty()) c.particles = lattice_count(c.spec);
@@ -220,7 +220,10 @@ std::vector<StressCase> stress_cases(std::int64_t long_steps) {
       c.spec = resting_block(c.name);
       c.spec.particles = {particle(0.0, -0.75 + row)};
       c.preset = preset;
-      c.expectation = "finite: the pair's pressure force is zero at r = 0, the pair moves as one";
+      c.expectation = preset == Preset::paper
+                          ? "finite and stable: zero pair pressure force at r = 0, the pair moves as one"
+                          : "finite: zero pair pressure force at r = 0; the doubled site is +33 % density, "
+                            "flagged by the density band at step 0";
       add(c);
     }
     {
@@ -231,7 +234,8 @@ std::vector<StressCase> stress_cases(std::int64_t long_steps) {
       for (int k = 0; k < 64; ++k) c.spec.particles.push_back(particle(0.0, -0.75 + row));
       for (int k = 0; k < 64; ++k) c.spec.particles.push_back(particle(0.5, 0.5));
       c.preset = preset;
-      c.expectation = "finite; density far above rest at the clusters (the detector's density band)";
+      c.expectation = preset == Preset::paper ? "finite (the paper preset has no density band)"
+                                              : "finite; the clusters' density flagged at step 0";
       add(c);
     }
     {
@@ -249,7 +253,9 @@ std::vector<StressCase> stress_cases(std::int64_t long_steps) {
         c.spec.particles.push_back(particle(t, 1.0, 0.0, 1.0));
       }
       c.preset = preset;
-      c.expectation = "finite; nothing leaves the box (one-wall rule: within 2 h)";
+      c.expectation = preset == Preset::paper
+                          ? "finite; nothing leaves the box (one-wall rule: within 2 h)"
+                          : "finite; nothing leaves the box; the corners' density flagged at step 0";
       add(c);
     }
     {
@@ -259,7 +265,8 @@ std::vector<StressCase> stress_cases(std::int64_t long_steps) {
       c.spec = resting_block(c.name);
       c.spec.blocks.push_back(block({-0.5 + 0.03125, -1 + 0.03125 + row, 0}, {-0.03125, -0.5 - 0.03125 + row, 0}));
       c.preset = preset;
-      c.expectation = "finite; the overlap expands violently (detector: density at the start)";
+      c.expectation = preset == Preset::paper ? "finite; the overlap expands"
+                                              : "finite; the overlap expands (density flagged at step 0)";
       add(c);
     }
     {
@@ -311,10 +318,11 @@ std::vector<StressCase> stress_cases(std::int64_t long_steps) {
   {
     StressCase c;
     c.name = "long_run_paper";
-    c.description = "the paper dam break (N = 2000) for many steps";
+    c.description = cat("the paper dam break (N = ", long_particles, ") for many steps, grid neighbours");
     c.spec = find_builtin_scene("dam_break");
     c.preset = Preset::paper;
-    c.particles = 2000;
+    c.particles = long_particles;
+    c.overrides["neighbor"] = "grid";  // the paper's arithmetic, found faster
     c.steps = long_steps;
     c.check_every = std::max<std::int64_t>(10, long_steps / 100);
     c.expectation = "stable: the paper's gas settles into a layer and stays";

@@ -72,8 +72,9 @@ struct StressCase {
   // What a correct solver does, for the report (not asserted by the study itself).
   std::string expectation;
 };
-// The cases of the issue, at sizes the CPU runs in seconds; `long_steps` sets the long run.
-std::vector<StressCase> stress_cases(std::int64_t long_steps = 5000);
+// The cases of the issue, at sizes the CPU runs in seconds; `long_steps` and `long_particles`
+// set the long paper run (the paper's own is N = 20000).
+std::vector<StressCase> stress_cases(std::int64_t long_steps = 5000, std::int64_t long_particles = 2000);
 
 struct StressResult {
   std::string name, backend, description, expectation;
