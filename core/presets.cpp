@@ -64,7 +64,7 @@ std::optional<glm::dvec3> gravity_override(const Overrides& o, int dimension) {
 
 WallModel wall_model_for(Preset preset, const Overrides& o) {
   if (auto v = name(o, "wall_model")) return parse_wall_model(*v);
-  return preset == Preset::paper ? WallModel::paper_one_wall : WallModel::mirror_no_slip;
+  return preset == Preset::paper ? WallModel::paper_one_wall : WallModel::mirror_free_slip;
 }
 
 double cfl_time_step(const SimParams& p, double v_max, double cfl) {
@@ -113,9 +113,12 @@ SimParams make_params(Preset preset, const PresetInputs& in, const Overrides& o,
   } else {
     p.rest_density = 1000.0;
     p.gravity = {0.0, -9.81, 0.0};
-    // Mirror walls, the symmetric pressure force and the Wendland gradient: a resting column
-    // then carries rho0 g (H - y) within the validation goal (core/studies/README.md); with the
-    // paper's form, spiky gradient and clamped walls it carried about 2.5 times that.
+    // Mirror walls (free slip), the symmetric pressure force and the Wendland gradient: a resting
+    // column then carries rho0 g (H - y) within the validation goal, and the dam-break front
+    // keeps the experiment's shape (core/studies/README.md); with the paper's form, spiky
+    // gradient and clamped walls the column carried about 2.5 times that. No slip at this
+    // resolution is the artificial viscosity's friction (Re ~ 200 at N = 5000), not water's:
+    // the front decelerates, and falls behind Martin & Moyce's by 7-17 % at T = 3.3.
     p.wall_damping = 0.0;
     p.clamp_pressure = true;
     p.kernels = KernelNormalization::dimension;
