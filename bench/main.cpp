@@ -8,9 +8,11 @@
 
 #include <CLI/CLI.hpp>
 #include <benchmark/benchmark.h>
+#include <nlohmann/json.hpp>
 
 #include "bench/arguments.hpp"
 #include "bench/output.hpp"
+#include "bench/partial.hpp"
 #include "bench/runner.hpp"
 #include "bench/study.hpp"
 #include "core/error.hpp"
@@ -27,6 +29,9 @@ Google Benchmark's flags pass through (e.g. --benchmark_repetitions=5, --benchma
 meaning: --benchmark_out=PATH (written atomically: a temporary file renamed at the end, so a failed
 or interrupted run leaves no partial file), --benchmark_out_format=json|csv|console,
 --benchmark_filter=REGEX (on the names below; a leading '-' negates) and --benchmark_list_tests.
+With --benchmark_out=NAME (JSON), every finished benchmark is also kept in NAME.partial until the
+whole sweep is written; after a crash or Ctrl-C (which finishes the benchmark running, then stops:
+exit code 130) the same command with --resume runs only what is missing.
 
 Names: backend/scene/neighbour/n:N/wg:W/mode:M. Time = device time per step (manual time).
 With no study flags: the paper's two studies (Table I: N = 5000..60000 at wg 128; Fig. 1:
@@ -59,7 +64,12 @@ struct Flags {
   std::string device;
   bool validate = false;
   double batch_ms = 20.0;
+  bool calibration = false;
+  bool resume = false;
 };
+
+// The exit code after Ctrl-C stopped the sweep (128 + SIGINT, as a shell reports it).
+constexpr int kExitInterrupted = 130;
 
 void add_flags(CLI::App& app, Flags& f) {
   auto optional = [&](const char* names, std::optional<std::string>& into, const char* help) {
@@ -85,6 +95,12 @@ void add_flags(CLI::App& app, Flags& f) {
                "turns that entry into an error (timings are not representative then)");
   app.add_option("--batch-ms", f.batch_ms, "a timed batch lasts at least this long on the device (default 20)")
       ->check(CLI::Range(0.001, 60000.0));
+  app.add_flag("--calibration", f.calibration,
+               std::string("first run ") + kCalibrationName +
+                   ": a fixed CPU workload whose steps/s normalises software-driver (CPU) numbers");
+  app.add_flag("--resume", f.resume,
+               "continue the sweep whose finished benchmarks --benchmark_out's NAME.partial holds (after a "
+               "crash or Ctrl-C): only the missing ones run, the results file then holds all");
 }
 
 int run(int argc, char** argv) {
@@ -114,6 +130,10 @@ int run(int argc, char** argv) {
   }
 
   // Checked before anything runs: the output can be written, and the study is valid.
+  if (flags.resume && a.out.empty())
+    throw InvalidInput("--resume continues the sweep of a results file: give its --benchmark_out=PATH");
+  if (flags.resume && a.out_format != "json")
+    throw InvalidInput(cat("--resume needs --benchmark_out_format=json (the partial file is JSON), not ", a.out_format));
   std::optional<ResultFile> out;
   if (!a.out.empty()) out.emplace(a.out, a.out_format);
   // Probing devices starts every API: only when the default backend set is asked for.
@@ -124,8 +144,30 @@ int run(int argc, char** argv) {
   if (study.cases.empty())
     throw InvalidInput(cat("--benchmark_filter '", a.filter, "' matches none of the ", planned, " planned benchmarks"));
   if (a.list_tests) {
+    if (flags.calibration) std::cout << kCalibrationName << '\n';
     for (const auto& c : study.cases) std::cout << c.name() << '\n';
     return 0;
+  }
+
+  // Finished entries go to NAME.partial as they finish (JSON results only); --resume takes the
+  // ones an earlier run kept and runs the rest.
+  const bool calibration_asked = flags.calibration;  // (flags.calibration turns off once it is resumed)
+  SweepIdentity identity;
+  if (flags.calibration) identity.planned.push_back(kCalibrationName);
+  for (const auto& c : study.cases) identity.planned.push_back(c.name());
+  identity.benchmark_flags.assign(a.benchmark.begin() + 1, a.benchmark.end());
+  std::optional<PartialResults> partial;
+  if (out && out->format() == "json") partial.emplace(out->path(), identity, flags.resume);
+  const std::size_t resumed = partial ? partial->resumed().size() : 0;
+  if (partial && flags.resume)
+    std::cerr << "sph-bench: resuming: " << resumed << " of " << identity.planned.size() << " benchmarks already done in "
+              << partial->path().string() << '\n';
+  if (resumed > 0) {
+    std::vector<Case> rest;
+    for (const auto& c : study.cases)
+      if (!partial->resumed().count(c.name())) rest.push_back(c);
+    study.cases = std::move(rest);
+    if (flags.calibration && partial->resumed().count(kCalibrationName)) flags.calibration = false;
   }
   // Only the backends the (filtered) cases use are started.
   std::vector<std::string> used;
@@ -169,8 +211,21 @@ int run(int argc, char** argv) {
   options.device_selector = flags.device;
   RunSettings settings;
   settings.batch_target_seconds = flags.batch_ms * 1e-3;
+  settings.calibration = flags.calibration;
+  const std::size_t to_run = study.cases.size() + (flags.calibration ? 1 : 0);
+  if (to_run == 0) {
+    // Everything was done before: the results file is the partial file's entries.
+    benchmark::Shutdown();
+    out->commit(partial->document());
+    partial->remove();
+    std::cerr << "sph-bench: all " << resumed << " benchmarks were already done; results in " << out->path().string()
+              << '\n';
+    return 0;
+  }
   StudyRunner runner(std::move(study), registry_backends(options), settings, std::cerr);
   for (const auto& [key, value] : runner.context()) benchmark::AddCustomContext(key, value);
+  if (flags.calibration || calibration_asked)
+    benchmark::AddCustomContext("calibration", std::string(kCalibrationName) + ": a fixed CPU workload (wall clock)");
   std::string command;
   for (const auto& s : args) command += (command.empty() ? "" : " ") + s;
   benchmark::AddCustomContext("command", command);
@@ -178,15 +233,55 @@ int run(int argc, char** argv) {
 
   std::unique_ptr<benchmark::BenchmarkReporter> display =
       std::make_unique<NameReporter>(std::unique_ptr<benchmark::BenchmarkReporter>(benchmark::CreateDefaultDisplayReporter()));
-  std::unique_ptr<benchmark::BenchmarkReporter> file = out ? out->make_reporter() : nullptr;
+  NameReporter::Listeners listeners;
+  if (partial) {
+    // The devices are known now: a resumed sweep must run on the earlier entries' devices.
+    nlohmann::json sph_context = nlohmann::json::object();
+    for (const auto& [key, value] : runner.context()) sph_context[key] = value;
+    partial->set_context(sph_context);
+    listeners.context = [&](const benchmark::BenchmarkReporter::Context& context) {
+      partial->set_context(context_as_json(context));
+    };
+    listeners.entry = [&](const std::vector<benchmark::BenchmarkReporter::Run>& runs) {
+      try {
+        partial->add(runs.front().run_name.str(), runs_as_json(runs));
+      } catch (const Error& e) {
+        // The entry is still in Google Benchmark's file; only the partial copy is missing.
+        std::cerr << "sph-bench: warning: not kept in " << partial->path().string() << ": " << e.what() << '\n';
+      }
+    };
+  }
+  std::unique_ptr<benchmark::BenchmarkReporter> file = out ? out->make_reporter(std::move(listeners)) : nullptr;
+  // From here on, Ctrl-C finishes the benchmark that runs and stops the sweep.
+  stop_after_current_on_sigint();
   benchmark::RunSpecifiedBenchmarks(display.get(), file.get(), ".");
   display.reset();
   file.reset();  // flushes nothing itself: Google Benchmark closed the file when it returned
   benchmark::Shutdown();
-  if (out) out->commit();
 
-  std::cerr << "sph-bench: " << runner.study().cases.size() << " benchmarks, " << runner.error_entries()
-            << " without a timing (see their error messages), in " << clock_text(runner.elapsed_seconds());
+  if (interrupt_requested()) {
+    // What is done stays in the partial file (every finished entry is there already); the
+    // results file is left as it was, since the sweep is not complete.
+    std::cerr << "sph-bench: interrupted after " << to_run - runner.skipped_by_interrupt() << " of " << to_run
+              << " benchmarks";
+    if (partial && partial->finished() > 0)
+      std::cerr << "; " << partial->finished() << " finished kept in " << partial->path().string()
+                << " (the same command with --resume runs the rest)";
+    std::cerr << '\n';
+    return kExitInterrupted;
+  }
+  if (out) {
+    if (resumed > 0)
+      out->commit(partial->document());
+    else
+      out->commit();
+  }
+  if (partial) partial->remove();
+
+  std::cerr << "sph-bench: " << to_run << " benchmarks";
+  if (resumed > 0) std::cerr << " (and " << resumed << " resumed)";
+  std::cerr << ", " << runner.error_entries() << " without a timing (see their error messages), in "
+            << clock_text(runner.elapsed_seconds());
   if (out) std::cerr << "; results in " << out->path().string();
   std::cerr << '\n';
   return 0;

@@ -3,11 +3,15 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <omp.h>
 #include <ostream>
 
+#include "bench/output.hpp"
 #include "core/error.hpp"
 #include "core/format.hpp"
 #include "core/io.hpp"
+#include "core/reference_solver.hpp"
+#include "core/scene.hpp"
 
 namespace sph::bench {
 
@@ -80,7 +84,7 @@ BackendMaker registry_backends(const BackendOptions& options) {
 
 StudyRunner::StudyRunner(Study study, const BackendMaker& make, RunSettings settings, std::ostream& progress)
     : study_(std::move(study)), settings_(settings), cases_(study_.cases.size()),
-      progress_(study_.cases.size(), progress) {
+      progress_(study_.cases.size() + (settings.calibration ? 1 : 0), progress) {
   set_message_sink([this, &progress](const std::string& message) {
     messages_.add(message);
     progress << "sph-bench: backend message: " << message << '\n';
@@ -128,6 +132,9 @@ std::vector<std::pair<std::string, std::string>> StudyRunner::context() const {
 }
 
 void StudyRunner::register_benchmarks() {
+  if (settings_.calibration)
+    benchmark::RegisterBenchmark(kCalibrationName, [this](benchmark::State& state) { run_calibration(state); })
+        ->UseManualTime();
   for (std::size_t i = 0; i < study_.cases.size(); ++i)
     benchmark::RegisterBenchmark(study_.cases[i].name().c_str(),
                                  [this, i](benchmark::State& state) { run_case(i, state); })
@@ -215,7 +222,58 @@ std::string StudyRunner::measure(std::size_t index, CaseState& cs, Slot& slot, b
   return {};
 }
 
+bool StudyRunner::skip_after_interrupt(std::size_t index, benchmark::State& state) {
+  if (interrupt_requested()) {
+    if (!finishing_) finishing_ = last_invoked_;  // the case that was running when Ctrl-C came
+    if (*finishing_ != index) {
+      // From the first other case on, nothing runs; not even a later repetition of the one that
+      // was allowed to finish (interleaved repetitions: that entry is incomplete and dropped).
+      finishing_ = kNone;
+      if (skipped_.insert(index).second) ++skipped_by_interrupt_;
+      state.SkipWithError(kNotRunInterrupted);
+      return true;
+    }
+  }
+  last_invoked_ = index;
+  return false;
+}
+
+void StudyRunner::run_calibration(benchmark::State& state) {
+  if (skip_after_interrupt(kCalibrationIndex, state)) return;
+  if (!calibration_started_) {
+    calibration_started_ = true;
+    progress_.begin(kCalibrationName);
+  }
+  if (!calibration_backend_) calibration_backend_ = std::make_unique<CpuBackend>();
+  // The same work every time: the initial state, reloaded (untimed), then batches of a fixed
+  // size; brute force costs the same per step whatever the particles do.
+  static const Scene scene = build_scene(find_builtin_scene("dam_break"), Preset::paper, 1000, {{"neighbor", "brute"}});
+  Backend& cpu = *calibration_backend_;
+  // One thread: on a shared or busy machine OpenMP's barriers make a parallel run's speed swing
+  // by several times, a single core's speed much less; the sweep's own threads are restored.
+  struct OneThread {
+    int before = omp_get_max_threads();
+    OneThread() { omp_set_num_threads(1); }
+    ~OneThread() { omp_set_num_threads(before); }
+  } one_thread;
+  cpu.load(scene.config, scene.initial);
+  (void)cpu.step(1);  // warm-up: first touches, thread start-up
+  constexpr int kBatch = 4;
+  BatchTiming total{0, 0.0, 0.0, 0.0, TimingSource::cpu};
+  while (state.KeepRunningBatch(kBatch)) {
+    const BatchTiming t = cpu.step(kBatch);
+    state.SetIterationTime(t.device_seconds);
+    accumulate(total, t);
+  }
+  using benchmark::Counter;
+  state.counters["particles"] = 1000;
+  state.counters["steps_per_s"] = Counter(total.steps, Counter::kIsRate);
+  state.counters["batch_steps"] = kBatch;
+  state.SetLabel("calibration: CPU reference on one thread, paper preset, N = 1000, brute, wall clock");
+}
+
 void StudyRunner::run_case(std::size_t index, benchmark::State& state) {
+  if (skip_after_interrupt(index, state)) return;
   CaseState& cs = cases_[index];
   const Case& c = study_.cases[index];
   if (!cs.started) {

@@ -10,6 +10,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -27,7 +28,15 @@ std::string clock_text(double seconds);
 struct RunSettings {
   double batch_target_seconds = 0.020;  // a timed batch lasts at least this long on the device
   int max_batch_steps = 1 << 16;        // ... unless it would need more steps than this
+  bool calibration = false;             // also run the calibration benchmark (below), first
 };
+
+// The calibration benchmark: a fixed CPU workload (the double-precision CPU reference on one
+// thread, paper preset, dam_break, N = 1000, brute force, reloaded for every invocation so each one does the
+// same work) timed by the wall clock in the same process as the study. Its steps/s measures how
+// fast this machine runs CPU work right now, so results from software drivers (CPU numbers)
+// can be compared across runs and machines as ratios to it (scripts/perf_smoke.sh).
+inline constexpr const char* kCalibrationName = "calibration/cpu_reference/dam_break/brute/n:1000";
 
 // Progress of a long sweep on stderr: what runs, i of n, elapsed, estimated remaining.
 class Progress {
@@ -77,7 +86,11 @@ class StudyRunner {
   // Runs case `index` for one Google Benchmark invocation (there are several per case: the
   // iteration-count trials and each repetition).
   void run_case(std::size_t index, benchmark::State& state);
+  // The calibration benchmark's invocation (RunSettings::calibration).
+  void run_calibration(benchmark::State& state);
   std::size_t error_entries() const { return error_entries_; }
+  // Cases skipped because Ctrl-C stopped the sweep (interrupt_requested()).
+  std::size_t skipped_by_interrupt() const { return skipped_by_interrupt_; }
   double elapsed_seconds() const { return progress_.elapsed_seconds(); }
 
  private:
@@ -91,6 +104,9 @@ class StudyRunner {
   BatchTiming run_batch(Backend& backend, Mode mode, int k);
   // Returns an error message, or empty after a valid measurement.
   std::string measure(std::size_t index, CaseState& cs, Slot& slot, benchmark::State& state);
+  // After Ctrl-C, whether invocation `index` (kCalibrationIndex: the calibration) is skipped: the
+  // case that ran when the interrupt came finishes its consecutive invocations, nothing else runs.
+  bool skip_after_interrupt(std::size_t index, benchmark::State& state);
 
   Study study_;
   RunSettings settings_;
@@ -99,6 +115,14 @@ class StudyRunner {
   Progress progress_;
   MessageLog messages_;
   std::size_t error_entries_ = 0;
+  static constexpr std::size_t kCalibrationIndex = static_cast<std::size_t>(-1);
+  static constexpr std::size_t kNone = static_cast<std::size_t>(-2);
+  std::size_t last_invoked_ = kNone;        // the case of the latest invocation
+  std::optional<std::size_t> finishing_;    // after an interrupt: the case allowed to finish
+  std::set<std::size_t> skipped_;           // cases skipped after an interrupt
+  std::size_t skipped_by_interrupt_ = 0;
+  std::unique_ptr<Backend> calibration_backend_;  // the CPU reference, created on first use
+  bool calibration_started_ = false;
 };
 
 }  // namespace sph::bench

@@ -1,9 +1,12 @@
 #include "core/io.hpp"
 
 #include <cerrno>
+#include <fcntl.h>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <random>
+#include <csignal>
 #include <system_error>
 #include <unistd.h>
 
@@ -22,6 +25,17 @@ fs::path directory_of(const fs::path& path) {
   const fs::path dir = path.parent_path();
   return dir.empty() ? fs::path(".") : dir;
 }
+
+// fsync of a file or a directory (the rename's entry); a file system that cannot sync a
+// directory (EINVAL) is not an error.
+void sync_to_disk(const fs::path& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw Error(cat("cannot open '", path.string(), "' to sync it: ", std::strerror(errno)));
+  const int rc = ::fsync(fd);
+  const int err = errno;
+  ::close(fd);
+  if (rc != 0 && err != EINVAL) throw Error(cat("syncing '", path.string(), "' failed: ", std::strerror(err)));
+}
 }  // namespace
 
 void check_writable(const fs::path& path) {
@@ -33,6 +47,23 @@ void check_writable(const fs::path& path) {
     throw InvalidInput(cat("cannot write '", path.string(), "': directory '", dir.string(), "' is not writable"));
   if (fs::is_directory(path, ec))
     throw InvalidInput(cat("cannot write '", path.string(), "': it is a directory"));
+}
+
+void remove_stale_temporaries(const fs::path& path) {
+  const std::string prefix = cat(".", path.filename().string(), ".tmp-");
+  std::error_code ec;
+  for (fs::directory_iterator it(directory_of(path), ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string rest = name.substr(prefix.size());  // "PID-RANDOM"
+    const auto dash = rest.find('-');
+    if (dash == 0 || dash == std::string::npos || rest.find_first_not_of("0123456789") != dash) continue;
+    const long pid = std::strtol(rest.substr(0, dash).c_str(), nullptr, 10);
+    if (pid <= 0 || pid == ::getpid()) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // alive (or not ours to judge)
+    std::error_code ignored;
+    fs::remove(it->path(), ignored);
+  }
 }
 
 void write_atomically(const fs::path& path, const std::function<void(std::ostream&)>& write) {
@@ -47,7 +78,11 @@ void write_atomically(const fs::path& path, const std::function<void(std::ostrea
       out.flush();
       if (!out) throw Error(cat("writing '", path.string(), "' failed"));
     }
+    // On disk before the rename makes it visible: after a power cut the target is the old file
+    // or the new one, never an empty one.
+    sync_to_disk(tmp);
     fs::rename(tmp, path);
+    sync_to_disk(directory_of(path));
   } catch (...) {
     std::error_code ec;
     fs::remove(tmp, ec);

@@ -21,6 +21,9 @@ void write_atomically(const std::filesystem::path& path, const std::function<voi
 void write_json_atomically(const std::filesystem::path& path, const nlohmann::json& j);
 // Fails early, before a long run, when `path` cannot be created.
 void check_writable(const std::filesystem::path& path);
+// Removes the temporary files of atomic writes to `path` (".NAME.tmp-PID-...") left by a process
+// that no longer runs (killed with SIGKILL, a power cut); those of live processes stay.
+void remove_stale_temporaries(const std::filesystem::path& path);
 
 // CSV with header x,y[,z],vx,vy[,vz],density,pressure.
 void write_csv(const std::filesystem::path& path, const ParticleState& state);

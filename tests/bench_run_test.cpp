@@ -282,8 +282,9 @@ TEST(BenchDriver, CsvOutputPassesThrough) {
 }
 
 TEST(BenchDriver, AnInterruptedRunLeavesNoPartialFileAndKeepsThePreviousOne) {
-  // Ctrl-C, a kill, and a closed pipe (`sph-bench ... | head`).
-  for (int sig : {SIGINT, SIGTERM, SIGPIPE}) {
+  // A kill and a closed pipe (`sph-bench ... | head`). Ctrl-C finishes the running benchmark
+  // first and keeps it in a partial file: tests/hardening_resume_test.cpp.
+  for (int sig : {SIGTERM, SIGPIPE}) {
     SCOPED_TRACE(strsignal(sig));
     TempDir dir;
     const fs::path results = dir.path() / "results.json";
