@@ -64,7 +64,7 @@ std::optional<glm::dvec3> gravity_override(const Overrides& o, int dimension) {
 
 WallModel wall_model_for(Preset preset, const Overrides& o) {
   if (auto v = name(o, "wall_model")) return parse_wall_model(*v);
-  return preset == Preset::paper ? WallModel::paper_one_wall : WallModel::mirror_free_slip;
+  return preset == Preset::paper ? WallModel::paper_one_wall : WallModel::mirror_no_slip;
 }
 
 double cfl_time_step(const SimParams& p, double v_max, double cfl) {
@@ -113,12 +113,13 @@ SimParams make_params(Preset preset, const PresetInputs& in, const Overrides& o,
   } else {
     p.rest_density = 1000.0;
     p.gravity = {0.0, -9.81, 0.0};
-    // Mirror walls (free slip), the symmetric pressure force and the Wendland gradient: a resting
-    // column then carries rho0 g (H - y) within the validation goal, and the dam-break front
-    // keeps the experiment's shape (core/studies/README.md); with the paper's form, spiky
-    // gradient and clamped walls the column carried about 2.5 times that. No slip at this
-    // resolution is the artificial viscosity's friction (Re ~ 200 at N = 5000), not water's:
-    // the front decelerates, and falls behind Martin & Moyce's by 7-17 % at T = 3.3.
+    // Mirror walls (no slip), the symmetric pressure force and the Wendland gradient: a resting
+    // column then carries rho0 g (H - y) within the validation goal (core/studies/README.md);
+    // with the paper's form, spiky gradient and clamped walls it carried about 2.5 times that.
+    // No slip because the dam-break front then approaches Martin & Moyce's as the resolution
+    // grows (RMS 11.0 % at N = 400 to 5.5 % at 5000, 99.5th-percentile front), while under free
+    // slip it runs further ahead the finer the lattice (2.7 % to 11.7 %): the experiment's
+    // front is slowed by the floor, and the inviscid limit outruns it.
     p.wall_damping = 0.0;
     p.clamp_pressure = true;
     p.kernels = KernelNormalization::dimension;

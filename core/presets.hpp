@@ -28,7 +28,7 @@ SimParams make_params(Preset preset, const PresetInputs& in, const Overrides& ov
                       DerivedQuantities* derived = nullptr);
 
 // The wall model a preset and its overrides give (paper: paper_one_wall, physical:
-// mirror_free_slip); build_scene needs it before the particles are placed (see LatticeBlock).
+// mirror_no_slip); build_scene needs it before the particles are placed (see LatticeBlock).
 WallModel wall_model_for(Preset preset, const Overrides& overrides);
 
 // The time-step limits of validation.md: min(cfl h / (c + v), 0.25 sqrt(h / g), 0.125 h^2 / nu).

@@ -404,7 +404,7 @@ const std::vector<OverrideKey>& override_keys() {
       {"gravity", "a magnitude (downwards) or a vector"},
       {"dt", "time step (paper 1e-4; physical: from the CFL rule)"},
       {"cfl", "lambda in dt = lambda h / (c_s + v_max) (default 0.25)"},
-      {"wall_model", "paper_one_wall (paper) | clamp_all | mirror_free_slip (physical) | mirror_no_slip"},
+      {"wall_model", "paper_one_wall (paper) | clamp_all | mirror_free_slip | mirror_no_slip (physical)"},
       {"pressure_form", "paper_mean (paper) | symmetric (physical): the pressure force's discretisation"},
       {"pressure_kernel", "spiky (paper) | wendland (physical): the kernel of the pressure gradient"},
       {"wall_damping", "normal-velocity restitution at walls (paper 0.3, physical 0)"},

@@ -143,15 +143,15 @@ std::vector<Sample> settle(const Overrides& extra, double alpha) {
   return out;
 }
 
-// The physical preset: mirror walls (free slip), the symmetric pressure force and the Wendland
+// The physical preset: mirror walls (no slip), the symmetric pressure force and the Wendland
 // gradient carry p = rho0 g (H - y). The slope is 1.05-1.07 rho0 g, not 1: the Wendland gradient's
 // discrete first moment on the settled (no longer square) lattice is about 0.95 of the
 // continuum's, so equilibrium needs a steeper pressure (0.976 on the initial lattice, see
 // tests/validation_pressure_test.cpp); core/studies/README.md has the goal's measurement.
-// Free-slip walls damp the column's breathing only through the viscosity, so it settles at
-// alpha = 1, and even then single snapshots 0.25 s apart swing 0.94-1.34 rho0 g (profile error
-// 0.7-28 %) with what is left of the mode: the windows average it out over one period (measured
-// 1.06 rho0 g, 3.4-3.9 %).
+// It settles at alpha = 1 (no-slip walls, the default, measured 1.060 rho0 g and 3.6 % in all
+// three windows). Free-slip walls damp the column's breathing only through the viscosity: there
+// single snapshots 0.25 s apart swing 0.94-1.34 rho0 g (profile error 0.7-28 %) with what is
+// left of the mode, and the windows average it out over one period (1.06 rho0 g, 3.4-3.9 %).
 TEST(CoreHydrostaticColumn, SettlesWithinOnePercentOfRestDensity) {
   for (const Sample& m : settle({}, 1.0)) {
     SCOPED_TRACE(testing::Message() << "t = " << m.time);

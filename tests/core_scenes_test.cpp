@@ -224,7 +224,7 @@ TEST(CorePhysicalPreset, DerivedValuesFollowValidationRules) {
     EXPECT_NEAR(p.dt, dt, 1e-6 * dt);
     EXPECT_NEAR(p.dt, 0.25 * h / (cs + v), 1e-6 * dt);  // the acoustic limit binds here
     EXPECT_NEAR(p.gravity.y, -g, 1e-6);
-    EXPECT_EQ(p.wall_model, WallModel::mirror_free_slip);
+    EXPECT_EQ(p.wall_model, WallModel::mirror_no_slip);
     EXPECT_EQ(p.kernels, KernelNormalization::dimension);
     EXPECT_EQ(p.pressure_form, PressureForm::symmetric);
     EXPECT_EQ(p.pressure_kernel, PressureKernel::wendland);

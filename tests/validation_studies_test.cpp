@@ -37,7 +37,7 @@ TEST(ValidationDamBreak, MartinMoyceFrontAtLowResolution) {
               r.error_neighbors.rms * 100.0, r.error_percentile.rms * 100.0, points.str().c_str());
   ASSERT_TRUE(r.verdict.stable) << r.verdict.message;
   ASSERT_EQ(r.error_neighbors.points, 5);  // T = 0.832 ... 3.345
-  // Measured 6.7 % (the front runs ahead, see core/studies/README.md). A solver without
+  // Measured 9.3 % (ahead early, behind at T = 3.3; see core/studies/README.md). A solver without
   // the pressure force, with the wrong gravity or time scale, misses the points by far more.
   EXPECT_LT(r.error_neighbors.rms, 0.15);
   EXPECT_LT(r.error_percentile.rms, 0.15);
@@ -96,8 +96,8 @@ HydrostaticResult hydrostatic(const char* scene, std::int64_t n, double settle_a
 }
 
 // 2D: 800 particles, settled for 1.5 s at alpha 1 (about 65 sound crossings, the slowest mode
-// damped by e^-2), then held at the preset's alpha 0.05. Measured: 0.32 % mean deviation, 3.2 %
-// layer profile error, slope 1.04.
+// damped by e^-2), then held at the preset's alpha 0.05. Measured: 0.33 % mean deviation, 3.7 %
+// layer profile error, slope 1.05.
 TEST(ValidationHydrostatic, Column2DMeetsTheGoals) {
   const HydrostaticResult r = hydrostatic("hydrostatic", 800, 1.0, 1.5);
   ASSERT_TRUE(r.verdict.stable) << r.verdict.message;
@@ -122,8 +122,8 @@ TEST(ValidationHydrostatic, PapersPressureFormFailsTheProfileGoal) {
   EXPECT_FALSE(r.meets_goals());
 }
 
-// 3D: 1000 particles (10 x 10 x 10 at 0.1 m), settled 1.5 s at alpha 1. Measured: 0.38 % mean
-// deviation, 2.5 % layer profile error, slope 1.04.
+// 3D: 1000 particles (10 x 10 x 10 at 0.1 m), settled 1.5 s at alpha 1. Measured: 0.40 % mean
+// deviation, 2.8 % layer profile error, slope 1.04.
 TEST(ValidationHydrostatic, Column3DMeetsTheGoals) {
   const HydrostaticResult r = hydrostatic("hydrostatic_3d", 1000, 1.0, 1.5);
   ASSERT_TRUE(r.verdict.stable) << r.verdict.message;
