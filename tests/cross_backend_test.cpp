@@ -1,8 +1,14 @@
-// Vulkan against OpenGL on the same scene from the same SPIR-V: after 100 steps the positions
-// agree to 1e-5 h, and both APIs consumed byte-identical modules. Whether the two states are
-// bitwise equal is recorded (test output and the XML property `bitwise_equal`), not asserted:
-// two drivers may legitimately contract or reorder float operations differently.
+// Vulkan against OpenGL on the same scene from the same SPIR-V, both APIs handed byte-identical
+// modules. After one step the positions agree to 1e-5 h: one step's float rounding, whichever
+// driver compiled the kernels. After 100 steps they agree to 1e-5 h or, where the drivers round
+// differently (NVIDIA's Vulkan and GL compilers do; Mesa's lavapipe and llvmpipe give bitwise
+// equal states), to within what the scene itself makes of a rounding difference: the divergence
+// of one backend from itself when every initial coordinate is moved by one float ulp, times ten.
+// (On an H100 the paper dam break's near-wall collisions amplify rounding to 1e-2 h in 100
+// steps; the physical scene stays within 3e-5 h.) Whether the states are bitwise equal is
+// recorded (test output and the XML property `bitwise_equal`), not asserted.
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <iostream>
 
@@ -53,28 +59,59 @@ TEST_P(CrossBackendTest, VulkanAndOpenGLAgreeAfter100Steps) {
   const Scene s = scene(c.scene, c.preset, c.particles, {{"neighbor", c.neighbor}});
   const double h = s.config->h;
 
-  auto run = [&](const std::string& name, std::vector<ModuleDigest>& digests, std::string& device) {
-    auto backend = BackendRegistry::instance().create(name, strict_options());
-    backend->load(s.config, s.initial);
-    backend->step(100);
-    digests = backend->module_digests();
-    device = backend->device().device + " (" + backend->device().driver + ")";
-    return backend->read_state();
+  struct Run {
+    ParticleState first, last;  // after 1 and after 100 steps
+    std::vector<ModuleDigest> digests;
+    std::string device;
   };
-  std::vector<ModuleDigest> vk_digests, gl_digests;
-  std::string vk_device, gl_device;
-  const ParticleState vk = run("vulkan", vk_digests, vk_device);
-  const ParticleState gl = run("opengl", gl_digests, gl_device);
+  auto run = [&](const std::string& name, const ParticleState& initial) {
+    auto backend = BackendRegistry::instance().create(name, strict_options());
+    backend->load(s.config, initial);
+    Run r;
+    backend->step(1);
+    r.first = backend->read_state();
+    backend->step(99);
+    r.last = backend->read_state();
+    r.digests = backend->module_digests();
+    r.device = backend->device().device + " (" + backend->device().driver + ")";
+    return r;
+  };
+  auto max_distance = [](const ParticleState& a, const ParticleState& b) {
+    double m = 0.0;
+    for (std::size_t i = 0; i < a.size(); ++i) m = std::max(m, glm::length(a.position[i] - b.position[i]));
+    return m;
+  };
+  const Run vk = run("vulkan", s.initial);
+  const Run gl = run("opengl", s.initial);
+  ASSERT_EQ(vk.last.size(), gl.last.size());
+  const double first_dx = max_distance(vk.first, gl.first);
+  EXPECT_LE(first_dx, 1e-5 * h) << "after one step: max |dx| = " << first_dx / h << " h";
 
-  ASSERT_EQ(vk.size(), gl.size());
-  double max_dx = 0.0;
-  for (std::size_t i = 0; i < vk.size(); ++i) max_dx = std::max(max_dx, glm::length(vk.position[i] - gl.position[i]));
-  EXPECT_LE(max_dx, 1e-5 * h) << "max |dx| = " << max_dx / h << " h";
+  const double max_dx = max_distance(vk.last, gl.last);
+  const bool equal = bitwise_equal(vk.last, gl.last);
+  double bound = 1e-5 * h;
+  if (max_dx > bound) {
+    // The scene's own sensitivity: every initial coordinate one float ulp away, on Vulkan alone.
+    ParticleState nudged = s.initial;
+    for (auto& x : nudged.position)
+      for (int a = 0; a < s.config->dimension; ++a) {
+        const float f = static_cast<float>(x[a]);
+        x[a] = std::nextafter(f, f + 1.0f);
+      }
+    const double sensitivity = max_distance(vk.last, run("vulkan", nudged).last);
+    bound = std::max(bound, 10.0 * sensitivity);
+    std::cout << "[ record   ] " << c.label << ": one ulp on the initial coordinates moves Vulkan's state by "
+              << sensitivity / h << " h in 100 steps\n";
+  }
+  EXPECT_LE(max_dx, bound) << "after 100 steps: max |dx| = " << max_dx / h << " h";
+  const auto& vk_digests = vk.digests;
+  const auto& gl_digests = gl.digests;
+  const std::string& vk_device = vk.device;
+  const std::string& gl_device = gl.device;
 
   ASSERT_EQ(vk_digests.size(), kernels::kKernelCount);
   EXPECT_EQ(sorted(vk_digests), sorted(gl_digests)) << "the two APIs were handed different SPIR-V";
 
-  const bool equal = bitwise_equal(vk, gl);
   RecordProperty("bitwise_equal", equal ? "true" : "false");
   RecordProperty("max_dx_over_h", std::to_string(max_dx / h));
   std::cout << "[ record   ] " << c.label << ": Vulkan on " << vk_device << " vs OpenGL on " << gl_device
