@@ -134,8 +134,10 @@ Study plan_study(const StudyOptions& o, const std::vector<std::string>& register
   // No --neighbour: the preset's own mode, resolved once so the name says what was asked for.
   std::vector<std::string> neighbours;
   if (!o.neighbours) {
+    // Built at the sweep's first count: the scene's default count may not fit the scene at all.
+    const std::int64_t first = axes.grids.front().first.front();
     neighbours.push_back(std::string(to_string(
-        build_scene(study.scene, study.preset, std::nullopt, user).config->neighbor_mode)));
+        build_scene(study.scene, study.preset, first, user).config->neighbor_mode)));
   } else {
     for (const auto& n : parse_name_list(*o.neighbours, "--neighbour"))
       neighbours.push_back(std::string(to_string(parse_neighbor_mode(n))));

@@ -56,6 +56,14 @@ std::vector<std::string> names(const std::string& text, const std::string& what)
   return out;
 }
 
+// A backend list: a name the registry does not know is a bad request (exit 2), not a backend to
+// skip like one without a device here.
+std::vector<std::string> backend_names(const std::string& text, const std::string& what) {
+  std::vector<std::string> out = names(text, what);
+  for (const auto& n : out) BackendRegistry::instance().find(n);
+  return out;
+}
+
 std::string command_line() {
   // The arguments as given (Linux), for the results' provenance.
   std::ifstream in("/proc/self/cmdline", std::ios::binary);
@@ -151,7 +159,7 @@ struct AgreementOptions {
   }
   AgreementSettings settings(const Overrides& extra) const {
     AgreementSettings s;
-    s.backends = names(backends, "--backend");
+    s.backends = backend_names(backends, "--backend");
     if (!cases.empty()) {
       s.cases.clear();
       for (const auto& c : names(cases, "--cases")) {
@@ -265,7 +273,7 @@ struct CostOptions {
   }
   CostSettings settings(const Overrides& extra) const {
     CostSettings s;
-    s.backends = names(backends, "--backend");
+    s.backends = backend_names(backends, "--backend");
     s.neighbours = names(neighbours, "--neighbour");
     for (const auto& m : s.neighbours) parse_neighbor_mode(m);
     s.particles = positive_counts(particles, "--particles");
@@ -399,7 +407,7 @@ void run_stress(const Common& c, const StressOptions& o, BackendPool& pool) {
   const auto cases = o.selected();
   c.prepare("stress.json");
   Progress progress(std::cerr, "stress");
-  nlohmann::json j = to_json(run_stress_study(names(o.backends, "--backend"), cases, pool, progress));
+  nlohmann::json j = to_json(run_stress_study(backend_names(o.backends, "--backend"), cases, pool, progress));
   j["study"] = "stress";
   j["schema"] = 1;
   write(c, "stress.json", j, pool);
@@ -442,13 +450,21 @@ class ValidateCommand : public Subcommand {
       const Common& c = common_[i];
       Messages messages(c.validate);
       BackendPool pool(registry_backends(c.backend_options()));
-      switch (i) {
-        case 0: run_agreement(c, agreement_, pool); break;
-        case 1: run_dam_break(c, dam_, pool); break;
-        case 2: run_hydrostatic(c, hydro_, pool); break;
-        case 3: run_cost(c, cost_, pool); break;
-        case 4: run_stability(c, stability_, pool); break;
-        default: run_stress(c, stress_, pool); break;
+      // A failed study leaves no empty output folder behind that it created itself.
+      std::error_code ec;
+      const bool had_out = std::filesystem::exists(c.out, ec);
+      try {
+        switch (i) {
+          case 0: run_agreement(c, agreement_, pool); break;
+          case 1: run_dam_break(c, dam_, pool); break;
+          case 2: run_hydrostatic(c, hydro_, pool); break;
+          case 3: run_cost(c, cost_, pool); break;
+          case 4: run_stability(c, stability_, pool); break;
+          default: run_stress(c, stress_, pool); break;
+        }
+      } catch (...) {
+        if (!had_out && std::filesystem::is_empty(c.out, ec)) std::filesystem::remove(c.out, ec);
+        throw;
       }
       messages.check();
       return 0;
