@@ -83,46 +83,58 @@ CostStudy run_cost_study(const CostSettings& settings, BackendPool& pool, Progre
                                          ") blew up: ", ref.verdict().message));
       reference = ref.state();
     }
-    for (const auto& name : backends)
+    auto run_point = [&](const std::string& name, const std::string& neighbour, double cfl) {
+      Overrides o = base;
+      o["neighbor"] = neighbour;
+      const double dt = exact_dt(spec, n, base, cfl, t_agree);
+      o["dt"] = dt;
+      const std::int64_t agree_step = std::llround(t_agree / dt);
+      ParticleState captured;
+      const DamBreakRun run = run_dam_break(pool.get(name), spec, n, Variant{settings.variant.label, o}, {},
+                                            settings.T_end, settings.T_sample, agree_step, &captured);
+      CostPoint p;
+      p.backend = name;
+      p.neighbour = neighbour;
+      p.neighbour_active = to_string(pool.get(name).active_neighbor_mode());
+      p.particles = run.particles;
+      p.cfl = cfl;
+      p.dt = dt;
+      p.steps = run.timing.value("steps", std::int64_t{0});
+      p.device_seconds = run.timing.value("device_seconds", 0.0);
+      p.simulated_per_second = run.simulated_per_device_second;
+      p.timing_source = run.timing.value("source", "");
+      p.verdict = run.verdict;
+      if (run.verdict.stable) {
+        p.front_error = run.error_neighbors.rms;
+        p.front_error_percentile = run.error_percentile.rms;
+      }
+      if (captured.size() == reference.size()) {
+        const StateDeviation d = compare_states(ref_scene.config, captured, reference);
+        p.agreement_rms_h = d.rms_position_h;
+        p.agreement_max_h = d.max_position_h;
+      }
+      p.is_default = std::abs(cfl - settings.default_cfl) < 1e-12 && n == default_n &&
+                     neighbour == settings.default_neighbour;
+      progress.line(cat(name, " ", neighbour, " N = ", p.particles, " CFL ", cfl, ": ", p.simulated_per_second,
+                        " simulated s per device s, front error ", p.front_error * 100.0, " %, agreement ",
+                        p.agreement_rms_h, " h", p.is_default ? " (the default)" : "",
+                        p.verdict.stable ? "" : "; UNSTABLE: " + p.verdict.message));
+      study.points.push_back(p);
+      return run.verdict.stable;
+    };
+    const bool default_swept = std::find(settings.neighbours.begin(), settings.neighbours.end(),
+                                         settings.default_neighbour) != settings.neighbours.end() &&
+                               std::any_of(cfls.begin(), cfls.end(), [&](double c) {
+                                 return std::abs(c - settings.default_cfl) < 1e-12;
+                               });
+    for (const auto& name : backends) {
       for (const auto& neighbour : settings.neighbours)
-        for (const double cfl : cfls) {
-          Overrides o = base;
-          o["neighbor"] = neighbour;
-          const double dt = exact_dt(spec, n, base, cfl, t_agree);
-          o["dt"] = dt;
-          const std::int64_t agree_step = std::llround(t_agree / dt);
-          ParticleState captured;
-          const DamBreakRun run = run_dam_break(pool.get(name), spec, n, Variant{settings.variant.label, o}, {},
-                                                settings.T_end, settings.T_sample, agree_step, &captured);
-          CostPoint p;
-          p.backend = name;
-          p.neighbour = neighbour;
-          p.neighbour_active = to_string(pool.get(name).active_neighbor_mode());
-          p.particles = run.particles;
-          p.cfl = cfl;
-          p.dt = dt;
-          p.steps = run.timing.value("steps", std::int64_t{0});
-          p.device_seconds = run.timing.value("device_seconds", 0.0);
-          p.simulated_per_second = run.simulated_per_device_second;
-          p.timing_source = run.timing.value("source", "");
-          p.verdict = run.verdict;
-          if (run.verdict.stable) {
-            p.front_error = run.error_neighbors.rms;
-            p.front_error_percentile = run.error_percentile.rms;
-          }
-          if (captured.size() == reference.size()) {
-            const StateDeviation d = compare_states(ref_scene.config, captured, reference);
-            p.agreement_rms_h = d.rms_position_h;
-            p.agreement_max_h = d.max_position_h;
-          }
-          p.is_default = std::abs(cfl - settings.default_cfl) < 1e-12 && n == default_n &&
-                         neighbour == settings.default_neighbour;
-          progress.line(cat(name, " ", neighbour, " N = ", p.particles, " CFL ", cfl, ": ", p.simulated_per_second,
-                            " simulated s per device s, front error ", p.front_error * 100.0, " %, agreement ",
-                            p.agreement_rms_h, " h", p.verdict.stable ? "" : "; UNSTABLE: " + p.verdict.message));
-          study.points.push_back(p);
-          if (!run.verdict.stable) break;  // larger CFL numbers only get worse
-        }
+        for (const double cfl : cfls)
+          if (!run_point(name, neighbour, cfl)) break;  // larger CFL numbers only get worse
+      // The default configuration is marked on the plot even when the sweep leaves it out (e.g.
+      // the preset's brute force on a GPU, where brute_tiled sums the same pairs faster).
+      if (n == default_n && !default_swept) run_point(name, settings.default_neighbour, settings.default_cfl);
+    }
   }
   mark_pareto(study.points, &CostPoint::front_error, &CostPoint::pareto_front);
   mark_pareto(study.points, &CostPoint::agreement_rms_h, &CostPoint::pareto_agreement);

@@ -17,7 +17,8 @@ sph_validate_test(dam_break 0 "cpu default N = 200: front error RMS [0-9.]+ %"
   -- ${sph} validate dam-break -n 200 --t-end 0.9 --t-sample 0.1 --set neighbor=grid --out ${validate_out})
 sph_validate_test(hydrostatic 0 "hydrostatic N = 200: density deviation mean [0-9.]+ %"
   -- ${sph} validate hydrostatic --scenes hydrostatic -n 200 --settle-time 0.1 --hold-time 0.02 --out ${validate_out})
-sph_validate_test(cost 0 "wrote .*/cost.json"
+# The sweep leaves the default (brute, CFL 0.25) out: it is run on its own and marked.
+sph_validate_test(cost 0 "cpu brute N = 200 CFL 0.25: .* \\(the default\\)"
   -- ${sph} validate cost --backend cpu --neighbour grid -n 200 --cfl 0.5,1 --t-end 0.9 --t-agreement 0.3
      --default-particles 200 --out ${validate_out})
 sph_validate_test(stability 0 "physical: largest stable dt [0-9.]+ x the preset's, CFL number [0-9.]+"
@@ -50,3 +51,10 @@ sph_validate_test(unwritable_out 2 "cannot create the output folder '/proc/sph-v
 sph_validate_test(dam_break_3d_scene 2 "the dam-break study is 2D. scene 'dam_break_3d' is 3D"
   --no-file ${validate_out}/bad3d/dam_break.json
   -- ${sph} validate dam-break --scene dam_break_3d -n 200 --out ${validate_out}/bad3d)
+
+# scripts/validate.sh keeps going when a study fails (here every one: /bin/false for sph), lists
+# each in its summary and exits 1 at the end.
+add_test(NAME cli.validate.script_keeps_going
+  COMMAND bash -c "\"$0\" --sph /bin/false --out \"$1\" stress long-run; rc=$?; cat \"$1/validate_summary.txt\"; \
+[ $rc -eq 1 ] && grep -q '^stress rc=1 ' \"$1/validate_summary.txt\" && grep -q '^long-run rc=1 ' \"$1/validate_summary.txt\""
+    ${PROJECT_SOURCE_DIR}/scripts/validate.sh ${validate_out}/script)
