@@ -143,6 +143,11 @@ SimParams make_params(Preset preset, const PresetInputs& in, const Overrides& o,
     p.workgroup_size = static_cast<std::uint32_t>(*v);
   }
   if (auto v = boolean(o, "deterministic")) p.deterministic = *v;
+  if (auto v = number(o, "tile_split")) {
+    if (*v < 0 || *v != std::floor(*v) || *v > 64)
+      throw InvalidInput(cat("tile_split must be 0 (automatic) or a power of two up to 64 (got ", *v, ")"));
+    p.tile_split = static_cast<std::uint32_t>(*v);
+  }
   if (auto v = number(o, "cfl")) cfl = *v;
 
   // Derived values.

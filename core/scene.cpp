@@ -413,6 +413,7 @@ const std::vector<OverrideKey>& override_keys() {
       {"neighbor", "brute | brute_tiled | grid | auto"},
       {"workgroup_size", "compute work-group size (default 128)"},
       {"deterministic", "grid: stable order inside cells (bitwise reproducible)"},
+      {"tile_split", "brute_tiled: threads per particle, 1, 2, 4, ... 64 (0: automatic, 1 on software drivers)"},
   };
   return keys;
 }

@@ -102,6 +102,11 @@ SimConfig::SimConfig(const SimParams& p) : params_(p) {
     throw InvalidInput("gravity has a z component in a 2D scene");
   if (p.workgroup_size == 0 || (p.workgroup_size & (p.workgroup_size - 1)) != 0)
     throw InvalidInput(cat("work-group size must be a power of two (got ", p.workgroup_size, ")"));
+  if ((p.tile_split & (p.tile_split - 1)) != 0 || p.tile_split > 64)
+    throw InvalidInput(cat("tile_split must be 0 (automatic) or a power of two up to 64 (got ", p.tile_split, ")"));
+  if (p.tile_split > p.workgroup_size)
+    throw InvalidInput(cat("tile_split ", p.tile_split, " exceeds the work-group size ", p.workgroup_size,
+                           " (each work group splits its tile among tile_split threads per particle)"));
   // Enumerations set from code rather than parsed text: a value outside the enumeration would
   // reach the kernels' switch statements.
   if (to_string(p.wall_model) == "?")

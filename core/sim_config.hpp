@@ -101,6 +101,9 @@ struct SimParams {
   NeighborMode neighbor_mode = NeighborMode::brute;
   std::uint32_t workgroup_size = 128;
   bool deterministic = false;  // grid: stable order inside a cell (bitwise reproducible runs)
+  // brute_tiled: threads per particle, each summing 1/S of every tile (then a fixed-order
+  // reduction), so that small N still fills a large GPU; 0 = chosen per device (shaders/kernels.hpp).
+  std::uint32_t tile_split = 0;
 
   bool operator==(const SimParams&) const = default;
 };

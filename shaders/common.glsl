@@ -23,6 +23,11 @@ layout(constant_id = 11) const uint SCAN_BLOCK = 256;     // elements one work g
 // spiky gradient, or the symmetric form and/or the Wendland C2 gradient (physical preset).
 layout(constant_id = 12) const uint PRESSURE_FORM = 0;    // 0 paper_mean, 1 symmetric
 layout(constant_id = 13) const uint PRESSURE_KERNEL = 0;  // 0 spiky, 1 wendland
+// brute_tiled: S threads per particle. A group of gl_WorkGroupSize.x threads loads tiles of as
+// many particles; thread `lane` sums particle tile_particle() over sub-range tile_part() of each
+// tile (wg / S consecutive entries), and the S partial sums are added in part order at the end.
+// S = 1 is the plain n-body loop, summed in brute's order.
+layout(constant_id = 14) const uint TILE_SPLIT = 1;
 
 const uint WALL_PAPER_ONE_WALL = 0;
 const uint WALL_CLAMP_ALL = 1;
@@ -87,6 +92,11 @@ uint global_index() {
   return gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x;
 }
 uint group_index() { return gl_WorkGroupID.x + gl_WorkGroupID.y * gl_NumWorkGroups.x; }
+// brute_tiled's particles a group sums, the particle of an invocation and its part of each tile.
+// Consecutive lanes take consecutive particles (a warp shares one part: one tile entry at a time).
+uint tile_particles() { return gl_WorkGroupSize.x / TILE_SPLIT; }
+uint tile_particle() { return group_index() * tile_particles() + gl_LocalInvocationID.x % tile_particles(); }
+uint tile_part() { return gl_LocalInvocationID.x / tile_particles(); }
 
 // Squared distance in the scene's dimension (the z terms vanish in 2D).
 float dist2(vec3 d) { return DIM == 2 ? dot(d.xy, d.xy) : dot(d, d); }

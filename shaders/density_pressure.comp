@@ -50,7 +50,7 @@ void add_tile(vec3 xi, uint k, MirrorWalls m, inout float sum) {
 }
 
 void main() {
-  const uint i = global_index();
+  const uint i = NEIGHBOR_MODE == NEIGHBOR_BRUTE_TILED ? tile_particle() : global_index();
   const bool in_range = i < P.n;
   float sum = 0.0;  // sum of (h^2 - r^2)^3
 
@@ -59,6 +59,8 @@ void main() {
     const MirrorWalls walls = mirror_walls(xi);
     const uint lane = gl_LocalInvocationID.x;
     const uint tile = gl_WorkGroupSize.x;
+    const uint part = tile / TILE_SPLIT;  // entries of each tile this invocation sums
+    const uint first = tile_part() * part;
     // Every invocation of the group takes part in the loads and barriers, in_range or not.
     for (uint base = 0; base < P.n; base += tile) {
       const uint j = base + lane;
@@ -69,10 +71,10 @@ void main() {
           tile_xyz[lane] = position[j];
       }
       barrier();
-      if (base + tile <= P.n && tile % 4 == 0) {
+      if (base + tile <= P.n && part % 4 == 0) {
         // A full tile: a constant trip count, unrolled by four so that four independent
         // distance tests are in flight per lane (the sum itself stays in ascending j order).
-        for (uint k = 0; k < tile; k += 4) {
+        for (uint k = first; k < first + part; k += 4) {
           add_tile(xi, k, walls, sum);
           add_tile(xi, k + 1, walls, sum);
           add_tile(xi, k + 2, walls, sum);
@@ -80,9 +82,18 @@ void main() {
         }
       } else {
         const uint count = min(tile, P.n - base);
-        for (uint k = 0; k < count; ++k) add_tile(xi, k, walls, sum);
+        for (uint k = first; k < min(first + part, count); ++k) add_tile(xi, k, walls, sum);
       }
       barrier();
+    }
+    if (TILE_SPLIT > 1) {
+      // The parts' sums, added in part order by the first part's invocation (tile_xyz is free
+      // after the last barrier; in 2D too, it is declared either way).
+      tile_xyz[lane].x = sum;
+      barrier();
+      if (tile_part() != 0u) return;
+      sum = tile_xyz[lane].x;
+      for (uint s = 1u; s < TILE_SPLIT; ++s) sum += tile_xyz[lane + s * tile_particles()].x;
     }
   } else if (NEIGHBOR_MODE == NEIGHBOR_GRID) {
     if (!in_range) return;

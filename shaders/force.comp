@@ -92,7 +92,7 @@ void add_tile_pair(vec3 xi, vec3 vi, float pi, float rho_i, MirrorWalls m, uint 
 }
 
 void main() {
-  const uint i = global_index();
+  const uint i = NEIGHBOR_MODE == NEIGHBOR_BRUTE_TILED ? tile_particle() : global_index();
   const bool in_range = i < P.n;
   vec3 fp = vec3(0.0);
   vec3 fv = vec3(0.0);
@@ -106,6 +106,8 @@ void main() {
     const MirrorWalls walls = mirror_walls(xi);
     const uint lane = gl_LocalInvocationID.x;
     const uint tile = gl_WorkGroupSize.x;
+    const uint part = tile / TILE_SPLIT;  // see density_pressure.comp
+    const uint first = tile_part() * part;
     for (uint base = 0; base < P.n; base += tile) {
       const uint j = base + lane;
       if (j < P.n) {
@@ -120,8 +122,8 @@ void main() {
         }
       }
       barrier();
-      if (base + tile <= P.n && tile % 4 == 0) {
-        for (uint k = 0; k < tile; k += 4) {  // see density_pressure.comp
+      if (base + tile <= P.n && part % 4 == 0) {
+        for (uint k = first; k < first + part; k += 4) {  // see density_pressure.comp
           add_tile_pair(xi, vi, pi, rho_i, walls, k, fp, fv);
           add_tile_pair(xi, vi, pi, rho_i, walls, k + 1, fp, fv);
           add_tile_pair(xi, vi, pi, rho_i, walls, k + 2, fp, fv);
@@ -129,9 +131,22 @@ void main() {
         }
       } else {
         const uint count = min(tile, P.n - base);
-        for (uint k = 0; k < count; ++k) add_tile_pair(xi, vi, pi, rho_i, walls, k, fp, fv);
+        for (uint k = first; k < min(first + part, count); ++k) add_tile_pair(xi, vi, pi, rho_i, walls, k, fp, fv);
       }
       barrier();
+    }
+    if (TILE_SPLIT > 1) {
+      // The parts' sums in part order (density_pressure.comp); the tiles are free now.
+      tile_a[lane] = vec4(fp, 0.0);
+      tile_b[lane] = vec4(fv, 0.0);
+      barrier();
+      if (tile_part() != 0u) return;
+      fp = tile_a[lane].xyz;
+      fv = tile_b[lane].xyz;
+      for (uint s = 1u; s < TILE_SPLIT; ++s) {
+        fp += tile_a[lane + s * tile_particles()].xyz;
+        fv += tile_b[lane + s * tile_particles()].xyz;
+      }
     }
     if (!in_range) return;
     gravity_rho = rho_i;

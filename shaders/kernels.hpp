@@ -88,6 +88,8 @@ enum SpecId : std::uint32_t {
   // The pressure force (sph::PressureForm, sph::PressureKernel).
   kSpecPressureForm = 12,
   kSpecPressureKernel = 13,
+  // brute_tiled: threads per particle (common.glsl TILE_SPLIT).
+  kSpecTileSplit = 14,
 };
 inline constexpr std::uint32_t kScanNoSums = 0xffffffffu;  // kSpecScanSums of the top level
 
@@ -196,5 +198,14 @@ inline constexpr std::int64_t kHardwareGridCrossover = 500;
 
 // The neighbour mode `automatic` resolves to on this device for this configuration.
 NeighborMode resolve_neighbor_mode(const SimParams& p, const DeviceInfo& device);
+
+// brute_tiled's threads per particle (SimParams::tile_split; 0 chooses). A software device runs
+// one thread per particle (more threads only add the reduction on a CPU, and 1 keeps brute_tiled
+// bitwise equal to brute there). A GPU runs the N^2 loop latency-bound while N threads leave
+// most of its thread slots empty (an H100 has 132 x 2048): the split is chosen so that about
+// kTileSplitThreads threads run, at most the work-group size / 32 (a group's particles fill
+// whole 32-lane warps, so a warp reads one tile entry at a time: a broadcast) and at most 16.
+inline constexpr std::uint64_t kTileSplitThreads = 1u << 18;
+std::uint32_t resolve_tile_split(const SimParams& p, const DeviceInfo& device);
 
 }  // namespace sph::kernels

@@ -78,6 +78,15 @@ NeighborMode resolve_neighbor_mode(const SimParams& p, const DeviceInfo& device)
   return p.particles >= crossover ? NeighborMode::grid : NeighborMode::brute_tiled;
 }
 
+std::uint32_t resolve_tile_split(const SimParams& p, const DeviceInfo& device) {
+  if (p.tile_split != 0) return std::min(p.tile_split, p.workgroup_size);
+  if (device.software) return 1;
+  std::uint32_t split = 1;
+  const auto n = static_cast<std::uint64_t>(std::max<std::int64_t>(p.particles, 1));
+  while (split < 16 && split * 2 <= p.workgroup_size / 32 && n * split < kTileSplitThreads) split *= 2;
+  return split;
+}
+
 namespace {
 
 void copy3(float (&dst)[4], const glm::dvec3& v) {
@@ -229,6 +238,7 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
       {kSpecDeterministic, grid && p.deterministic ? 1u : 0u},
       {kSpecPressureForm, static_cast<std::uint32_t>(p.pressure_form)},
       {kSpecPressureKernel, static_cast<std::uint32_t>(p.pressure_kernel)},
+      {kSpecTileSplit, neighbor_ == NeighborMode::brute_tiled ? resolve_tile_split(p, device) : 1u},
   };
   auto dispatch = [&](Kernel kernel, std::vector<std::uint32_t> writes, std::uint64_t invocations = 0) {
     Pass pass;
@@ -284,6 +294,14 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
     passes_.push_back(with_candidates(dispatch(Kernel::density_pressure, {kBindDensity, kBindPressure}), candidates));
     passes_.push_back(with_candidates(dispatch(Kernel::force, {kBindForce}), candidates));
     passes_.push_back(with_candidates(dispatch(Kernel::integrate, {kBindPosition, kBindVelocity, kBindParticleId}), 1));
+  } else if (neighbor_ == NeighborMode::brute_tiled) {
+    // S threads a particle: each group of wg threads sums wg / S particles (common.glsl).
+    const std::uint32_t split = spec.back().value;
+    const std::uint64_t per_group = wg / split;
+    const std::uint64_t threads = (n + per_group - 1) / per_group * wg;
+    passes_ = {dispatch(Kernel::density_pressure, {kBindDensity, kBindPressure}, threads),
+               dispatch(Kernel::force, {kBindForce}, threads),
+               dispatch(Kernel::integrate, {kBindPosition, kBindVelocity})};
   } else {
     passes_ = {dispatch(Kernel::density_pressure, {kBindDensity, kBindPressure}),
                dispatch(Kernel::force, {kBindForce}),

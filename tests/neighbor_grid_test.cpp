@@ -384,6 +384,57 @@ TEST_P(NeighborGrid, ALoadCompilesExactlyItsModesKernels) {
   }
 }
 
+// brute_tiled with S threads a particle (tile_split): each sums 1/S of every tile, the parts
+// added in order at the end. Against the reference on the random and boundary states, 2D and 3D,
+// at splits that leave a partial last group (3000 and 4000 particles are no multiple of the
+// group's particles) and at the extreme of one particle a group (wg 64, S 64).
+TEST_P(NeighborGrid, TileSplitGivesTheReferenceDensitiesAndForces) {
+  SPH_BACKEND_OR_SKIP(backend);
+  struct Split {
+    std::uint32_t wg, split;
+  };
+  for (int d : {2, 3})
+    for (const Split sp : {Split{128, 2}, Split{128, 8}, Split{64, 64}})
+      for (Case c : {random_case(d, NeighborMode::brute_tiled, 23u), boundary_case(d, NeighborMode::brute_tiled)}) {
+        SimParams p = c.config.params();
+        p.workgroup_size = sp.wg;
+        p.tile_split = sp.split;
+        c.config = SimConfig(p);
+        const OneStepError e = one_step_error(*backend, c);
+        std::printf("[ measured ] %s %s N=%lld brute_tiled wg %u split %u: density %.2g, pressure %.2g, acceleration %.2g\n",
+                    GetParam().c_str(), c.label.c_str(), static_cast<long long>(c.initial.size()), sp.wg, sp.split,
+                    e.density, e.pressure, e.acceleration);
+        EXPECT_LE(e.density, kDensityTolerance) << c.label << " split " << sp.split;
+        EXPECT_LE(e.pressure, kDensityTolerance) << c.label << " split " << sp.split;
+        EXPECT_LE(e.acceleration, kAccelerationTolerance) << c.label << " split " << sp.split;
+      }
+}
+
+// Through a run with mirror walls (their image sums go through the same parts): split 4 follows
+// split 1 (brute's order) to float rounding over 20 steps, and split 1 is still brute bit for bit.
+TEST_P(NeighborGrid, TileSplitFollowsTheUnsplitLoopThroughARun) {
+  SPH_BACKEND_OR_SKIP(backend);
+  for (const char* scene_name : {"dam_break", "dam_break_3d"}) {
+    auto run = [&](const char* mode, int split) {
+      const Scene s = scene(scene_name, Preset::physical, 1500, {{"neighbor", mode}, {"tile_split", split}});
+      backend->load(s.config, s.initial);
+      backend->step(20);
+      return std::make_pair(s, backend->read_state());
+    };
+    const auto [s, brute] = run("brute", 0);
+    const ParticleState one = run("brute_tiled", 1).second, four = run("brute_tiled", 4).second;
+    const StateDeviation split = compare_states(s.config, four, one);
+    std::printf("[ measured ] %s %s physical N=1500, 20 steps: split 4 vs split 1 max |dx| %.3g h\n", GetParam().c_str(),
+                scene_name, split.max_position_h);
+    EXPECT_LE(split.max_position_h, 1e-5) << scene_name;
+    EXPECT_LE(split.max_density_rel, 1e-4) << scene_name;
+    EXPECT_GT(split.max_position_h, 0.0) << scene_name << ": the split changed no bit (was it applied?)";
+    if (backend->device().software) {  // on a GPU the brute loop's image order may differ by a rounding
+      EXPECT_LE(compare_states(s.config, one, brute).max_position_h, 1e-6) << scene_name;
+    }
+  }
+}
+
 std::string backend_name(const ::testing::TestParamInfo<std::string>& info) { return info.param; }
 INSTANTIATE_TEST_SUITE_P(ApiBackends, NeighborGrid, ::testing::ValuesIn(api_backends()), backend_name);
 
@@ -502,6 +553,29 @@ TEST(NeighborGridMemory, ARunThatDoesNotFitIsRefusedWithTheNumbers) {
   DeviceInfo small = fake_device(0, false);
   small.limits.max_storage_buffer_bytes = 16 * 4'000'000 - 1;
   EXPECT_THROW(kernels::Program(config, small), Unsupported);
+}
+
+// The automatic split (no device needed): one thread a particle on software drivers; on a GPU
+// enough threads to fill it, whole warps of particles per part, at most 16.
+TEST(NeighborTileSplit, AutomaticChoiceByDeviceAndParticleCount) {
+  auto split = [](std::int64_t n, std::uint32_t wg, bool software, std::uint32_t requested = 0) {
+    Scene s = scene("dam_break", Preset::paper, n, {{"neighbor", "brute_tiled"}, {"workgroup_size", static_cast<int>(wg)},
+                                                     {"tile_split", static_cast<int>(requested)}});
+    return kernels::resolve_tile_split(s.config.params(), fake_device(std::uint64_t{80} << 30, software));
+  };
+  EXPECT_EQ(split(60000, 128, true), 1u);
+  EXPECT_EQ(split(60000, 128, false), 4u);   // 240000 threads, wg / 32 = 4
+  EXPECT_EQ(split(60000, 512, false), 8u);   // 480000 >= 2^18
+  EXPECT_EQ(split(5000, 1024, false), 16u);  // the cap
+  EXPECT_EQ(split(300000, 128, false), 1u);  // N alone fills it
+  EXPECT_EQ(split(60000, 32, false), 1u);    // one warp a group: no split
+  EXPECT_EQ(split(60000, 128, true, 8), 8u);  // asked for: taken as given
+  // The pass dispatches N / (wg / S) groups of wg threads.
+  Scene s = scene("dam_break", Preset::paper, 5000, {{"neighbor", "brute_tiled"}, {"tile_split", 4}});
+  const kernels::Program program(s.config, fake_device(std::uint64_t{80} << 30, false));
+  EXPECT_EQ(program.step_passes()[0].invocations, (5000u + 31u) / 32u * 128u);
+  EXPECT_THROW(scene("dam_break", Preset::paper, 5000, {{"tile_split", 3}}), InvalidInput);
+  EXPECT_THROW(scene("dam_break", Preset::paper, 5000, {{"tile_split", 256}}), InvalidInput);
 }
 
 }  // namespace
