@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <chrono>
+#include <thread>
 #include <cstring>
 
 #include "backend_opengl/gl_debug.hpp"
@@ -283,10 +284,19 @@ bool OpenGLBackend::gpu_timer_usable() const {
 }
 
 void OpenGLBackend::wait_for_batch(GLsync done, const std::vector<gl::Sync>& milestones, int k) {
-  const auto slice = static_cast<GLuint64>(std::chrono::nanoseconds(kNoProgressTimeout).count());
+  const bool hang = hang_timeout_for_test_.count() > 0;
+  const std::chrono::nanoseconds timeout =
+      hang ? std::chrono::nanoseconds(std::exchange(hang_timeout_for_test_, {})) : std::chrono::nanoseconds(kNoProgressTimeout);
+  const auto slice = static_cast<GLuint64>(timeout.count());
+  const auto timeout_text = cat(std::chrono::duration<double>(timeout).count(), " s");
   std::size_t completed = 0;
   for (;;) {
-    const GLenum r = glClientWaitSync(done, GL_SYNC_FLUSH_COMMANDS_BIT, slice);
+    GLenum r = glClientWaitSync(done, GL_SYNC_FLUSH_COMMANDS_BIT, slice);
+    if (hang) {
+      // (The test hook: the real wait ran; what it saw is replaced by a device that finished nothing.)
+      std::this_thread::sleep_for(timeout);
+      r = GL_TIMEOUT_EXPIRED;
+    }
     if (r == GL_ALREADY_SIGNALED || r == GL_CONDITION_SATISFIED) return;
     if (r == GL_WAIT_FAILED) {
       gl::check("glClientWaitSync");
@@ -297,11 +307,11 @@ void OpenGLBackend::wait_for_batch(GLsync done, const std::vector<gl::Sync>& mil
     for (const auto& m : milestones) {
       GLint status = GL_UNSIGNALED;
       glGetSynciv(m.get(), GL_SYNC_STATUS, 1, nullptr, &status);
-      if (status == GL_SIGNALED) ++now;
+      if (status == GL_SIGNALED && !hang) ++now;
     }
     if (now == completed)
-      throw Error(cat("a batch of ", k, " steps on ", info_.device, " made no progress for ", kNoProgressTimeout.count(),
-                      " s (", now, " of ", milestones.size() + 1,
+      throw Error(cat("a batch of ", k, " steps on ", info_.device, " made no progress for ", timeout_text,
+                      " (", now, " of ", milestones.size() + 1,
                       " milestones done; glClientWaitSync timed out): the device appears hung"));
     completed = now;
   }

@@ -3,6 +3,7 @@
 // program description (shaders/kernels.hpp) as Vulkan, one GL program per pass, immutable SSBOs,
 // storage barriers between passes, GL_TIMESTAMP queries around each batch (or a glFinish +
 // wall-clock fallback where the driver's timers do not time compute work, labelled as such).
+#include <chrono>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -60,6 +61,10 @@ class OpenGLBackend final : public Backend {
   // Test-only: overwrites the first 4 guard bytes of the first storage buffer (needs guard_bytes
   // >= 4), so a test can prove corrupted_guard_bytes() sees damage.
   void corrupt_guard_for_test();
+  // Test-only: the next batch's waits see a device that completes nothing (the fence and the
+  // milestones stay unsignalled as far as the wait can tell), and the no-progress timeout is
+  // `timeout` instead of a minute: the hung-device path, on a healthy device.
+  void hang_next_batch_for_test(std::chrono::milliseconds timeout) { hang_timeout_for_test_ = timeout; }
 
  private:
   // A pass as the step loop replays it.
@@ -91,6 +96,7 @@ class OpenGLBackend final : public Backend {
   // Waits for `done`; raises if the device stops completing milestones for a minute.
   void wait_for_batch(GLsync done, const std::vector<gl::Sync>& milestones, int k);
 
+  std::chrono::milliseconds hang_timeout_for_test_{0};  // hang_next_batch_for_test
   std::unique_ptr<gl::Context> context_;  // first member: destroyed after every GL object
   BackendOptions options_;
   DeviceInfo info_;

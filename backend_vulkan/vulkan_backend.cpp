@@ -711,6 +711,12 @@ BatchTiming VulkanBackend::run_batch(const std::vector<VkCommandBuffer>& body, i
   if (timestamp_valid_bits_) list.push_back(loaded_->timing_end.get());
 
   const auto submitted = Clock::now();
+  if (hang_timeout_for_test_ > 0.0) {
+    // The fence is reset and nothing is submitted to signal it: a batch that never completes.
+    VkFence fence = fence_.get();
+    check(vkResetFences(device_.get(), 1, &fence), "vkResetFences", what);
+    wait(fence, std::exchange(hang_timeout_for_test_, 0.0), cat("a batch of ", what));
+  }
   submit(list, cat("submitting ", what));
   t.cpu_seconds = seconds_since(start);
 

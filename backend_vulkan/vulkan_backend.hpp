@@ -95,6 +95,9 @@ class VulkanBackend final : public Backend {
   // Test-only planted misuse: record draws without the compute -> vertex-input barrier and its
   // write-after-read counterpart, so that a test proves synchronization validation sees them.
   void skip_draw_barriers_for_test() { skip_draw_barriers_ = true; }
+  // Test-only: the next batch is never submitted, so its fence never signals, and the wait for it
+  // gives up after `timeout_s` instead of the hang timeout: the hung-device path, on a healthy one.
+  void hang_next_batch_for_test(double timeout_s) { hang_timeout_for_test_ = timeout_s; }
 
  private:
   struct Loaded;
@@ -145,6 +148,7 @@ class VulkanBackend final : public Backend {
   bool skip_draw_barriers_ = false;
   std::unique_ptr<Graphics> graphics_;
   std::unique_ptr<Window> window_;
+  double hang_timeout_for_test_ = 0.0;  // hang_next_batch_for_test
   double seconds_per_step_ = 0.0;  // from the last batch: sizes the hang timeout of the next
   int loaded_dimension_ = 2;
   bool lost_ = false;              // a batch timed out or the device was lost
