@@ -117,8 +117,12 @@ add_test(NAME cli.hardening.run_beyond_device_memory
 add_test(NAME cli.hardening.bench_beyond_device_memory
   COMMAND ${software_only} ${SPH_EXPECT} 0 "ERROR OCCURRED: 'N = 9000000 needs a position buffer of 137.3 MiB"
           -- ${bench} --backends opengl ${tiny_bench} --counts 9e6)
+add_test(NAME cli.hardening.validate_beyond_device_memory
+  COMMAND ${software_only} ${SPH_EXPECT} 1 "N = 9000000 needs a position buffer of 137.3 MiB"
+          --no-file ${hardening_out}/v_memory
+          -- ${sph} validate dam-break -b vulkan -n 9e6 --t-end 0.1 -o ${hardening_out}/v_memory)
 set_tests_properties(cli.hardening.run_beyond_device_memory cli.hardening.bench_beyond_device_memory
-                     PROPERTIES SKIP_RETURN_CODE 77)
+                     cli.hardening.validate_beyond_device_memory PROPERTIES SKIP_RETURN_CODE 77)
 
 # --- scripts/perf_smoke.sh fails (exit 1, a FAIL verdict) when a ratio is not met, and refuses a
 # missing baseline; CI runs the passing case itself (.ci/run).
