@@ -7,10 +7,11 @@
 # order). Each study writes its JSON into DIR (long-run into DIR/long_run); a study that fails or
 # runs past its time limit is reported and the others still run; the exit code is 1 if any
 # failed (DIR/validate_summary.txt lists each study's exit code and seconds).
-# small: about 25 minutes on two CPU cores with Mesa's software drivers (CPU numbers).
-# gpu:   the full sizes for one GPU (an H100: about 5 minutes in all, each study under a time
-#        limit, 520 s together; the CPU reference of `agreement` and `cost` runs on the host's
-#        cores).
+# small: about 37 minutes on two loaded CPU cores with Mesa's software drivers (CPU numbers).
+# gpu:   the full sizes for one GPU (an H100: about 5.5 minutes in all, each study under a
+#        time limit, 520 s together; the CPU reference of `agreement` and `cost` runs on the
+#        host's cores). The cost study sweeps brute_tiled and grid there; the default (the
+#        preset's brute at CFL 0.25, same sums as brute_tiled) is run once more and marked.
 # The plots need Debian's python3 with matplotlib; where it is missing (a GPU machine without
 # it) the JSON is kept and `/usr/bin/python3 scripts/validate_plots.py DIR` draws it elsewhere.
 set -uo pipefail
@@ -37,20 +38,22 @@ mkdir -p -m700 "$XDG_RUNTIME_DIR" 2>/dev/null || true
 case $profile in
   small)
     gpu=vulkan,opengl; one=cpu; cost_backends=cpu,vulkan; long_backends=cpu,vulkan,opengl
-    agree_n=500; agree_modes=brute,grid; dam_n=400,800,1250; hydro_n=800,1000
-    cost_n=400,800; cost_default=800; cost_cfl=0.05,0.1,0.25,0.5,1,2; cost_modes=brute,grid
+    agree_n=500; agree_modes=brute; dam_n=400,1250,5000; hydro_n=800,1000
+    cost_n=400,800; cost_default=800; cost_cfl=0.05,0.1,0.25,0.5,1,2; cost_modes=grid
     map_n=400; map_checks=50; long_steps=5000; long_n=2000
     limit_dam=0; limit_hydro=0; limit_map=0; limit_stress=0; limit_long=0; limit_agree=0; limit_cost=0 ;;
   gpu)
-    # Estimates for an H100 (from the software run's step counts; grid steps at 20000 particles
-    # ~0.1 ms, brute at 5000 ~0.1 ms, the CPU reference ~2.6 us per particle and step on one
-    # core): dam break ~30 s, hydrostatic ~40 s (settling 14.6 s of simulated time at 20000),
-    # stability ~40 s, stress ~30 s, long run ~30 s, agreement ~60 s, cost ~60 s.
+    # Sized from H100 step times (results/h100/neighbour_paper_2d.json, paper preset: grid
+    # 0.1-0.15 ms a step at 5000-60000 particles, brute_tiled 0.38 ms at 5000, brute 1.1 ms at
+    # 5000) and the software run's step counts; the CPU reference ~2.6 us per particle and step
+    # on one core (2D), about six times that in 3D. Expected: dam break ~30 s, hydrostatic ~45 s
+    # (settling 14.6 s of simulated time at 20000), stability ~35 s, stress ~20 s, long run
+    # ~30 s, agreement ~45 s, cost ~120 s: about 5.5 minutes. The limits add up to 520 s.
     gpu=vulkan,opengl; one=vulkan; cost_backends=vulkan,opengl; long_backends=vulkan,opengl
-    agree_n=10000; agree_modes=brute,brute_tiled,grid; dam_n=5000,20000,80000; hydro_n=20000,100000
-    cost_n=2500,5000; cost_default=5000; cost_cfl=0.05,0.1,0.25,0.5,1,1.4,2; cost_modes=brute,grid
+    agree_n=5000; agree_modes=brute_tiled,grid; dam_n=5000,20000,80000; hydro_n=20000,100000
+    cost_n=2500,5000; cost_default=5000; cost_cfl=0.05,0.1,0.25,0.5,1,2; cost_modes=brute_tiled,grid
     map_n=20000; map_checks=50; long_steps=100000; long_n=20000
-    limit_dam=60; limit_hydro=90; limit_map=70; limit_stress=50; limit_long=60; limit_agree=100; limit_cost=90 ;;
+    limit_dam=70; limit_hydro=80; limit_map=60; limit_stress=40; limit_long=50; limit_agree=80; limit_cost=140 ;;
   *) echo "validate.sh: unknown profile '$profile' (small or gpu)" >&2; exit 2 ;;
 esac
 mkdir -p "$out" || { echo "validate.sh: cannot create '$out'" >&2; exit 1; }
@@ -75,7 +78,8 @@ run_study() {
   [ $rc -eq 0 ] || failed+=("$name")
 }
 
-walls=(--variant "mirror_free_slip" --variant "mirror_no_slip:wall_model=mirror_no_slip"
+# Wall models compared (each named explicitly: the first is the physical preset's default).
+walls=(--variant "mirror_no_slip:wall_model=mirror_no_slip" --variant "mirror_free_slip:wall_model=mirror_free_slip"
        --variant "clamp_paper_form:wall_model=clamp_all;pressure_form=paper_mean;pressure_kernel=spiky")
 stress_cases=coincident_pair,coincident_pair_paper,coincident_cluster,coincident_cluster_paper,walls_and_corners
 stress_cases+=,walls_and_corners_paper,dense_overlap,dense_overlap_paper,zero_gravity,zero_gravity_paper
