@@ -45,12 +45,15 @@ case $profile in
   gpu)
     # Sized from H100 step times (results/h100/neighbour_paper_2d.json, paper preset: grid
     # 0.1-0.15 ms a step at 5000-60000 particles, brute_tiled 0.38 ms at 5000, brute 1.1 ms at
-    # 5000) and the software run's step counts; the CPU reference ~2.6 us per particle and step
-    # on one core (2D), about six times that in 3D. Expected: dam break ~30 s, hydrostatic ~45 s
-    # (settling 14.6 s of simulated time at 20000), stability ~35 s, stress ~20 s, long run
-    # ~30 s, agreement ~45 s, cost ~120 s: about 5.5 minutes. The limits add up to 520 s.
+    # 5000; the physical 3D dam break on the grid 0.23 ms at 100000, grid_3d_small.json) and the
+    # software run's step counts; the CPU reference ~2.6 us per particle and step
+    # on one core (2D), about six times that in 3D. A grid step costs about the same from 5000 to
+    # 60000 particles there, so the step counts decide: the hydrostatic settling time grows as
+    # 1/h and its steps as 1/h^2 (71000 steps at 2D N = 10000, four e-foldings of 10 s). Expected:
+    # dam break ~30 s, hydrostatic ~30 s, stability ~35 s, stress ~20 s, long run ~30 s,
+    # agreement ~45 s, cost ~120 s: about 5.5 minutes. The limits add up to 520 s.
     gpu=vulkan,opengl; one=vulkan; cost_backends=vulkan,opengl; long_backends=vulkan,opengl
-    agree_n=5000; agree_modes=brute_tiled,grid; dam_n=5000,20000,80000; hydro_n=20000,100000
+    agree_n=5000; agree_modes=brute_tiled,grid; dam_n=5000,20000,80000; hydro_n=10000,100000
     cost_n=2500,5000; cost_default=5000; cost_cfl=0.05,0.1,0.25,0.5,1,2; cost_modes=brute_tiled,grid
     map_n=20000; map_checks=50; long_steps=100000; long_n=20000
     limit_dam=70; limit_hydro=80; limit_map=60; limit_stress=40; limit_long=50; limit_agree=80; limit_cost=140 ;;
