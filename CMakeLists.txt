@@ -32,8 +32,12 @@ target_compile_options(sph_warnings INTERFACE
   -Wnull-dereference -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough
   $<$<BOOL:${SPH_WERROR}>:-Werror>)
 if(SPH_SANITIZE)
+  # GCC's -Wmaybe-uninitialized is unreliable under the sanitizers (GCC says so itself): with
+  # GCC 12 it fires inside libstdc++'s std::regex/std::function at -O2, which -Werror would make
+  # fatal; the release build keeps the warning.
   target_compile_options(sph_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
-                                                -fno-sanitize-recover=undefined)
+                                                -fno-sanitize-recover=undefined
+                                                $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
   target_link_options(sph_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 
