@@ -21,9 +21,8 @@
 
 #include "core/io.hpp"
 #include "core/reference_solver.hpp"
+#include "tests/process_support.hpp"
 #include "tests/support.hpp"
-
-extern char** environ;
 
 namespace sph::test {
 namespace {
@@ -32,67 +31,23 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 // A fresh directory per test, removed afterwards.
-class TempDir {
- public:
-  TempDir() {
-    std::string pattern = (fs::temp_directory_path() / "sph-bench-test-XXXXXX").string();
-    if (!::mkdtemp(pattern.data())) throw std::runtime_error("mkdtemp failed");
-    path_ = pattern;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-  std::vector<std::string> entries() const {
-    std::vector<std::string> out;
-    for (const auto& e : fs::directory_iterator(path_)) out.push_back(e.path().filename().string());
-    return out;
-  }
-
- private:
-  fs::path path_;
+struct TempDir : test::TempDir {
+  TempDir() : test::TempDir("sph-bench-test") {}
 };
 
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary | std::ios::ate);
-  std::string text;
-  if (!in) return text;
-  text.resize(static_cast<std::size_t>(in.tellg()));
-  in.seekg(0);
-  in.read(text.data(), static_cast<std::streamsize>(text.size()));
-  return text;
-}
+std::string read_file(const fs::path& p) { return read_text(p); }
 
 // sph-bench as a child process, stdout and stderr into files of `dir`.
-class BenchProcess {
+class BenchProcess : public ChildProcess {
  public:
-  BenchProcess(const fs::path& dir, std::vector<std::string> args) : out_(dir / "stdout"), err_(dir / "stderr") {
-    args.insert(args.begin(), SPH_BENCH_EXE);
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, out_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_addopen(&actions, 2, err_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int rc = posix_spawn(&pid_, SPH_BENCH_EXE, &actions, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    if (rc != 0) throw std::runtime_error(std::string("cannot start ") + SPH_BENCH_EXE);
-  }
-  // Exit status, or 128 + signal.
-  int wait() {
-    int status = 0;
-    ::waitpid(pid_, &status, 0);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  }
-  pid_t pid() const { return pid_; }
-  std::string out() const { return read_file(out_); }
-  std::string err() const { return read_file(err_); }
+  BenchProcess(const fs::path& dir, std::vector<std::string> args)
+      : ChildProcess(with_exe(std::move(args)), dir / "stdout", dir / "stderr") {}
 
  private:
-  pid_t pid_ = 0;
-  fs::path out_, err_;
+  static std::vector<std::string> with_exe(std::vector<std::string> args) {
+    args.insert(args.begin(), SPH_BENCH_EXE);
+    return args;
+  }
 };
 
 struct BenchRun {

@@ -191,7 +191,10 @@ TEST(CorePaperScenes, PapersFixedTimeStepIsUnstableOnFinerLattices) {
   std::printf("[ measured ] paper dam_break N=60000 with dt 1e-4: %s\n",
               r.verdict.stable ? "stable" : r.verdict.message.c_str());
   EXPECT_FALSE(r.verdict.stable);
-  EXPECT_EQ(r.verdict.reason, BlowUp::fast_move) << r.verdict.message;
+  // Which check fires first depends on how the compiler rounds the diverging state (release
+  // builds see a particle over the energy's speed bound, the sanitizer build's -O2 another of
+  // the detector's signs first): any real blow-up reason counts, and a warning does not.
+  EXPECT_NE(r.verdict.reason, BlowUp::none) << r.verdict.message;
 }
 
 // ---- physical preset ---------------------------------------------------------------------

@@ -19,7 +19,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-extern char** environ;
+#include "tests/process_support.hpp"
 
 namespace sph::test {
 namespace {
@@ -27,70 +27,33 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-std::string slurp(const fs::path& p) {
-  // (Sized read: GCC 12 warns of a null dereference inside istreambuf_iterator under -O3.)
-  std::ifstream in(p, std::ios::binary | std::ios::ate);
-  std::string text;
-  if (!in) return text;
-  text.resize(static_cast<std::size_t>(in.tellg()));
-  in.seekg(0);
-  in.read(text.data(), static_cast<std::streamsize>(text.size()));
-  return text;
-}
+std::string slurp(const fs::path& p) { return read_text(p); }
 
-class ScratchDir {
+// A scratch directory with a logs/ folder for the children's output.
+class ScratchDir : public TempDir {
  public:
-  ScratchDir() {
-    std::string pattern = (fs::temp_directory_path() / "sph-hardening-XXXXXX").string();
-    if (!::mkdtemp(pattern.data())) throw std::runtime_error("mkdtemp failed");
-    path_ = pattern;
-    fs::create_directories(path_ / "logs");
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
+  ScratchDir() : TempDir("sph-hardening") { fs::create_directories(path() / "logs"); }
   // Every name in the directory but logs/.
   std::set<std::string> files() const {
     std::set<std::string> out;
-    for (const auto& e : fs::directory_iterator(path_))
-      if (e.path().filename() != "logs") out.insert(e.path().filename().string());
+    for (const auto& name : entries())
+      if (name != "logs") out.insert(name);
     return out;
   }
-
- private:
-  fs::path path_;
 };
 
 // sph-bench as a child process; stdout and stderr go to logs/<tag>.out and .err.
-class Bench {
+class Bench : public ChildProcess {
  public:
   Bench(const ScratchDir& dir, const std::string& tag, std::vector<std::string> args)
-      : out_(dir.path() / "logs" / (tag + ".out")), err_(dir.path() / "logs" / (tag + ".err")) {
-    args.insert(args.begin(), SPH_BENCH_EXE);
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, out_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_addopen(&actions, 2, err_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int rc = posix_spawn(&pid_, SPH_BENCH_EXE, &actions, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    if (rc != 0) throw std::runtime_error(std::string("cannot start ") + SPH_BENCH_EXE);
-  }
-  int wait() {
-    int status = 0;
-    ::waitpid(pid_, &status, 0);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  }
-  pid_t pid() const { return pid_; }
-  std::string err() const { return slurp(err_); }
+      : ChildProcess(with_exe(std::move(args)), dir.path() / "logs" / (tag + ".out"),
+                     dir.path() / "logs" / (tag + ".err")) {}
 
  private:
-  pid_t pid_ = 0;
-  fs::path out_, err_;
+  static std::vector<std::string> with_exe(std::vector<std::string> args) {
+    args.insert(args.begin(), SPH_BENCH_EXE);
+    return args;
+  }
 };
 
 // Five benchmarks (the calibration first): the small ones finish in a fraction of a second each,
