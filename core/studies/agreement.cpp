@@ -41,17 +41,7 @@ AgreementStudy run_agreement_study(const AgreementSettings& settings, BackendPoo
   std::vector<std::int64_t> checkpoints = settings.checkpoints;
   std::sort(checkpoints.begin(), checkpoints.end());
   if (checkpoints.empty() || checkpoints.front() <= 0) throw InvalidInput("agreement checkpoints must be positive step counts");
-  std::vector<std::string> backends;
-  for (const auto& name : settings.backends) {
-    try {
-      pool.get(name);
-      backends.push_back(name);
-    } catch (const Error& e) {
-      // A backend with no device here is reported, not fatal: CI machines may lack one API.
-      study.skipped.push_back(cat(name, ": ", e.what()));
-      progress.line(cat("skipping ", name, ": ", e.what()));
-    }
-  }
+  const std::vector<std::string> backends = start_backends(settings.backends, pool, progress, study.skipped);
   for (const auto& c : settings.cases) {
     const SceneSpec spec = load_scene(c.scene);
     if (c.preset == Preset::paper && spec.dimension != 2) continue;

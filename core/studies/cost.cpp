@@ -58,16 +58,7 @@ CostStudy run_cost_study(const CostSettings& settings, BackendPool& pool, Progre
   const double t_scale = std::sqrt(2.0 * glm::length(probe.config->gravity) / a);
   const double t_agree = settings.T_agreement / t_scale;
 
-  std::vector<std::string> backends;
-  for (const auto& name : settings.backends) {
-    try {
-      pool.get(name);
-      backends.push_back(name);
-    } catch (const Error& e) {
-      study.skipped.push_back(cat(name, ": ", e.what()));
-      progress.line(cat("skipping ", name, ": ", e.what()));
-    }
-  }
+  const std::vector<std::string> backends = start_backends(settings.backends, pool, progress, study.skipped);
 
   for (const auto n : settings.particles) {
     // The reference trajectory at this resolution.

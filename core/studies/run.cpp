@@ -20,6 +20,27 @@ Backend& BackendPool::get(const std::string& name) {
   return *it->second;
 }
 
+std::vector<std::string> start_backends(const std::vector<std::string>& names, BackendPool& pool, Progress& progress,
+                                        std::vector<std::string>& skipped) {
+  std::vector<std::string> started, failed;
+  for (const auto& name : names) {
+    try {
+      pool.get(name);
+      started.push_back(name);
+    } catch (const Error& e) {
+      failed.push_back(cat(name, ": ", e.what()));
+    }
+  }
+  if (started.empty() && !names.empty()) {
+    std::string why;
+    for (const auto& f : failed) why += (why.empty() ? "" : "; ") + f;
+    throw Unsupported(cat("none of the backends asked for can run here (", why, ")"));
+  }
+  for (const auto& f : failed) progress.line("skipping " + f);
+  skipped.insert(skipped.end(), failed.begin(), failed.end());
+  return started;
+}
+
 nlohmann::json BackendPool::devices() const {
   nlohmann::json j = nlohmann::json::object();
   for (const auto& [name, backend] : backends_) j[name] = to_json(backend->device());

@@ -102,4 +102,10 @@ class Progress {
   std::string study_;
 };
 
+// The backends of `names` that start here, in order; each that does not (no device, no
+// GL_ARB_gl_spirv, ...) is reported in `skipped` and on `progress` rather than being fatal, since
+// CI machines may lack one API. Throws Unsupported (naming every reason) when none of them starts.
+std::vector<std::string> start_backends(const std::vector<std::string>& names, BackendPool& pool, Progress& progress,
+                                        std::vector<std::string>& skipped);
+
 }  // namespace sph::studies

@@ -368,15 +368,7 @@ StressResult run_stress_case(Backend& backend, const std::string& backend_name, 
 StressStudy run_stress_study(const std::vector<std::string>& backends, const std::vector<StressCase>& cases,
                              BackendPool& pool, Progress& progress) {
   StressStudy study;
-  for (const auto& name : backends) {
-    try {
-      pool.get(name);
-      study.backends.push_back(name);
-    } catch (const Error& e) {
-      study.skipped.push_back(cat(name, ": ", e.what()));
-      progress.line(cat("skipping ", name, ": ", e.what()));
-    }
-  }
+  study.backends = start_backends(backends, pool, progress, study.skipped);
   for (const auto& c : cases)
     for (const auto& name : study.backends) {
       StressResult r = run_stress_case(pool.get(name), name, c);

@@ -104,6 +104,13 @@ sph_hardening_test(validate_no_vulkan_device 1 "no Vulkan device: the Vulkan loa
 sph_hardening_test(validate_no_gl_spirv 1 "lacks GL_ARB_gl_spirv"
   --no-file ${hardening_out}/v_nospirv
   -- ${no_spirv} ${sph} validate hydrostatic -b opengl -n 100 -o ${hardening_out}/v_nospirv)
+# The multi-backend studies skip a backend without a device, but not all of them: then they fail.
+sph_hardening_test(validate_agreement_no_backend_starts 1 "none of the backends asked for can run here \\(vulkan: no Vulkan device"
+  --no-file ${hardening_out}/v_agree_novk
+  -- ${no_vulkan} ${sph} validate agreement -b vulkan -n 100 --steps 1 -o ${hardening_out}/v_agree_novk)
+sph_hardening_test(validate_stress_no_backend_starts 1 "none of the backends asked for can run here \\(vulkan: no Vulkan device.*opengl: .*lacks GL_ARB_gl_spirv"
+  --no-file ${hardening_out}/v_stress_none
+  -- ${no_vulkan} ${no_spirv} ${sph} validate stress -b vulkan,opengl --cases coincident_pair -o ${hardening_out}/v_stress_none)
 
 # --- N beyond the device's memory: lavapipe and llvmpipe bind at most 128 MiB per storage buffer,
 # so N = 9e6 (137 MiB of positions) is refused there; on a real GPU it fits, and the tests report
