@@ -44,6 +44,7 @@ endif()
 
 enable_testing()
 add_subdirectory(core)
+include(shaders/spirv.cmake)  # sph_embed_spirv(): GLSL -> validated, embedded SPIR-V
 add_subdirectory(shaders)
 add_subdirectory(shaders/draw)  # the particle draw (issue 8): its own list, beside the kernels
 add_subdirectory(backend_vulkan)
