@@ -386,7 +386,14 @@ void run_cost(const Common& c, const CostOptions& o, BackendPool& pool) {
   const auto settings = o.settings(c.extra());
   c.prepare("cost.json");
   Progress progress(std::cerr, "cost");
-  write(c, "cost.json", to_json(run_cost_study(settings, pool, progress)), pool);
+  // cost.json is rewritten (atomically) after every point with "complete": false, so a study
+  // stopped by a time limit or a crash keeps what it measured; the last write says true.
+  const auto keep = [&](const CostStudy& so_far) {
+    nlohmann::json j = to_json(so_far);
+    j["provenance"] = provenance(pool, command_line());
+    write_json_atomically(std::filesystem::path(c.out) / "cost.json", j);
+  };
+  write(c, "cost.json", to_json(run_cost_study(settings, pool, progress, keep)), pool);
 }
 
 void run_stability(const Common& c, const StabilityOptions& o, BackendPool& pool) {

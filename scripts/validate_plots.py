@@ -226,6 +226,9 @@ def cost(doc, out, md):
               f"(h) at T = {doc['settings']['T_agreement']} from the CPU reference at CFL "
               f"{doc['settings']['reference_cfl']}. Default: CFL {doc['settings']['default']['cfl']}, "
               f"{doc['settings']['default']['neighbor']} neighbours.\n")
+    if doc.get("complete") is False:
+        md.append(f"**Partial**: the sweep was stopped before its end; these are its first {len(pts)} points "
+                  "(the Pareto marks are among them only).\n")
     md.append("| backend | neighbour | N | CFL | sim s / s | front error | agreement (h) | stable | Pareto (front / agreement) |")
     md.append("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for p in pts:

@@ -9,6 +9,7 @@
 //   - the cost study's Pareto marking, on points worked out by hand.
 #include <cmath>
 #include <cstdio>
+#include <iostream>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -153,6 +154,42 @@ TEST(ValidationCost, ParetoFrontByHand) {
   EXPECT_FALSE(pts[3].pareto_front);
   EXPECT_TRUE(pts[4].pareto_front);
   EXPECT_FALSE(pts[5].pareto_front);
+}
+
+// The cost study hands its points to the caller as they come (cost.json is rewritten after each,
+// so a stopped sweep keeps them): once per point, in order, marked partial until the end, each
+// call's Pareto marks those of its points alone. A tiny sweep on the CPU reference.
+TEST(ValidationCost, EveryPointIsHandedOnAsItComes) {
+  BackendPool pool(registry_backends({}));
+  Progress progress(std::cerr, "cost");
+  CostSettings s;
+  s.backends = {"cpu"};
+  s.neighbours = {"grid"};
+  s.particles = {200};
+  s.cfls = {0.5, 1.0};
+  s.T_end = 0.9;
+  s.T_agreement = 0.3;
+  s.default_neighbour = "grid";
+  s.default_cfl = 0.5;
+  s.default_particles = 200;
+  std::vector<CostStudy> seen;
+  const CostStudy done = run_cost_study(s, pool, progress, [&](const CostStudy& so_far) { seen.push_back(so_far); });
+  ASSERT_TRUE(done.complete);
+  ASSERT_EQ(seen.size(), done.points.size());
+  for (std::size_t k = 0; k < seen.size(); ++k) {
+    EXPECT_FALSE(seen[k].complete);
+    ASSERT_EQ(seen[k].points.size(), k + 1);
+    EXPECT_EQ(seen[k].points.back().cfl, done.points[k].cfl);
+    EXPECT_EQ(seen[k].points.back().simulated_per_second, done.points[k].simulated_per_second);
+  }
+  // The first call's lone stable point is on its own front; the last call is the final study.
+  if (seen.front().points.front().verdict.stable) {
+    EXPECT_TRUE(seen.front().points.front().pareto_front);
+  }
+  for (std::size_t k = 0; k < done.points.size(); ++k)
+    EXPECT_EQ(seen.back().points[k].pareto_front, done.points[k].pareto_front);
+  EXPECT_EQ(to_json(done).at("complete"), true);
+  EXPECT_EQ(to_json(seen.front()).at("complete"), false);
 }
 
 TEST(ValidationDamBreak, FrontErrorInterpolatesAtTheExperimentalPoints) {

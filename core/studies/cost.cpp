@@ -42,7 +42,17 @@ void mark_pareto(std::vector<CostPoint>& points, double CostPoint::*error, bool 
   }
 }
 
-CostStudy run_cost_study(const CostSettings& settings, BackendPool& pool, Progress& progress) {
+namespace {
+// The study with its Pareto marks (after every point for `after_point`, and at the end).
+CostStudy marked(CostStudy study) {
+  mark_pareto(study.points, &CostPoint::front_error, &CostPoint::pareto_front);
+  mark_pareto(study.points, &CostPoint::agreement_rms_h, &CostPoint::pareto_agreement);
+  return study;
+}
+}  // namespace
+
+CostStudy run_cost_study(const CostSettings& settings, BackendPool& pool, Progress& progress,
+                         const std::function<void(const CostStudy&)>& after_point) {
   CostStudy study{settings, {}, {}};
   const SceneSpec spec = load_scene(settings.scene);
   const double a = column_width(spec);
@@ -111,6 +121,7 @@ CostStudy run_cost_study(const CostSettings& settings, BackendPool& pool, Progre
                         p.agreement_rms_h, " h", p.is_default ? " (the default)" : "",
                         p.verdict.stable ? "" : "; UNSTABLE: " + p.verdict.message));
       study.points.push_back(p);
+      if (after_point) after_point(marked(study));
       return run.verdict.stable;
     };
     const bool default_swept = std::find(settings.neighbours.begin(), settings.neighbours.end(),
@@ -127,9 +138,8 @@ CostStudy run_cost_study(const CostSettings& settings, BackendPool& pool, Progre
       if (n == default_n && !default_swept) run_point(name, settings.default_neighbour, settings.default_cfl);
     }
   }
-  mark_pareto(study.points, &CostPoint::front_error, &CostPoint::pareto_front);
-  mark_pareto(study.points, &CostPoint::agreement_rms_h, &CostPoint::pareto_agreement);
-  return study;
+  study.complete = true;
+  return marked(std::move(study));
 }
 
 nlohmann::json to_json(const CostStudy& study) {
@@ -171,6 +181,7 @@ nlohmann::json to_json(const CostStudy& study) {
             {"reference_cfl", s.reference_cfl},
             {"default", {{"cfl", s.default_cfl}, {"neighbor", s.default_neighbour}, {"particles", s.default_particles}}}}},
           {"skipped", study.skipped},
+          {"complete", study.complete},
           {"points", points}};
 }
 

@@ -8,6 +8,7 @@
 //     the time step and the float arithmetic take a run from the converged trajectory.
 // Points no other point beats on both speed and error form the Pareto front.
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -57,8 +58,12 @@ struct CostStudy {
   CostSettings settings;
   std::vector<CostPoint> points;
   std::vector<std::string> skipped;
+  bool complete = false;  // false while the sweep runs (a partial study: its points so far)
 };
-CostStudy run_cost_study(const CostSettings& settings, BackendPool& pool, Progress& progress);
+// `after_point`, when given, sees the study (Pareto marks included) after every point, so that a
+// caller can keep what is done if the run is stopped: the sweep takes minutes to hours.
+CostStudy run_cost_study(const CostSettings& settings, BackendPool& pool, Progress& progress,
+                         const std::function<void(const CostStudy&)>& after_point = {});
 nlohmann::json to_json(const CostStudy& study);
 
 // Marks the points no other stable point dominates (at least as fast and at most as wrong, better
