@@ -75,7 +75,7 @@ run_study() {
     "$@" || rc=$?
   fi
   local took=$((SECONDS - start)) note=""
-  if [ $rc -eq 124 ] || [ $rc -eq 137 ]; then note=" (stopped at its limit of ${limit} s: no result)"; fi
+  if [ $rc -eq 124 ] || [ $rc -eq 137 ]; then note=" (stopped at its limit of ${limit} s: no result, except cost.json, which keeps its points so far with \"complete\": false)"; fi
   echo "$name rc=$rc seconds=$took$note" >> "$summary.tmp"
   echo "validate.sh: $name finished, exit code $rc, ${took} s$note" >&2
   [ $rc -eq 0 ] || failed+=("$name")
