@@ -8,6 +8,7 @@
 #include "backend_vulkan/check.hpp"
 #include "core/error.hpp"
 #include "core/format.hpp"
+#include "core/view.hpp"
 
 namespace sph::vulkan {
 
@@ -56,16 +57,6 @@ VkShaderModule make_module(VkDevice device, std::span<const std::uint32_t> words
   VkShaderModule m = VK_NULL_HANDLE;
   check(vkCreateShaderModule(device, &info, nullptr, &m), "vkCreateShaderModule", what);
   return m;
-}
-
-std::string to_string_field(ColorField f) {
-  switch (f) {
-    case ColorField::none: return "none";
-    case ColorField::speed: return "speed";
-    case ColorField::density: return "density";
-    case ColorField::pressure: return "pressure";
-  }
-  return "?";
 }
 
 // The settings a recorded frame bakes into its commands (the rest lives in the uniform block).
@@ -263,7 +254,7 @@ VkPipeline VulkanBackend::Graphics::pipeline(ColorField field, bool round_points
   Pipeline& slot = pipelines.at(static_cast<std::size_t>(field)).at(round_points ? 1 : 0);
   if (!slot)
     slot = Pipeline(device, create_pipeline(static_cast<std::uint32_t>(field), round_points, false,
-                                            cat("particles coloured by ", to_string_field(field),
+                                            cat("particles coloured by ", to_string(field),
                                                 round_points ? ", round" : "")));
   return slot.get();
 }
