@@ -227,6 +227,7 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
                           "; this device has ", mib(lim.device_memory_bytes), " and a run may use 90% of it"));
   }
 
+  const std::uint32_t tile_split = neighbor_ == NeighborMode::brute_tiled ? resolve_tile_split(p, device) : 1u;
   const std::vector<SpecConstant> spec = {
       {kSpecWorkgroupSize, wg},
       {kSpecDimension, static_cast<std::uint32_t>(p.dimension)},
@@ -238,7 +239,7 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
       {kSpecDeterministic, grid && p.deterministic ? 1u : 0u},
       {kSpecPressureForm, static_cast<std::uint32_t>(p.pressure_form)},
       {kSpecPressureKernel, static_cast<std::uint32_t>(p.pressure_kernel)},
-      {kSpecTileSplit, neighbor_ == NeighborMode::brute_tiled ? resolve_tile_split(p, device) : 1u},
+      {kSpecTileSplit, tile_split},
   };
   auto dispatch = [&](Kernel kernel, std::vector<std::uint32_t> writes, std::uint64_t invocations = 0) {
     Pass pass;
@@ -296,8 +297,7 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
     passes_.push_back(with_candidates(dispatch(Kernel::integrate, {kBindPosition, kBindVelocity, kBindParticleId}), 1));
   } else if (neighbor_ == NeighborMode::brute_tiled) {
     // S threads a particle: each group of wg threads sums wg / S particles (common.glsl).
-    const std::uint32_t split = spec.back().value;
-    const std::uint64_t per_group = wg / split;
+    const std::uint64_t per_group = wg / tile_split;
     const std::uint64_t threads = (n + per_group - 1) / per_group * wg;
     passes_ = {dispatch(Kernel::density_pressure, {kBindDensity, kBindPressure}, threads),
                dispatch(Kernel::force, {kBindForce}, threads),
