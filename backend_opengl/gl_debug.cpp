@@ -56,7 +56,12 @@ void GLAPIENTRY on_debug_message(GLenum source, GLenum type, GLuint id, GLenum s
 }  // namespace
 
 bool forwarded(GLenum type, GLenum severity) {
-  return type == GL_DEBUG_TYPE_ERROR || severity == GL_DEBUG_SEVERITY_HIGH || severity == GL_DEBUG_SEVERITY_MEDIUM;
+  if (type == GL_DEBUG_TYPE_ERROR || type == GL_DEBUG_TYPE_UNDEFINED_BEHAVIOR || type == GL_DEBUG_TYPE_DEPRECATED_BEHAVIOR)
+    return true;
+  // Performance notes say where the driver placed memory, not that a call was wrong (NVIDIA's
+  // 580 driver reports every read-back of a GL_DYNAMIC_DRAW storage buffer at medium severity).
+  if (type == GL_DEBUG_TYPE_PERFORMANCE) return false;
+  return severity == GL_DEBUG_SEVERITY_HIGH || severity == GL_DEBUG_SEVERITY_MEDIUM;
 }
 
 std::string format_debug_message(GLenum source, GLenum type, GLuint id, GLenum severity, std::string_view text) {

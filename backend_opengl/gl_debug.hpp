@@ -1,6 +1,7 @@
 #pragma once
-// KHR_debug: the driver's messages of high and medium severity, and every GL_DEBUG_TYPE_ERROR,
-// go to sph::report_backend_message (the tests fail on any). Synchronous, so a message arrives
+// KHR_debug: every error, undefined- or deprecated-behaviour message, and the driver's other
+// messages of high and medium severity except performance notes, go to
+// sph::report_backend_message (the tests fail on any). Synchronous, so a message arrives
 // inside the call that caused it.
 #include <string>
 #include <string_view>

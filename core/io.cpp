@@ -152,7 +152,8 @@ nlohmann::json to_json(const SimParams& p) {
           {"pressure_kernel", to_string(p.pressure_kernel)},
           {"neighbor", to_string(p.neighbor_mode)},
           {"workgroup_size", p.workgroup_size},
-          {"deterministic", p.deterministic}};
+          {"deterministic", p.deterministic},
+          {"gate", p.has_gate() ? nlohmann::json{{"x", p.gate_x}, {"speed", p.gate_speed}} : nlohmann::json(nullptr)}};
 }
 
 nlohmann::json to_json(const Metrics& m) {

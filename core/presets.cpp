@@ -149,6 +149,8 @@ SimParams make_params(Preset preset, const PresetInputs& in, const Overrides& o,
     p.tile_split = static_cast<std::uint32_t>(*v);
   }
   if (auto v = number(o, "cfl")) cfl = *v;
+  if (auto v = number(o, "gate_speed")) p.gate_speed = *v;
+  if (auto v = number(o, "gate_x")) p.gate_x = *v;
 
   // Derived values.
   const double g = glm::length(p.gravity);

@@ -156,16 +156,28 @@ void ReferenceSolver::apply_walls(const SimParams& p, glm::dvec3& x, glm::dvec3&
   }
 }
 
+void ReferenceSolver::apply_gate(const SimParams& p, double t, const glm::dvec3& x_old, glm::dvec3& x, glm::dvec3& v) {
+  if (!p.has_gate()) return;
+  if (x_old.x <= p.gate_x && x.x > p.gate_x && x.y > p.box.min.y + p.gate_speed * t) {
+    x.x = p.gate_x;
+    v.x *= -p.wall_damping;
+  }
+}
+
 void ReferenceSolver::integrate() {
   const SimParams& p = config_.params();
   const auto n = static_cast<std::int64_t>(state_.size());
+  ++steps_;
+  const double t = static_cast<double>(steps_) * p.dt;  // at the end of this step
 #pragma omp parallel for schedule(static)
   for (std::int64_t ii = 0; ii < n; ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     glm::dvec3& x = state_.position[i];
     glm::dvec3& v = state_.velocity[i];
+    const glm::dvec3 x_old = x;
     v += p.dt * (force_[i] / state_.density[i]);
     x += p.dt * v;
+    apply_gate(p, t, x_old, x, v);
     apply_walls(p, x, v);
   }
 }

@@ -26,6 +26,10 @@ class ReferenceSolver {
 
   // The paper's wall rule or every wall, per the configuration (public for tests).
   static void apply_walls(const SimParams& p, glm::dvec3& x, glm::dvec3& v);
+  // The gate (SimParams::gate_x): x_old is the position before this step's move, t the time at
+  // its end (public for tests).
+  static void apply_gate(const SimParams& p, double t, const glm::dvec3& x_old, glm::dvec3& x, glm::dvec3& v);
+  std::int64_t steps() const { return steps_; }
 
  private:
   template <class F>
@@ -37,6 +41,7 @@ class ReferenceSolver {
   ParticleState state_;
   std::vector<glm::dvec3> force_;
   std::optional<CellList> grid_;
+  std::int64_t steps_ = 0;
 };
 
 class CpuBackend : public Backend {

@@ -414,6 +414,9 @@ const std::vector<OverrideKey>& override_keys() {
       {"workgroup_size", "compute work-group size (default 128)"},
       {"deterministic", "grid: stable order inside cells (bitwise reproducible)"},
       {"tile_split", "brute_tiled: threads per particle, 1, 2, 4, ... 64 (0: automatic, 1 on software drivers)"},
+      {"gate_speed", "a gate holding the fluid left of gate_x, its lower edge lifted from the floor at this speed "
+                     "(0: no gate)"},
+      {"gate_x", "the gate's x (default: the first block's right face)"},
   };
   return keys;
 }
@@ -550,6 +553,11 @@ Scene build_scene(const SceneSpec& s, Preset preset, std::optional<std::int64_t>
   for (const auto& p : st.position) top = std::max(top, p.y);
   PresetInputs in{s.dimension, dx, top - box.min.y, max_speed, box, n};
   SimParams p = make_params(preset, in, overrides);
+  // The gate stands against the column (the first block) unless placed elsewhere.
+  if (p.has_gate() && !overrides.contains("gate_x")) {
+    if (s.blocks.empty()) throw InvalidInput(cat("scene '", s.name, "' has no block for the gate to hold; give gate_x"));
+    p.gate_x = s.blocks.front().max.x;
+  }
   // Parameters exactly representable in float too, so the CPU reference and the GPU kernels
   // use the same numbers.
   p.h = as_float(p.h);
@@ -559,6 +567,8 @@ Scene build_scene(const SceneSpec& s, Preset preset, std::optional<std::int64_t>
   p.viscosity = as_float(p.viscosity);
   p.dt = as_float(p.dt);
   p.wall_damping = as_float(p.wall_damping);
+  p.gate_x = as_float(p.gate_x);
+  p.gate_speed = as_float(p.gate_speed);
   for (int a = 0; a < 3; ++a) p.gravity[a] = as_float(p.gravity[a]);
   return Scene{s.name, preset, SimConfig(p), std::move(st), dx, top - box.min.y};
 }

@@ -89,6 +89,11 @@ SimConfig::SimConfig(const SimParams& p) : params_(p) {
   require_non_negative(p.stiffness, "stiffness");
   require_non_negative(p.viscosity, "viscosity");
   require_non_negative(p.wall_damping, "wall damping");
+  require_non_negative(p.gate_speed, "gate speed");
+  require_finite(p.gate_x, "gate position");
+  if (p.has_gate() && !(p.gate_x > p.box.min.x && p.gate_x < p.box.max.x))
+    throw InvalidInput(cat("the gate (x = ", p.gate_x, ") must lie inside the box (x: ", p.box.min.x, " .. ",
+                           p.box.max.x, ")"));
   for (int a = 0; a < 3; ++a) {
     require_finite(p.gravity[a], "gravity");
     require_finite(p.box.min[a], "box minimum");

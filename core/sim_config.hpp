@@ -104,6 +104,15 @@ struct SimParams {
   // brute_tiled: threads per particle, each summing 1/S of every tile (then a fixed-order
   // reduction), so that small N still fills a large GPU; 0 = chosen per device (shaders/kernels.hpp).
   std::uint32_t tile_split = 0;
+  // A gate: a thin vertical plate at x = gate_x holding the fluid on its left (x <= gate_x), its
+  // lower edge rising from the floor (box.min.y) at gate_speed from t = 0, as a dam-break
+  // experiment's gate is lifted. A particle that would cross the plane from the left above the
+  // edge stays on it (x = gate_x, its x velocity times -wall_damping); below the edge the fluid
+  // passes. No images: the plate is a clamp, not a mirror wall. gate_speed 0: no gate (the
+  // kernels then do not contain it).
+  double gate_x = 0.0;
+  double gate_speed = 0.0;
+  bool has_gate() const { return gate_speed > 0.0; }
 
   bool operator==(const SimParams&) const = default;
 };

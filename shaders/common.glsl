@@ -28,6 +28,10 @@ layout(constant_id = 13) const uint PRESSURE_KERNEL = 0;  // 0 spiky, 1 wendland
 // tile (wg / S consecutive entries), and the S partial sums are added in part order at the end.
 // S = 1 is the plain n-body loop, summed in brute's order.
 layout(constant_id = 14) const uint TILE_SPLIT = 1;
+// A gate holding the fluid left of x = gate_x above a lower edge that rises from the floor
+// (sph::SimParams::gate_x). The clock it needs is the step count, kept exactly (an integer
+// below 2^24) in every particle's velocity.w, which is otherwise unused and 0.
+layout(constant_id = 15) const bool HAS_GATE = false;
 
 const uint WALL_PAPER_ONE_WALL = 0;
 const uint WALL_CLAMP_ALL = 1;
@@ -62,9 +66,9 @@ layout(std140, binding = 0) uniform Params {
   float visc_lap;     // lap W_visc(r) = visc_lap (h - r)
   float wendland_grad; // grad W_wendland(r) = -wendland_grad q (1 - q)^3 r_hat, q = r / h
   uint n;             // particle count
-  uint pad1;
-  uint pad2;
-  uint pad3;
+  float gate_x;       // the gate's plane (HAS_GATE)
+  float gate_speed;   // its lower edge's rise per second from box_min.y
+  uint pad;
 } P;
 
 // The particle state, in "slot" order: index order for the brute modes; for the grid, the cell

@@ -10,9 +10,18 @@ void main() {
   if (i >= P.n) return;
   const bool grid = NEIGHBOR_MODE == NEIGHBOR_GRID;
   vec3 x = grid ? sorted_position[i].xyz : position[i].xyz;
-  vec3 v = grid ? sorted_velocity[i].xyz : velocity[i].xyz;
+  const vec4 v_in = grid ? sorted_velocity[i] : velocity[i];
+  vec3 v = v_in.xyz;
+  const vec3 x_old = x;
   v += P.dt * (force[i].xyz / density[i]);
   x += P.dt * v;
+
+  // The gate (HAS_GATE): steps taken, counted in velocity.w, give the time at this step's end.
+  const float steps = HAS_GATE ? v_in.w + 1.0 : 0.0;
+  if (HAS_GATE && x_old.x <= P.gate_x && x.x > P.gate_x && x.y > P.box_min.y + P.gate_speed * (steps * P.dt)) {
+    x.x = P.gate_x;
+    v.x *= -P.wall_damping;
+  }
 
   if (WALL_MODEL == WALL_PAPER_ONE_WALL) {
     // The paper's if / else-if chain: at most one wall per step, in the order x<, x>, y<, y>, z<, z>.
@@ -40,6 +49,6 @@ void main() {
     }
   }
   position[i] = vec4(x, 0.0);
-  velocity[i] = vec4(v, 0.0);
+  velocity[i] = vec4(v, steps);
   if (grid) particle_id[i] = sorted_id[i];
 }

@@ -46,7 +46,9 @@ struct Params {
   float h, h2, mass, rest_density;
   float stiffness, viscosity, dt, wall_damping;
   float poly6, spiky_grad, visc_lap, wendland_grad;
-  std::uint32_t n, pad1, pad2, pad3;
+  std::uint32_t n;
+  float gate_x, gate_speed;  // the gate (SimParams::gate_x), read only when HAS_GATE
+  std::uint32_t pad;
 };
 static_assert(offsetof(Params, gravity) == 0);
 static_assert(offsetof(Params, box_min) == 16);
@@ -66,6 +68,8 @@ static_assert(offsetof(Params, spiky_grad) == 116);
 static_assert(offsetof(Params, visc_lap) == 120);
 static_assert(offsetof(Params, wendland_grad) == 124);
 static_assert(offsetof(Params, n) == 128);
+static_assert(offsetof(Params, gate_x) == 132);
+static_assert(offsetof(Params, gate_speed) == 136);
 static_assert(sizeof(Params) == 144);
 
 inline constexpr std::uint32_t kParamsBinding = 0;
@@ -90,6 +94,8 @@ enum SpecId : std::uint32_t {
   kSpecPressureKernel = 13,
   // brute_tiled: threads per particle (common.glsl TILE_SPLIT).
   kSpecTileSplit = 14,
+  // A gate (SimParams::gate_x): integrate.comp clamps at it and counts steps in velocity.w.
+  kSpecHasGate = 15,
 };
 inline constexpr std::uint32_t kScanNoSums = 0xffffffffu;  // kSpecScanSums of the top level
 

@@ -164,6 +164,8 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
   params_.visc_lap = static_cast<float>(k.visc_lap);
   params_.wendland_grad = static_cast<float>(k.wendland_grad);
   params_.n = static_cast<std::uint32_t>(p.particles);
+  params_.gate_x = static_cast<float>(p.gate_x);
+  params_.gate_speed = static_cast<float>(p.gate_speed);
 
   const auto n = static_cast<std::uint64_t>(p.particles);
   const std::uint32_t scan_wg = scan_workgroup_size(lim);
@@ -240,6 +242,7 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
       {kSpecPressureForm, static_cast<std::uint32_t>(p.pressure_form)},
       {kSpecPressureKernel, static_cast<std::uint32_t>(p.pressure_kernel)},
       {kSpecTileSplit, tile_split},
+      {kSpecHasGate, p.has_gate() ? 1u : 0u},
   };
   auto dispatch = [&](Kernel kernel, std::vector<std::uint32_t> writes, std::uint64_t invocations = 0) {
     Pass pass;

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "backend_opengl/gl_context.hpp"
+#include "backend_opengl/gl_debug.hpp"
 #include "backend_opengl/gl_loader.hpp"
 #include "backend_opengl/gl_program.hpp"
 #include "backend_opengl/opengl_backend.hpp"
@@ -47,6 +48,18 @@ class ScopedEnv {
  private:
   const char* name_;
 };
+
+TEST(OpenGLDebugOutput, ErrorsFailAndPerformanceNotesDoNot) {
+  EXPECT_TRUE(gl::forwarded(GL_DEBUG_TYPE_ERROR, GL_DEBUG_SEVERITY_LOW));
+  EXPECT_TRUE(gl::forwarded(GL_DEBUG_TYPE_UNDEFINED_BEHAVIOR, GL_DEBUG_SEVERITY_NOTIFICATION));
+  EXPECT_TRUE(gl::forwarded(GL_DEBUG_TYPE_DEPRECATED_BEHAVIOR, GL_DEBUG_SEVERITY_LOW));
+  EXPECT_TRUE(gl::forwarded(GL_DEBUG_TYPE_OTHER, GL_DEBUG_SEVERITY_HIGH));
+  EXPECT_TRUE(gl::forwarded(GL_DEBUG_TYPE_PORTABILITY, GL_DEBUG_SEVERITY_MEDIUM));
+  // NVIDIA 580: "Buffer performance warning: Buffer object 1 (bound to GL_SHADER_STORAGE_BUFFER
+  // ...) is being copied/moved from VIDEO memory to HOST memory" at medium severity.
+  EXPECT_FALSE(gl::forwarded(GL_DEBUG_TYPE_PERFORMANCE, GL_DEBUG_SEVERITY_MEDIUM));
+  EXPECT_FALSE(gl::forwarded(GL_DEBUG_TYPE_OTHER, GL_DEBUG_SEVERITY_NOTIFICATION));
+}
 
 TEST_F(OpenGLBackendTest, MissingGlSpirvByOptionIsAClearError) {
   BackendOptions o = strict_options();
