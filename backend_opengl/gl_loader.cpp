@@ -22,7 +22,7 @@ std::vector<EntryPoint> entry_points() {
 #define SPH_GL_FN(f) EntryPoint{#f, reinterpret_cast<const void*>(f)}
   return {SPH_GL_FN(glGetStringi), SPH_GL_FN(glGetIntegeri_v), SPH_GL_FN(glGetInteger64v),
           SPH_GL_FN(glCreateBuffers), SPH_GL_FN(glNamedBufferStorage), SPH_GL_FN(glClearNamedBufferSubData),
-          SPH_GL_FN(glGetNamedBufferSubData), SPH_GL_FN(glBindBufferBase), SPH_GL_FN(glDeleteBuffers),
+          SPH_GL_FN(glGetNamedBufferSubData), SPH_GL_FN(glCopyNamedBufferSubData), SPH_GL_FN(glBindBufferBase), SPH_GL_FN(glDeleteBuffers),
           SPH_GL_FN(glCreateShader), SPH_GL_FN(glShaderBinary), SPH_GL_FN(glSpecializeShaderARB),
           SPH_GL_FN(glGetShaderiv), SPH_GL_FN(glGetShaderInfoLog), SPH_GL_FN(glDeleteShader),
           SPH_GL_FN(glCreateProgram), SPH_GL_FN(glAttachShader), SPH_GL_FN(glDetachShader),

@@ -126,6 +126,7 @@ void OpenGLBackend::release_program() {
   programs_.clear();
   digests_.clear();
   buffers_.clear();
+  readback_.reset();
   params_.reset();
   program_.reset();
 }
@@ -183,6 +184,14 @@ void OpenGLBackend::build_program(const SimConfig& config, const ParticleState& 
     gl::check(cat("glNamedBufferStorage (", layout.name, " buffer, ", data.size(), " bytes)"));
     buffers_.push_back(std::move(sb));
   }
+  std::size_t state_bytes = 0;
+  for (const auto& b : buffers_) state_bytes += b.layout.state ? b.layout.bytes : 0;
+  GLuint readback = 0;
+  glCreateBuffers(1, &readback);
+  readback_ = gl::Buffer(readback);
+  glNamedBufferStorage(readback, static_cast<GLsizeiptr>(std::max<std::size_t>(state_bytes, 4)), nullptr,
+                       GL_MAP_READ_BIT | GL_CLIENT_STORAGE_BIT);
+  gl::check(cat("glNamedBufferStorage (read-back buffer, ", state_bytes, " bytes)"));
   GLuint ubo = 0;
   glCreateBuffers(1, &ubo);
   params_ = gl::Buffer(ubo);
@@ -320,13 +329,23 @@ void OpenGLBackend::wait_for_batch(GLsync done, const std::vector<gl::Sync>& mil
 ParticleState OpenGLBackend::read_state() {
   if (!program_) throw Error("opengl backend: read_state before load");
   context_->make_current();
-  glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);  // shader writes -> glGetNamedBufferSubData
+  glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);  // shader writes -> glCopyNamedBufferSubData
+  // Every state buffer into the read-back buffer on the device, then one client read of that.
   std::vector<std::vector<std::byte>> contents(buffers_.size());
+  std::vector<GLintptr> offset(buffers_.size(), 0);
+  GLintptr at = 0;
+  for (std::size_t b = 0; b < buffers_.size(); ++b) {
+    if (!buffers_[b].layout.state) continue;
+    offset[b] = at;
+    const auto bytes = static_cast<GLsizeiptr>(buffers_[b].layout.bytes);
+    glCopyNamedBufferSubData(buffers_[b].buffer.get(), readback_.get(), 0, at, bytes);
+    at += bytes;
+  }
+  gl::check("glCopyNamedBufferSubData (the state into the read-back buffer)");
   for (std::size_t b = 0; b < buffers_.size(); ++b) {
     if (!buffers_[b].layout.state) continue;
     contents[b].resize(buffers_[b].layout.bytes);
-    glGetNamedBufferSubData(buffers_[b].buffer.get(), 0, static_cast<GLsizeiptr>(contents[b].size()),
-                            contents[b].data());
+    glGetNamedBufferSubData(readback_.get(), offset[b], static_cast<GLsizeiptr>(contents[b].size()), contents[b].data());
   }
   gl::check("glGetNamedBufferSubData (reading the state back)");
   return program_->read_state(contents);

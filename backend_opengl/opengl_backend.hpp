@@ -107,6 +107,10 @@ class OpenGLBackend final : public Backend {
   std::vector<ModuleDigest> digests_;
   std::vector<RecordedPass> passes_;
   std::vector<StorageBuffer> buffers_;
+  // read_state copies the state buffers here and reads this one: a client read of a storage
+  // buffer itself makes NVIDIA's driver move it to host memory ("copied/moved from VIDEO memory
+  // to HOST memory"), and every later step then ran on it over PCIe.
+  gl::Buffer readback_;
   gl::Buffer params_;
   gl::Query query_begin_, query_end_;
   std::unique_ptr<gl::ParticleRenderer> renderer_;  // created on first draw
