@@ -9,7 +9,7 @@
 # failed (DIR/validate_summary.txt lists each study's exit code and seconds).
 # small: about 37 minutes on two loaded CPU cores with Mesa's software drivers (CPU numbers).
 # gpu:   the full sizes for one GPU (an H100: about 5.5 minutes in all, each study under a
-#        time limit, 520 s together; the CPU reference of `agreement` and `cost` runs on the
+#        time limit, 580 s together; the CPU reference of `agreement` and `cost` runs on the
 #        host's cores). The cost study sweeps brute_tiled and grid there; the default (the
 #        preset's brute at CFL 0.25, same sums as brute_tiled) is run once more and marked.
 # The plots need Debian's python3 with matplotlib; where it is missing (a GPU machine without
@@ -51,12 +51,13 @@ case $profile in
     # 60000 particles there, so the step counts decide: the hydrostatic settling time grows as
     # 1/h and its steps as 1/h^2 (71000 steps at 2D N = 10000, four e-foldings of 10 s). Expected:
     # dam break ~30 s, hydrostatic ~30 s, stability ~35 s, stress ~20 s, long run ~30 s,
-    # agreement ~45 s, cost ~120 s: about 5.5 minutes. The limits add up to 520 s.
+    # agreement ~45 s, cost ~120 s: about 5.5 minutes. The limits add up to 580 s (cost: 200 s,
+    # since it ran into 140 s twice on the H100).
     gpu=vulkan,opengl; one=vulkan; cost_backends=vulkan,opengl; long_backends=vulkan,opengl
     agree_n=5000; agree_modes=brute_tiled,grid; dam_n=5000,20000,80000; hydro_n=10000,100000
     cost_n=2500,5000; cost_default=5000; cost_cfl=0.05,0.1,0.25,0.5,1,2; cost_modes=brute_tiled,grid
     map_n=20000; map_checks=50; long_steps=100000; long_n=20000
-    limit_dam=70; limit_hydro=80; limit_map=60; limit_stress=40; limit_long=50; limit_agree=80; limit_cost=140 ;;
+    limit_dam=70; limit_hydro=80; limit_map=60; limit_stress=40; limit_long=50; limit_agree=80; limit_cost=200 ;;
   *) echo "validate.sh: unknown profile '$profile' (small or gpu)" >&2; exit 2 ;;
 esac
 mkdir -p "$out" || { echo "validate.sh: cannot create '$out'" >&2; exit 1; }
