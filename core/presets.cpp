@@ -78,6 +78,21 @@ double cfl_time_step(const SimParams& p, double v_max, double cfl) {
   return dt;
 }
 
+double lattice_kernel_sum(const SimParams& p, double dx) {
+  const KernelConstants k = kernel_constants(p);
+  const double h2 = p.h * p.h;
+  const auto reach = static_cast<int>(std::floor(p.h / dx));
+  const int rz = p.dimension == 3 ? reach : 0;
+  double sum = 0.0;
+  for (int i = -reach; i <= reach; ++i)
+    for (int j = -reach; j <= reach; ++j)
+      for (int l = -rz; l <= rz; ++l) {
+        const double r2 = dx * dx * static_cast<double>(i * i + j * j + l * l);
+        if (r2 < h2) sum += k.poly6 * (h2 - r2) * (h2 - r2) * (h2 - r2);
+      }
+  return sum * std::pow(dx, p.dimension);
+}
+
 SimParams make_params(Preset preset, const PresetInputs& in, const Overrides& o,
                       DerivedQuantities* derived) {
   SimParams p;
@@ -158,7 +173,11 @@ SimParams make_params(Preset preset, const PresetInputs& in, const Overrides& o,
   double v_max = std::sqrt(2.0 * (g > 0.0 ? g : kStandardGravity) * in.fluid_height);
   v_max = std::max(v_max, in.max_initial_speed);
   if (preset == Preset::physical) {
-    p.mass = p.rest_density * std::pow(dx, in.dimension);
+    // The lattice at rest density: its density sum is rho0 exactly. With m = rho0 dx^dim it
+    // would be rho0 times the lattice's kernel sum (1.0146 in 2D, 1.0098 in 3D at h = 2 dx), a
+    // fluid compressed from the start to a pressure of 0.0146 c_s^2 rho0 = 2.9 rho0 g H: the
+    // dam break's column burst outwards at release and its front ran ahead (core/studies/README).
+    p.mass = p.rest_density * std::pow(dx, in.dimension) / lattice_kernel_sum(p, dx);
     const double c = number(o, "sound_speed_factor").value_or(10.0) * v_max;
     p.stiffness = c * c;
   }

@@ -31,6 +31,11 @@ SimParams make_params(Preset preset, const PresetInputs& in, const Overrides& ov
 // mirror_no_slip); build_scene needs it before the particles are placed (see LatticeBlock).
 WallModel wall_model_for(Preset preset, const Overrides& overrides);
 
+// The density sum of the kernel over an infinite square (cubic) lattice of spacing dx, per unit
+// mass density: sum_j W(|x_j|) dx^dim for the configuration's h, dimension and normalisation.
+// The physical preset's mass is rho0 dx^dim divided by it.
+double lattice_kernel_sum(const SimParams& p, double dx);
+
 // The time-step limits of validation.md: min(cfl h / (c + v), 0.25 sqrt(h / g), 0.125 h^2 / nu).
 double cfl_time_step(const SimParams& p, double v_max, double cfl);
 

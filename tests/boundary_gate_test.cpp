@@ -80,7 +80,7 @@ class Gate : public StrictBackendTest, public ::testing::WithParamInterface<std:
 
 // The scene of these tests: Martin & Moyce's column at N = 1000 (dt 3.2e-4 s), grid search.
 constexpr std::int64_t kParticles = 1000;
-constexpr int kSteps = 300;  // 0.097 s: a gate at 4 m/s has lifted 0.39 m of the 2 m column
+constexpr int kSteps = 600;  // 0.19 s: a gate at 4 m/s has lifted 0.78 m of the 2 m column
 
 TEST_P(Gate, FollowsTheReferenceAndPassesFluidOnlyBelowItsEdge) {
   auto backend = make_backend_or_skip(GetParam());
@@ -119,7 +119,9 @@ TEST_P(Gate, FollowsTheReferenceAndPassesFluidOnlyBelowItsEdge) {
                 "the gate %zu (reference %zu)\n",
                 GetParam().c_str(), mode, static_cast<long long>(kParticles), kSteps, d.max_position_h, d.rms_position_h,
                 gpu_past, ref_past);
-    EXPECT_LE(d.rms_position_h, 1e-3);
+    // Float against double through 600 steps of a collapsing column (measured on lavapipe and
+    // llvmpipe: rms 3.4e-3 h, max 0.019 h).
+    EXPECT_LE(d.rms_position_h, 1e-2);
     EXPECT_LE(d.max_position_h, 5e-2);
     EXPECT_GT(ref_past, 10u) << "the gate's edge rose past the bottom rows: fluid must have passed";
     EXPECT_LE(std::abs(static_cast<double>(gpu_past) - static_cast<double>(ref_past)), 2.0);
@@ -137,20 +139,26 @@ TEST_P(Gate, AGateThatDoesNotLiftHoldsTheColumn) {
     backend->step(kSteps);
     return std::make_pair(s, backend->read_state());
   };
-  // An edge rising 1e-4 m/s stays below the lowest particle (dx / 2 = 0.022 m) for the run.
+  // An edge rising 1e-4 m/s is 2e-5 m above the floor at the end, far below the lowest lattice
+  // row (dx / 2 = 0.022 m): at most a particle that slid down the plate onto the floor (the
+  // clamp's y = 0) passes under it.
   const auto [gated, held] = run({{"gate_speed", 1e-4}});
   const auto [free, released] = run({});
   const double gate_x = gated.config->gate_x;
-  std::size_t beyond_free = 0;
-  double furthest = 0.0;
-  for (const auto& x : held.position) furthest = std::max(furthest, x.x);
+  const double edge = gated.config->gate_speed * kSteps * gated.config->dt;
+  std::size_t beyond_held = 0, beyond_free = 0;
+  for (const auto& x : held.position)
+    if (x.x > gate_x) {
+      ++beyond_held;
+      EXPECT_LE(x.y, edge + 0.05 * gated.config->h) << "a particle passed the gate above its edge";
+    }
   for (const auto& x : released.position) beyond_free += x.x > gate_x ? 1 : 0;
-  EXPECT_LE(furthest, gate_x) << "a particle passed a gate that never opened";
-  EXPECT_GT(beyond_free, 20u) << "without the gate the column spreads past x = " << gate_x;
+  EXPECT_LE(beyond_held, 2u) << "particles passed a gate that never opened";
+  EXPECT_GT(beyond_free, 50u) << "without the gate the column spreads past x = " << gate_x;
   const Metrics m = compute_metrics(gated.config, held), mf = compute_metrics(free.config, released);
-  std::printf("[ measured ] %s %d steps: kinetic energy held %.3g J, released %.3g J; %zu particles past x = %g "
-              "without the gate\n",
-              GetParam().c_str(), kSteps, m.kinetic_energy, mf.kinetic_energy, beyond_free, gate_x);
+  std::printf("[ measured ] %s %d steps: kinetic energy held %.3g J, released %.3g J; particles past x = %g: %zu "
+              "held, %zu without the gate\n",
+              GetParam().c_str(), kSteps, m.kinetic_energy, mf.kinetic_energy, gate_x, beyond_held, beyond_free);
   EXPECT_EQ(m.non_finite, 0u);
   // The held column only settles (the start-up transient of a lattice at rest density).
   EXPECT_LT(m.kinetic_energy, 0.25 * mf.kinetic_energy);

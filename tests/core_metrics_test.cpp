@@ -171,9 +171,10 @@ TEST(CoreBlowUpDetector, LimitsAreHonoured) {
   EXPECT_EQ(move.verdict().reason, BlowUp::fast_move);
 }
 
-// A real run at 100 times the CFL time step: after one step a particle moves about 6.9 h per
-// step (free fall alone moves g dt^2 = 0.26 h) at 13.3 m/s, above twice the speed the column's
-// energy allows (12.6 m/s: free fall over the 2 m box), see DetectorLimits.
+// A real run at 100 times the CFL time step. The lattice starts at rest density, so the first
+// step is free fall, g dt^2 = 0.26 h = 0.52 dx: the bottom row (dx / 2 above the floor) lands
+// on the floor, where each particle coincides with its own mirror image, and the density band
+// fires at step 1 (1.61 rho0; measured the same on every backend).
 TEST(CoreBlowUpDetector, FlagsAHugeTimeStep) {
   const Scene normal = test::scene("hydrostatic", Preset::physical, 800);
   const double dt = 100.0 * normal.config->dt;
@@ -186,8 +187,8 @@ TEST(CoreBlowUpDetector, FlagsAHugeTimeStep) {
     solver.step();
     d.check(++step, solver.state());
   }
-  EXPECT_EQ(d.verdict().reason, BlowUp::fast_move) << d.verdict().message;
-  EXPECT_LE(d.verdict().step, 3);
+  EXPECT_EQ(d.verdict().reason, BlowUp::density) << d.verdict().message;
+  EXPECT_EQ(d.verdict().step, 1);
   // The same scene at its own dt passes those steps.
   ReferenceSolver calm(normal.config, normal.initial);
   BlowUpDetector ok(normal.config);

@@ -199,6 +199,20 @@ TEST(CorePaperScenes, PapersFixedTimeStepIsUnstableOnFinerLattices) {
 
 // ---- physical preset ---------------------------------------------------------------------
 
+// The SPH density of the particle nearest the middle of the first block (full kernel support),
+// over rho0: the physical preset's mass puts the lattice at rest density.
+double middle_density_ratio(const Scene& s) {
+  ReferenceSolver ref(s.config, s.initial);
+  ref.density_pressure();
+  glm::dvec3 lo(1e300), hi(-1e300);
+  for (const auto& x : s.initial.position) lo = glm::min(lo, x), hi = glm::max(hi, x);
+  const glm::dvec3 mid = 0.5 * (lo + hi);
+  std::size_t best = 0;
+  for (std::size_t i = 0; i < s.initial.size(); ++i)
+    if (glm::length(s.initial.position[i] - mid) < glm::length(s.initial.position[best] - mid)) best = i;
+  return ref.state().density[best] / s.config->rest_density;
+}
+
 // validation.md: c_s = 10 v_max with v_max = sqrt(2 g H) (H: the highest particle above the
 // floor), k = c_s^2, m = rho0 dx^dim, mu = rho0 alpha h c_s / (2 (dim + 2)) (alpha = 0.05),
 // dt = min(0.25 h / (c_s + v_max), 0.25 sqrt(h / g), 0.125 h^2 / nu). Worked out here.
@@ -222,7 +236,10 @@ TEST(CorePhysicalPreset, DerivedValuesFollowValidationRules) {
     const double dt = std::min({0.25 * h / (cs + v), 0.25 * std::sqrt(h / g), 0.125 * h * h / (mu / 1000.0)});
     EXPECT_NEAR(p.h, h, 1e-7 * h);
     EXPECT_NEAR(p.stiffness, cs * cs, 1e-6 * cs * cs);
-    EXPECT_NEAR(p.mass, 1000.0 * c.dx * c.dx, 1e-6 * p.mass);
+    // rho0 dx^2 over the lattice's kernel sum, which for poly6 at h = 2 dx in 2D is 1.01461
+    // (summed by hand over the 9 lattice points within h); the lattice's density is then rho0.
+    EXPECT_NEAR(p.mass, 1000.0 * c.dx * c.dx / 1.0146128, 1e-6 * p.mass);
+    EXPECT_NEAR(middle_density_ratio(s), 1.0, 1e-6);
     EXPECT_NEAR(p.viscosity, mu, 1e-6 * mu);
     EXPECT_NEAR(p.dt, dt, 1e-6 * dt);
     EXPECT_NEAR(p.dt, 0.25 * h / (cs + v), 1e-6 * dt);  // the acoustic limit binds here
@@ -234,13 +251,51 @@ TEST(CorePhysicalPreset, DerivedValuesFollowValidationRules) {
   }
 }
 
+// hydrostatic_start: the lattice compressed so that p = k (rho - rho0) carries the column's
+// weight. Expectation from the analytic column: interior pressure falls with height at rho0 g
+// (the uniform lattice: about 0, as its density is the same at every depth); and the column
+// starts at rest, so it moves far less in its first steps than the uniform lattice, which falls
+// and rings.
+TEST(CorePhysicalPreset, HydrostaticStartCarriesTheWeightFromStepOne) {
+  auto measure = [](bool hydrostatic) {
+    const Scene s = test::scene("hydrostatic", Preset::physical, 800, {{"hydrostatic_start", hydrostatic}});
+    const SimParams& p = s.config.params();
+    ReferenceSolver ref(s.config, s.initial);
+    ref.density_pressure();
+    // Least-squares slope of p against y over particles more than 2 h below the surface.
+    double top = -1e300;
+    for (const auto& x : s.initial.position) top = std::max(top, x.y);
+    double sy = 0, sp = 0, syy = 0, syp = 0, n = 0;
+    for (std::size_t i = 0; i < s.initial.size(); ++i) {
+      const double y = s.initial.position[i].y, pr = ref.state().pressure[i];
+      if (y > top - 2.0 * p.h) continue;
+      sy += y, sp += pr, syy += y * y, syp += y * pr, n += 1;
+    }
+    const double slope = (n * syp - sy * sp) / (n * syy - sy * sy);
+    for (int k = 0; k < 300; ++k) ref.step();
+    return std::make_pair(-slope / (p.rest_density * 9.81), compute_metrics(s.config, ref.state()).kinetic_energy);
+  };
+  const auto [slope_hs, ke_hs] = measure(true);
+  const auto [slope_uniform, ke_uniform] = measure(false);
+  std::printf("[ measured ] hydrostatic N=800: interior dp/dy = %.3f rho0 g (uniform lattice %.3f); kinetic energy "
+              "after 300 steps %.3g J (uniform %.3g J)\n",
+              slope_hs, slope_uniform, ke_hs, ke_uniform);
+  EXPECT_NEAR(slope_hs, 1.0, 0.15);
+  EXPECT_LT(std::abs(slope_uniform), 0.15);
+  EXPECT_LT(ke_hs, 0.3 * ke_uniform);
+  EXPECT_THROW(test::scene("hydrostatic", Preset::physical, 800, {{"hydrostatic_start", 1}}), InvalidInput);
+  EXPECT_THROW(test::scene("hydrostatic", Preset::physical, 800, {{"hydrostatic_start", true}, {"gravity", 0.0}}),
+               InvalidInput);
+}
+
 TEST(CorePhysicalPreset, ThreeDimensionalMassAndViscosity) {
   const Scene s = test::scene("hydrostatic_3d", Preset::physical, 4000);
   const SimParams& p = s.config.params();
   const double dx = s.spacing, h = 2.0 * dx, H = s.fluid_height;
   const double cs = 10.0 * std::sqrt(2.0 * 9.81 * H);
   EXPECT_EQ(p.dimension, 3);
-  EXPECT_NEAR(p.mass, 1000.0 * dx * dx * dx, 1e-6 * p.mass);
+  EXPECT_NEAR(p.mass, 1000.0 * dx * dx * dx / 1.0097752, 1e-6 * p.mass);  // 3D lattice sum at h = 2 dx
+  EXPECT_NEAR(middle_density_ratio(s), 1.0, 1e-6);
   EXPECT_NEAR(p.viscosity, 1000.0 * 0.05 * h * cs / (2.0 * (3 + 2)), 1e-6 * p.viscosity);
   EXPECT_NEAR(p.stiffness, cs * cs, 1e-6 * cs * cs);
 }

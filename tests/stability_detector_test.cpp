@@ -107,12 +107,11 @@ TEST(StabilityDetector, EnergyCriterionHasAFloorWithoutGravity) {
 }
 
 // A deliberately unstable run on every backend: the physical Martin & Moyce dam break (N = 300)
-// at 30 times its CFL time step, checked after every step. The initial lattice's density sum is
-// 1.5 % above rho0 (h = 2 dx), a pressure of 0.015 rho0 c^2 that resolved steps turn into a
-// gentle expansion; at dt c / h = 6.8 (no sound wave resolved) it moves particles about
-// 0.015 (dt c / h)^2 = 0.7 h in the first step, and the corner particle ends within a fraction of
-// a spacing of its own mirror images: density 2.2 rho0 after step 1 on every backend alike, the
-// density band's reason at step 1.
+// at 30 times its CFL time step, checked after every step. The lattice starts at rest density,
+// so step 1 is free fall (g dt^2 = 0.02 h); the compression it leaves meets a time step of
+// dt c / h = 6.8 (no sound wave resolved), and step 2 throws a particle 2.3 h at 21 m/s, above
+// twice the speed the column's energy allows (14 m/s): `fast_move` at step 2, the same on every
+// backend (measured on the CPU reference, lavapipe and llvmpipe).
 class StabilityHugeTimeStep : public test::StrictBackendTest, public ::testing::WithParamInterface<std::string> {};
 
 TEST_P(StabilityHugeTimeStep, IsFlaggedWithTheReasonAndTheStep) {
@@ -126,8 +125,8 @@ TEST_P(StabilityHugeTimeStep, IsFlaggedWithTheReasonAndTheStep) {
   const StabilityVerdict& v = run.verdict();
   std::printf("[ measured ] %s martin_moyce N=300 at 30 x dt: %s\n", GetParam().c_str(), v.message.c_str());
   EXPECT_FALSE(v.stable);
-  EXPECT_EQ(v.reason, BlowUp::density) << v.message;
-  EXPECT_EQ(v.step, 1);
+  EXPECT_EQ(v.reason, BlowUp::fast_move) << v.message;
+  EXPECT_EQ(v.step, 2);
   // The same scene at its own dt passes those steps.
   studies::SimulationRun calm(*backend, test::scene("martin_moyce", Preset::physical, 300, {{"neighbor", "grid"}}));
   for (int k = 1; k <= 10; ++k) EXPECT_TRUE(calm.advance_to(k)) << calm.verdict().message;

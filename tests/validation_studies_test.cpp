@@ -97,12 +97,14 @@ HydrostaticResult hydrostatic(const char* scene, std::int64_t n, double settle_a
 }
 
 // 2D: 800 particles, settled for 1.5 s at alpha 1 (about 65 sound crossings, the slowest mode
-// damped by e^-2), then held at the preset's alpha 0.05. Measured: 0.33 % mean deviation, 3.7 %
-// layer profile error, slope 1.05.
+// damped by e^-2), then held at the preset's alpha 0.05. Measured: 0.32 % mean deviation, 3.5 %
+// layer profile error, slope 1.04.
 TEST(ValidationHydrostatic, Column2DMeetsTheGoals) {
   const HydrostaticResult r = hydrostatic("hydrostatic", 800, 1.0, 1.5);
   ASSERT_TRUE(r.verdict.stable) << r.verdict.message;
-  EXPECT_NEAR(r.depth, 1.0, 1e-6);  // 40 x 20 particles at 0.05 m in a 2 m wide box
+  // 40 x 20 particles at 0.05 m in a 2 m wide box, each of volume m / rho0 = dx^2 / 1.0146 (the
+  // lattice's kernel sum, core/presets.hpp)
+  EXPECT_NEAR(r.depth, 1.0 / 1.0146128, 1e-6);
   EXPECT_GT(r.interior, 600);
   EXPECT_LT(r.density_dev_mean_pct, 1.0);
   EXPECT_LT(r.layer_profile_error, 0.05);
@@ -123,12 +125,12 @@ TEST(ValidationHydrostatic, PapersPressureFormFailsTheProfileGoal) {
   EXPECT_FALSE(r.meets_goals());
 }
 
-// 3D: 1000 particles (10 x 10 x 10 at 0.1 m), settled 1.5 s at alpha 1. Measured: 0.40 % mean
-// deviation, 2.8 % layer profile error, slope 1.04.
+// 3D: 1000 particles (10 x 10 x 10 at 0.1 m), settled 1.5 s at alpha 1. Measured: 0.38 % mean
+// deviation, 2.3 % layer profile error, slope 1.03.
 TEST(ValidationHydrostatic, Column3DMeetsTheGoals) {
   const HydrostaticResult r = hydrostatic("hydrostatic_3d", 1000, 1.0, 1.5);
   ASSERT_TRUE(r.verdict.stable) << r.verdict.message;
-  EXPECT_NEAR(r.depth, 1.0, 1e-6);
+  EXPECT_NEAR(r.depth, 1.0 / 1.0097752, 1e-6);  // the 3D lattice's kernel sum
   EXPECT_LT(r.density_dev_mean_pct, 1.0);
   EXPECT_LT(r.layer_profile_error, 0.05);
   EXPECT_GT(r.pressure_slope, 0.95);

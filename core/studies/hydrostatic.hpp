@@ -28,8 +28,7 @@ struct HydrostaticSettings {
   double hold_time = 0.0;
 };
 
-// The exact column: depth from the fluid's volume, H = N dx^dim / footprint (a particle stands
-// for a cell of dx^dim at rest density).
+// The exact column: depth from the fluid's volume at rest density, H = N m / (rho0 footprint).
 struct HydrostaticResult {
   std::string scene;
   int dimension = 2;

@@ -45,7 +45,7 @@ add_test(NAME cli.core.scenes_lists_scenes_presets_and_keys COMMAND ${SPH_CHECK_
   --expect "cube_drop_3d +3D"
   --expect "hydrostatic_3d +3D"
   --expect "paper +spacing 0.01 h 0.02 mass 0.02 rho0 1000 k 2000 mu 3000 g 9806.65 dt 0.0001 walls paper_one_wall"
-  --expect "physical +spacing 0.01 h 0.02 mass 0.1 rho0 1000"
+  --expect "physical +spacing 0.01 h 0.02 mass 0.09856 rho0 1000"
   --expect "Presets: paper .*physical"
   --expect "viscosity_alpha"
   -- ${sph} scenes)
