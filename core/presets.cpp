@@ -132,8 +132,8 @@ SimParams make_params(Preset preset, const PresetInputs& in, const Overrides& o,
     // column then carries rho0 g (H - y) within the validation goal (core/studies/README.md);
     // with the paper's form, spiky gradient and clamped walls it carried about 2.5 times that.
     // No slip because the dam-break front then approaches Martin & Moyce's as the resolution
-    // grows (RMS 11.0 % at N = 400 to 5.5 % at 5000, 99.5th-percentile front), while under free
-    // slip it runs further ahead the finer the lattice (2.7 % to 11.7 %): the experiment's
+    // grows (RMS 13.0 % at N = 400 to 1.8 % at 20000, 99.5th-percentile front), while under free
+    // slip it runs further ahead the finer the lattice (2.3 % to 5.9 %): the experiment's
     // front is slowed by the floor, and the inviscid limit outruns it.
     p.wall_damping = 0.0;
     p.clamp_pressure = true;
