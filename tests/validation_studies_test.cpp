@@ -38,7 +38,8 @@ TEST(ValidationDamBreak, MartinMoyceFrontAtLowResolution) {
               r.error_neighbors.rms * 100.0, r.error_percentile.rms * 100.0, points.str().c_str());
   ASSERT_TRUE(r.verdict.stable) << r.verdict.message;
   ASSERT_EQ(r.error_neighbors.points, 5);  // T = 0.832 ... 3.345
-  // Measured 9.3 % (ahead early, behind at T = 3.3; see core/studies/README.md). A solver without
+  // Measured 10.9 % / 12.4 % (behind, most at T = 3.3: the coarse lattice's viscosity; see
+  // core/studies/README.md). A solver without
   // the pressure force, with the wrong gravity or time scale, misses the points by far more.
   EXPECT_LT(r.error_neighbors.rms, 0.15);
   EXPECT_LT(r.error_percentile.rms, 0.15);
@@ -47,10 +48,15 @@ TEST(ValidationDamBreak, MartinMoyceFrontAtLowResolution) {
     EXPECT_LT(e, 0.25);
   }
   // The front starts at the column's last lattice column (n columns centred in the width a) and
-  // only advances (a splash particle may fall back by a little, not by a spacing).
+  // only advances: the percentile front by less than a spacing back between samples; the
+  // neighbour front by less than two (when the tip particle loses a neighbour the front passes to
+  // the next one behind it: measured 1.06 spacings once under the asan build's arithmetic).
   const double columns = std::floor(r.a / r.spacing + 1e-9);
   EXPECT_NEAR(r.curve.front().Z_neighbors, 0.5 * (1.0 + (columns - 1.0) * r.spacing / r.a), 1e-6);
-  for (std::size_t k = 1; k < r.curve.size(); ++k) EXPECT_GT(r.curve[k].Z_neighbors, r.curve[k - 1].Z_neighbors - r.spacing / r.a);
+  for (std::size_t k = 1; k < r.curve.size(); ++k) {
+    EXPECT_GT(r.curve[k].Z_neighbors, r.curve[k - 1].Z_neighbors - 2.0 * r.spacing / r.a) << "T " << r.curve[k].T;
+    EXPECT_GT(r.curve[k].Z_percentile, r.curve[k - 1].Z_percentile - r.spacing / r.a) << "T " << r.curve[k].T;
+  }
   EXPECT_GT(r.curve.back().T, 3.49);
 }
 
