@@ -29,7 +29,6 @@ class ReferenceSolver {
   // The gate (SimParams::gate_x): x_old is the position before this step's move, t the time at
   // its end (public for tests).
   static void apply_gate(const SimParams& p, double t, const glm::dvec3& x_old, glm::dvec3& x, glm::dvec3& v);
-  std::int64_t steps() const { return steps_; }
 
  private:
   template <class F>
