@@ -25,14 +25,6 @@ std::optional<double> number(const Overrides& o, std::string_view key) {
   return v;
 }
 
-std::optional<bool> boolean(const Overrides& o, std::string_view key) {
-  auto it = o.find(key);
-  if (it == o.end()) return std::nullopt;
-  if (!it->second.is_boolean())
-    throw InvalidInput(cat("override '", key, "' must be true or false (got ", it->second.dump(), ")"));
-  return it->second.get<bool>();
-}
-
 std::optional<std::string> name(const Overrides& o, std::string_view key) {
   auto it = o.find(key);
   if (it == o.end()) return std::nullopt;
@@ -61,6 +53,14 @@ std::optional<glm::dvec3> gravity_override(const Overrides& o, int dimension) {
 }
 
 }  // namespace
+
+std::optional<bool> boolean_override(const Overrides& o, std::string_view key) {
+  auto it = o.find(key);
+  if (it == o.end()) return std::nullopt;
+  if (!it->second.is_boolean())
+    throw InvalidInput(cat("override '", key, "' must be true or false (got ", it->second.dump(), ")"));
+  return it->second.get<bool>();
+}
 
 WallModel wall_model_for(Preset preset, const Overrides& o) {
   if (auto v = name(o, "wall_model")) return parse_wall_model(*v);
@@ -147,7 +147,7 @@ SimParams make_params(Preset preset, const PresetInputs& in, const Overrides& o,
   if (auto g = gravity_override(o, in.dimension)) p.gravity = *g;
   p.wall_model = wall_model_for(preset, o);
   if (auto v = number(o, "wall_damping")) p.wall_damping = *v;
-  if (auto v = boolean(o, "clamp_pressure")) p.clamp_pressure = *v;
+  if (auto v = boolean_override(o, "clamp_pressure")) p.clamp_pressure = *v;
   if (auto v = name(o, "kernels")) p.kernels = parse_kernel_normalization(*v);
   if (auto v = name(o, "pressure_form")) p.pressure_form = parse_pressure_form(*v);
   if (auto v = name(o, "pressure_kernel")) p.pressure_kernel = parse_pressure_kernel(*v);
@@ -157,7 +157,7 @@ SimParams make_params(Preset preset, const PresetInputs& in, const Overrides& o,
       throw InvalidInput(cat("work-group size must be a positive integer (got ", *v, ")"));
     p.workgroup_size = static_cast<std::uint32_t>(*v);
   }
-  if (auto v = boolean(o, "deterministic")) p.deterministic = *v;
+  if (auto v = boolean_override(o, "deterministic")) p.deterministic = *v;
   if (auto v = number(o, "tile_split")) {
     if (*v < 0 || *v != std::floor(*v) || *v > 64)
       throw InvalidInput(cat("tile_split must be 0 (automatic) or a power of two up to 64 (got ", *v, ")"));

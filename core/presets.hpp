@@ -31,6 +31,9 @@ SimParams make_params(Preset preset, const PresetInputs& in, const Overrides& ov
 // mirror_no_slip); build_scene needs it before the particles are placed (see LatticeBlock).
 WallModel wall_model_for(Preset preset, const Overrides& overrides);
 
+// A true/false override, or nothing when absent; InvalidInput naming the key otherwise.
+std::optional<bool> boolean_override(const Overrides& overrides, std::string_view key);
+
 // The density sum of the kernel over an infinite square (cubic) lattice of spacing dx, per unit
 // mass density: sum_j W(|x_j|) dx^dim for the configuration's h, dimension and normalisation.
 // The physical preset's mass is rho0 dx^dim divided by it.

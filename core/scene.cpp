@@ -556,30 +556,26 @@ Scene build_scene(const SceneSpec& s, Preset preset, std::optional<std::int64_t>
   PresetInputs in{s.dimension, dx, top - box.min.y, max_speed, box, n};
   SimParams p = make_params(preset, in, overrides);
   // A column at rest in equilibrium from its first step (override hydrostatic_start): the
-  // lattice is built incompressible, so without this its pressure starts at zero and the column
-  // first falls, then rings (to about twice the hydrostatic pressure at the floor) for as long as
-  // the viscosity takes to damp it. Each lattice particle's height above the floor is mapped
+  // lattice starts at rest density, so without this its pressure starts at zero and the column
+  // first falls, then rings until the viscosity damps it (kinetic energy 11 J after 300 steps
+  // against 0.02 J with this, N = 800: tests/core_scenes_test.cpp). Each lattice particle's height above the floor is mapped
   // from the fluid mass below it, m (its height in the incompressible lattice), to where the
   // equation of state p = k (rho - rho0) puts it under the weight of the fluid above:
   // rho(m) = rho0 (1 + g (H - m) / k), dy/dm = rho0 / rho, so
   // y(m) = (k / g) ln[(1 + g H / k) / (1 + g (H - m) / k)], H the lattice's top surface.
-  if (auto it = overrides.find("hydrostatic_start"); it != overrides.end()) {
-    if (!it->second.is_boolean())
-      throw InvalidInput(cat("override 'hydrostatic_start' must be true or false (got ", it->second.dump(), ")"));
-    if (it->second.get<bool>() && n_lattice > 0) {
-      const double g = -p.gravity.y;
-      if (!(g > 0.0) || p.gravity.x != 0.0 || p.gravity.z != 0.0)
-        throw InvalidInput("hydrostatic_start needs gravity straight down (along -y)");
-      if (!(p.stiffness > 0.0)) throw InvalidInput("hydrostatic_start needs a stiffness above 0");
-      const double stiff = p.stiffness, floor = box.min.y;
-      double surface = floor;
-      for (std::int64_t i = 0; i < n_lattice; ++i) surface = std::max(surface, st.position[static_cast<std::size_t>(i)].y);
-      const double H = surface + 0.5 * dx - floor;
-      for (std::int64_t i = 0; i < n_lattice; ++i) {
-        double& y = st.position[static_cast<std::size_t>(i)].y;
-        const double m = y - floor;
-        y = as_float(floor + (stiff / g) * std::log((1.0 + g * H / stiff) / (1.0 + g * (H - m) / stiff)));
-      }
+  if (boolean_override(overrides, "hydrostatic_start").value_or(false) && n_lattice > 0) {
+    const double g = -p.gravity.y;
+    if (!(g > 0.0) || p.gravity.x != 0.0 || p.gravity.z != 0.0)
+      throw InvalidInput("hydrostatic_start needs gravity straight down (along -y)");
+    if (!(p.stiffness > 0.0)) throw InvalidInput("hydrostatic_start needs a stiffness above 0");
+    const double stiff = p.stiffness, floor = box.min.y;
+    double surface = floor;
+    for (std::int64_t i = 0; i < n_lattice; ++i) surface = std::max(surface, st.position[static_cast<std::size_t>(i)].y);
+    const double H = surface + 0.5 * dx - floor;
+    for (std::int64_t i = 0; i < n_lattice; ++i) {
+      double& y = st.position[static_cast<std::size_t>(i)].y;
+      const double m = y - floor;
+      y = as_float(floor + (stiff / g) * std::log((1.0 + g * H / stiff) / (1.0 + g * (H - m) / stiff)));
     }
   }
   // The gate stands against the column (the first block) unless placed elsewhere.
