@@ -2,36 +2,47 @@
 // the smoothing kernels, the grid's cell arithmetic and the dispatch index. Compiled into SPIR-V
 // 1.0 that Vulkan 1.0 and OpenGL 4.5 (GL_ARB_gl_spirv) both accept; no push constants (GL has none).
 
+// Specialization constants. In the SPIR-V both APIs run, SPEC(type, id, name, default) is a
+// specialization constant with that SpecId. The OpenGL backend can also hand the same source to
+// the GL driver's own GLSL compiler (a diagnostic that separates the driver's SPIR-V path from
+// its compiler): it then defines SPH_GLSL_SOURCE and SPH_SPEC_<id> for every constant, with the
+// values specialization would give, and each constant is a plain const.
+#ifdef SPH_GLSL_SOURCE
+#define SPEC(type, id, name, default_value) const type name = type(SPH_SPEC_##id);
+layout(local_size_x = SPH_SPEC_0) in;
+#else
+#define SPEC(type, id, name, default_value) layout(constant_id = id) const type name = default_value;
 // Work-group size is specialization constant 0: a work-group sweep never recompiles.
 layout(local_size_x_id = 0) in;
+#endif
 
 // Scene features: the driver folds them, so what a scene does not use is not in the kernel.
-layout(constant_id = 1) const uint DIM = 2;               // 2 or 3
-layout(constant_id = 2) const bool HAS_GRAVITY = true;
-layout(constant_id = 3) const bool HAS_VISCOSITY = true;  // false: neighbour velocities never read
-layout(constant_id = 4) const bool CLAMP_PRESSURE = true; // p = max(p, 0)
-layout(constant_id = 5) const uint WALL_MODEL = 0;        // 0 paper_one_wall, 1 clamp_all
-layout(constant_id = 6) const uint NEIGHBOR_MODE = 0;     // 0 brute, 1 brute_tiled, 2 grid
-layout(constant_id = 7) const bool DETERMINISTIC = false; // grid: order inside a cell by particle id
+SPEC(uint, 1, DIM, 2)               // 2 or 3
+SPEC(bool, 2, HAS_GRAVITY, true)
+SPEC(bool, 3, HAS_VISCOSITY, true)  // false: neighbour velocities never read
+SPEC(bool, 4, CLAMP_PRESSURE, true) // p = max(p, 0)
+SPEC(uint, 5, WALL_MODEL, 0)        // 0 paper_one_wall, 1 clamp_all
+SPEC(uint, 6, NEIGHBOR_MODE, 0)     // 0 brute, 1 brute_tiled, 2 grid
+SPEC(bool, 7, DETERMINISTIC, false) // grid: order inside a cell by particle id
 // Per-pass constants of the grid's prefix sum (grid_scan.comp, grid_scan_add.comp): which level
 // of the multi-level scan a pass works on, inside the cell_scan buffer.
-layout(constant_id = 8) const uint SCAN_OFFSET = 0;       // first element of the level
-layout(constant_id = 9) const uint SCAN_COUNT = 1;        // elements in the level
-layout(constant_id = 10) const uint SCAN_SUMS = 0;        // first element of the next level (block totals)
-layout(constant_id = 11) const uint SCAN_BLOCK = 256;     // elements one work group scans
+SPEC(uint, 8, SCAN_OFFSET, 0)       // first element of the level
+SPEC(uint, 9, SCAN_COUNT, 1)        // elements in the level
+SPEC(uint, 10, SCAN_SUMS, 0)        // first element of the next level (block totals)
+SPEC(uint, 11, SCAN_BLOCK, 256)     // elements one work group scans
 // The pressure force (sph::PressureForm, sph::PressureKernel): the paper's mean form with the
 // spiky gradient, or the symmetric form and/or the Wendland C2 gradient (physical preset).
-layout(constant_id = 12) const uint PRESSURE_FORM = 0;    // 0 paper_mean, 1 symmetric
-layout(constant_id = 13) const uint PRESSURE_KERNEL = 0;  // 0 spiky, 1 wendland
+SPEC(uint, 12, PRESSURE_FORM, 0)    // 0 paper_mean, 1 symmetric
+SPEC(uint, 13, PRESSURE_KERNEL, 0)  // 0 spiky, 1 wendland
 // brute_tiled: S threads per particle. A group of gl_WorkGroupSize.x threads loads tiles of as
 // many particles; thread `lane` sums particle tile_particle() over sub-range tile_part() of each
 // tile (wg / S consecutive entries), and the S partial sums are added in part order at the end.
 // S = 1 is the plain n-body loop, summed in brute's order.
-layout(constant_id = 14) const uint TILE_SPLIT = 1;
+SPEC(uint, 14, TILE_SPLIT, 1)
 // A gate holding the fluid left of x = gate_x above a lower edge that rises from the floor
 // (sph::SimParams::gate_x). The clock it needs is the step count, kept exactly (an integer
 // below 2^24) in every particle's velocity.w, which is otherwise unused and 0.
-layout(constant_id = 15) const bool HAS_GATE = false;
+SPEC(bool, 15, HAS_GATE, false)
 
 const uint WALL_PAPER_ONE_WALL = 0;
 const uint WALL_CLAMP_ALL = 1;

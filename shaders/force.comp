@@ -1,6 +1,13 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-#extension GL_EXT_control_flow_attributes : require
+#extension GL_EXT_control_flow_attributes : enable
+// The attribute where the compiler has it (glslang does; a GL driver compiling this source as a
+// diagnostic may not, and then compiles the branch without the hint).
+#ifdef GL_EXT_control_flow_attributes
+#define DONT_FLATTEN [[dont_flatten]]
+#else
+#define DONT_FLATTEN
+#endif
 // Pass 2: pressure, viscosity (Laplacian form) and gravity. The pressure force is the paper's
 // mean form -sum m (p_i + p_j) / (2 rho_j) grad W or the symmetric form
 // -rho_i sum m (p_i / rho_i^2 + p_j / rho_j^2) grad W (PRESSURE_FORM), with the spiky or the
@@ -66,7 +73,7 @@ void add_images(vec3 xi, vec3 vi, float pi, float rho_i, vec3 xj, vec3 vj, float
       }
     const vec3 d = xi - mirror_image(xj, mask, m);
     const float r2 = dist2(d);
-    [[dont_flatten]] if (r2 < P.h2)
+    DONT_FLATTEN if (r2 < P.h2)
       add_pair(d, r2, vi, pi, rho_i, pj, rho_j, WALL_MODEL == WALL_MIRROR_NO_SLIP ? -vj : sign * vj, normal, fp, fv);
   }
 }
@@ -75,7 +82,7 @@ void add_tile_pair(vec3 xi, vec3 vi, float pi, float rho_i, MirrorWalls m, uint 
   const vec4 a = tile_a[k];
   const vec3 d = DIM == 2 ? vec3(xi.xy - a.xy, 0.0) : xi - a.xyz;
   const float r2 = dist2(d);
-  [[dont_flatten]] if (r2 < P.h2) {
+  DONT_FLATTEN if (r2 < P.h2) {
     const vec4 b = tile_b[k];
     if (DIM == 2)
       add_pair(d, r2, vi, pi, rho_i, b.x, b.y, vec3(a.zw, 0.0), vec3(0.0), fp, fv);
@@ -166,7 +173,7 @@ void main() {
           const vec3 d = xi - sorted_position[j].xyz;
           const float r2 = dist2(d);
           // The neighbour's other data is loaded only for pairs in range.
-          [[dont_flatten]] if (r2 < P.h2)
+          DONT_FLATTEN if (r2 < P.h2)
             add_pair(d, r2, vi, pi, rho_i, pressure[j], density[j],
                      HAS_VISCOSITY ? sorted_velocity[j].xyz : vec3(0.0), vec3(0.0), fp, fv);
           if (mirror_model() && walls.near != 0u)
@@ -189,7 +196,7 @@ void main() {
       if (j == i) continue;
       const vec3 d = xi - position[j].xyz;
       const float r2 = dist2(d);
-      [[dont_flatten]] if (r2 < P.h2)
+      DONT_FLATTEN if (r2 < P.h2)
         add_pair(d, r2, vi, pi, rho_i, pressure[j], density[j], HAS_VISCOSITY ? velocity[j].xyz : vec3(0.0), vec3(0.0),
                  fp, fv);
     }
