@@ -123,6 +123,7 @@ OpenGLBackend::~OpenGLBackend() {
 
 void OpenGLBackend::release_program() {
   passes_.clear();
+  pass_names_.clear();
   programs_.clear();
   digests_.clear();
   buffers_.clear();
@@ -131,16 +132,66 @@ void OpenGLBackend::release_program() {
   program_.reset();
 }
 
-void OpenGLBackend::load(const SimConfig& config, const ParticleState& initial) {
+const std::vector<TuningKey>& opengl_tuning_keys() {
+  static const std::vector<TuningKey> keys = {
+      {"gl_source",
+       "kernel source: the SPIR-V modules through glSpecializeShader (the comparison's definition), or the same "
+       "GLSL compiled by the driver's own compiler with the constants as #defines (a diagnostic); glsl_attributes "
+       "also asks for GL_EXT_control_flow_attributes (force.comp's [[dont_flatten]], which the SPIR-V carries)",
+       {"spirv", "glsl", "glsl_attributes"}},
+      {"gl_barrier", "glMemoryBarrier between passes: the bits the next pass needs, or GL_ALL_BARRIER_BITS",
+       {"storage", "all"}},
+      {"gl_buffer",
+       "storage buffers: glNamedBufferStorage with no flags, GL_DYNAMIC_STORAGE_BIT or GL_MAP_READ_BIT, or "
+       "glNamedBufferData with the usage hint GL_STATIC_DRAW, GL_DYNAMIC_COPY or GL_STREAM_READ",
+       {"storage", "storage_dynamic", "storage_map_read", "static_draw", "dynamic_copy", "stream_read"}},
+      {"gl_readback",
+       "read_state: copy the state into a separate buffer on the device and read that, or read the storage "
+       "buffers themselves",
+       {"copy", "direct"}},
+      {"gl_flush", "glFlush after every N steps of a batch (0: once, at its end)", {}, 0, 1 << 16, 0},
+  };
+  return keys;
+}
+
+void OpenGLBackend::load(const SimConfig& config, const ParticleState& initial, const Tuning& tuning) {
+  const auto& keys = opengl_tuning_keys();
+  check_tuning("opengl", keys, tuning);
   context_->make_current();
   gl::check("a GL call made before this load (not by this backend)");
   release_program();
+  settings_ = Settings{};
+  const std::string source = tuning_value(keys, tuning, "gl_source");
+  settings_.glsl_source = source != "spirv";
+  settings_.glsl_attributes = source == "glsl_attributes";
+  settings_.all_barriers = tuning_value(keys, tuning, "gl_barrier") == "all";
+  settings_.buffer = tuning_value(keys, tuning, "gl_buffer");
+  settings_.direct_readback = tuning_value(keys, tuning, "gl_readback") == "direct";
+  settings_.flush_every = tuning_number(keys, tuning, "gl_flush");
   try {
     build_program(config, initial);
   } catch (...) {
     release_program();  // never leave a half-built program that step() would run
     throw;
   }
+}
+
+gl::Buffer OpenGLBackend::create_storage(const void* data, std::size_t bytes, const std::string& what) const {
+  GLuint name = 0;
+  glCreateBuffers(1, &name);
+  gl::Buffer buffer(name);
+  const auto size = static_cast<GLsizeiptr>(bytes);
+  const std::string& b = settings_.buffer;
+  if (b == "storage" || b == "storage_dynamic" || b == "storage_map_read") {
+    const GLbitfield flags = b == "storage_dynamic" ? GL_DYNAMIC_STORAGE_BIT : b == "storage_map_read" ? GL_MAP_READ_BIT : 0;
+    glNamedBufferStorage(name, size, data, flags);
+    gl::check(cat("glNamedBufferStorage (", what, ", ", bytes, " bytes)"));
+  } else {
+    const GLenum usage = b == "static_draw" ? GL_STATIC_DRAW : b == "dynamic_copy" ? GL_DYNAMIC_COPY : GL_STREAM_READ;
+    glNamedBufferData(name, size, data, usage);
+    gl::check(cat("glNamedBufferData (", what, ", ", bytes, " bytes, gl_buffer=", b, ")"));
+  }
+  return buffer;
 }
 
 void OpenGLBackend::build_program(const SimConfig& config, const ParticleState& initial) {
@@ -158,7 +209,11 @@ void OpenGLBackend::build_program(const SimConfig& config, const ParticleState& 
     r.kind = pass.kind;
     if (pass.kind == kernels::PassKind::dispatch) {
       const auto kernel_name = kernels::name(pass.kernel);
-      gl::CompiledKernel compiled = gl::compile_compute_program(kernel_name, kernels::spirv(pass.kernel), pass.spec);
+      gl::CompiledKernel compiled =
+          settings_.glsl_source
+              ? gl::compile_compute_source(kernel_name, kernels::glsl_source(pass.kernel), kernels::spirv(pass.kernel),
+                                           pass.spec, settings_.glsl_attributes)
+              : gl::compile_compute_program(kernel_name, kernels::spirv(pass.kernel), pass.spec);
       if (std::none_of(digests_.begin(), digests_.end(), [&](const auto& d) { return d.kernel == kernel_name; }))
         digests_.push_back(compiled.digest);
       r.program = compiled.program.get();
@@ -166,6 +221,7 @@ void OpenGLBackend::build_program(const SimConfig& config, const ParticleState& 
       programs_.push_back(std::move(compiled.program));
     }
     passes_.push_back(r);
+    pass_names_.push_back(kernels::pass_name(pass, program.buffers()));
   }
 
   // Immutable storage in the program's layout, filled at creation: the packed state, zeros for
@@ -177,12 +233,7 @@ void OpenGLBackend::build_program(const SimConfig& config, const ParticleState& 
     std::vector<std::byte> data(layout.bytes + guard, std::byte{0});
     if (!contents[b].empty()) std::memcpy(data.data(), contents[b].data(), std::min(contents[b].size(), data.size()));
     for (std::size_t i = 0; i < guard; ++i) data[layout.bytes + i] = std::byte{guard_pattern(i)};
-    GLuint name = 0;
-    glCreateBuffers(1, &name);
-    StorageBuffer sb{layout, gl::Buffer(name)};
-    glNamedBufferStorage(name, static_cast<GLsizeiptr>(data.size()), data.data(), 0);
-    gl::check(cat("glNamedBufferStorage (", layout.name, " buffer, ", data.size(), " bytes)"));
-    buffers_.push_back(std::move(sb));
+    buffers_.push_back({layout, create_storage(data.data(), data.size(), cat(layout.name, " buffer"))});
   }
   std::size_t state_bytes = 0;
   for (const auto& b : buffers_) state_bytes += b.layout.state ? b.layout.bytes : 0;
@@ -212,6 +263,7 @@ void OpenGLBackend::build_program(const SimConfig& config, const ParticleState& 
     const auto& next = passes[(i + 1) % passes.size()];
     passes_[i].barrier = GL_SHADER_STORAGE_BARRIER_BIT;
     if (next.kind == kernels::PassKind::fill_zero) passes_[i].barrier |= GL_BUFFER_UPDATE_BARRIER_BIT;
+    if (settings_.all_barriers) passes_[i].barrier = GL_ALL_BARRIER_BITS;
   }
 }
 
@@ -221,15 +273,18 @@ void OpenGLBackend::bind_buffers() {
   gl::check("glBindBufferBase (parameter block and storage buffers)");
 }
 
+void OpenGLBackend::issue_pass(const RecordedPass& pass) {
+  if (pass.kind == kernels::PassKind::dispatch) {
+    glUseProgram(pass.program);
+    glDispatchCompute(pass.groups.x, pass.groups.y, 1);
+  } else {
+    glClearNamedBufferSubData(pass.fill_buffer, GL_R32UI, 0, pass.fill_bytes, GL_RED_INTEGER, GL_UNSIGNED_INT, nullptr);
+  }
+}
+
 void OpenGLBackend::issue_step() {
   for (const auto& pass : passes_) {
-    if (pass.kind == kernels::PassKind::dispatch) {
-      glUseProgram(pass.program);
-      glDispatchCompute(pass.groups.x, pass.groups.y, 1);
-    } else {
-      glClearNamedBufferSubData(pass.fill_buffer, GL_R32UI, 0, pass.fill_bytes, GL_RED_INTEGER, GL_UNSIGNED_INT,
-                                nullptr);
-    }
+    issue_pass(pass);
     if (pass.barrier != 0) glMemoryBarrier(pass.barrier);
   }
 }
@@ -254,6 +309,7 @@ BatchTiming OpenGLBackend::timed_batch(int k, const std::function<void()>& issue
     issue();
     if ((s + 1) % steps_per_milestone == 0 && s + 1 < k)
       milestones.emplace_back(glFenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0));
+    if (settings_.flush_every > 0 && (s + 1) % settings_.flush_every == 0) glFlush();
   }
   if (timed) glQueryCounter(query_end_.get(), GL_TIMESTAMP);
   gl::Sync done(glFenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0));
@@ -282,6 +338,73 @@ BatchTiming OpenGLBackend::timed_batch(int k, const std::function<void()>& issue
     }
   }
   return t;
+}
+
+PassProfile OpenGLBackend::profile(int k) {
+  if (!program_) throw Error("opengl backend: profile before load");
+  if (k < 0) throw InvalidInput(cat("step count must not be negative (got ", k, ")"));
+  if (!gpu_timer_usable()) {
+    PassProfile p = Backend::profile(k);
+    p.unavailable = cat("the GL timer of ", info_.device,
+                        " does not time the device (a software rasteriser runs compute on the host): no per-pass "
+                        "times");
+    return p;
+  }
+  context_->make_current();
+  bind_buffers();
+  PassProfile out;
+  out.steps = k;
+  out.source = TimingSource::gpu_timestamps;
+  for (const auto& name : pass_names_) {
+    auto it = std::find_if(out.passes.begin(), out.passes.end(), [&](const PassTime& t) { return t.pass == name; });
+    if (it == out.passes.end()) out.passes.push_back({name, 0.0, 0});
+  }
+  auto slot_of = [&](std::size_t pass) {
+    return static_cast<std::size_t>(std::find_if(out.passes.begin(), out.passes.end(),
+                                                 [&](const PassTime& t) { return t.pass == pass_names_[pass]; }) -
+                                    out.passes.begin());
+  };
+  std::vector<std::size_t> slot(passes_.size());
+  for (std::size_t i = 0; i < passes_.size(); ++i) slot[i] = slot_of(i);
+
+  const std::size_t per_step = 2 * passes_.size();
+  const int chunk_steps = std::min(k, kProfileChunkSteps);
+  std::vector<GLuint> queries(per_step * static_cast<std::size_t>(std::max(chunk_steps, 1)));
+  glCreateQueries(GL_TIMESTAMP, static_cast<GLsizei>(queries.size()), queries.data());
+  gl::check("glCreateQueries (GL_TIMESTAMP, per-pass profile)");
+  struct DeleteQueries {
+    std::vector<GLuint>& q;
+    ~DeleteQueries() { glDeleteQueries(static_cast<GLsizei>(q.size()), q.data()); }
+  } cleanup{queries};
+  std::vector<GLuint64> stamps(queries.size());
+  for (int done = 0; done < k;) {
+    const int steps = std::min(chunk_steps, k - done);
+    std::size_t q = 0;
+    for (int s = 0; s < steps; ++s)
+      for (const auto& pass : passes_) {
+        glQueryCounter(queries[q++], GL_TIMESTAMP);
+        issue_pass(pass);
+        glQueryCounter(queries[q++], GL_TIMESTAMP);
+        if (pass.barrier != 0) glMemoryBarrier(pass.barrier);
+      }
+    for (std::size_t i = 0; i < q; ++i) glGetQueryObjectui64v(queries[i], GL_QUERY_RESULT, &stamps[i]);
+    gl::check("a profiled chunk (glQueryCounter, glDispatchCompute, glGetQueryObjectui64v)");
+    if (stamps[0] == 0 || stamps[q - 1] <= stamps[0]) {
+      out.unavailable = cat("the GL timer of ", info_.device, " read zero: no per-pass times");
+      out.passes.clear();
+    }
+    out.device_seconds += static_cast<double>(stamps[q - 1] - stamps[0]) * 1e-9;
+    if (out.unavailable.empty())
+      for (int s = 0; s < steps; ++s)
+        for (std::size_t i = 0; i < passes_.size(); ++i) {
+          const std::size_t at = static_cast<std::size_t>(s) * per_step + 2 * i;
+          PassTime& t = out.passes[slot[i]];
+          t.device_seconds += static_cast<double>(stamps[at + 1] - stamps[at]) * 1e-9;
+          ++t.executions;
+        }
+    done += steps;
+  }
+  return out;
 }
 
 bool OpenGLBackend::gpu_timer_usable() const {
@@ -330,8 +453,20 @@ ParticleState OpenGLBackend::read_state() {
   if (!program_) throw Error("opengl backend: read_state before load");
   context_->make_current();
   glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);  // shader writes -> glCopyNamedBufferSubData
-  // Every state buffer into the read-back buffer on the device, then one client read of that.
   std::vector<std::vector<std::byte>> contents(buffers_.size());
+  if (settings_.direct_readback) {
+    // gl_readback=direct: a client read of each storage buffer itself (what NVIDIA's driver
+    // answers by moving the buffer to host memory; the experiment measures what that costs).
+    for (std::size_t b = 0; b < buffers_.size(); ++b) {
+      if (!buffers_[b].layout.state) continue;
+      contents[b].resize(buffers_[b].layout.bytes);
+      glGetNamedBufferSubData(buffers_[b].buffer.get(), 0, static_cast<GLsizeiptr>(contents[b].size()),
+                              contents[b].data());
+    }
+    gl::check("glGetNamedBufferSubData (reading the state buffers directly)");
+    return program_->read_state(contents);
+  }
+  // Every state buffer into the read-back buffer on the device, then one client read of that.
   std::vector<GLintptr> offset(buffers_.size(), 0);
   GLintptr at = 0;
   for (std::size_t b = 0; b < buffers_.size(); ++b) {
@@ -416,7 +551,8 @@ namespace {
 const BackendRegistrar registrar{BackendFactory{
     "opengl", "OpenGL 4.5+ compute shaders from SPIR-V (GL_ARB_gl_spirv), headless through EGL",
     [](const BackendOptions& o) -> std::unique_ptr<Backend> { return std::make_unique<OpenGLBackend>(o); },
-    [] { return enumerate_opengl_devices(); }}};
+    [] { return enumerate_opengl_devices(); },
+    opengl_tuning_keys()}};
 }  // namespace
 
 }  // namespace sph

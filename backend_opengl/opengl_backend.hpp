@@ -30,8 +30,12 @@ class OpenGLBackend final : public Backend {
   ~OpenGLBackend() override;
 
   const DeviceInfo& device() const override { return info_; }
-  void load(const SimConfig& config, const ParticleState& initial) override;
+  using Backend::load;
+  void load(const SimConfig& config, const ParticleState& initial, const Tuning& tuning) override;
   BatchTiming step(int k) override;
+  // GL_TIMESTAMP queries before and after every pass (chunks of kProfileChunkSteps steps, each
+  // read back before the next); unavailable where the GL timer does not time the device.
+  PassProfile profile(int k) override;
   ParticleState read_state() override;
   NeighborMode active_neighbor_mode() const override;
   std::vector<ModuleDigest> module_digests() const override { return digests_; }
@@ -80,16 +84,27 @@ class OpenGLBackend final : public Backend {
     kernels::StorageBuffer layout;
     gl::Buffer buffer;
   };
+  // The load's tuning (opengl_tuning_keys), resolved.
+  struct Settings {
+    bool glsl_source = false;     // gl_source=glsl or glsl_attributes
+    bool glsl_attributes = false; // gl_source=glsl_attributes
+    bool all_barriers = false;    // gl_barrier=all
+    std::string buffer = "storage";  // gl_buffer
+    bool direct_readback = false; // gl_readback=direct
+    std::int64_t flush_every = 0; // gl_flush: glFlush every N steps of a batch (0: at its end)
+  };
 
   void release_program();
   // Issues one step's passes and barriers (the buffers bound).
   void issue_step();
+  static void issue_pass(const RecordedPass& pass);  // the dispatch or clear alone
   // Times a batch of k steps, each issued by `issue` (step() and frames()).
   BatchTiming timed_batch(int k, const std::function<void()>& issue, const std::string& what);
   gl::ParticleRenderer& renderer();
   void prepare_draw(const DrawSettings& draw);  // once per batch
   void issue_draw();                            // per frame: the barrier and the draw
   void build_program(const SimConfig& config, const ParticleState& initial);
+  gl::Buffer create_storage(const void* data, std::size_t bytes, const std::string& what) const;
   void bind_buffers();
   // GL_TIMESTAMP queries time the device here (else: glFinish + wall clock, labelled so).
   bool gpu_timer_usable() const;
@@ -102,7 +117,9 @@ class OpenGLBackend final : public Backend {
   DeviceInfo info_;
   gl::Features features_;
 
+  Settings settings_;
   std::optional<kernels::Program> program_;
+  std::vector<std::string> pass_names_;  // kernels::pass_name of each pass (profiles)
   std::vector<gl::ProgramObject> programs_;
   std::vector<ModuleDigest> digests_;
   std::vector<RecordedPass> passes_;
@@ -120,5 +137,11 @@ class OpenGLBackend final : public Backend {
 // The OpenGL devices here, each probed with a short-lived headless context, hardware first:
 // what `sph devices` lists and what --device indexes.
 std::vector<DeviceInfo> enumerate_opengl_devices();
+
+// The tuning keys OpenGLBackend::load accepts (experiments that isolate where time goes).
+const std::vector<TuningKey>& opengl_tuning_keys();
+
+// Steps per profiled chunk: 2 GL_TIMESTAMP queries per pass and step, read back after each chunk.
+inline constexpr int kProfileChunkSteps = 64;
 
 }  // namespace sph

@@ -16,7 +16,7 @@ std::vector<DeviceInfo> enumerate_devices() {
 const BackendRegistrar registrar{BackendFactory{
     "vulkan", "Vulkan compute, headless (the shared SPIR-V kernels)",
     [](const BackendOptions& options) -> std::unique_ptr<Backend> { return std::make_unique<VulkanBackend>(options); },
-    enumerate_devices}};
+    enumerate_devices, vulkan_tuning_keys()}};
 
 }  // namespace
 }  // namespace sph::vulkan

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstring>
 #include <iostream>
+#include <optional>
 #include <string>
 
 #include "backend_vulkan/check.hpp"
@@ -136,6 +137,19 @@ VkBufferMemoryBarrier buffer_barrier(VkBuffer buffer, VkAccessFlags src, VkAcces
 
 }  // namespace
 
+// What recording one pass needs, worked out once per load.
+struct VulkanBackend::PassCommands {
+  const kernels::Pass* pass = nullptr;
+  std::string name;                      // kernels::pass_name (profiles)
+  VkPipeline pipeline = VK_NULL_HANDLE;  // dispatch passes
+  kernels::DispatchSize groups;
+  VkBuffer fill_buffer = VK_NULL_HANDLE;  // fill_zero passes
+  VkDeviceSize fill_bytes = 0;
+  VkPipelineStageFlags src_stage = 0, dst_stage = 0;
+  std::vector<VkBufferMemoryBarrier> barriers;  // one per buffer the pass writes
+  std::optional<VkMemoryBarrier> global;        // vk_barrier=global: one memory barrier instead
+};
+
 struct VulkanBackend::Loaded {
   explicit Loaded(kernels::Program p) : program(std::move(p)) {}
 
@@ -146,16 +160,6 @@ struct VulkanBackend::Loaded {
     AllocatedBuffer gpu;
     VkDeviceSize readback_data = 0;   // offsets in the readback buffer
     VkDeviceSize readback_guard = 0;
-  };
-  // What recording one pass needs, worked out once per load.
-  struct PassCommands {
-    const kernels::Pass* pass = nullptr;
-    VkPipeline pipeline = VK_NULL_HANDLE;  // dispatch passes
-    kernels::DispatchSize groups;
-    VkBuffer fill_buffer = VK_NULL_HANDLE;  // fill_zero passes
-    VkDeviceSize fill_bytes = 0;
-    VkPipelineStageFlags src_stage = 0, dst_stage = 0;
-    std::vector<VkBufferMemoryBarrier> barriers;  // one per buffer the pass writes
   };
 
   kernels::Program program;
@@ -170,6 +174,9 @@ struct VulkanBackend::Loaded {
   std::vector<ModuleDigest> digests;
   std::vector<Pipeline> pipelines;
   std::vector<PassCommands> passes;
+  int steps_per_command_buffer = kMaxStepsPerCommandBuffer;  // vk_steps_per_cb
+  QueryPool profile_queries;                                  // created by the first profile()
+  std::uint32_t profile_query_count = 0;
   double pairs_per_step = 0.0;  // neighbour candidates evaluated per step (kernels::Pass::candidates)
   QueryPool timestamps;
   CommandBuffer timing_begin, timing_end;
@@ -332,17 +339,44 @@ CommandBuffer allocate(VkDevice device, VkCommandPool pool) {
 }  // namespace
 
 template <class Record>
-void VulkanBackend::submit_and_wait(Record&& record, const char* what) {
+void VulkanBackend::submit_and_wait(Record&& record, const char* what, double timeout_s) {
   CommandBuffer cb = allocate(device_.get(), pool_.get());
   begin(cb.get(), VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT);
   record(cb.get());
   check(vkEndCommandBuffer(cb.get()), "vkEndCommandBuffer", what);
   submit({cb.get()}, what);
-  wait(fence_.get(), kHangTimeoutSeconds, what);
+  wait(fence_.get(), timeout_s > 0.0 ? timeout_s : kHangTimeoutSeconds, what);
 }
 
-void VulkanBackend::load(const SimConfig& config, const ParticleState& initial) {
+const std::vector<TuningKey>& vulkan_tuning_keys() {
+  static const std::vector<TuningKey> keys = {
+      {"vk_barrier",
+       "the barrier after each pass: a VkBufferMemoryBarrier per buffer the pass wrote, or one global VkMemoryBarrier",
+       {"buffer", "global"}},
+      {"vk_memory",
+       "memory of the particle buffers: DEVICE_LOCAL and not host-visible, DEVICE_LOCAL and HOST_VISIBLE (the "
+       "BAR / resizable-BAR heap), or host memory (HOST_VISIBLE, not DEVICE_LOCAL where the device has such a type)",
+       {"device", "device_host_visible", "host"}},
+      {"vk_steps_per_cb", "steps recorded into one command buffer (a batch re-submits it)", {}, 1, 4096,
+       kMaxStepsPerCommandBuffer},
+  };
+  return keys;
+}
+
+void VulkanBackend::load(const SimConfig& config, const ParticleState& initial, const Tuning& tuning) {
   if (lost_) throw Error("vulkan backend: the device was lost or hung; create a new backend");
+  const auto& keys = vulkan_tuning_keys();
+  check_tuning("vulkan", keys, tuning);
+  const std::string memory_choice = tuning_value(keys, tuning, "vk_memory");
+  const MemoryWish particle_memory =
+      memory_choice == "device_host_visible"
+          ? MemoryWish{VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT | VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT, 0, 0,
+                       "device-local host-visible"}
+      : memory_choice == "host"
+          ? MemoryWish{VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT, VK_MEMORY_PROPERTY_HOST_COHERENT_BIT,
+                       VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, "host-visible"}
+          : kDeviceMemory;
+  const bool global_barrier = tuning_value(keys, tuning, "vk_barrier") == "global";
   if (loaded_) {
     check(vkDeviceWaitIdle(device_.get()), "vkDeviceWaitIdle", "releasing the previous load");
     forget_draw_commands();
@@ -357,6 +391,7 @@ void VulkanBackend::load(const SimConfig& config, const ParticleState& initial) 
 
   // Checks the work-group size, buffer sizes and memory against this device's limits.
   auto L = std::make_unique<Loaded>(kernels::Program(config, info_));
+  L->steps_per_command_buffer = static_cast<int>(tuning_number(keys, tuning, "vk_steps_per_cb"));
   const kernels::Program& program = L->program;
   const VkDevice dev = device_.get();
   const BufferFactory buffers{dev, memory_};
@@ -374,7 +409,7 @@ void VulkanBackend::load(const SimConfig& config, const ParticleState& initial) 
       throw Unsupported(cat("the ", spec.name, " buffer needs ", s.data_bytes + guard,
                             " bytes; this device binds at most ", info_.limits.max_storage_buffer_bytes,
                             " (maxStorageBufferRange)"));
-    s.gpu = buffers.create(s.data_bytes + guard, kStorageUsage, kDeviceMemory, std::string(spec.name));
+    s.gpu = buffers.create(s.data_bytes + guard, kStorageUsage, particle_memory, std::string(spec.name));
     name(VK_OBJECT_TYPE_BUFFER, reinterpret_cast<std::uint64_t>(s.gpu.buffer.get()), std::string(spec.name));
     if (spec.state) s.readback_data = readback_bytes, readback_bytes += s.data_bytes;
     if (guard) s.readback_guard = readback_bytes, readback_bytes += guard;
@@ -474,8 +509,9 @@ void VulkanBackend::load(const SimConfig& config, const ParticleState& initial) 
   const VkAccessFlags next_access =
       VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT | (any_fill ? VK_ACCESS_TRANSFER_WRITE_BIT : 0);
   for (const kernels::Pass& pass : passes) {
-    Loaded::PassCommands pc;
+    PassCommands pc;
     pc.pass = &pass;
+    pc.name = kernels::pass_name(pass, program.buffers());
     std::vector<std::uint32_t> written = pass.writes;
     if (pass.kind == kernels::PassKind::fill_zero) {
       Loaded::Storage& s = storage_of(pass.fill_binding);
@@ -518,8 +554,11 @@ void VulkanBackend::load(const SimConfig& config, const ParticleState& initial) 
     const VkAccessFlags src_access = pass.kind == kernels::PassKind::fill_zero ? VK_ACCESS_TRANSFER_WRITE_BIT
                                                                                : VK_ACCESS_SHADER_WRITE_BIT;
     pc.dst_stage = next_stages;
-    for (std::uint32_t binding : written)
-      pc.barriers.push_back(buffer_barrier(storage_of(binding).gpu.buffer.get(), src_access, next_access));
+    if (global_barrier)
+      pc.global = VkMemoryBarrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER, nullptr, src_access, next_access};
+    else
+      for (std::uint32_t binding : written)
+        pc.barriers.push_back(buffer_barrier(storage_of(binding).gpu.buffer.get(), src_access, next_access));
     L->passes.push_back(std::move(pc));
   }
 
@@ -658,22 +697,33 @@ VkCommandBuffer VulkanBackend::step_commands(int steps) {
   return cb;
 }
 
+void VulkanBackend::record_pass(VkCommandBuffer cb, const PassCommands& pc) {
+  if (pc.pass->kind == kernels::PassKind::fill_zero) {
+    vkCmdFillBuffer(cb, pc.fill_buffer, 0, pc.fill_bytes, 0);
+  } else {
+    vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_COMPUTE, pc.pipeline);
+    vkCmdDispatch(cb, pc.groups.x, pc.groups.y, 1);
+  }
+}
+
+void VulkanBackend::record_barrier(VkCommandBuffer cb, const PassCommands& pc) const {
+  if (options_.skip_barriers) return;
+  if (pc.global)
+    vkCmdPipelineBarrier(cb, pc.src_stage, pc.dst_stage, 0, 1, &*pc.global, 0, nullptr, 0, nullptr);
+  else
+    vkCmdPipelineBarrier(cb, pc.src_stage, pc.dst_stage, 0, 0, nullptr, static_cast<std::uint32_t>(pc.barriers.size()),
+                         pc.barriers.data(), 0, nullptr);
+}
+
 void VulkanBackend::record_steps(VkCommandBuffer cb, int steps) const {
   vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_COMPUTE, loaded_->pipeline_layout.get(), 0, 1, &loaded_->set, 0,
                           nullptr);
   for (int s = 0; s < steps; ++s) {
     for (const auto& pc : loaded_->passes) {
-      if (pc.pass->kind == kernels::PassKind::fill_zero) {
-        vkCmdFillBuffer(cb, pc.fill_buffer, 0, pc.fill_bytes, 0);
-      } else {
-        vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_COMPUTE, pc.pipeline);
-        vkCmdDispatch(cb, pc.groups.x, pc.groups.y, 1);
-      }
+      record_pass(cb, pc);
       // The last pass's barrier orders this step before the next, also across command buffers
       // (barriers apply in submission order).
-      if (!options_.skip_barriers)
-        vkCmdPipelineBarrier(cb, pc.src_stage, pc.dst_stage, 0, 0, nullptr,
-                             static_cast<std::uint32_t>(pc.barriers.size()), pc.barriers.data(), 0, nullptr);
+      record_barrier(cb, pc);
     }
   }
 }
@@ -689,8 +739,9 @@ BatchTiming VulkanBackend::step(int k) {
 
   const auto start = Clock::now();
   std::vector<VkCommandBuffer> list;
-  const int full = k / kMaxStepsPerCommandBuffer, rest = k % kMaxStepsPerCommandBuffer;
-  if (full > 0) list.insert(list.end(), static_cast<std::size_t>(full), step_commands(kMaxStepsPerCommandBuffer));
+  const int per_buffer = loaded_->steps_per_command_buffer;
+  const int full = k / per_buffer, rest = k % per_buffer;
+  if (full > 0) list.insert(list.end(), static_cast<std::size_t>(full), step_commands(per_buffer));
   if (rest > 0) list.push_back(step_commands(rest));
   const double recording = seconds_since(start);  // host work too (a new batch size is recorded once)
   BatchTiming r = run_batch(list, k, cat(k, " steps"));
@@ -744,6 +795,85 @@ BatchTiming VulkanBackend::run_batch(const std::vector<VkCommandBuffer>& body, i
   }
   seconds_per_step_ = t.device_seconds / k;
   return t;
+}
+
+PassProfile VulkanBackend::profile(int k) {
+  if (!loaded_) throw Error("vulkan backend: profile before load");
+  if (lost_) throw Error("vulkan backend: the device was lost or hung; create a new backend");
+  if (k < 0) throw InvalidInput(cat("step count must not be negative (got ", k, ")"));
+  if (!timestamp_valid_bits_) {
+    PassProfile p = Backend::profile(k);
+    p.unavailable = cat("the compute queue of ", info_.device, " has no timestamps: no per-pass times");
+    return p;
+  }
+  Loaded& L = *loaded_;
+  const VkDevice dev = device_.get();
+  const auto per_step = static_cast<std::uint32_t>(2 * L.passes.size());
+  const int chunk_steps = std::max(1, std::min(k, kProfileChunkSteps));
+  const std::uint32_t needed = per_step * static_cast<std::uint32_t>(chunk_steps);
+  if (L.profile_query_count < needed) {
+    VkQueryPoolCreateInfo info{};
+    info.sType = VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO;
+    info.queryType = VK_QUERY_TYPE_TIMESTAMP;
+    info.queryCount = needed;
+    VkQueryPool pool = VK_NULL_HANDLE;
+    check(vkCreateQueryPool(dev, &info, nullptr, &pool), "vkCreateQueryPool", "the per-pass profile's timestamps");
+    L.profile_queries = QueryPool(dev, pool);
+    L.profile_query_count = needed;
+  }
+  PassProfile out;
+  out.steps = k;
+  out.source = TimingSource::gpu_timestamps;
+  std::vector<std::size_t> slot;  // pass -> its entry in out.passes (same names summed)
+  for (const auto& pc : L.passes) {
+    auto it = std::find_if(out.passes.begin(), out.passes.end(), [&](const PassTime& t) { return t.pass == pc.name; });
+    if (it == out.passes.end()) it = out.passes.insert(out.passes.end(), PassTime{pc.name, 0.0, 0});
+    slot.push_back(static_cast<std::size_t>(it - out.passes.begin()));
+  }
+  const std::uint64_t mask =
+      timestamp_valid_bits_ >= 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << timestamp_valid_bits_) - 1;
+  auto seconds = [&](std::uint64_t from, std::uint64_t to) {
+    return static_cast<double>((to - from) & mask) * timestamp_period_ns_ * 1e-9;
+  };
+  const VkQueryPool pool = L.profile_queries.get();
+  std::vector<std::uint64_t> stamps(needed);
+  for (int done = 0; done < k;) {
+    const int steps = std::min(chunk_steps, k - done);
+    const std::uint32_t count = per_step * static_cast<std::uint32_t>(steps);
+    const double expected = seconds_per_step_ > 0.0 ? seconds_per_step_ * steps
+                                                    : L.pairs_per_step * steps / kPessimisticPairsPerSecond;
+    submit_and_wait(
+        [&](VkCommandBuffer cb) {
+          vkCmdResetQueryPool(cb, pool, 0, count);
+          vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_COMPUTE, L.pipeline_layout.get(), 0, 1, &L.set, 0, nullptr);
+          std::uint32_t q = 0;
+          for (int s = 0; s < steps; ++s)
+            for (const auto& pc : L.passes) {
+              vkCmdWriteTimestamp(cb, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, pool, q++);
+              record_pass(cb, pc);
+              vkCmdWriteTimestamp(cb, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, pool, q++);
+              record_barrier(cb, pc);
+            }
+        },
+        "a profiled chunk of steps", kHangTimeoutSeconds + 10.0 * expected);
+    check(vkGetQueryPoolResults(dev, pool, 0, count, count * sizeof(std::uint64_t), stamps.data(), sizeof(std::uint64_t),
+                                VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT),
+          "vkGetQueryPoolResults", "reading the per-pass timestamps");
+    out.device_seconds += seconds(stamps[0], stamps[count - 1]);
+    for (int s = 0; s < steps; ++s)
+      for (std::size_t i = 0; i < L.passes.size(); ++i) {
+        const std::size_t at = static_cast<std::size_t>(s) * per_step + 2 * i;
+        PassTime& t = out.passes[slot[i]];
+        t.device_seconds += seconds(stamps[at], stamps[at + 1]);
+        ++t.executions;
+      }
+    done += steps;
+  }
+  if (out.device_seconds <= 0.0) {
+    out.unavailable = cat("the timestamps of ", info_.device, " read zero: no per-pass times");
+    out.passes.clear();
+  }
+  return out;
 }
 
 namespace {

@@ -16,10 +16,16 @@
 
 namespace sph::vulkan {
 
-// Steps recorded into one command buffer at most. A batch of k steps re-submits a cached buffer
-// of this many steps k / kMaxStepsPerCommandBuffer times plus one buffer for the remainder, so
-// the recording cost is paid once per distinct batch size, not per step.
+// Steps recorded into one command buffer at most (the default of the vk_steps_per_cb tuning key).
+// A batch of k steps re-submits a cached buffer of this many steps k / kMaxStepsPerCommandBuffer
+// times plus one buffer for the remainder, so the recording cost is paid once per distinct batch
+// size, not per step.
 inline constexpr int kMaxStepsPerCommandBuffer = 256;
+// Steps per profiled submission (VulkanBackend::profile): two timestamps per pass and step.
+inline constexpr int kProfileChunkSteps = 64;
+
+// The tuning keys VulkanBackend::load accepts (experiments that isolate where time goes).
+const std::vector<TuningKey>& vulkan_tuning_keys();
 
 // The 32-bit word repeated in guard regions (BackendOptions::guard_bytes): a NaN pattern no kernel
 // result reproduces, so any write into a guard changes at least one byte.
@@ -53,8 +59,12 @@ class VulkanBackend final : public Backend {
   ~VulkanBackend() override;
 
   const DeviceInfo& device() const override { return info_; }
-  void load(const SimConfig& config, const ParticleState& initial) override;
+  using Backend::load;
+  void load(const SimConfig& config, const ParticleState& initial, const Tuning& tuning) override;
   BatchTiming step(int k) override;
+  // A timestamp before and after every pass (chunks of kProfileChunkSteps steps, one submission
+  // each); unavailable on a queue without timestamps.
+  PassProfile profile(int k) override;
   ParticleState read_state() override;
   NeighborMode active_neighbor_mode() const override;
   std::vector<ModuleDigest> module_digests() const override;
@@ -104,8 +114,11 @@ class VulkanBackend final : public Backend {
   struct Graphics;  // vulkan_renderer.hpp
   struct Window;    // vulkan_window.cpp
 
+  struct PassCommands;
   // Records `steps` steps (every pass and its barrier) into `cb`, which is recording.
   void record_steps(VkCommandBuffer cb, int steps) const;
+  static void record_pass(VkCommandBuffer cb, const PassCommands& pc);  // the dispatch or fill alone
+  void record_barrier(VkCommandBuffer cb, const PassCommands& pc) const;  // the barrier after it
   // Submits `body` as one batch of `k` steps between the timestamps and waits for it.
   BatchTiming run_batch(const std::vector<VkCommandBuffer>& body, int k, const std::string& what);
   // The storage buffer the program calls `name` (kernels::StorageBuffer::name), for drawing.
@@ -120,7 +133,7 @@ class VulkanBackend final : public Backend {
 
   // One-time submission (upload, readback) that waits for completion.
   template <class Record>
-  void submit_and_wait(Record&& record, const char* what);
+  void submit_and_wait(Record&& record, const char* what, double timeout_s = 0.0);  // 0: the hang timeout
   // Resets the fence and submits `buffers` as one batch that signals it.
   void submit(const std::vector<VkCommandBuffer>& buffers, const std::string& what);
   void wait(VkFence fence, double timeout_s, const std::string& what);

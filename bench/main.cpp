@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cstdlib>
 #include <iostream>
+#include <map>
 #include <sstream>
 
 #include <CLI/CLI.hpp>
@@ -33,7 +34,8 @@ With --benchmark_out=NAME (JSON), every finished benchmark is also kept in NAME.
 whole sweep is written; after a crash or Ctrl-C (which finishes the benchmark running, then stops:
 exit code 130) the same command with --resume runs only what is missing.
 
-Names: backend/scene/neighbour/n:N/wg:W/mode:M. Time = device time per step (manual time).
+Names: backend/scene/neighbour/n:N/wg:W/mode:M, then /key:value for each setting of a --variant.
+Time = device time per step (manual time).
 With no study flags: the paper's two studies (Table I: N = 5000..60000 at wg 128; Fig. 1:
 wg = 16..1024 at N = 20000), paper preset, dam_break, compute and frame mode, on every GPU-API
 backend with a device here.
@@ -45,6 +47,12 @@ std::vector<std::string> registered_backends() {
   std::vector<std::string> names;
   for (const auto& f : BackendRegistry::instance().all()) names.push_back(f.name);
   return names;
+}
+
+std::map<std::string, std::vector<TuningKey>> tuning_keys() {
+  std::map<std::string, std::vector<TuningKey>> keys;
+  for (const auto& f : BackendRegistry::instance().all()) keys[f.name] = f.tuning;
+  return keys;
 }
 
 std::vector<std::string> backends_with_device() {
@@ -66,6 +74,7 @@ struct Flags {
   double batch_ms = 20.0;
   bool calibration = false;
   bool resume = false;
+  std::string profile = "none";
 };
 
 // The exit code after Ctrl-C stopped the sweep (128 + SIGINT, as a shell reports it).
@@ -89,6 +98,14 @@ void add_flags(CLI::App& app, Flags& f) {
   optional("--neighbour,--neighbor", f.study.neighbours,
            "brute, brute_tiled, grid, auto: comma list (default: the preset's, brute)");
   app.add_option("--set", f.study.overrides, "parameter override key=value, repeatable (see `sph scenes`)");
+  app.add_option("--variant", f.study.variants,
+                 "key=value[,key=value...], repeatable: also measure every case with these settings, beside the "
+                 "baseline (names end in /key:value). Keys: a backend's tuning keys (listed below; such a variant "
+                 "runs on the backends that have them) or --set keys (every backend)");
+  app.add_option("--profile", f.profile,
+                 "passes: after each timing, as many steps again with a device timestamp around every pass; "
+                 "counters pass_ms/<pass>, gap_ms, profiled_ms_per_step (ms per step). none (default)")
+      ->check(CLI::IsMember({"none", "passes"}));
   app.add_option("--device", f.device, "device index or name substring, for every backend (default: the best)");
   app.add_flag("--validate", f.validate,
                "Vulkan validation layer with synchronization validation, GL KHR_debug; any message "
@@ -115,7 +132,15 @@ int run(int argc, char** argv) {
   Flags flags;
   add_flags(app, flags);
   if (a.help) {
-    std::cout << app.help() << kPassThroughHelp;
+    std::cout << app.help() << "\nBackend tuning keys (--variant; experiments that isolate where time goes):\n";
+    for (const auto& f : BackendRegistry::instance().all())
+      for (const auto& k : f.tuning) {
+        std::string values;
+        for (const auto& v : k.values) values += (values.empty() ? "" : "|") + v;
+        if (values.empty()) values = cat(k.min, "..", k.max, " (default ", k.fallback, ")");
+        std::cout << "  " << f.name << ": " << k.name << "=" << values << "\n      " << k.help << '\n';
+      }
+    std::cout << kPassThroughHelp;
     benchmark::PrintDefaultHelp();
     return 0;
   }
@@ -138,7 +163,7 @@ int run(int argc, char** argv) {
   if (!a.out.empty()) out.emplace(a.out, a.out_format);
   // Probing devices starts every API: only when the default backend set is asked for.
   Study study = plan_study(flags.study, registered_backends(),
-                           flags.study.backends ? std::vector<std::string>{} : backends_with_device());
+                           flags.study.backends ? std::vector<std::string>{} : backends_with_device(), tuning_keys());
   const std::size_t planned = study.cases.size();
   study.cases = filter_cases(study.cases, a.filter);
   if (study.cases.empty())
@@ -212,6 +237,7 @@ int run(int argc, char** argv) {
   RunSettings settings;
   settings.batch_target_seconds = flags.batch_ms * 1e-3;
   settings.calibration = flags.calibration;
+  settings.profile_passes = flags.profile == "passes";
   const std::size_t to_run = study.cases.size() + (flags.calibration ? 1 : 0);
   if (to_run == 0) {
     // Everything was done before: the results file is the partial file's entries.

@@ -25,18 +25,6 @@ std::string clock_text(double seconds) {
   return buf;
 }
 
-namespace {
-
-void accumulate(BatchTiming& total, const BatchTiming& t) {
-  total.steps += t.steps;
-  total.device_seconds += t.device_seconds;
-  total.cpu_seconds += t.cpu_seconds;
-  total.wall_seconds += t.wall_seconds;
-  total.source = t.source;
-}
-
-}  // namespace
-
 Progress::Progress(std::size_t total, std::ostream& out) : total_(total), out_(out) {}
 
 double Progress::elapsed_seconds() const {
@@ -84,7 +72,7 @@ BackendMaker registry_backends(const BackendOptions& options) {
 
 StudyRunner::StudyRunner(Study study, const BackendMaker& make, RunSettings settings, std::ostream& progress)
     : study_(std::move(study)), settings_(settings), cases_(study_.cases.size()),
-      progress_(study_.cases.size() + (settings.calibration ? 1 : 0), progress) {
+      progress_(study_.cases.size() + (settings.calibration ? 1 : 0), progress), progress_stream_(progress) {
   set_message_sink([this, &progress](const std::string& message) {
     messages_.add(message);
     progress << "sph-bench: backend message: " << message << '\n';
@@ -119,6 +107,14 @@ std::vector<std::pair<std::string, std::string>> StudyRunner::context() const {
       if (key != "workgroup_size" && key != "neighbor")
         overrides += (overrides.empty() ? "" : " ") + key + "=" + value.dump();
   kv.emplace_back("overrides", overrides);
+  std::string variants;
+  for (const auto& v : study_.variants) {
+    std::string one;
+    for (const auto& setting : v) one += (one.empty() ? "" : ",") + setting.key + "=" + setting.value;
+    variants += (variants.empty() ? "" : " ") + one;
+  }
+  kv.emplace_back("variants", variants);
+  kv.emplace_back("profile", settings_.profile_passes ? "passes" : "none");
   for (const auto& name : study_.backends) {
     const DeviceInfo& d = slots_.at(name).backend->device();
     kv.emplace_back(name + ".api", d.api);
@@ -155,7 +151,7 @@ void StudyRunner::prepare(std::size_t index, CaseState& cs, Slot& slot) {
     throw Unsupported(cat("the ", c.backend, " backend cannot draw: frame mode is not supported there"));
   // Untimed: the state is built and the pipelines made and specialised here.
   const Scene scene = build_case_scene(study_, c);
-  backend.load(scene.config, scene.initial);
+  backend.load(scene.config, scene.initial, c.tuning);
   slot.loaded = index;
   cs.detector.emplace(scene.config);
   cs.detector->check(0, scene.initial);
@@ -192,8 +188,22 @@ std::string StudyRunner::measure(std::size_t index, CaseState& cs, Slot& slot, b
     accumulate(total, t);
   }
   cs.steps_done += total.steps;
-  const std::string label =
+  std::string label =
       cat("timing:", to_string(total.source), " neighbour:", to_string(backend.active_neighbor_mode()));
+  for (const auto& [key, value] : c.tuning) label += cat(" ", key, ":", value);
+
+  // --profile passes: after the timed batches, as many steps again with a timestamp around
+  // every pass (outside the timing, which stays unperturbed). Frame mode profiles the steps.
+  std::optional<PassProfile> profile;
+  if (settings_.profile_passes) {
+    profile = backend.profile(k);
+    cs.steps_done += profile->steps;
+    if (!profile->unavailable.empty()) {
+      label += " passes:unavailable";
+      if (warned_no_profile_.insert(c.backend).second)
+        progress_stream_ << "sph-bench: --profile passes: " << profile->unavailable << '\n';
+    }
+  }
 
   // Outside the timed region: a run that blew up is never reported as a valid timing. Error
   // entries carry no counters in Google Benchmark's output, so the label says it too.
@@ -218,6 +228,12 @@ std::string StudyRunner::measure(std::size_t index, CaseState& cs, Slot& slot, b
   state.counters["wall_ms_per_step"] = total.wall_seconds / steps * 1e3;
   state.counters["batch_steps"] = k;
   state.counters["stable"] = 1;
+  if (profile && profile->unavailable.empty() && profile->steps > 0) {
+    const double per_step = 1e3 / profile->steps;  // ms per step
+    for (const auto& p : profile->passes) state.counters["pass_ms/" + p.pass] = p.device_seconds * per_step;
+    state.counters["gap_ms"] = profile->gap_seconds() * per_step;
+    state.counters["profiled_ms_per_step"] = profile->device_seconds * per_step;
+  }
   state.SetLabel(label);
   return {};
 }

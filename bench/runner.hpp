@@ -29,6 +29,9 @@ struct RunSettings {
   double batch_target_seconds = 0.020;  // a timed batch lasts at least this long on the device
   int max_batch_steps = 1 << 16;        // ... unless it would need more steps than this
   bool calibration = false;             // also run the calibration benchmark (below), first
+  // --profile passes: after each measurement, its batch size again through Backend::profile,
+  // reported as pass_ms/<pass>, gap_ms and profiled_ms_per_step counters (ms per step).
+  bool profile_passes = false;
 };
 
 // The calibration benchmark: a fixed CPU workload (the double-precision CPU reference on one
@@ -113,6 +116,8 @@ class StudyRunner {
   std::map<std::string, Slot> slots_;
   std::vector<CaseState> cases_;
   Progress progress_;
+  std::ostream& progress_stream_;
+  std::set<std::string> warned_no_profile_;  // backends whose profile was unavailable (said once)
   MessageLog messages_;
   std::size_t error_entries_ = 0;
   static constexpr std::size_t kCalibrationIndex = static_cast<std::size_t>(-1);

@@ -18,7 +18,9 @@ Mode parse_mode(std::string_view s) {
 }
 
 std::string Case::name() const {
-  return cat(backend, '/', scene, '/', neighbour, "/n:", particles, "/wg:", workgroup, "/mode:", to_string(mode));
+  std::string out = cat(backend, '/', scene, '/', neighbour, "/n:", particles, "/wg:", workgroup, "/mode:", to_string(mode));
+  for (const auto& s : variant) out += cat('/', s.key, ':', s.value);
+  return out;
 }
 
 namespace {
@@ -110,10 +112,60 @@ Axes choose_axes(const StudyOptions& o) {
   throw InvalidInput(cat("unknown sweep '", kind, "' (known: paper, particles, workgroup)"));
 }
 
+// The backends that declare `key` as a tuning key (none: it is a --set key).
+std::vector<std::string> tuning_owners(const std::string& key, const std::map<std::string, std::vector<TuningKey>>& tuning) {
+  std::vector<std::string> out;
+  for (const auto& [backend, keys] : tuning)
+    if (std::any_of(keys.begin(), keys.end(), [&](const TuningKey& k) { return k.name == key; })) out.push_back(backend);
+  return out;
+}
+
+// Whether a variant runs on `backend`: every tuning key in it is one of that backend's.
+bool applies_to(const std::vector<VariantSetting>& variant, const std::string& backend,
+                const std::map<std::string, std::vector<TuningKey>>& tuning) {
+  for (const auto& s : variant) {
+    const auto owners = tuning_owners(s.key, tuning);
+    if (!owners.empty() && std::find(owners.begin(), owners.end(), backend) == owners.end()) return false;
+  }
+  return true;
+}
+
+// A --variant: key=value pairs, each key a tuning key of some registered backend or a --set key.
+std::vector<VariantSetting> parse_variant(const std::string& text,
+                                          const std::map<std::string, std::vector<TuningKey>>& tuning) {
+  if (text.empty()) throw InvalidInput("--variant: empty (give key=value[,key=value...])");
+  std::vector<VariantSetting> out;
+  for (const auto& item : cli::split(text, ',')) {
+    const auto eq = item.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == item.size())
+      throw InvalidInput(cat("--variant '", text, "': '", item, "' is not key=value"));
+    VariantSetting s{item.substr(0, eq), item.substr(eq + 1)};
+    for (const auto& earlier : out)
+      if (earlier.key == s.key) throw InvalidInput(cat("--variant '", text, "': key '", s.key, "' given twice"));
+    const auto owners = tuning_owners(s.key, tuning);
+    for (const auto& backend : owners) check_tuning(backend, tuning.at(backend), {{s.key, s.value}});
+    if (owners.empty()) {
+      const auto& set_keys = override_keys();
+      if (std::none_of(set_keys.begin(), set_keys.end(), [&](const OverrideKey& k) { return k.name == s.key; })) {
+        std::string list;
+        for (const auto& [backend, keys] : tuning)
+          for (const auto& k : keys) list += (list.empty() ? "" : ", ") + k.name;
+        throw InvalidInput(cat("--variant: unknown key '", s.key, "' (backend tuning keys: ",
+                               list.empty() ? std::string("none") : list, "; or any --set key, see `sph scenes`)"));
+      }
+      if (s.key == "workgroup_size" || s.key == "neighbor")
+        throw InvalidInput(cat("--variant: ", s.key, " is a sweep axis: use ", s.key == "neighbor" ? "--neighbour" : "--wg"));
+    }
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
 }  // namespace
 
 Study plan_study(const StudyOptions& o, const std::vector<std::string>& registered,
-                 const std::vector<std::string>& with_device) {
+                 const std::vector<std::string>& with_device,
+                 const std::map<std::string, std::vector<TuningKey>>& tuning) {
   Study study;
   const Axes axes = choose_axes(o);
   study.kind = axes.kind;
@@ -145,6 +197,19 @@ Study plan_study(const StudyOptions& o, const std::vector<std::string>& register
   }
 
   const auto backends = choose_backends(o, registered, with_device);
+  // The baseline first, then each --variant in the order given (a repeated one once).
+  std::vector<std::vector<VariantSetting>> variants{{}};
+  for (const auto& text : o.variants) {
+    auto v = parse_variant(text, tuning);
+    if (std::none_of(backends.begin(), backends.end(), [&](const std::string& b) { return applies_to(v, b, tuning); })) {
+      std::string names;
+      for (const auto& b : backends) names += (names.empty() ? "" : ", ") + b;
+      throw InvalidInput(cat("--variant '", text, "' needs tuning keys that none of this sweep's backends (", names,
+                             ") has"));
+    }
+    if (std::find(variants.begin(), variants.end(), v) == variants.end()) variants.push_back(std::move(v));
+  }
+  study.variants.assign(variants.begin() + 1, variants.end());
 
   // Unique (count, work-group) points of all grids, in order: the paper's two studies share
   // (20000, 128), measured once.
@@ -156,24 +221,35 @@ Study plan_study(const StudyOptions& o, const std::vector<std::string>& register
 
   // Backends innermost: the same case runs back to back on each API, so slow drifts (clocks,
   // temperature) affect both columns alike.
+  // A point's variants run back to back too, so that each is compared with its own baseline.
   for (Mode mode : modes)
     for (const auto& neighbour : neighbours)
       for (const auto& [n, wg] : points)
-        for (const auto& backend : backends) {
-          Case c;
-          c.backend = backend;
-          c.scene = study.scene.name;
-          c.neighbour = neighbour;
-          c.particles = n;
-          c.workgroup = static_cast<std::uint32_t>(wg);
-          c.mode = mode;
-          c.overrides = user;
-          c.overrides["workgroup_size"] = wg;
-          if (o.neighbours) c.overrides["neighbor"] = neighbour;
-          study.cases.push_back(std::move(c));
-        }
+        for (const auto& variant : variants)
+          for (const auto& backend : backends) {
+            if (!applies_to(variant, backend, tuning)) continue;
+            Case c;
+            c.backend = backend;
+            c.scene = study.scene.name;
+            c.neighbour = neighbour;
+            c.particles = n;
+            c.workgroup = static_cast<std::uint32_t>(wg);
+            c.mode = mode;
+            c.overrides = user;
+            c.variant = variant;
+            for (const auto& s : variant) {
+              if (!tuning_owners(s.key, tuning).empty())
+                c.tuning[s.key] = s.value;
+              else
+                parse_override(s.key + "=" + s.value, c.overrides);
+            }
+            c.overrides["workgroup_size"] = wg;
+            if (o.neighbours) c.overrides["neighbor"] = neighbour;
+            study.cases.push_back(std::move(c));
+          }
 
-  // Every configuration is validated now, before anything runs (one per point and neighbour).
+  // Every configuration is validated now, before anything runs (one per point, neighbour and
+  // variant: a variant's --set keys change the scene).
   for (const auto& c : study.cases)
     if (c.backend == backends.front() && c.mode == modes.front()) build_case_scene(study, c);
   study.backends = backends;

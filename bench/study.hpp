@@ -3,10 +3,12 @@
 // backend x scene x neighbour mode x particle count x work-group size x mode. Planning is pure
 // (no device is touched), so it is checked before anything runs and unit-tested directly.
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "core/backend.hpp"
 #include "core/scene.hpp"
 #include "core/sim_config.hpp"
 
@@ -33,6 +35,16 @@ struct StudyOptions {
   std::optional<std::string> modes;       // comma list; default: compute,frame
   std::optional<std::string> neighbours;  // comma list; default: the preset's own mode
   std::vector<std::string> overrides;     // --set key=value
+  // --variant key=value[,key=value...], repeatable: each is measured beside the baseline. Keys
+  // are backend tuning keys (BackendFactory::tuning; the variant runs on the backends that have
+  // them all) or --set keys (every backend).
+  std::vector<std::string> variants;
+};
+
+// One key=value of a variant, as given.
+struct VariantSetting {
+  std::string key, value;
+  bool operator==(const VariantSetting&) const = default;
 };
 
 struct Case {
@@ -43,14 +55,18 @@ struct Case {
   std::uint32_t workgroup = 0;
   Mode mode = Mode::compute;
   Overrides overrides;     // the user's --set plus this case's neighbour and work-group size
+  Tuning tuning;           // the backend tuning keys of this case's variant (empty: the baseline)
+  std::vector<VariantSetting> variant;  // this case's variant (empty: the baseline)
 
-  // backend/scene/neighbour/n:N/wg:W/mode:M: filtering on the first part gives one backend's
-  // column, and the same case on two backends differs only there.
+  // backend/scene/neighbour/n:N/wg:W/mode:M[/key:value...]: filtering on the first part gives
+  // one backend's column, and the same case on two backends differs only there; a variant's
+  // settings follow, in the order given.
   std::string name() const;
 };
 
 struct Study {
   std::string kind;  // paper | particles | workgroup
+  std::vector<std::vector<VariantSetting>> variants;  // as planned (the baseline not included)
   SceneSpec scene;
   Preset preset = Preset::paper;
   std::vector<std::string> backends;  // in registry order, each used by at least one case
@@ -60,8 +76,10 @@ struct Study {
 // Turns flags into cases and validates every case's configuration (build_scene), so a bad flag
 // or value fails here with InvalidInput and one sentence. `registered` lists the backends this
 // binary has; `with_device` those GPU-API backends with a usable device (the default set).
+// `tuning` holds each registered backend's tuning keys (none: no variant may use one).
 Study plan_study(const StudyOptions& options, const std::vector<std::string>& registered,
-                 const std::vector<std::string>& with_device);
+                 const std::vector<std::string>& with_device,
+                 const std::map<std::string, std::vector<TuningKey>>& tuning = {});
 
 // The scene a case runs, built exactly as planning validated it.
 Scene build_case_scene(const Study& study, const Case& c);

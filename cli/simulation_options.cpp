@@ -20,6 +20,23 @@ void SimulationOptions::add_to(CLI::App& app, bool with_backend) {
   app.add_option("--device", device, "device index or name substring (default: the best one)");
   app.add_flag("--validate", validate,
                "Vulkan: enable the Khronos validation layer with synchronization validation");
+  app.add_option("--tune", tuning,
+                 "backend tuning key=value, repeatable: an experiment that changes how the backend runs the same "
+                 "kernels (keys: sph-bench --help)");
+}
+
+Tuning SimulationOptions::tuning_map() const {
+  Tuning t;
+  for (const auto& assignment : tuning) {
+    const auto eq = assignment.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == assignment.size())
+      throw InvalidInput(cat("--tune '", assignment, "' is not key=value"));
+    const std::string key = assignment.substr(0, eq);
+    if (t.count(key)) throw InvalidInput(cat("--tune: key '", key, "' given twice"));
+    t[key] = assignment.substr(eq + 1);
+  }
+  check_tuning(backend, BackendRegistry::instance().find(backend).tuning, t);
+  return t;
 }
 
 Scene SimulationOptions::build() const {

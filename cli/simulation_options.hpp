@@ -23,9 +23,12 @@ struct SimulationOptions {
   std::string workgroup;               // empty: 128
   std::string device;
   bool validate = false;
+  std::vector<std::string> tuning;     // --tune key=value: the backend's tuning keys
 
   void add_to(CLI::App& app, bool with_backend = true);
   Scene build() const;  // throws InvalidInput
+  // The --tune settings, checked against the backend's declared keys (InvalidInput).
+  Tuning tuning_map() const;
   std::unique_ptr<Backend> make_backend() const;
   BackendOptions backend_options() const;
 };

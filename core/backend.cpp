@@ -1,6 +1,8 @@
 #include "core/backend.hpp"
 
 #include <algorithm>
+#include <charconv>
+#include <string>
 #include <iostream>
 #include <mutex>
 
@@ -17,6 +19,90 @@ std::string_view to_string(TimingSource s) {
     case TimingSource::cpu: return "cpu_wall";
   }
   return "?";
+}
+
+void accumulate(BatchTiming& total, const BatchTiming& batch) {
+  total.steps += batch.steps;
+  total.device_seconds += batch.device_seconds;
+  total.cpu_seconds += batch.cpu_seconds;
+  total.wall_seconds += batch.wall_seconds;
+  total.source = batch.source;
+}
+
+double PassProfile::pass_seconds() const {
+  double sum = 0.0;
+  for (const auto& p : passes) sum += p.device_seconds;
+  return sum;
+}
+
+PassProfile Backend::profile(int k) {
+  const BatchTiming t = step(k);
+  PassProfile p;
+  p.steps = t.steps;
+  p.device_seconds = t.device_seconds;
+  p.source = t.source;
+  p.unavailable = cat("the ", device().api, " backend has no per-pass timestamps");
+  return p;
+}
+
+std::string TuningKey::default_value() const { return values.empty() ? std::to_string(fallback) : values.front(); }
+
+namespace {
+
+const TuningKey* find_key(const std::vector<TuningKey>& keys, std::string_view name) {
+  for (const auto& k : keys)
+    if (k.name == name) return &k;
+  return nullptr;
+}
+
+std::string accepted(const TuningKey& k) {
+  if (k.values.empty()) return cat("an integer from ", k.min, " to ", k.max);
+  std::string list;
+  for (const auto& v : k.values) list += (list.empty() ? "" : ", ") + v;
+  return "one of " + list;
+}
+
+}  // namespace
+
+void check_tuning(std::string_view backend, const std::vector<TuningKey>& keys, const Tuning& tuning) {
+  for (const auto& [name, value] : tuning) {
+    const TuningKey* k = find_key(keys, name);
+    if (k == nullptr) {
+      std::string known;
+      for (const auto& key : keys) known += (known.empty() ? "" : ", ") + key.name;
+      throw InvalidInput(cat("the ", backend, " backend has no tuning key '", name, "' (",
+                             known.empty() ? std::string("it has none") : "its keys: " + known, ")"));
+    }
+    bool ok = false;
+    if (k->values.empty()) {
+      std::int64_t n = 0;
+      const char* end = value.data() + value.size();
+      const auto r = std::from_chars(value.data(), end, n);
+      ok = !value.empty() && r.ec == std::errc{} && r.ptr == end && n >= k->min && n <= k->max;
+    } else {
+      ok = std::find(k->values.begin(), k->values.end(), value) != k->values.end();
+    }
+    if (!ok)
+      throw InvalidInput(cat("tuning key '", name, "' of the ", backend, " backend: '", value, "' is not ",
+                             accepted(*k)));
+  }
+}
+
+std::string tuning_value(const std::vector<TuningKey>& keys, const Tuning& tuning, std::string_view key) {
+  if (const auto it = tuning.find(std::string(key)); it != tuning.end()) return it->second;
+  const TuningKey* k = find_key(keys, key);
+  if (k == nullptr) throw Error(cat("tuning_value: '", key, "' is not a declared tuning key"));
+  return k->default_value();
+}
+
+std::int64_t tuning_number(const std::vector<TuningKey>& keys, const Tuning& tuning, std::string_view key) {
+  return std::stoll(tuning_value(keys, tuning, key));  // checked by check_tuning
+}
+
+std::string to_string(const Tuning& tuning) {
+  std::string out;
+  for (const auto& [k, v] : tuning) out += (out.empty() ? "" : " ") + k + "=" + v;
+  return out;
 }
 
 BatchTiming Backend::frames(int, const DrawSettings&) {
@@ -39,7 +125,8 @@ BackendRegistry& BackendRegistry::instance() {
     r.factories_.push_back(BackendFactory{
         "cpu", "double-precision CPU reference solver (OpenMP)",
         [](const BackendOptions&) -> std::unique_ptr<Backend> { return std::make_unique<CpuBackend>(); },
-        [] { return std::vector<DeviceInfo>{CpuBackend().device()}; }});
+        [] { return std::vector<DeviceInfo>{CpuBackend().device()}; },
+        {}});
     return r;
   }();
   return registry;

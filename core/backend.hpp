@@ -4,6 +4,7 @@
 // the state back at sample points.
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -46,6 +47,55 @@ struct BatchTiming {
   double wall_seconds = 0.0;    // host wall time of the whole call, waiting included
   TimingSource source = TimingSource::cpu;
 };
+// Adds a batch's timing to a running total (steps and seconds; the source is the latest one's).
+void accumulate(BatchTiming& total, const BatchTiming& batch);
+
+// The device time of one kind of pass over a profiled run (Backend::profile): passes of the same
+// name in a step (the prefix sum's levels) are summed under it.
+struct PassTime {
+  std::string pass;            // kernels::pass_name: the kernel, or clear_<buffer> for a fill
+  double device_seconds = 0.0; // summed over the profiled steps
+  std::int64_t executions = 0; // times the pass ran (steps x its count in a step)
+};
+
+// A run of steps with a device timestamp before and after every pass. A pass's time runs from
+// the moment everything before it had finished to its own end (its launch and execution); the
+// gap is the rest of the span (barriers, the device waiting for the host to issue the next
+// command, the timestamps themselves). Profiling perturbs what it measures: step() stays the
+// measurement, this is the breakdown.
+struct PassProfile {
+  int steps = 0;
+  double device_seconds = 0.0;   // the profiled steps' span on the device
+  std::vector<PassTime> passes;  // in the order of a step's passes
+  TimingSource source = TimingSource::gpu_timestamps;
+  // Non-empty: this device gives no per-pass times, and why (the steps still ran).
+  std::string unavailable;
+  double pass_seconds() const;   // the sum over passes
+  double gap_seconds() const { return device_seconds - pass_seconds(); }
+};
+
+// Execution choices of a backend, for experiments that isolate where time goes (barrier scope,
+// memory types, kernel source, submission cadence): key -> value, keys declared by the backend's
+// factory (BackendFactory::tuning). Empty: every key at its default, the measured configuration.
+using Tuning = std::map<std::string, std::string>;
+
+struct TuningKey {
+  std::string name;
+  std::string help;
+  // The values accepted, the default first. Empty: an integer in [min, max], default `fallback`.
+  std::vector<std::string> values;
+  std::int64_t min = 0, max = 0, fallback = 0;
+  std::string default_value() const;
+};
+
+// Checks every key and value of `tuning` against `keys` (InvalidInput naming the key, the
+// backend and what it accepts).
+void check_tuning(std::string_view backend, const std::vector<TuningKey>& keys, const Tuning& tuning);
+// The value of `key` (declared in `keys`) in `tuning`, or its default.
+std::string tuning_value(const std::vector<TuningKey>& keys, const Tuning& tuning, std::string_view key);
+std::int64_t tuning_number(const std::vector<TuningKey>& keys, const Tuning& tuning, std::string_view key);
+// "key=value key=value", in key order ("" when empty).
+std::string to_string(const Tuning& tuning);
 
 // A digest of a shader module exactly as handed to the API, so tests can assert that both APIs
 // consumed byte-identical SPIR-V.
@@ -90,10 +140,15 @@ class Backend {
   virtual const DeviceInfo& device() const = 0;
   // Builds and specialises pipelines, allocates and uploads. Throws Unsupported for a
   // configuration this device cannot run (work-group size, memory), InvalidInput for one no
-  // device could. May be called again with another configuration.
-  virtual void load(const SimConfig& config, const ParticleState& initial) = 0;
+  // device could, or for a tuning key or value this backend does not declare. May be called
+  // again with another configuration; the tuning applies to this load only.
+  virtual void load(const SimConfig& config, const ParticleState& initial, const Tuning& tuning) = 0;
+  void load(const SimConfig& config, const ParticleState& initial) { load(config, initial, Tuning{}); }
   // Runs k steps as one batch, waits for completion and reports its timing. No readback.
   virtual BatchTiming step(int k) = 0;
+  // Runs k steps with a timestamp around every pass (PassProfile). Default: the steps run
+  // through step() and the profile says that this backend has no per-pass times.
+  virtual PassProfile profile(int k);
   virtual ParticleState read_state() = 0;
   // Which neighbour mode actually runs after load (resolves `automatic`).
   virtual NeighborMode active_neighbor_mode() const = 0;
@@ -132,6 +187,8 @@ struct BackendFactory {
   std::function<std::unique_ptr<Backend>(const BackendOptions&)> create;
   // Devices this backend could use here; throws or returns empty when none.
   std::function<std::vector<DeviceInfo>()> enumerate;
+  // The tuning keys its load accepts (none: every tuning is refused).
+  std::vector<TuningKey> tuning;
 };
 
 class BackendRegistry {

@@ -201,7 +201,8 @@ CpuBackend::CpuBackend() {
   for (auto& c : info_.limits.max_workgroup_count) c = 0xffffffffu;
 }
 
-void CpuBackend::load(const SimConfig& config, const ParticleState& initial) {
+void CpuBackend::load(const SimConfig& config, const ParticleState& initial, const Tuning& tuning) {
+  check_tuning("cpu", {}, tuning);
   solver_.reset();
   solver_.emplace(config, initial);
 }
@@ -212,6 +213,31 @@ BatchTiming CpuBackend::step(int k) {
   for (int s = 0; s < k; ++s) solver_->step();
   const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return BatchTiming{k, t, t, t, TimingSource::cpu};
+}
+
+PassProfile CpuBackend::profile(int k) {
+  if (!solver_) throw Error("cpu backend: profile before load");
+  using Clock = std::chrono::steady_clock;
+  auto seconds = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); };
+  PassProfile p;
+  p.steps = k;
+  p.source = TimingSource::cpu;
+  p.passes = {{"density_pressure", 0.0, k}, {"force", 0.0, k}, {"integrate", 0.0, k}};
+  const auto start = Clock::now();
+  for (int s = 0; s < k; ++s) {
+    const auto t0 = Clock::now();
+    solver_->density_pressure();
+    const auto t1 = Clock::now();
+    (void)solver_->forces();
+    const auto t2 = Clock::now();
+    solver_->integrate();
+    const auto t3 = Clock::now();
+    p.passes[0].device_seconds += seconds(t0, t1);
+    p.passes[1].device_seconds += seconds(t1, t2);
+    p.passes[2].device_seconds += seconds(t2, t3);
+  }
+  p.device_seconds = seconds(start, Clock::now());
+  return p;
 }
 
 ParticleState CpuBackend::read_state() {

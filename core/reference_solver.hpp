@@ -47,8 +47,11 @@ class CpuBackend : public Backend {
  public:
   CpuBackend();
   const DeviceInfo& device() const override { return info_; }
-  void load(const SimConfig& config, const ParticleState& initial) override;
+  using Backend::load;
+  void load(const SimConfig& config, const ParticleState& initial, const Tuning& tuning) override;
   BatchTiming step(int k) override;
+  // The three phases timed by the host clock (the grid's rebuild is part of density_pressure).
+  PassProfile profile(int k) override;
   ParticleState read_state() override;
   NeighborMode active_neighbor_mode() const override;
 

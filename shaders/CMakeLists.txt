@@ -11,5 +11,22 @@ endforeach()
 sph_embed_spirv(embedded NAME embedded_spirv NAMESPACE sph::kernels::embedded
                 MODULES ${kernel_modules} DEPENDS ${kernel_includes})
 
-add_library(sph_kernels STATIC program.cpp ${embedded})
+# The same sources as GLSL text (common.glsl pasted in), for the OpenGL backend's diagnostic that
+# lets the GL driver compile them itself.
+set(glsl_modules)
+set(glsl_files)
+foreach(kernel IN LISTS SPH_KERNELS)
+  list(APPEND glsl_modules "${kernel}=${CMAKE_CURRENT_SOURCE_DIR}/${kernel}.comp")
+  list(APPEND glsl_files ${CMAKE_CURRENT_SOURCE_DIR}/${kernel}.comp)
+endforeach()
+set(embedded_glsl ${CMAKE_CURRENT_BINARY_DIR}/embedded_glsl.cpp)
+add_custom_command(OUTPUT ${embedded_glsl}
+  COMMAND ${CMAKE_COMMAND} "-DMODULES=${glsl_modules}" -DOUTPUT=${embedded_glsl}
+          -DNAMESPACE=sph::kernels::embedded -DCOMMON=${CMAKE_CURRENT_SOURCE_DIR}/common.glsl
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_glsl.cmake
+  DEPENDS ${glsl_files} ${kernel_includes} ${CMAKE_CURRENT_SOURCE_DIR}/embed_glsl.cmake
+  COMMENT "Embedding the kernels' GLSL sources"
+  VERBATIM)
+
+add_library(sph_kernels STATIC program.cpp ${embedded} ${embedded_glsl})
 target_link_libraries(sph_kernels PUBLIC sph_core PRIVATE sph_warnings)

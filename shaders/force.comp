@@ -1,8 +1,11 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
+// The [[dont_flatten]] hint needs this extension: glslang has it. A GL driver compiling this
+// source (the OpenGL backend's GLSL diagnostic) may not (Mesa's compiler warns that it is
+// unsupported), so that path asks for it only when told to (SPH_GLSL_ATTRIBUTES).
+#if !defined(SPH_GLSL_SOURCE) || defined(SPH_GLSL_ATTRIBUTES)
 #extension GL_EXT_control_flow_attributes : enable
-// The attribute where the compiler has it (glslang does; a GL driver compiling this source as a
-// diagnostic may not, and then compiles the branch without the hint).
+#endif
 #ifdef GL_EXT_control_flow_attributes
 #define DONT_FLATTEN [[dont_flatten]]
 #else

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -35,6 +36,9 @@ inline constexpr std::size_t kAllKernelCount = 8;
 std::string_view name(Kernel);
 // The module exactly as embedded (validated for vulkan1.0 and opengl4.5 at build time).
 std::span<const std::uint32_t> spirv(Kernel);
+// The GLSL the module was compiled from, common.glsl pasted in: what a GL driver's own compiler
+// takes when the OpenGL backend's kernel source is GLSL (a diagnostic; see common.glsl's SPEC).
+std::string_view glsl_source(Kernel);
 
 // std140 mirror of `uniform Params` in common.glsl.
 struct Params {
@@ -118,6 +122,12 @@ struct SpecConstant {
   std::uint32_t id;
   std::uint32_t value;  // booleans as 0/1 (VkBool32; GL takes the same 32-bit value)
 };
+// Every specialization constant a module declares, with its default value, read from the module
+// itself (OpDecorate SpecId on OpSpecConstant/True/False), in SpecId order.
+std::vector<SpecConstant> spec_defaults(std::span<const std::uint32_t> module);
+// The values specialization with `spec` gives every constant of the module: its defaults
+// overridden by `spec` (ids the module does not declare are ignored).
+std::vector<SpecConstant> specialized_values(std::span<const std::uint32_t> module, const std::vector<SpecConstant>& spec);
 
 // A storage buffer of the program. `state` buffers are uploaded from and read back into the
 // ParticleState (see upload_contents / read_state); the others start zeroed. Every binding the
@@ -144,6 +154,9 @@ struct Pass {
   // backend's estimate of a step's duration before it has timed one; 0 means all N (the brute loops).
   std::uint64_t candidates = 0;
 };
+
+// A pass's name in profiles (PassTime::pass): the kernel's, or clear_<buffer> for a fill.
+std::string pass_name(const Pass& pass, const std::vector<StorageBuffer>& buffers);
 
 struct DispatchSize {
   std::uint32_t x = 1, y = 1;

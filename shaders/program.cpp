@@ -28,6 +28,8 @@ extern const std::uint32_t grid_scatter_keys[];
 extern const std::size_t grid_scatter_keys_words;
 extern const std::uint32_t grid_scatter[];
 extern const std::size_t grid_scatter_words;
+extern const std::string_view density_pressure_glsl, force_glsl, integrate_glsl, grid_count_glsl, grid_scan_glsl,
+    grid_scan_add_glsl, grid_scatter_keys_glsl, grid_scatter_glsl;
 }  // namespace embedded
 
 std::string_view name(Kernel k) {
@@ -56,6 +58,60 @@ std::span<const std::uint32_t> spirv(Kernel k) {
     case Kernel::grid_scatter: return {embedded::grid_scatter, embedded::grid_scatter_words};
   }
   return {};
+}
+
+std::string_view glsl_source(Kernel k) {
+  switch (k) {
+    case Kernel::density_pressure: return embedded::density_pressure_glsl;
+    case Kernel::force: return embedded::force_glsl;
+    case Kernel::integrate: return embedded::integrate_glsl;
+    case Kernel::grid_count: return embedded::grid_count_glsl;
+    case Kernel::grid_scan: return embedded::grid_scan_glsl;
+    case Kernel::grid_scan_add: return embedded::grid_scan_add_glsl;
+    case Kernel::grid_scatter_keys: return embedded::grid_scatter_keys_glsl;
+    case Kernel::grid_scatter: return embedded::grid_scatter_glsl;
+  }
+  return {};
+}
+
+std::vector<SpecConstant> spec_defaults(std::span<const std::uint32_t> module) {
+  // SPIR-V: a five-word header, then instructions whose first word is (word count << 16) | opcode.
+  constexpr std::uint32_t kOpSpecConstantTrue = 48, kOpSpecConstantFalse = 49, kOpSpecConstant = 50,
+                          kOpDecorate = 71, kDecorationSpecId = 1;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> spec_ids;  // result id -> SpecId
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> values;    // result id -> default
+  for (std::size_t at = 5; at < module.size();) {
+    const std::uint32_t words = module[at] >> 16, op = module[at] & 0xffffu;
+    if (words == 0 || at + words > module.size()) throw Error("spec_defaults: a malformed SPIR-V module");
+    if (op == kOpDecorate && words >= 4 && module[at + 2] == kDecorationSpecId)
+      spec_ids.emplace_back(module[at + 1], module[at + 3]);
+    else if ((op == kOpSpecConstantTrue || op == kOpSpecConstantFalse) && words >= 3)
+      values.emplace_back(module[at + 2], op == kOpSpecConstantTrue ? 1u : 0u);
+    else if (op == kOpSpecConstant && words >= 4)
+      values.emplace_back(module[at + 2], module[at + 3]);  // 32-bit constants: one literal word
+    at += words;
+  }
+  std::vector<SpecConstant> out;
+  for (const auto& [result, id] : spec_ids)
+    for (const auto& [value_result, value] : values)
+      if (value_result == result) out.push_back({id, value});
+  std::sort(out.begin(), out.end(), [](const SpecConstant& a, const SpecConstant& b) { return a.id < b.id; });
+  return out;
+}
+
+std::vector<SpecConstant> specialized_values(std::span<const std::uint32_t> module, const std::vector<SpecConstant>& spec) {
+  std::vector<SpecConstant> out = spec_defaults(module);
+  for (auto& c : out)
+    for (const auto& given : spec)
+      if (given.id == c.id) c.value = given.value;
+  return out;
+}
+
+std::string pass_name(const Pass& pass, const std::vector<StorageBuffer>& buffers) {
+  if (pass.kind == PassKind::dispatch) return std::string(name(pass.kernel));
+  for (const auto& b : buffers)
+    if (b.binding == pass.fill_binding) return cat("clear_", b.name);
+  return cat("clear_binding_", pass.fill_binding);
 }
 
 DispatchSize dispatch_size(std::uint64_t invocations, std::uint32_t wg, const DeviceLimits& limits) {

@@ -22,6 +22,8 @@ struct FakeLog {
   std::int64_t steps = 0, frames = 0;
   std::vector<int> batch_sizes;
   DrawSettings last_draw;
+  std::vector<Tuning> tunings;  // of every load
+  std::int64_t profiled = 0;    // steps run through profile()
 };
 
 class FakeBackend : public Backend {
@@ -34,10 +36,14 @@ class FakeBackend : public Backend {
     info_.limits.max_workgroup_size_x = 256;
   }
   const DeviceInfo& device() const override { return info_; }
-  void load(const SimConfig& config, const ParticleState& initial) override {
+  using Backend::load;
+  void load(const SimConfig& config, const ParticleState& initial, const Tuning& tuning) override {
     if (config->workgroup_size > 256)
       throw Unsupported(cat("work-group size ", config->workgroup_size, " exceeds this device's limit of 256"));
+    check_tuning("fake", fake_tuning_keys(), tuning);
     ++log_.loads;
+    log_.tunings.push_back(tuning);
+    fast_ = tuning_value(fake_tuning_keys(), tuning, "fake_speed") == "fast";
     n_ = config->particles;
     state_ = initial;
   }
@@ -45,7 +51,21 @@ class FakeBackend : public Backend {
     log_.steps += k;
     log_.batch_sizes.push_back(k);
     if (n_ == 400) report_backend_message("fake validation: a planted message");
-    return {k, k * kStepSeconds, k * kStepCpu, k * kStepSeconds * 1.5, TimingSource::gpu_timestamps};
+    const double step = fast_ ? kStepSeconds / 2 : kStepSeconds;
+    return {k, k * step, k * kStepCpu, k * step * 1.5, TimingSource::gpu_timestamps};
+  }
+  // Two passes of 0.25 and 0.5 ms a step and 0.5 ms of gap: a profiled step takes 1.25 ms.
+  PassProfile profile(int k) override {
+    log_.profiled += k;
+    PassProfile p;
+    p.steps = k;
+    p.device_seconds = k * 1.25e-3;
+    p.passes = {{"density_pressure", k * 0.25e-3, k}, {"force", k * 0.5e-3, k}};
+    return p;
+  }
+  static const std::vector<TuningKey>& fake_tuning_keys() {
+    static const std::vector<TuningKey> keys = {{"fake_speed", "a fake's speed", {"normal", "fast"}}};
+    return keys;
   }
   ParticleState read_state() override {
     ParticleState s = state_;
@@ -64,6 +84,7 @@ class FakeBackend : public Backend {
   FakeLog& log_;
   DeviceInfo info_;
   std::int64_t n_ = 0;
+  bool fast_ = false;
   ParticleState state_;
 };
 
@@ -94,11 +115,12 @@ class BenchRunner : public ::testing::Test {
   void TearDown() override { benchmark::ClearRegisteredBenchmarks(); }
 
   // Plans a study on the fake backend and runs it through Google Benchmark.
-  Collector run(StudyOptions o) {
+  Collector run(StudyOptions o, bool profile_passes = false) {
     o.backends = "fake";
-    const Study study = plan_study(o, {"fake"}, {});
+    const Study study = plan_study(o, {"fake"}, {}, {{"fake", FakeBackend::fake_tuning_keys()}});
     RunSettings settings;
     settings.batch_target_seconds = 0.020;
+    settings.profile_passes = profile_passes;
     StudyRunner runner(study, [this](const std::string&) { return std::make_unique<FakeBackend>(log_); },
                        settings, progress_);
     runner.register_benchmarks();
@@ -191,6 +213,56 @@ TEST_F(BenchRunner, RefusalsBlowUpsAndMessagesAreErrorEntriesAndTheSweepGoesOn) 
   EXPECT_DOUBLE_EQ(counter(fine, "steps_per_s"), 1.0 / kStepSeconds);
   EXPECT_EQ(errors_, 5u);
   EXPECT_NE(progress_.str().find("backend message: fake validation"), std::string::npos);
+}
+
+TEST_F(BenchRunner, VariantsLoadTheirTuningAndProfilesBecomeCountersOutsideTheTiming) {
+  StudyOptions o;
+  o.sweep = "particles";
+  o.counts = "200";
+  o.modes = "compute";
+  o.variants = {"fake_speed=fast", "viscosity=0"};
+  const Collector c = run(o, /*profile_passes=*/true);
+  const auto& base = c.find("fake/dam_break/brute/n:200/wg:128/mode:compute");
+  const auto& fast = c.find("fake/dam_break/brute/n:200/wg:128/mode:compute/fake_speed:fast");
+  const auto& inviscid = c.find("fake/dam_break/brute/n:200/wg:128/mode:compute/viscosity:0");
+  for (const auto* r : {&base, &fast, &inviscid}) ASSERT_FALSE(r->error_occurred) << r->error_message;
+  // The tuning reaches the load (and only the tuning: viscosity is a scene override).
+  ASSERT_EQ(log_.tunings.size(), 3u);
+  EXPECT_TRUE(log_.tunings[0].empty());
+  EXPECT_EQ(log_.tunings[1], (Tuning{{"fake_speed", "fast"}}));
+  EXPECT_TRUE(log_.tunings[2].empty());
+  EXPECT_DOUBLE_EQ(counter(base, "gpu_ms_per_step"), kStepSeconds * 1e3);
+  EXPECT_DOUBLE_EQ(counter(fast, "gpu_ms_per_step"), kStepSeconds * 0.5e3);
+  EXPECT_EQ(fast.report_label, "timing:gpu_timestamps neighbour:brute fake_speed:fast");
+  // The profile's counters are ms per step; the timing itself is step()'s alone.
+  EXPECT_DOUBLE_EQ(counter(base, "pass_ms/density_pressure"), 0.25);
+  EXPECT_DOUBLE_EQ(counter(base, "pass_ms/force"), 0.5);
+  EXPECT_DOUBLE_EQ(counter(base, "gap_ms"), 0.5);
+  EXPECT_DOUBLE_EQ(counter(base, "profiled_ms_per_step"), 1.25);
+  EXPECT_GT(log_.profiled, 0);
+}
+
+TEST(BenchStudyVariants, BadVariantsAreRefusedBeforeAnythingRuns) {
+  const std::map<std::string, std::vector<TuningKey>> keys = {
+      {"fake", {{"fake_speed", "", {"normal", "fast"}}}}, {"other", {{"other_key", "", {}, 1, 8, 4}}}};
+  auto plan = [&](const std::string& variant) {
+    StudyOptions o;
+    o.sweep = "particles";
+    o.counts = "200";
+    o.backends = "fake";
+    o.variants = {variant};
+    return plan_study(o, {"fake", "other"}, {}, keys);
+  };
+  EXPECT_EQ(plan("fake_speed=fast").cases.size(), 4u);  // compute and frame, baseline and variant
+  EXPECT_THROW(plan("fake_speed=slow"), InvalidInput);
+  EXPECT_THROW(plan("no_such_key=1"), InvalidInput);
+  EXPECT_THROW(plan("fake_speed"), InvalidInput);
+  EXPECT_THROW(plan(""), InvalidInput);
+  EXPECT_THROW(plan("fake_speed=fast,fake_speed=normal"), InvalidInput);
+  EXPECT_THROW(plan("other_key=9"), InvalidInput);   // out of range
+  EXPECT_THROW(plan("other_key=4"), InvalidInput);   // none of the sweep's backends has it
+  EXPECT_THROW(plan("workgroup_size=64"), InvalidInput);  // a sweep axis
+  EXPECT_THROW(plan("viscosity=-1"), InvalidInput);  // a --set key, validated like --set
 }
 
 }  // namespace

@@ -1,0 +1,236 @@
+// Per-pass profiles and tuning variants, the experiments that explain the Vulkan/OpenGL ratio:
+// - a profile names the program's passes in step order, each time is non-negative and their sum
+//   lies within the profiled span; where the timer cannot time the device (llvmpipe's GL
+//   timer), the profile says so and holds no passes, but the steps still run;
+// - profiling changes no result: the same steps through profile() and through step() give
+//   bitwise equal states;
+// - every tuning value computes the same thing: on the software drivers barriers, memory types,
+//   buffer creation, read-back path and submission cadence change nothing they compute, so the
+//   states are bitwise equal; the GLSL source compiled by the GL driver itself is within 1e-5 h
+//   of the SPIR-V after 100 physical steps;
+// - keys and values a backend does not declare are refused.
+// Every Vulkan case runs under the validation layer with synchronization validation, every GL
+// case with KHR_debug (StrictBackendTest): a variant that broke synchronization would fail.
+#include <algorithm>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "backend_opengl/gl_program.hpp"
+#include "core/error.hpp"
+#include "core/metrics.hpp"
+#include "shaders/kernels.hpp"
+#include "tests/support.hpp"
+
+namespace sph::test {
+namespace {
+
+bool bitwise_equal(const ParticleState& a, const ParticleState& b) {
+  auto same = [](const auto& x, const auto& y) {
+    return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(x[0])) == 0;
+  };
+  return same(a.position, b.position) && same(a.velocity, b.velocity) && same(a.density, b.density) &&
+         same(a.pressure, b.pressure);
+}
+
+// The grid with every pass (clear, count, scan levels, scatter keys, scatter, the three step
+// passes), bitwise reproducible so that two runs can be compared exactly.
+Scene grid_scene(std::int64_t n = 600) {
+  return scene("dam_break", Preset::physical, n, {{"neighbor", "grid"}, {"deterministic", true}});
+}
+
+ParticleState run_steps(Backend& b, const Scene& s, int k, const Tuning& tuning = {}, bool profiled = false) {
+  b.load(s.config, s.initial, tuning);
+  if (profiled)
+    (void)b.profile(k);
+  else
+    (void)b.step(k);
+  return b.read_state();
+}
+
+class ProfileTest : public StrictBackendTest, public ::testing::WithParamInterface<std::string> {};
+
+TEST_P(ProfileTest, NamesEveryPassInStepOrderAndSumsWithinItsSpan) {
+  auto backend = make_backend_or_skip(GetParam());
+  if (!backend) GTEST_SKIP() << "no " << GetParam() << " device here";
+  const Scene s = grid_scene();
+  backend->load(s.config, s.initial);
+  constexpr int kSteps = 70;  // more than one profiled chunk on the GPU backends
+  const PassProfile p = backend->profile(kSteps);
+  EXPECT_EQ(p.steps, kSteps);
+  if (!p.unavailable.empty()) {
+    // Only a device without a usable timer: llvmpipe runs GL compute on the host.
+    EXPECT_EQ(GetParam(), "opengl");
+    EXPECT_TRUE(backend->device().software);
+    EXPECT_TRUE(p.passes.empty());
+    EXPECT_NE(p.unavailable.find("timer"), std::string::npos) << p.unavailable;
+    return;
+  }
+  std::vector<std::string> expected;
+  if (GetParam() == "cpu") {
+    expected = {"density_pressure", "force", "integrate"};
+  } else {
+    const kernels::Program program(s.config, backend->device());
+    for (const auto& pass : program.step_passes()) {
+      const std::string name = kernels::pass_name(pass, program.buffers());
+      if (std::find(expected.begin(), expected.end(), name) == expected.end()) expected.push_back(name);
+    }
+    EXPECT_EQ(expected.front(), "clear_cell_scan");
+    EXPECT_EQ(expected.back(), "integrate");
+  }
+  std::vector<std::string> names;
+  for (const auto& t : p.passes) {
+    names.push_back(t.pass);
+    EXPECT_GE(t.device_seconds, 0.0) << t.pass;
+    EXPECT_EQ(t.executions % kSteps, 0) << t.pass << " ran " << t.executions << " times in " << kSteps << " steps";
+    EXPECT_GT(t.executions, 0) << t.pass;
+  }
+  EXPECT_EQ(names, expected);
+  EXPECT_GT(p.device_seconds, 0.0);
+  EXPECT_GT(p.pass_seconds(), 0.0);
+  // Each pass is timed between timestamps inside the span: the passes cannot sum to more than
+  // the span (a relative 1e-9 for the timestamps' rounding), and the gap is what is left.
+  EXPECT_LE(p.pass_seconds(), p.device_seconds * (1.0 + 1e-9));
+  EXPECT_NEAR(p.gap_seconds(), p.device_seconds - p.pass_seconds(), 1e-15);
+}
+
+TEST_P(ProfileTest, ProfilingChangesNoResult) {
+  auto backend = make_backend_or_skip(GetParam());
+  if (!backend) GTEST_SKIP() << "no " << GetParam() << " device here";
+  for (const Scene& s : {grid_scene(), scene("dam_break", Preset::paper, 500, {{"neighbor", "brute_tiled"}})}) {
+    const ParticleState stepped = run_steps(*backend, s, 12);
+    const ParticleState profiled = run_steps(*backend, s, 12, {}, /*profiled=*/true);
+    EXPECT_TRUE(bitwise_equal(stepped, profiled)) << to_string(s.config->neighbor_mode) << ": max |dx| "
+                                                  << compare_states(s.config, stepped, profiled).max_position_h << " h";
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryBackend, ProfileTest, ::testing::Values("cpu", "vulkan", "opengl"),
+                         [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
+
+struct Variant {
+  const char* backend;
+  Tuning tuning;
+};
+
+class TuningTest : public StrictBackendTest, public ::testing::WithParamInterface<Variant> {};
+
+// On the software drivers each variant runs the same computation: bitwise the baseline's state
+// (grid, deterministic: every pass; and brute_tiled's shared-memory loop).
+TEST_P(TuningTest, ComputesBitwiseTheBaselinesState) {
+  const Variant& v = GetParam();
+  auto backend = make_backend_or_skip(v.backend);
+  if (!backend) GTEST_SKIP() << "no " << v.backend << " device here";
+  if (!backend->device().software)
+    GTEST_SKIP() << "bitwise equality is a property of the software drivers (a GPU may reorder float sums)";
+  for (const Scene& s : {grid_scene(), scene("dam_break", Preset::physical, 500, {{"neighbor", "brute_tiled"}})}) {
+    const ParticleState baseline = run_steps(*backend, s, 9);
+    const ParticleState variant = run_steps(*backend, s, 9, v.tuning);
+    EXPECT_TRUE(bitwise_equal(baseline, variant))
+        << to_string(v.tuning) << ", " << to_string(s.config->neighbor_mode) << ": max |dx| "
+        << compare_states(s.config, baseline, variant).max_position_h << " h";
+  }
+}
+
+std::string variant_name(const ::testing::TestParamInfo<Variant>& info) {
+  std::string name = info.param.backend;
+  for (const auto& [k, v] : info.param.tuning) name += "_" + k + "_" + v;
+  return name;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    EveryValue, TuningTest,
+    ::testing::Values(Variant{"vulkan", {{"vk_barrier", "global"}}}, Variant{"vulkan", {{"vk_memory", "device_host_visible"}}},
+                      Variant{"vulkan", {{"vk_memory", "host"}}}, Variant{"vulkan", {{"vk_steps_per_cb", "1"}}},
+                      Variant{"vulkan", {{"vk_steps_per_cb", "4"}}}, Variant{"opengl", {{"gl_barrier", "all"}}},
+                      Variant{"opengl", {{"gl_buffer", "storage_dynamic"}}},
+                      Variant{"opengl", {{"gl_buffer", "storage_map_read"}}},
+                      Variant{"opengl", {{"gl_buffer", "static_draw"}}}, Variant{"opengl", {{"gl_buffer", "dynamic_copy"}}},
+                      Variant{"opengl", {{"gl_buffer", "stream_read"}}}, Variant{"opengl", {{"gl_readback", "direct"}}},
+                      Variant{"opengl", {{"gl_flush", "1"}}}),
+    variant_name);
+
+// The GL driver's own GLSL compiler against its SPIR-V path: the same kernels, so the same
+// physics to float rounding (100 physical steps; 2D and 3D, grid and brute_tiled).
+TEST_F(StrictBackendTest, GlslSourceFollowsTheSpirvWithin1e5H) {
+  auto backend = make_backend_or_skip("opengl");
+  if (!backend) GTEST_SKIP() << "no opengl device here";
+  // (brute_tiled is small: llvmpipe runs its shared-memory loop slowly.)
+  for (const Scene& s : {scene("dam_break", Preset::physical, 800, {{"neighbor", "grid"}}),
+                         scene("dam_break", Preset::physical, 250, {{"neighbor", "brute_tiled"}}),
+                         scene("dam_break_3d", Preset::physical, 600, {{"neighbor", "grid"}})}) {
+    const ParticleState spirv = run_steps(*backend, s, 100);
+    const ParticleState glsl = run_steps(*backend, s, 100, {{"gl_source", "glsl"}});
+    const StateDeviation d = compare_states(s.config, spirv, glsl);
+    EXPECT_LE(d.max_position_h, 1e-5) << s.name << " " << to_string(s.config->neighbor_mode);
+    EXPECT_GT(compare_states(s.config, s.initial, glsl).max_position_h, 1e-3) << "the fluid moved";
+  }
+  // The source handed to GL is the SPIR-V's: a different module digest, the same kernels.
+  const Scene s = grid_scene();
+  backend->load(s.config, s.initial, {{"gl_source", "glsl"}});
+  std::vector<std::string> kernels;
+  for (const auto& d : backend->module_digests()) kernels.push_back(d.kernel);
+  const kernels::Program program(s.config, backend->device());
+  std::vector<std::string> expected;
+  for (auto k : program.kernels()) expected.emplace_back(kernels::name(k));
+  EXPECT_EQ(kernels, expected);
+}
+
+TEST_F(StrictBackendTest, UndeclaredTuningIsRefused) {
+  const Scene s = grid_scene(200);
+  for (const std::string name : {"cpu", "vulkan", "opengl"}) {
+    auto backend = make_backend_or_skip(name);
+    if (!backend) continue;
+    EXPECT_THROW(backend->load(s.config, s.initial, {{"no_such_key", "1"}}), InvalidInput) << name;
+    if (name == "cpu") continue;
+    const std::string enumerated = name == "vulkan" ? "vk_barrier" : "gl_barrier";
+    const std::string numeric = name == "vulkan" ? "vk_steps_per_cb" : "gl_flush";
+    EXPECT_THROW(backend->load(s.config, s.initial, {{enumerated, "sometimes"}}), InvalidInput) << name;
+    for (const char* bad : {"-1", "1e3", "", "99999999", "x"})
+      EXPECT_THROW(backend->load(s.config, s.initial, {{numeric, bad}}), InvalidInput) << name << " " << bad;
+    // The other API's keys are not this one's.
+    EXPECT_THROW(backend->load(s.config, s.initial, {{name == "vulkan" ? "gl_source" : "vk_memory", "glsl"}}),
+                 InvalidInput);
+    // After a refusal the backend still loads and runs.
+    backend->load(s.config, s.initial);
+    EXPECT_EQ(backend->step(2).steps, 2);
+  }
+}
+
+// The #defines the GLSL path gives are the constants the module declares, with the values
+// specialisation would give (read from the SPIR-V itself: the defaults common.glsl declares).
+TEST(GlslSpecialization, DefaultsComeFromTheModuleAndThePassOverridesThem) {
+  const auto module = kernels::spirv(kernels::Kernel::grid_scan);
+  const auto defaults = kernels::spec_defaults(module);
+  auto value_of = [](const std::vector<kernels::SpecConstant>& list, std::uint32_t id) -> long long {
+    for (const auto& c : list)
+      if (c.id == id) return c.value;
+    return -1;
+  };
+  EXPECT_EQ(value_of(defaults, kernels::kSpecDimension), 2);
+  EXPECT_EQ(value_of(defaults, kernels::kSpecScanCount), 1);
+  EXPECT_EQ(value_of(defaults, kernels::kSpecScanBlock), 256);
+  EXPECT_EQ(value_of(defaults, kernels::kSpecDeterministic), 0);
+  EXPECT_EQ(value_of(defaults, kernels::kSpecHasGravity), 1);
+  EXPECT_TRUE(std::is_sorted(defaults.begin(), defaults.end(), [](auto& a, auto& b) { return a.id < b.id; }));
+  const auto given = kernels::specialized_values(module, {{kernels::kSpecDimension, 3}, {kernels::kSpecScanBlock, 512}, {99, 7}});
+  EXPECT_EQ(value_of(given, kernels::kSpecDimension), 3);
+  EXPECT_EQ(value_of(given, kernels::kSpecScanBlock), 512);
+  EXPECT_EQ(value_of(given, kernels::kSpecScanCount), 1);
+  EXPECT_EQ(value_of(given, 99), -1) << "ids the module does not declare are not defined";
+  EXPECT_EQ(given.size(), defaults.size());
+  const std::string_view glsl = kernels::glsl_source(kernels::Kernel::grid_scan);
+  EXPECT_EQ(glsl.substr(0, 13), "#version 450\n");
+  EXPECT_EQ(glsl.find("#include"), std::string_view::npos) << "common.glsl is pasted in";
+  EXPECT_NE(glsl.find("SPEC(uint, 11, SCAN_BLOCK"), std::string_view::npos);
+  const std::string source = gl::specialized_glsl(glsl, module, {{kernels::kSpecScanBlock, 512}}, false);
+  EXPECT_EQ(source.rfind("#version 450\n#define SPH_GLSL_SOURCE 1\n", 0), 0u);
+  EXPECT_NE(source.find("#define SPH_SPEC_11 512u\n"), std::string::npos);
+  EXPECT_NE(source.find("#define SPH_SPEC_1 2u\n"), std::string::npos);
+  EXPECT_NE(source.find("#line 2\n"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace sph::test
