@@ -219,6 +219,10 @@ VulkanBackend::VulkanBackend(const BackendOptions& options, WindowSurface window
   graphics_queue_ = (families[queue_family_].queueFlags & VK_QUEUE_GRAPHICS_BIT) != 0;
   timestamp_valid_bits_ = timestamp_period_ns_ > 0.0 ? families[queue_family_].timestampValidBits : 0;
 
+  create_device(false);
+}
+
+void VulkanBackend::create_device(bool robust_buffer_access) {
   std::uint32_t ext_count = 0;
   check(vkEnumerateDeviceExtensionProperties(physical_, nullptr, &ext_count, nullptr), "vkEnumerateDeviceExtensionProperties");
   std::vector<VkExtensionProperties> available(ext_count);
@@ -234,6 +238,10 @@ VulkanBackend::VulkanBackend(const BackendOptions& options, WindowSurface window
   VkPhysicalDeviceFeatures supported{};
   vkGetPhysicalDeviceFeatures(physical_, &supported);
   enabled_features_.largePoints = supported.largePoints;
+  if (robust_buffer_access && !supported.robustBufferAccess)
+    throw Unsupported(cat("the Vulkan device ", info_.device, " has no robustBufferAccess (vk_robust=on)"));
+  enabled_features_.robustBufferAccess = robust_buffer_access ? VK_TRUE : VK_FALSE;
+  robust_buffer_access_ = robust_buffer_access;
   const float priority = 1.0f;
   VkDeviceQueueCreateInfo queue_info{};
   queue_info.sType = VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO;
@@ -359,6 +367,10 @@ const std::vector<TuningKey>& vulkan_tuning_keys() {
        {"device", "device_host_visible", "host"}},
       {"vk_steps_per_cb", "steps recorded into one command buffer (a batch re-submits it)", {}, 1, 4096,
        kMaxStepsPerCommandBuffer},
+      {"vk_robust",
+       "robustBufferAccess: off (the default: kernels guard their own indices) or on, the device made again with "
+       "bounds-checked buffer access for every pipeline",
+       {"off", "on"}},
   };
   return keys;
 }
@@ -381,6 +393,16 @@ void VulkanBackend::load(const SimConfig& config, const ParticleState& initial, 
     check(vkDeviceWaitIdle(device_.get()), "vkDeviceWaitIdle", "releasing the previous load");
     forget_draw_commands();
     loaded_.reset();
+  }
+  if (const bool robust = tuning_value(keys, tuning, "vk_robust") == "on"; robust != robust_buffer_access_) {
+    // robustBufferAccess is a device feature: the device (and what was made from it) is made again.
+    if (window_) throw InvalidInput("vk_robust cannot change the device of a window's backend");
+    check(vkDeviceWaitIdle(device_.get()), "vkDeviceWaitIdle", "making the device again (vk_robust)");
+    graphics_.reset();
+    fence_ = Fence();
+    pool_ = CommandPool();
+    device_ = Device();
+    create_device(robust);
   }
   seconds_per_step_ = 0.0;
   loaded_dimension_ = config->dimension;

@@ -127,6 +127,8 @@ class VulkanBackend final : public Backend {
   std::vector<float> loaded_box_outline() const;  // draw::box_outline_vertices of the loaded box
   Graphics& graphics();         // created on first use
   void forget_draw_commands();  // command buffers that name the previous load's buffers
+  // The logical device, its queue, command pool and fence, on the chosen queue family.
+  void create_device(bool robust_buffer_access);
   // The window's surface, made right after the instance (vulkan_window.cpp).
   void create_window(WindowSurface window);
   bool can_present(VkPhysicalDevice device, std::uint32_t queue_family) const;
@@ -165,6 +167,7 @@ class VulkanBackend final : public Backend {
   double seconds_per_step_ = 0.0;  // from the last batch: sizes the hang timeout of the next
   int loaded_dimension_ = 2;
   bool lost_ = false;              // a batch timed out or the device was lost
+  bool robust_buffer_access_ = false;  // the device's robustBufferAccess (vk_robust)
 };
 
 }  // namespace sph::vulkan
