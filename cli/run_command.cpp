@@ -1,7 +1,6 @@
 // sph run: one simulation, a summary on stdout, optional JSON, CSV and VTK outputs.
-#include <algorithm>
-#include <chrono>
 #include <cstdio>
+#include <memory>
 #include <iostream>
 
 #include <nlohmann/json.hpp>
@@ -12,24 +11,11 @@
 #include "core/format.hpp"
 #include "core/io.hpp"
 #include "core/metrics.hpp"
+#include "core/profiled_backend.hpp"
 
 namespace sph::cli {
 
 namespace {
-
-// The run's profile so far plus one batch's (the passes keep their order; unavailability sticks).
-void add_profile(PassProfile& total, const PassProfile& batch) {
-  total.steps += batch.steps;
-  total.device_seconds += batch.device_seconds;
-  total.source = batch.source;
-  if (!batch.unavailable.empty()) total.unavailable = batch.unavailable;
-  for (const auto& p : batch.passes) {
-    auto it = std::find_if(total.passes.begin(), total.passes.end(), [&](const PassTime& t) { return t.pass == p.pass; });
-    if (it == total.passes.end()) it = total.passes.insert(total.passes.end(), PassTime{p.pass, 0.0, 0});
-    it->device_seconds += p.device_seconds;
-    it->executions += p.executions;
-  }
-}
 
 void print_profile(const PassProfile& p) {
   if (!p.unavailable.empty()) {
@@ -45,28 +31,6 @@ void print_profile(const PassProfile& p) {
   std::printf("          %-20s %10.4f ms %6.1f %%  (barriers, idle, timestamps)\n", "gap",
               p.gap_seconds() * per_step, 100.0 * p.gap_seconds() / p.device_seconds);
   std::printf("          %-20s %10.4f ms\n", "step (profiled)", p.device_seconds * per_step);
-}
-
-nlohmann::json profile_json(const PassProfile& p) {
-  nlohmann::json j;
-  j["steps"] = p.steps;
-  j["device_seconds"] = p.device_seconds;
-  j["source"] = to_string(p.source);
-  if (!p.unavailable.empty()) {
-    j["unavailable"] = p.unavailable;
-    return j;
-  }
-  const double per_step = p.steps > 0 ? 1e3 / p.steps : 0.0;
-  nlohmann::json passes = nlohmann::json::array();
-  for (const auto& t : p.passes)
-    passes.push_back({{"pass", t.pass},
-                      {"ms_per_step", t.device_seconds * per_step},
-                      {"fraction", p.device_seconds > 0 ? t.device_seconds / p.device_seconds : 0.0},
-                      {"executions", t.executions}});
-  j["passes"] = passes;
-  j["gap_ms_per_step"] = p.gap_seconds() * per_step;
-  j["ms_per_step"] = p.device_seconds * per_step;
-  return j;
 }
 
 class RunCommand : public Subcommand {
@@ -97,11 +61,16 @@ class RunCommand : public Subcommand {
 
     const Scene scene = sim_.build();
     const Tuning tuning = sim_.tuning_map();
-    auto backend = sim_.make_backend();
+    const bool profiling = profile_ == "passes";
+    std::unique_ptr<Backend> backend = sim_.make_backend();
+    ProfiledBackend* profiled = nullptr;
+    if (profiling) {
+      auto wrapper = std::make_unique<ProfiledBackend>(std::move(backend));
+      profiled = wrapper.get();
+      backend = std::move(wrapper);
+    }
     backend->load(scene.config, scene.initial, tuning);
     const SimParams& p = scene.config.params();
-    const bool profiling = profile_ == "passes";
-    PassProfile profile;  // the sum over the run's batches (profiling)
 
     const Metrics initial = compute_metrics(scene.config, scene.initial);
     BlowUpDetector detector(scene.config);
@@ -111,15 +80,7 @@ class RunCommand : public Subcommand {
     Metrics final_metrics = initial;
     for (std::int64_t done = 0; done < steps;) {
       const int k = static_cast<int>(std::min<std::int64_t>(every, steps - done));
-      if (profiling) {
-        const auto t0 = std::chrono::steady_clock::now();
-        const PassProfile batch = backend->profile(k);
-        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        add_profile(profile, batch);
-        accumulate(total, BatchTiming{batch.steps, batch.device_seconds, 0.0, wall, batch.source});
-      } else {
-        accumulate(total, backend->step(k));
-      }
+      accumulate(total, backend->step(k));
       done += k;
       state = backend->read_state();
       final_metrics = compute_metrics(scene.config, state);
@@ -138,9 +99,9 @@ class RunCommand : public Subcommand {
     if (!tuning.empty()) std::printf("tuning    %s\n", to_string(tuning).c_str());
     std::printf("steps     %d in %.4f s (%s%s): %.2f steps/s, %.4g particle-updates/s, cpu %.2f us/step\n",
                 total.steps, total.device_seconds, std::string(to_string(total.source)).c_str(),
-                profiling ? ", profiled" : "", steps_per_s, steps_per_s * static_cast<double>(p.particles),
+                profiled ? ", profiled" : "", steps_per_s, steps_per_s * static_cast<double>(p.particles),
                 total.steps > 0 ? total.cpu_seconds / total.steps * 1e6 : 0.0);
-    if (profiling) print_profile(profile);
+    if (profiled) print_profile(profiled->passes());
     std::printf("density   mean dev %.3f %%, max dev %.3f %% (rho0 %.6g)\n", final_metrics.density_dev_mean_pct,
                 final_metrics.density_dev_max_pct, p.rest_density);
     std::printf("energy    kinetic %.6g, potential %.6g, internal %.6g, total %.6g (initial %.6g)\n",
@@ -168,7 +129,7 @@ class RunCommand : public Subcommand {
                      {"source", to_string(total.source)},
                      {"steps_per_s", steps_per_s}};
       j["tuning"] = tuning;
-      if (profiling) j["profile"] = profile_json(profile);
+      if (profiled) j["profile"] = to_json(profiled->passes());
       j["metrics_initial"] = to_json(initial);
       j["metrics_final"] = to_json(final_metrics);
       j["stability"] = to_json(verdict);

@@ -20,6 +20,7 @@
 #include "core/io.hpp"
 #include "core/studies/agreement.hpp"
 #include "core/studies/cost.hpp"
+#include "core/profiled_backend.hpp"
 #include "core/studies/dam_break.hpp"
 #include "core/studies/hydrostatic.hpp"
 #include "core/studies/stability.hpp"
@@ -259,8 +260,13 @@ struct CostOptions {
   std::string variant;
   double t_end = 3.5, t_sample = 0.05, t_agreement = 1.0;
   std::string default_particles;
+  std::string profile = "none";
   void add_to(CLI::App& app) {
     app.add_option("-b,--backend,--backends", backends, "backends (comma list)")->capture_default_str();
+    app.add_option("--profile", profile,
+                   "passes: every run's steps with a device timestamp around every pass; each point gets its "
+                   "per-pass table (and a slightly perturbed timing); none (default)")
+        ->check(CLI::IsMember({"none", "passes"}));
     app.add_option("--neighbour,--neighbor", neighbours, "neighbour modes")->capture_default_str();
     app.add_option("-n,--particles", particles, "resolutions")->capture_default_str();
     app.add_option("--cfl", cfls, "CFL numbers, swept upwards until a run is unstable")->capture_default_str();
@@ -456,7 +462,12 @@ class ValidateCommand : public Subcommand {
       if (!subs_[i]->parsed()) continue;
       const Common& c = common_[i];
       Messages messages(c.validate);
-      BackendPool pool(registry_backends(c.backend_options()));
+      BackendMaker make = registry_backends(c.backend_options());
+      if (i == 3 && cost_.profile == "passes")
+        make = [inner = std::move(make)](const std::string& name) -> std::unique_ptr<Backend> {
+          return std::make_unique<ProfiledBackend>(inner(name));
+        };
+      BackendPool pool(std::move(make));
       // A failed study leaves no empty output folder behind that it created itself.
       std::error_code ec;
       const bool had_out = std::filesystem::exists(c.out, ec);

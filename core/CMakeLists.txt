@@ -17,6 +17,7 @@ add_library(sph_core STATIC
   io.cpp
   metrics.cpp
   presets.cpp
+  profiled_backend.cpp
   reference_solver.cpp
   scene.cpp
   sim_config.cpp

@@ -35,6 +35,23 @@ double PassProfile::pass_seconds() const {
   return sum;
 }
 
+void accumulate(PassProfile& total, const PassProfile& batch) {
+  total.steps += batch.steps;
+  total.device_seconds += batch.device_seconds;
+  total.source = batch.source;
+  if (!batch.unavailable.empty()) {
+    total.unavailable = batch.unavailable;
+    total.passes.clear();
+  }
+  if (!total.unavailable.empty()) return;
+  for (const auto& p : batch.passes) {
+    auto it = std::find_if(total.passes.begin(), total.passes.end(), [&](const PassTime& t) { return t.pass == p.pass; });
+    if (it == total.passes.end()) it = total.passes.insert(total.passes.end(), PassTime{p.pass, 0.0, 0});
+    it->device_seconds += p.device_seconds;
+    it->executions += p.executions;
+  }
+}
+
 PassProfile Backend::profile(int k) {
   const BatchTiming t = step(k);
   PassProfile p;

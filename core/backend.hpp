@@ -73,6 +73,9 @@ struct PassProfile {
   double pass_seconds() const;   // the sum over passes
   double gap_seconds() const { return device_seconds - pass_seconds(); }
 };
+// Adds a profile of more steps to a running one (passes by name, in first-seen order; once a
+// batch was unavailable, the total says so).
+void accumulate(PassProfile& total, const PassProfile& batch);
 
 // Execution choices of a backend, for experiments that isolate where time goes (barrier scope,
 // memory types, kernel source, submission cadence): key -> value, keys declared by the backend's

@@ -196,6 +196,28 @@ nlohmann::json to_json(const StabilityVerdict& v) {
           {"max_step_move_h", v.max_step_move_h}};
 }
 
+nlohmann::json to_json(const PassProfile& p) {
+  nlohmann::json j;
+  j["steps"] = p.steps;
+  j["device_seconds"] = p.device_seconds;
+  j["source"] = to_string(p.source);
+  if (!p.unavailable.empty()) {
+    j["unavailable"] = p.unavailable;
+    return j;
+  }
+  const double per_step = p.steps > 0 ? 1e3 / p.steps : 0.0;
+  nlohmann::json passes = nlohmann::json::array();
+  for (const auto& t : p.passes)
+    passes.push_back({{"pass", t.pass},
+                      {"ms_per_step", t.device_seconds * per_step},
+                      {"fraction", p.device_seconds > 0 ? t.device_seconds / p.device_seconds : 0.0},
+                      {"executions", t.executions}});
+  j["passes"] = passes;
+  j["gap_ms_per_step"] = p.gap_seconds() * per_step;
+  j["ms_per_step"] = p.device_seconds * per_step;
+  return j;
+}
+
 std::string git_commit() { return kGitCommit; }
 std::string build_type() { return kBuildType; }
 

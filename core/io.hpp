@@ -34,6 +34,9 @@ nlohmann::json to_json(const SimParams& p);
 nlohmann::json to_json(const Metrics& m);
 nlohmann::json to_json(const DeviceInfo& d);
 nlohmann::json to_json(const StabilityVerdict& v);
+// steps, device_seconds, source, then either "unavailable" or the passes (ms per step, share of
+// the span, executions), gap_ms_per_step and ms_per_step.
+nlohmann::json to_json(const PassProfile& p);
 
 // Build provenance for results.
 std::string git_commit();

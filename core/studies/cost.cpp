@@ -7,6 +7,7 @@
 #include "core/error.hpp"
 #include "core/format.hpp"
 #include "core/io.hpp"
+#include "core/profiled_backend.hpp"
 
 namespace sph::studies {
 
@@ -114,6 +115,8 @@ CostStudy run_cost_study(const CostSettings& settings, BackendPool& pool, Progre
         p.agreement_rms_h = d.rms_position_h;
         p.agreement_max_h = d.max_position_h;
       }
+      if (auto* profiled = dynamic_cast<ProfiledBackend*>(&pool.get(name)))
+        p.passes = sph::to_json(profiled->take_profile());
       p.is_default = std::abs(cfl - settings.default_cfl) < 1e-12 && n == default_n &&
                      neighbour == settings.default_neighbour;
       progress.line(cat(name, " ", neighbour, " N = ", p.particles, " CFL ", cfl, ": ", p.simulated_per_second,
@@ -164,7 +167,8 @@ nlohmann::json to_json(const CostStudy& study) {
                       {"agreement_max_h", num(p.agreement_max_h)},
                       {"default", p.is_default},
                       {"pareto_front_error", p.pareto_front},
-                      {"pareto_agreement", p.pareto_agreement}});
+                      {"pareto_agreement", p.pareto_agreement},
+                      {"passes", p.passes}});
   return {{"study", "cost"},
           {"schema", 1},
           {"settings",

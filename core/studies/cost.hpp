@@ -52,6 +52,8 @@ struct CostPoint {
   double agreement_rms_h = kNaN, agreement_max_h = kNaN;
   bool is_default = false;
   bool pareto_front = false, pareto_agreement = false;
+  // The run's per-pass device time when its backend is a ProfiledBackend (null otherwise).
+  nlohmann::json passes;
 };
 
 struct CostStudy {
