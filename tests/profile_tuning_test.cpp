@@ -12,6 +12,7 @@
 // Every Vulkan case runs under the validation layer with synchronization validation, every GL
 // case with KHR_debug (StrictBackendTest): a variant that broke synchronization would fail.
 #include <algorithm>
+#include <sstream>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -20,7 +21,10 @@
 
 #include "backend_opengl/gl_program.hpp"
 #include "core/error.hpp"
+#include "core/reference_solver.hpp"
 #include "core/metrics.hpp"
+#include "core/profiled_backend.hpp"
+#include "core/studies/cost.hpp"
 #include "shaders/kernels.hpp"
 #include "tests/support.hpp"
 
@@ -231,6 +235,50 @@ TEST(GlslSpecialization, DefaultsComeFromTheModuleAndThePassOverridesThem) {
   EXPECT_NE(source.find("#define SPH_SPEC_11 512u\n"), std::string::npos);
   EXPECT_NE(source.find("#define SPH_SPEC_1 2u\n"), std::string::npos);
   EXPECT_NE(source.find("#line 2\n"), std::string::npos);
+}
+
+// A ProfiledBackend steps through the inner backend's profile(): the same state as plain steps,
+// its profile the sum of its batches since the load; the cost study hands each point its table.
+TEST_F(StrictBackendTest, ProfiledBackendKeepsTheSumOfItsBatchesAndTheCostStudyReportsIt) {
+  const Scene s = grid_scene(300);
+  CpuBackend plain;
+  ProfiledBackend profiled(std::make_unique<CpuBackend>());
+  EXPECT_TRUE(bitwise_equal(run_steps(plain, s, 6), [&] {
+    profiled.load(s.config, s.initial);
+    (void)profiled.step(2);
+    (void)profiled.step(4);
+    return profiled.read_state();
+  }()));
+  EXPECT_EQ(profiled.passes().steps, 6);
+  ASSERT_EQ(profiled.passes().passes.size(), 3u);
+  for (const auto& p : profiled.passes().passes) EXPECT_EQ(p.executions, 6) << p.pass;
+  profiled.load(s.config, s.initial);
+  EXPECT_EQ(profiled.passes().steps, 0) << "a load starts a new sum";
+
+  studies::BackendPool pool([](const std::string& name) -> std::unique_ptr<Backend> {
+    return std::make_unique<ProfiledBackend>(BackendRegistry::instance().create(name));
+  });
+  studies::CostSettings c;
+  c.backends = {"cpu"};
+  c.neighbours = {"grid"};
+  c.particles = {200};
+  c.cfls = {0.5};
+  c.T_end = 0.2;
+  c.T_agreement = 0.1;
+  c.default_neighbour = "grid";
+  c.default_cfl = 0.5;
+  c.default_particles = 200;
+  std::ostringstream quiet;
+  studies::Progress progress(quiet, "cost");
+  const studies::CostStudy study = studies::run_cost_study(c, pool, progress);
+  ASSERT_EQ(study.points.size(), 1u);
+  const nlohmann::json& passes = study.points[0].passes;
+  ASSERT_TRUE(passes.contains("passes")) << passes.dump();
+  EXPECT_EQ(passes["steps"].get<std::int64_t>(), study.points[0].steps);
+  EXPECT_EQ(passes["passes"].size(), 3u);
+  EXPECT_EQ(passes["passes"][0]["pass"], "density_pressure");
+  EXPECT_NEAR(passes["device_seconds"].get<double>(), study.points[0].device_seconds, 1e-12)
+      << "the point's time is the profiled batches' time";
 }
 
 }  // namespace

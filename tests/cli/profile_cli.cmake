@@ -1,0 +1,57 @@
+# Per-pass profiles and backend tuning on the command line: `--profile passes` (sph run, sph-bench,
+# sph validate cost), `--tune key=value` (sph run) and `--variant key=value,...` (sph-bench). Bad
+# values are one line and exit code 2 before anything runs; the tables and counters appear where
+# the device has a timer and say so where it has none (llvmpipe's GL timer).
+set(profile_sph $<TARGET_FILE:sph>)
+set(profile_bench $<TARGET_FILE:sph-bench>)
+set(profile_tiny --sweep particles --counts 200 --mode compute --batch-ms 1 --benchmark_min_time=0.01)
+
+sph_cli_test(profile.run_unknown_value 2 "--profile: sometimes not in \\{none,passes\\}"
+  -- ${profile_sph} run --particles 100 --steps 2 --profile sometimes)
+sph_cli_test(profile.run_unknown_tuning_key 2 "the opengl backend has no tuning key 'gl_sorce' \\(its keys: gl_source"
+  -- ${profile_sph} run --backend opengl --particles 100 --steps 2 --tune gl_sorce=glsl)
+sph_cli_test(profile.run_tuning_of_the_other_api 2 "the vulkan backend has no tuning key 'gl_source'"
+  -- ${profile_sph} run --backend vulkan --particles 100 --steps 2 --tune gl_source=glsl)
+sph_cli_test(profile.run_cpu_has_no_tuning 2 "the cpu backend has no tuning key 'vk_barrier' \\(it has none\\)"
+  -- ${profile_sph} run --backend cpu --particles 100 --steps 2 --tune vk_barrier=global)
+sph_cli_test(profile.run_bad_tuning_value 2 "tuning key 'vk_steps_per_cb' of the vulkan backend: '0' is not an integer from 1 to 4096"
+  -- ${profile_sph} run --backend vulkan --particles 100 --steps 2 --tune vk_steps_per_cb=0)
+sph_cli_test(profile.run_tuning_not_key_value 2 "--tune 'gl_source' is not key=value"
+  -- ${profile_sph} run --backend opengl --particles 100 --steps 2 --tune gl_source)
+sph_cli_test(profile.run_tuning_twice 2 "--tune: key 'gl_flush' given twice"
+  -- ${profile_sph} run --backend opengl --particles 100 --steps 2 --tune gl_flush=1 --tune gl_flush=2)
+sph_cli_test(profile.validate_cost_unknown_value 2 "--profile: kernels not in \\{none,passes\\}"
+  -- ${profile_sph} validate cost --profile kernels --out ${CMAKE_CURRENT_BINARY_DIR}/profile_cost_bad)
+
+# The tables: the CPU reference's three phases, the grid's passes on lavapipe (a CPU clock, but a
+# timer), and llvmpipe saying why it has none.
+sph_cli_test(profile.run_cpu_table 0 "integrate +[0-9.]+ ms +[0-9.]+ %"
+  -- ${profile_sph} run --backend cpu --particles 200 --steps 5 --profile passes)
+sph_cli_test(profile.run_vulkan_grid_table 0 "grid_count +[0-9.]+ ms +[0-9.]+ %"
+  -- ${profile_sph} run --backend vulkan --preset physical --particles 400 --neighbour grid --steps 5 --profile passes)
+sph_cli_test(profile.run_opengl_unavailable 0 "passes    unavailable: the GL timer of llvmpipe.*does not time the device"
+  -- ${profile_sph} run --backend opengl --particles 200 --steps 5 --profile passes --tune gl_source=glsl)
+
+sph_bench_test(profile.bad_value 2 "--profile: all not in \\{none,passes\\}"
+  -- ${profile_bench} --backends cpu ${profile_tiny} --profile all)
+sph_bench_test(variant.unknown_key 2 "--variant: unknown key 'gl_sorce' \\(backend tuning keys: .*gl_source"
+  -- ${profile_bench} --backends vulkan,opengl ${profile_tiny} --variant gl_sorce=glsl)
+sph_bench_test(variant.bad_value 2 "tuning key 'gl_source' of the opengl backend: 'hlsl' is not one of spirv, glsl"
+  -- ${profile_bench} --backends opengl ${profile_tiny} --variant gl_source=hlsl)
+sph_bench_test(variant.no_backend_has_it 2 "--variant 'gl_source=glsl' needs tuning keys that none of this sweep's backends \\(cpu\\) has"
+  -- ${profile_bench} --backends cpu ${profile_tiny} --variant gl_source=glsl)
+sph_bench_test(variant.not_key_value 2 "--variant 'vk_robust': 'vk_robust' is not key=value"
+  -- ${profile_bench} --backends vulkan ${profile_tiny} --variant vk_robust)
+sph_bench_test(variant.empty 2 "--variant: empty"
+  -- ${profile_bench} --backends vulkan ${profile_tiny} --variant=)
+sph_bench_test(variant.sweep_axis 2 "--variant: workgroup_size is a sweep axis: use --wg"
+  -- ${profile_bench} --backends cpu ${profile_tiny} --variant workgroup_size=64)
+sph_bench_test(variant.bad_set_value 2 "viscosity"
+  -- ${profile_bench} --backends cpu ${profile_tiny} --variant viscosity=-3)
+# Names and counters: the variant's suffix, the CPU phases' counters.
+sph_bench_test(variant.names 0 "^opengl/dam_break/brute/n:200/wg:128/mode:compute/gl_flush:1$"
+  -- ${profile_bench} --backends vulkan,opengl ${profile_tiny} --variant gl_flush=1 --variant vk_barrier=global --benchmark_list_tests)
+sph_bench_test(variant.names_per_api 0 "^vulkan/dam_break/brute/n:200/wg:128/mode:compute/vk_barrier:global$"
+  -- ${profile_bench} --backends vulkan,opengl ${profile_tiny} --variant gl_flush=1 --variant vk_barrier=global --benchmark_list_tests)
+sph_bench_test(profile.cpu_counters 0 "pass_ms/density_pressure=.*pass_ms/force=.*profiled_ms_per_step="
+  -- ${profile_bench} --backends cpu ${profile_tiny} --profile passes)
