@@ -55,3 +55,6 @@ sph_bench_test(variant.names_per_api 0 "^vulkan/dam_break/brute/n:200/wg:128/mod
   -- ${profile_bench} --backends vulkan,opengl ${profile_tiny} --variant gl_flush=1 --variant vk_barrier=global --benchmark_list_tests)
 sph_bench_test(profile.cpu_counters 0 "pass_ms/density_pressure=.*pass_ms/force=.*profiled_ms_per_step="
   -- ${profile_bench} --backends cpu ${profile_tiny} --profile passes)
+
+# scripts/pass_report.py on a synthetic file whose medians and ratios the test computes itself.
+add_test(NAME report.passes COMMAND ${SPH_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/test_pass_report.py)
