@@ -11,6 +11,9 @@ Writes into DIR:
   particles.png     steps/s against particle count, log-log, every backend, the paper's points.
   workgroup.png     steps/s against work-group size (the Fig. 1 analogue), the paper's points.
   cpu_overhead.png  CPU time per step (recording and submission) against particle count.
+  passes.md, passes.png
+                    with results measured with --profile passes: scripts/pass_report.py's per-pass
+                    tables and stacked bars, one bar per backend and variant.
 
 Files whose backends ran on the same devices and drivers (say a compute-mode and a frame-mode run
 on one machine) are merged into one section; different devices get sections of their own.
@@ -690,6 +693,10 @@ def main(argv):
     plot_cpu_overhead(plt, groups, os.path.join(args.out, plots[2][0]))
     write_text(os.path.join(args.out, "report.md"), write_report(groups, args.link_prefix, plots))
     print(f"report.py: wrote report.md and {len(plots)} plots to {args.out}", file=sys.stderr)
+    # Results measured with --profile passes also get the per-pass tables and stacked bars.
+    if any(k.startswith("pass_ms/") for r in results for c in r["cases"].values() for b in c.iterations for k in b):
+        import pass_report
+        return pass_report.main(list(args.results) + ["--out", args.out, "--link-prefix", args.link_prefix])
     return 0
 
 
