@@ -27,15 +27,15 @@ run() {  # name timeout args...
   pack
 }
 
-run grid3d_small 75 --sweep particles --preset physical --scene dam_break_3d -n 100000,1000000 --neighbour grid $GL_VARIANTS $VK_VARIANTS
-run grid3d_3p5m 60 --sweep particles --preset physical --scene dam_break_3d -n 3500000 --neighbour grid \
+run grid3d_small 70 --sweep particles --preset physical --scene dam_break_3d -n 100000,1000000 --neighbour grid $GL_VARIANTS $VK_VARIANTS
+run grid3d_3p5m 50 --sweep particles --preset physical --scene dam_break_3d -n 3500000 --neighbour grid \
   --variant gl_source=glsl --variant gl_readback=direct --variant gl_barrier=all --variant vk_barrier=global --variant vk_robust=on
 for p in 1 2 3 4 5; do
-  run spread_4m_$p 28 --sweep particles --preset physical --scene dam_break_3d -n 4000000 --neighbour grid
+  run spread_4m_$p 25 --sweep particles --preset physical --scene dam_break_3d -n 4000000 --neighbour grid
 done
-run paper_brute 70 --sweep particles --preset paper --scene dam_break -n 20000,60000 --neighbour brute $GL_VARIANTS $VK_VARIANTS
-run paper_60k 70 --sweep particles --preset paper --scene dam_break -n 60000 --neighbour brute_tiled,grid $GL_VARIANTS $VK_VARIANTS
-run grid3d_16m 120 --sweep particles --preset physical --scene dam_break_3d -n 16000000 --neighbour grid --variant gl_source=glsl --variant gl_readback=direct
+run paper_brute 60 --sweep particles --preset paper --scene dam_break -n 20000,60000 --neighbour brute $GL_VARIANTS $VK_VARIANTS
+run paper_60k 60 --sweep particles --preset paper --scene dam_break -n 60000 --neighbour brute_tiled,grid $GL_VARIANTS $VK_VARIANTS
+run grid3d_16m 100 --sweep particles --preset physical --scene dam_break_3d -n 16000000 --neighbour grid --variant gl_source=glsl --variant gl_readback=direct
 nvidia-smi --query-gpu=clocks.sm,clocks.mem,temperature.gpu,power.draw,clocks_throttle_reasons.active --format=csv >> $W/device.txt
 date >> $W/device.txt
 pack
