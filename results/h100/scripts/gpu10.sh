@@ -18,8 +18,11 @@ GL_VARIANTS="--variant gl_source=glsl --variant gl_source=glsl_attributes --vari
 VK_VARIANTS="--variant vk_barrier=global --variant vk_memory=device_host_visible --variant vk_steps_per_cb=1 --variant vk_robust=on"
 COMMON="--backends vulkan,opengl --mode compute --profile passes --benchmark_min_time=0.2"
 
+# PARTS (optional): the parts to run, e.g. "grid3d_small grid3d_3p5m spread" for a short call.
+want() { [ -z "${PARTS:-}" ] || [[ " $PARTS " == *" ${1%%_[0-9]*} "* ]] || [[ " $PARTS " == *" $1 "* ]]; }
 run() {  # name timeout args...
   local name=$1 limit=$2; shift 2
+  want $name || return 0
   log "$name"
   timeout $limit $B $COMMON "$@" --benchmark_out=$W/$name.json > $W/$name.log 2>&1
   echo "exit $?" >> $W/$name.log
