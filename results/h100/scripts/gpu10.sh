@@ -19,7 +19,10 @@ VK_VARIANTS="--variant vk_barrier=global --variant vk_memory=device_host_visible
 COMMON="--backends vulkan,opengl --mode compute --profile passes --benchmark_min_time=0.2"
 
 # PARTS (optional): the parts to run, e.g. "grid3d_small grid3d_3p5m spread" for a short call.
-want() { [ -z "${PARTS:-}" ] || [[ " $PARTS " == *" ${1%%_[0-9]*} "* ]] || [[ " $PARTS " == *" $1 "* ]]; }
+want() {
+  case $1 in mini_*) [[ " ${PARTS:-} " == *" mini "* ]]; return ;; esac  # only when asked for
+  [ -z "${PARTS:-}" ] || [[ " $PARTS " == *" ${1%%_[0-9]*} "* ]] || [[ " $PARTS " == *" $1 "* ]]
+}
 run() {  # name timeout args...
   local name=$1 limit=$2; shift 2
   want $name || return 0
@@ -30,6 +33,11 @@ run() {  # name timeout args...
   pack
 }
 
+# A short call's part (PARTS=mini): the key experiments at 1e6 and 60000, three processes at 4e6.
+KEY="--variant gl_source=glsl --variant gl_readback=direct --variant gl_barrier=all --variant vk_barrier=global --variant vk_robust=on"
+run mini_grid3d_1m 40 --sweep particles --preset physical --scene dam_break_3d -n 1000000 --neighbour grid $KEY
+run mini_brute_60k 30 --sweep particles --preset paper --scene dam_break -n 60000 --neighbour brute $KEY
+for p in 1 2 3; do run mini_spread_4m_$p 20 --sweep particles --preset physical --scene dam_break_3d -n 4000000 --neighbour grid; done
 run grid3d_small 70 --sweep particles --preset physical --scene dam_break_3d -n 100000,1000000 --neighbour grid $GL_VARIANTS $VK_VARIANTS
 run grid3d_3p5m 50 --sweep particles --preset physical --scene dam_break_3d -n 3500000 --neighbour grid \
   --variant gl_source=glsl --variant gl_readback=direct --variant gl_barrier=all --variant vk_barrier=global --variant vk_robust=on
