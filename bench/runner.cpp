@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <omp.h>
 #include <ostream>
+#include <thread>
 
 #include "bench/output.hpp"
 #include "core/error.hpp"
@@ -260,32 +261,49 @@ void StudyRunner::run_calibration(benchmark::State& state) {
     calibration_started_ = true;
     progress_.begin(kCalibrationName);
   }
-  if (!calibration_backend_) calibration_backend_ = std::make_unique<CpuBackend>();
+  // One single-threaded copy of the same work per hardware thread, all stepping at once: a
+  // software driver spreads a dispatch over every core, so the calibration has to see what every
+  // core gives together (the all-core clock, a neighbour's share of a core) to track it. One copy
+  // on one core tracked neither: on 2-core machines its speed flipped between two levels 2x
+  // apart from run to run while llvmpipe's stayed within 10 % (results/baselines/README.md).
+  // Independent copies rather than one OpenMP team: no barriers, whose waits on a shared machine
+  // swing a parallel run's speed by several times.
+  const unsigned copies = calibration_copies();
+  if (calibration_backends_.empty())
+    for (unsigned i = 0; i < copies; ++i) calibration_backends_.push_back(std::make_unique<CpuBackend>());
   // The same work every time: the initial state, reloaded (untimed), then batches of a fixed
   // size; brute force costs the same per step whatever the particles do.
   static const Scene scene = build_scene(find_builtin_scene("dam_break"), Preset::paper, 1000, {{"neighbor", "brute"}});
-  Backend& cpu = *calibration_backend_;
-  // One thread: on a shared or busy machine OpenMP's barriers make a parallel run's speed swing
-  // by several times, a single core's speed much less; the sweep's own threads are restored.
-  struct OneThread {
-    int before = omp_get_max_threads();
-    OneThread() { omp_set_num_threads(1); }
-    ~OneThread() { omp_set_num_threads(before); }
-  } one_thread;
-  cpu.load(scene.config, scene.initial);
-  (void)cpu.step(1);  // warm-up: first touches, thread start-up
   constexpr int kBatch = 4;
-  BatchTiming total{0, 0.0, 0.0, 0.0, TimingSource::cpu};
+  // Runs `steps` steps on every copy at once, each on its own thread with a one-thread OpenMP
+  // team (a new thread starts from the process-wide default team size, hence the call there).
+  const auto step_all = [&](int steps, bool reload) {
+    std::vector<std::thread> threads;
+    threads.reserve(copies);
+    for (unsigned i = 0; i < copies; ++i)
+      threads.emplace_back([&, i] {
+        omp_set_num_threads(1);
+        Backend& cpu = *calibration_backends_[i];
+        if (reload) cpu.load(scene.config, scene.initial);
+        (void)cpu.step(steps);
+      });
+    for (std::thread& t : threads) t.join();
+  };
+  step_all(1, true);  // load and warm-up (first touches, thread start-up), untimed
+  std::int64_t steps = 0;
   while (state.KeepRunningBatch(kBatch)) {
-    const BatchTiming t = cpu.step(kBatch);
-    state.SetIterationTime(t.device_seconds);
-    accumulate(total, t);
+    const auto begin = std::chrono::steady_clock::now();
+    step_all(kBatch, false);
+    state.SetIterationTime(std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count());
+    steps += kBatch;
   }
   using benchmark::Counter;
   state.counters["particles"] = 1000;
-  state.counters["steps_per_s"] = Counter(total.steps, Counter::kIsRate);
+  // Steps per second of all copies together: the machine's CPU throughput on this workload.
+  state.counters["steps_per_s"] = Counter(static_cast<double>(steps) * copies, Counter::kIsRate);
   state.counters["batch_steps"] = kBatch;
-  state.SetLabel("calibration: CPU reference on one thread, paper preset, N = 1000, brute, wall clock");
+  state.counters["copies"] = copies;
+  state.SetLabel(std::string(kCalibrationLabel));
 }
 
 void StudyRunner::run_case(std::size_t index, benchmark::State& state) {

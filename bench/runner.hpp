@@ -12,6 +12,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <benchmark/benchmark.h>
@@ -34,12 +35,21 @@ struct RunSettings {
   bool profile_passes = false;
 };
 
-// The calibration benchmark: a fixed CPU workload (the double-precision CPU reference on one
-// thread, paper preset, dam_break, N = 1000, brute force, reloaded for every invocation so each one does the
-// same work) timed by the wall clock in the same process as the study. Its steps/s measures how
-// fast this machine runs CPU work right now, so results from software drivers (CPU numbers)
-// can be compared across runs and machines as ratios to it (scripts/perf_smoke.sh).
+// The calibration benchmark: a fixed CPU workload (the double-precision CPU reference, paper
+// preset, dam_break, N = 1000, brute force, reloaded for every invocation so each one does the
+// same work; one single-threaded copy per hardware thread, all at once) timed by the wall clock
+// in the same process as the study. Its steps/s (all copies together) measures how much CPU work
+// this machine does right now, so results from software drivers (CPU numbers) can be compared
+// across runs and machines as ratios to it (scripts/perf_smoke.sh).
 inline constexpr const char* kCalibrationName = "calibration/cpu_reference/dam_break/brute/n:1000";
+// Its label, stored with a baseline: ratios to a calibration of another kind do not compare.
+inline constexpr const char* kCalibrationLabel =
+    "calibration: CPU reference, paper preset, N = 1000, brute, one single-threaded copy per hardware thread, wall clock";
+// The number of copies: the hardware threads (at least one, at most 256).
+inline unsigned calibration_copies() {
+  const unsigned n = std::thread::hardware_concurrency();
+  return n == 0 ? 1u : (n > 256 ? 256u : n);
+}
 
 // Progress of a long sweep on stderr: what runs, i of n, elapsed, estimated remaining.
 class Progress {
@@ -126,7 +136,7 @@ class StudyRunner {
   std::optional<std::size_t> finishing_;    // after an interrupt: the case allowed to finish
   std::set<std::size_t> skipped_;           // cases skipped after an interrupt
   std::size_t skipped_by_interrupt_ = 0;
-  std::unique_ptr<Backend> calibration_backend_;  // the CPU reference, created on first use
+  std::vector<std::unique_ptr<Backend>> calibration_backends_;  // the CPU reference copies, created on first use
   bool calibration_started_ = false;
 };
 

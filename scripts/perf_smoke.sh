@@ -16,7 +16,10 @@
 #   --write-baseline FILE run, check 1-3, and write FILE as the new baseline (no baseline check)
 #   --particles N         the particle count of the sweep (default 2000; on a GPU use ~100000)
 #   --backends LIST       default vulkan,opengl (check 3 needs both)
-#   --grid-factor F       default 4      --api-factor F   default 2      --margin F   default 0.5
+#   --grid-factor F       default 4      --api-factor F   default 2
+#   --margin F            the fraction of the baseline's speed that may be lost: default 0.5 on a
+#                         GPU, 2/3 on software drivers, whose speed relative to the calibration
+#                         moves by up to 2x with the host's load (results/baselines/README.md)
 #   --repetitions R       default 3 (medians are compared)   --min-time S   default 0.2 (seconds)
 #   --out FILE            keep the sweep's results file (default: a temporary file)
 set -euo pipefail
@@ -29,7 +32,7 @@ particles=2000
 backends=vulkan,opengl
 grid_factor=4
 api_factor=2
-margin=0.5
+margin=""
 repetitions=3
 min_time=0.2
 out=""
@@ -81,7 +84,8 @@ import glob, json, math, os, re, sys
 results_path, baseline_path, write_path = sys.argv[1:4]
 particles = int(float(sys.argv[4]))
 backends = sys.argv[5].split(",")
-grid_factor, api_factor, margin = map(float, sys.argv[6:9])
+grid_factor, api_factor = map(float, sys.argv[6:8])
+margin_given = sys.argv[8]
 CALIBRATION = "calibration/cpu_reference/dam_break/brute/n:1000"
 
 rows = []  # (check, measured, required, ok)
@@ -123,7 +127,9 @@ verdict("results have the schema", f"{len(bad_schema) + len(absent)} problems" +
         "0 problems", not bad_schema and not absent)
 
 software = all(ctx.get(f"{b}.software") == "true" for b in backends)
+margin = float(margin_given) if margin_given else (2 / 3 if software else 0.5)
 calibration = medians.get(CALIBRATION)
+calibration_label = next((r.get("label") for r in runs if r.get("run_name") == CALIBRATION and r.get("label")), None)
 def name(b, m): return f"{b}/dam_break/{m}/n:{particles}/wg:128/mode:compute"
 
 # 2. Grid against brute force, per backend.
@@ -162,6 +168,7 @@ if write_path:
         "git_commit": ctx.get("git_commit"),
         "date": ctx.get("date"),
         "calibration_steps_per_s": calibration,
+        "calibration_label": calibration_label,
         "entries": dict(sorted(entries.items())),
         "raw_steps_per_s": dict(sorted(medians.items())),
     }
@@ -188,6 +195,11 @@ else:
         usable = True
         if base.get("software") != software or (not software and base.get("devices") != devices(ctx)):
             verdict("baseline device", json.dumps(devices(ctx)), json.dumps(base.get("devices")), False)
+            usable = False
+        elif software and base.get("calibration_label") != calibration_label:
+            # Ratios to a calibration of another kind (an older sph-bench) do not compare.
+            verdict("baseline calibration", calibration_label or "none",
+                    f"{base.get('calibration_label')} (rewrite the baseline with --write-baseline)", False)
             usable = False
         for e in sorted(base.get("entries", {})):
             if not usable:
