@@ -2,9 +2,13 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
+
+#include "cli/options.hpp"
 
 #include "core/error.hpp"
 #include "core/format.hpp"
+#include "core/json_input.hpp"
 
 namespace sph::bench {
 
@@ -31,9 +35,31 @@ void check_choice(const std::string& arg, const std::string& flag, const std::ve
   throw InvalidInput(cat(flag, ": unknown value '", value, "' (known: ", list, ")"));
 }
 
+// Google Benchmark takes any number here, NaN and infinity included, and then never finishes
+// (min_time nan), writes an empty file (repetitions 0) or fails inside (-1): refused up front,
+// with the limits said. Seconds up to a day, repetitions up to a million.
+void check_number(const std::string& arg, const std::string& flag, double lo, double hi, bool whole,
+                  bool lo_open) {
+  if (!starts_with(arg, flag + "=")) return;
+  const std::string value = arg.substr(flag.size() + 1);
+  double v = 0.0;
+  try {
+    v = cli::parse_decimal(value, flag);
+  } catch (const InvalidInput&) {
+    throw InvalidInput(cat(flag, ": '", text_excerpt(value), "' is not a number"));
+  }
+  if ((whole && v != std::floor(v)) || v < lo || v > hi || (lo_open && v == lo))
+    throw InvalidInput(cat(flag, ": '", text_excerpt(value), "' must be ", whole ? "a whole number " : "a number ",
+                           lo_open ? "above " : "from ", lo, lo_open ? " up to " : " to ", hi));
+}
+
 void check_passed_through(const std::string& arg) {
   check_choice(arg, "--benchmark_format", {"console", "json", "csv"});
   check_choice(arg, "--benchmark_time_unit", {"ns", "us", "ms", "s"});
+  check_number(arg, "--benchmark_repetitions", 1, 1e6, true, false);
+  check_number(arg, "--benchmark_min_time", 0, 86400, false, true);
+  check_number(arg, "--benchmark_min_warmup_time", 0, 86400, false, false);
+  check_number(arg, "--v", 0, 1000, true, false);
 }
 
 }  // namespace
@@ -47,6 +73,17 @@ Arguments split_arguments(const std::vector<std::string>& args,
   if (auto v = getenv("BENCHMARK_LIST_TESTS")) a.list_tests = parse_bool("BENCHMARK_LIST_TESTS", *v);
   if (auto v = getenv("BENCHMARK_FORMAT")) check_passed_through("--benchmark_format=" + *v);
   if (auto v = getenv("BENCHMARK_TIME_UNIT")) check_passed_through("--benchmark_time_unit=" + *v);
+  for (const char* flag : {"benchmark_repetitions", "benchmark_min_time", "benchmark_min_warmup_time"}) {
+    std::string env(flag);
+    std::transform(env.begin(), env.end(), env.begin(), [](unsigned char c) { return std::toupper(c); });
+    if (auto v = getenv(env.c_str())) {
+      try {
+        check_passed_through(cat("--", flag, "=", *v));
+      } catch (const InvalidInput& e) {
+        throw InvalidInput(cat(env, " (environment): ", e.what()));
+      }
+    }
+  }
   const std::string program = args.empty() ? "sph-bench" : args.front();
   a.ours.push_back(program);
   a.benchmark.push_back(program);

@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cstdlib>
 #include <iostream>
+#include <new>
 #include <sstream>
 
 #include <CLI/CLI.hpp>
@@ -15,8 +16,10 @@
 #include "bench/partial.hpp"
 #include "bench/runner.hpp"
 #include "bench/study.hpp"
+#include "cli/options.hpp"
 #include "core/error.hpp"
 #include "core/format.hpp"
+#include "core/io.hpp"
 
 namespace {
 
@@ -29,9 +32,18 @@ Google Benchmark's flags pass through (e.g. --benchmark_repetitions=5, --benchma
 meaning: --benchmark_out=PATH (written atomically: a temporary file renamed at the end, so a failed
 or interrupted run leaves no partial file), --benchmark_out_format=json|csv|console,
 --benchmark_filter=REGEX (on the names below; a leading '-' negates) and --benchmark_list_tests.
-With --benchmark_out=NAME (JSON), every finished benchmark is also kept in NAME.partial until the
-whole sweep is written; after a crash or Ctrl-C (which finishes the benchmark running, then stops:
-exit code 130) the same command with --resume runs only what is missing.
+--benchmark_out=- writes to stdout (the table then goes to stderr); a character device or a FIFO
+is written straight through; folders are created. With --benchmark_out=NAME (JSON, a file), every
+finished benchmark is also kept in NAME.partial until the whole sweep is written; after a crash or
+Ctrl-C (which finishes the benchmark running, then stops: exit code 130) the same command with
+--resume runs only what is missing, and the results file is then the one an uninterrupted sweep
+writes, entry for entry. Two sweeps cannot write one file at once: the second is refused.
+
+Exit codes: 0 every benchmark has a timing, or an error entry for a configuration this device does
+not support (a work-group size over its limit, N over its memory, frame mode without drawing);
+1 a benchmark failed (it blew up, the device was lost or hung, or --validate saw a message, also
+outside a benchmark), after every result is written, or the results could not be written;
+2 an invalid request (a flag, a value, a scene file); 130 Ctrl-C.
 
 Names: backend/scene/neighbour/n:N/wg:W/mode:M. Time = device time per step (manual time).
 With no study flags: the paper's two studies (Table I: N = 5000..60000 at wg 128; Fig. 1:
@@ -94,7 +106,7 @@ void add_flags(CLI::App& app, Flags& f) {
                "Vulkan validation layer with synchronization validation, GL KHR_debug; any message "
                "turns that entry into an error (timings are not representative then)");
   app.add_option("--batch-ms", f.batch_ms, "a timed batch lasts at least this long on the device (default 20)")
-      ->check(CLI::Range(0.001, 60000.0));
+      ->check(cli::decimal(0.001, 60000.0));
   app.add_flag("--calibration", f.calibration,
                std::string("first run ") + kCalibrationName +
                    ": a fixed CPU workload whose steps/s normalises software-driver (CPU) numbers");
@@ -117,6 +129,7 @@ int run(int argc, char** argv) {
   if (a.help) {
     std::cout << app.help() << kPassThroughHelp;
     benchmark::PrintDefaultHelp();
+    finish_standard_output();
     return 0;
   }
   std::vector<const char*> ours;
@@ -134,6 +147,8 @@ int run(int argc, char** argv) {
     throw InvalidInput("--resume continues the sweep of a results file: give its --benchmark_out=PATH");
   if (flags.resume && a.out_format != "json")
     throw InvalidInput(cat("--resume needs --benchmark_out_format=json (the partial file is JSON), not ", a.out_format));
+  if (flags.resume && resolve_output(a.out).kind != OutputTarget::Kind::regular)
+    throw InvalidInput(cat("--resume continues the sweep of a results file: '", a.out, "' is not a file"));
   std::optional<ResultFile> out;
   if (!a.out.empty()) out.emplace(a.out, a.out_format);
   // Probing devices starts every API: only when the default backend set is asked for.
@@ -146,6 +161,7 @@ int run(int argc, char** argv) {
   if (a.list_tests) {
     if (flags.calibration) std::cout << kCalibrationName << '\n';
     for (const auto& c : study.cases) std::cout << c.name() << '\n';
+    finish_standard_output();
     return 0;
   }
 
@@ -157,7 +173,7 @@ int run(int argc, char** argv) {
   for (const auto& c : study.cases) identity.planned.push_back(c.name());
   identity.benchmark_flags.assign(a.benchmark.begin() + 1, a.benchmark.end());
   std::optional<PartialResults> partial;
-  if (out && out->format() == "json") partial.emplace(out->path(), identity, flags.resume);
+  if (out && out->format() == "json" && out->regular()) partial.emplace(out->target(), identity, flags.resume);
   const std::size_t resumed = partial ? partial->resumed().size() : 0;
   if (partial && flags.resume)
     std::cerr << "sph-bench: resuming: " << resumed << " of " << identity.planned.size() << " benchmarks already done in "
@@ -179,9 +195,10 @@ int run(int argc, char** argv) {
       }
   study.backends = used;
 
-  // Google Benchmark gets its pass-through flags; the file it writes is our temporary one.
+  // Google Benchmark gets its pass-through flags; the results file is written by our reporter
+  // (ResultFile), Google Benchmark's own is discarded.
   std::vector<std::string> gb = a.benchmark;
-  gb.push_back("--benchmark_out=" + (out ? out->temp_path().string() : std::string()));
+  gb.push_back(cat("--benchmark_out=", out ? kDiscardedOutput : ""));
   gb.push_back("--benchmark_list_tests=false");
   std::vector<char*> gb_argv;
   for (auto& s : gb) gb_argv.push_back(s.data());
@@ -233,6 +250,8 @@ int run(int argc, char** argv) {
 
   std::unique_ptr<benchmark::BenchmarkReporter> display =
       std::make_unique<NameReporter>(std::unique_ptr<benchmark::BenchmarkReporter>(benchmark::CreateDefaultDisplayReporter()));
+  // With the results on stdout, the table goes to stderr.
+  if (out && out->path() == "-") display->SetOutputStream(&std::cerr);
   NameReporter::Listeners listeners;
   if (partial) {
     // The devices are known now: a resumed sweep must run on the earlier entries' devices.
@@ -270,6 +289,8 @@ int run(int argc, char** argv) {
     std::cerr << '\n';
     return kExitInterrupted;
   }
+  // The backends go before the results are written: messages from their teardown count too.
+  const std::size_t outside_messages = runner.close();
   if (out) {
     if (resumed > 0)
       out->commit(partial->document());
@@ -284,6 +305,11 @@ int run(int argc, char** argv) {
             << clock_text(runner.elapsed_seconds());
   if (out) std::cerr << "; results in " << out->path().string();
   std::cerr << '\n';
+  finish_standard_output();
+  if (outside_messages > 0)
+    throw Error(cat(outside_messages, " validation/debug message(s) outside the benchmarks (printed above)"));
+  if (runner.failed_entries() > 0)
+    throw Error(cat(runner.failed_entries(), " benchmark(s) failed (see their error messages); every result is written"));
   return 0;
 }
 
@@ -296,6 +322,9 @@ int main(int argc, char** argv) {
     std::cerr << "sph-bench: " << (e.exit_code() == 2 && std::string(e.what()).rfind("usage error", 0) == 0 ? "" : "error: ")
               << e.what() << '\n';
     return e.exit_code();
+  } catch (const std::bad_alloc&) {
+    std::cerr << "sph-bench: error: out of host memory (an allocation failed)\n";
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "sph-bench: internal error: " << e.what() << '\n';
     return 1;

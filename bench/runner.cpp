@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <new>
 #include <omp.h>
 #include <ostream>
+
+#include <nlohmann/json.hpp>
 
 #include "bench/output.hpp"
 #include "core/error.hpp"
@@ -72,6 +75,8 @@ struct StudyRunner::CaseState {
   bool started = false;           // progress reported
   bool prepared = false;          // loaded, warmed up, calibrated (on the slot's device now)
   bool counted_error = false;
+  bool failed = false;            // the error is a failure, not a configuration the device refused
+  bool counted_failure = false;
   std::string error;              // set: every invocation reports it, nothing runs
   int batch_steps = 0;            // k
   std::int64_t steps_done = 0;    // since load, warm-up and calibration included
@@ -102,6 +107,13 @@ StudyRunner::~StudyRunner() {
   set_message_sink({});
 }
 
+std::size_t StudyRunner::close() {
+  slots_.clear();
+  calibration_backend_.reset();
+  outside_messages_ += messages_.take().size();
+  return outside_messages_;
+}
+
 std::vector<std::pair<std::string, std::string>> StudyRunner::context() const {
   std::vector<std::pair<std::string, std::string>> kv;
   kv.emplace_back("git_commit", git_commit());
@@ -117,7 +129,8 @@ std::vector<std::pair<std::string, std::string>> StudyRunner::context() const {
   if (!study_.cases.empty())
     for (const auto& [key, value] : study_.cases.front().overrides)
       if (key != "workgroup_size" && key != "neighbor")
-        overrides += (overrides.empty() ? "" : " ") + key + "=" + value.dump();
+        overrides += (overrides.empty() ? "" : " ") + key + "=" +
+                     value.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   kv.emplace_back("overrides", overrides);
   for (const auto& name : study_.backends) {
     const DeviceInfo& d = slots_.at(name).backend->device();
@@ -204,15 +217,15 @@ std::string StudyRunner::measure(std::size_t index, CaseState& cs, Slot& slot, b
     return cat("unstable: ", v.message);
   }
 
-  const double steps = std::max(1, total.steps);
+  const auto steps = static_cast<double>(std::max<std::int64_t>(1, total.steps));
   const double n = static_cast<double>(c.particles);
   using benchmark::Counter;
   state.counters["particles"] = n;
   state.counters["wg"] = c.workgroup;
   // Rates divide by the manual (device) time: steps per device-second.
-  state.counters["steps_per_s"] = Counter(total.steps, Counter::kIsRate);
-  state.counters["particle_updates_per_s"] = Counter(total.steps * n, Counter::kIsRate);
-  if (c.mode == Mode::frame) state.counters["frames_per_s"] = Counter(total.steps, Counter::kIsRate);
+  state.counters["steps_per_s"] = Counter(static_cast<double>(total.steps), Counter::kIsRate);
+  state.counters["particle_updates_per_s"] = Counter(static_cast<double>(total.steps) * n, Counter::kIsRate);
+  if (c.mode == Mode::frame) state.counters["frames_per_s"] = Counter(static_cast<double>(total.steps), Counter::kIsRate);
   state.counters["gpu_ms_per_step"] = total.device_seconds / steps * 1e3;
   state.counters["cpu_us_per_step"] = total.cpu_seconds / steps * 1e6;
   state.counters["wall_ms_per_step"] = total.wall_seconds / steps * 1e3;
@@ -267,7 +280,7 @@ void StudyRunner::run_calibration(benchmark::State& state) {
   }
   using benchmark::Counter;
   state.counters["particles"] = 1000;
-  state.counters["steps_per_s"] = Counter(total.steps, Counter::kIsRate);
+  state.counters["steps_per_s"] = Counter(static_cast<double>(total.steps), Counter::kIsRate);
   state.counters["batch_steps"] = kBatch;
   state.SetLabel("calibration: CPU reference on one thread, paper preset, N = 1000, brute, wall clock");
 }
@@ -280,31 +293,49 @@ void StudyRunner::run_case(std::size_t index, benchmark::State& state) {
     cs.started = true;
     progress_.begin(c.name());
   }
-  messages_.take();  // messages of earlier cases were reported there
+  // Messages since the last invocation of a case ended belong to no case (the backends starting,
+  // the time between cases): counted, for the sweep's exit code.
+  outside_messages_ += messages_.take().size();
   std::string error = cs.error;
   if (error.empty()) {
     // Unsupported (work-group size over the limit, N over the memory) and InvalidInput are the
-    // device refusing this configuration; anything else failed while running. All become an
-    // entry with the message, and the sweep goes on.
+    // device refusing this configuration; anything else failed while running (a blow-up, a lost
+    // or hung device). All become an entry with the message, and the sweep goes on.
     try {
       error = measure(index, cs, slots_.at(c.backend), state);
+      if (!error.empty()) cs.failed = true;  // unstable
+    } catch (const Unsupported& e) {
+      error = e.what();
+    } catch (const InvalidInput& e) {
+      error = e.what();
+    } catch (const std::bad_alloc&) {
+      error = "out of host memory (an allocation failed)";
+      cs.failed = true;
     } catch (const std::exception& e) {
       error = e.what();
+      cs.failed = true;
     }
     if (!error.empty()) {
       cs.error = error;  // later invocations report it without touching the device again
       slots_.at(c.backend).loaded.reset();
     }
   }
-  if (const auto messages = messages_.take(); !messages.empty() && error.empty()) {
-    error = cat(messages.size(), " validation/debug message(s), first: ", messages.front());
-    cs.error = error;
+  if (const auto messages = messages_.take(); !messages.empty()) {
+    if (error.empty()) {
+      error = cat(messages.size(), " validation/debug message(s), first: ", messages.front());
+      cs.error = error;
+    }
+    cs.failed = true;
   }
   if (!error.empty()) {
     state.SkipWithError(error.c_str());
     if (!cs.counted_error) {
       cs.counted_error = true;
       ++error_entries_;
+    }
+    if (cs.failed && !cs.counted_failure) {
+      cs.counted_failure = true;
+      ++failed_entries_;
     }
   }
 }

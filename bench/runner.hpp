@@ -89,6 +89,14 @@ class StudyRunner {
   // The calibration benchmark's invocation (RunSettings::calibration).
   void run_calibration(benchmark::State& state);
   std::size_t error_entries() const { return error_entries_; }
+  // Error entries of cases that failed (a blow-up, a lost or hung device, a validation message),
+  // as opposed to configurations this device does not support (Unsupported, InvalidInput): the
+  // sweep exits with code 1 when there are any.
+  std::size_t failed_entries() const { return failed_entries_; }
+  // Tears the backends down and returns how many validation/debug messages arrived outside every
+  // case (while the backends started, between cases, at teardown): under --validate, like a
+  // message inside a case, they make the sweep fail.
+  std::size_t close();
   // Cases skipped because Ctrl-C stopped the sweep (interrupt_requested()).
   std::size_t skipped_by_interrupt() const { return skipped_by_interrupt_; }
   double elapsed_seconds() const { return progress_.elapsed_seconds(); }
@@ -115,6 +123,8 @@ class StudyRunner {
   Progress progress_;
   MessageLog messages_;
   std::size_t error_entries_ = 0;
+  std::size_t failed_entries_ = 0;
+  std::size_t outside_messages_ = 0;
   static constexpr std::size_t kCalibrationIndex = static_cast<std::size_t>(-1);
   static constexpr std::size_t kNone = static_cast<std::size_t>(-2);
   std::size_t last_invoked_ = kNone;        // the case of the latest invocation

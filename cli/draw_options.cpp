@@ -12,15 +12,7 @@ namespace sph::cli {
 
 namespace {
 
-double parse_number(const std::string& text, const std::string& what) {
-  try {
-    std::size_t used = 0;
-    const double v = std::stod(text, &used);
-    if (used == text.size() && std::isfinite(v)) return v;
-  } catch (const std::exception&) {
-  }
-  throw InvalidInput(cat(what, ": '", text, "' is not a number"));
-}
+double parse_number(const std::string& text, const std::string& what) { return parse_decimal(text, what); }
 
 std::array<float, 4> parse_background(const std::string& text) {
   const auto parts = split(text, ',');
@@ -51,6 +43,10 @@ std::optional<std::array<float, 2>> parse_range(const std::string& text) {
   if (colon == std::string::npos) throw InvalidInput(cat("--range takes LOW:HIGH (got '", text, "')"));
   const double lo = parse_number(text.substr(0, colon), "--range"), hi = parse_number(text.substr(colon + 1), "--range");
   if (!(hi != lo)) throw InvalidInput(cat("--range needs two different values (got '", text, "')"));
+  // The colour ramp runs from LOW to HIGH: a reversed range would be a mistake, not a mirror.
+  if (hi < lo) throw InvalidInput(cat("--range takes LOW:HIGH with LOW below HIGH (got '", text, "')"));
+  if (!std::isfinite(static_cast<float>(lo)) || !std::isfinite(static_cast<float>(hi)))
+    throw InvalidInput(cat("--range values must fit a float (got '", text, "')"));
   return std::array<float, 2>{static_cast<float>(lo), static_cast<float>(hi)};
 }
 
@@ -62,7 +58,7 @@ void DrawOptions::add_to(CLI::App& app) {
   app.add_option("--range", range,
                  "LOW:HIGH field values at the colour ramp's ends (default: speed 0 to sqrt(2 g H), density and "
                  "pressure their 2nd to 98th percentile after the first step)");
-  app.add_option("--point-size", point_size, "point size in pixels")->capture_default_str();
+  app.add_option("--point-size", point_size, "point size in pixels")->capture_default_str()->check(decimal(0.0, 4096.0));
   app.add_flag("--round", round, "round points (discs) instead of the paper's squares");
   app.add_option("--size", size, "image (render) or window (view) size WIDTHxHEIGHT")->capture_default_str();
   app.add_option("--background", background, "background grey level or r,g,b in [0, 1]")->capture_default_str();
@@ -70,9 +66,15 @@ void DrawOptions::add_to(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--outline", outline, "draw the box's edges: auto (with the orbit camera) | on | off")
       ->capture_default_str();
-  app.add_option("--yaw", orbit.yaw_deg, "orbit camera: degrees about the vertical axis")->capture_default_str();
-  app.add_option("--pitch", orbit.pitch_deg, "orbit camera: degrees above the horizon")->capture_default_str();
-  app.add_option("--distance", orbit.distance, "orbit camera: distance in box half-diagonals")->capture_default_str();
+  app.add_option("--yaw", orbit.yaw_deg, "orbit camera: degrees about the vertical axis")
+      ->capture_default_str()
+      ->check(decimal(-36000.0, 36000.0));
+  app.add_option("--pitch", orbit.pitch_deg, "orbit camera: degrees above the horizon")
+      ->capture_default_str()
+      ->check(decimal(-90.0, 90.0));
+  app.add_option("--distance", orbit.distance, "orbit camera: distance in box half-diagonals")
+      ->capture_default_str()
+      ->check(decimal(1.0, 1000.0));
 }
 
 void DrawOptions::validate() const {

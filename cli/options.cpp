@@ -1,10 +1,12 @@
 #include "cli/options.hpp"
 
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
 
 #include "core/error.hpp"
 #include "core/format.hpp"
+#include "core/json_input.hpp"
 
 namespace sph::cli {
 
@@ -23,22 +25,73 @@ std::vector<std::string> split(const std::string& text, char sep) {
   return out;
 }
 
-namespace {
-double parse_number(const std::string& text, const std::string& what) {
+bool is_decimal(const std::string& text) {
+  std::size_t i = 0;
+  const auto digits = [&] {
+    const std::size_t from = i;
+    while (i < text.size() && text[i] >= '0' && text[i] <= '9') ++i;
+    return i - from;
+  };
+  if (i < text.size() && (text[i] == '+' || text[i] == '-')) ++i;
+  std::size_t mantissa = digits();
+  if (i < text.size() && text[i] == '.') {
+    ++i;
+    mantissa += digits();
+  }
+  if (mantissa == 0) return false;
+  if (i < text.size() && (text[i] == 'e' || text[i] == 'E')) {
+    ++i;
+    if (i < text.size() && (text[i] == '+' || text[i] == '-')) ++i;
+    if (digits() == 0) return false;
+  }
+  return i == text.size();
+}
+
+double parse_decimal(const std::string& text, const std::string& what) {
   if (text.empty()) throw InvalidInput(cat(what, ": empty value"));
-  char* end = nullptr;
+  if (!is_decimal(text)) throw InvalidInput(cat(what, ": '", text_excerpt(text), "' is not a number"));
   errno = 0;
-  const double v = std::strtod(text.c_str(), &end);
-  if (end != text.c_str() + text.size() || errno == ERANGE || !std::isfinite(v))
-    throw InvalidInput(cat(what, ": '", text, "' is not a number"));
+  const double v = std::strtod(text.c_str(), nullptr);
+  // ERANGE: beyond double's range, or so small that it underflows.
+  if (errno == ERANGE || !std::isfinite(v))
+    throw InvalidInput(cat(what, ": '", text_excerpt(text), "' is out of range"));
   return v;
 }
-}  // namespace
+
+CLI::Validator decimal(double lo, double hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& text) -> std::string {
+        if (!is_decimal(text)) return cat("'", text_excerpt(text), "' is not a number");
+        errno = 0;
+        const double v = std::strtod(text.c_str(), nullptr);
+        if (errno == ERANGE || !std::isfinite(v) || v < lo || v > hi)
+          return cat("'", text_excerpt(text), "' is outside [", lo, ", ", hi, "]");
+        return {};
+      },
+      cat("NUMBER in [", lo, ", ", hi, "]"));
+}
+
+CLI::Validator integer(long long lo, long long hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& text) -> std::string {
+        const std::size_t sign = !text.empty() && (text[0] == '-' || text[0] == '+') ? 1 : 0;
+        const std::string body = text.substr(sign);
+        if (body.empty() || body.size() > 18 || body.find_first_not_of("0123456789") != std::string::npos ||
+            (body.size() > 1 && body[0] == '0'))
+          return cat("'", text_excerpt(text), "' is not a whole number");
+        const long long v = std::stoll(text);
+        if (v < lo || v > hi) return cat("'", text, "' is outside [", lo, ", ", hi, "]");
+        return {};
+      },
+      cat("INTEGER in [", lo, ", ", hi, "]"));
+}
 
 std::int64_t parse_count(const std::string& text, const std::string& what) {
-  const double v = parse_number(text, what);
+  const double v = parse_decimal(text, what);
   if (v != std::floor(v)) throw InvalidInput(cat(what, ": '", text, "' is not a whole number"));
-  if (std::abs(v) > 9.0e18) throw InvalidInput(cat(what, ": '", text, "' is out of range"));
+  // Beyond 2^53 a double no longer holds every integer: the count would not be the one written.
+  if (std::abs(v) > 9007199254740992.0)
+    throw InvalidInput(cat(what, ": '", text, "' is too large (counts are exact up to 2^53 = 9007199254740992)"));
   return static_cast<std::int64_t>(v);
 }
 
@@ -56,7 +109,7 @@ std::vector<std::int64_t> parse_count_list(const std::string& text, const std::s
       throw InvalidInput(cat(what, ": '", item, "' is not a range (use first:last:xF or first:last:+D)"));
     const double first = static_cast<double>(parse_count(parts[0], what));
     const double last = static_cast<double>(parse_count(parts[1], what));
-    const double step = parse_number(parts[2].substr(1), what);
+    const double step = parse_decimal(parts[2].substr(1), what);
     const bool geometric = parts[2][0] == 'x';
     if ((geometric && !(step > 1.0)) || (!geometric && !(step > 0.0)) || last < first)
       throw InvalidInput(cat(what, ": range '", item, "' does not advance from first to last"));

@@ -41,26 +41,6 @@ std::filesystem::path find_on_path(const std::string& program) {
   return {};
 }
 
-ValidationCounter::ValidationCounter(bool active) : active_(active) {
-  if (!active_) return;
-  set_message_sink([this](const std::string& m) {
-    std::lock_guard lock(mutex_);
-    ++count_;
-    std::cerr << m << '\n';
-  });
-}
-
-ValidationCounter::~ValidationCounter() {
-  if (active_) set_message_sink({});
-}
-
-void ValidationCounter::check() {
-  std::lock_guard lock(mutex_);
-  if (count_ > 0)
-    throw Error(cat(count_, " validation or debug message", count_ == 1 ? "" : "s",
-                    " reported (above): the run is not clean"));
-}
-
 namespace {
 
 int run_process(const std::vector<std::string>& args) {
@@ -89,7 +69,7 @@ class RenderCommand : public Subcommand {
     sub->add_option("--steps", steps_text_, "steps to run (default 1000)");
     sub->add_option("--prefix", prefix_, "file name prefix: PREFIXstep_000100.png");
     sub->add_option("--video", video_, "also encode the frames into this video (needs ffmpeg)");
-    sub->add_option("--fps", fps_, "frames per second of the video")->capture_default_str();
+    sub->add_option("--fps", fps_, "frames per second of the video")->capture_default_str()->check(decimal(0.0, 1000.0));
     sub->add_flag("--keep-going", keep_going_,
                   "go on drawing after the blow-up detector flags the run (exit code 3 all the same)");
     return sub;
@@ -118,7 +98,7 @@ class RenderCommand : public Subcommand {
     if (ec) throw InvalidInput(cat("cannot create the frame directory ", dir_, ": ", ec.message()));
     check_writable(std::filesystem::path(dir_) / (prefix_ + "step_000000.png"));
 
-    ValidationCounter messages(sim_.validate);
+    ValidationCounter messages(sim_.validate, "sph render: ");
     auto backend = sim_.make_backend();
     if (!backend->can_draw())
       throw InvalidInput(cat("the ", sim_.backend, " backend cannot draw: render with --backend vulkan or opengl"));
@@ -175,6 +155,7 @@ class RenderCommand : public Subcommand {
     std::printf("done      %d frames; %lld steps in %.4g s (%s)%s\n", written, static_cast<long long>(steps_done),
                 device_seconds, std::string(to_string(source)).c_str(),
                 stable ? "" : ("; UNSTABLE: " + detector.verdict().message).c_str());
+    backend.reset();  // torn down before the messages are counted: its messages count too
     messages.check();
 
     if (!video_.empty()) {

@@ -10,6 +10,7 @@
 #include "core/format.hpp"
 #include "core/io.hpp"
 #include "core/metrics.hpp"
+#include "core/stepping.hpp"
 
 namespace sph::cli {
 
@@ -34,10 +35,16 @@ class RunCommand : public Subcommand {
     if (steps <= 0) throw InvalidInput(cat("step count must be positive (got ", steps_text_, ")"));
     std::int64_t every = check_text_.empty() ? steps : parse_count(check_text_, "--check-every");
     if (every <= 0) throw InvalidInput(cat("--check-every must be positive (got ", check_text_, ")"));
+    // Outputs are checked before anything runs; one of them may be stdout ("-"), and then the
+    // summary goes to stderr so that stdout carries that output alone.
+    int to_stdout = 0;
     for (const auto* path : {&json_path_, &csv_path_, &vtk_path_})
-      if (!path->empty()) check_writable(*path);
+      if (!path->empty()) to_stdout += is_standard_output(*path) ? 1 : 0;
+    if (to_stdout > 1) throw InvalidInput("only one of --json, --dump and --vtk can be stdout ('-')");
+    std::FILE* const summary = to_stdout > 0 ? stderr : stdout;
 
     const Scene scene = sim_.build();
+    ValidationCounter messages(sim_.validate, "sph run: ");
     auto backend = sim_.make_backend();
     backend->load(scene.config, scene.initial);
     const SimParams& p = scene.config.params();
@@ -45,47 +52,40 @@ class RunCommand : public Subcommand {
     const Metrics initial = compute_metrics(scene.config, scene.initial);
     BlowUpDetector detector(scene.config);
     detector.check(0, scene.initial, &initial);
-    BatchTiming total{0, 0.0, 0.0, 0.0, TimingSource::cpu};
     ParticleState state = scene.initial;
     Metrics final_metrics = initial;
-    for (std::int64_t done = 0; done < steps;) {
-      const int k = static_cast<int>(std::min<std::int64_t>(every, steps - done));
-      const BatchTiming t = backend->step(k);
-      total.steps += t.steps;
-      total.device_seconds += t.device_seconds;
-      total.cpu_seconds += t.cpu_seconds;
-      total.wall_seconds += t.wall_seconds;
-      total.source = t.source;
-      done += k;
+    const BatchTiming total = run_steps(*backend, steps, every, [&](std::int64_t done) {
       state = backend->read_state();
       final_metrics = compute_metrics(scene.config, state);
-      if (!detector.check(done, state, &final_metrics)) break;
-    }
+      return detector.check(done, state, &final_metrics);
+    });
     const StabilityVerdict& verdict = detector.verdict();
-    const DeviceInfo& dev = backend->device();
-    const double steps_per_s = total.device_seconds > 0 ? total.steps / total.device_seconds : 0.0;
+    const DeviceInfo dev = backend->device();
+    const NeighborMode active_mode = backend->active_neighbor_mode();
+    backend.reset();  // torn down before the messages are counted: its messages count too
+    const double steps_per_s = total.device_seconds > 0 ? static_cast<double>(total.steps) / total.device_seconds : 0.0;
 
-    std::printf("backend   %s: %s (%s%s)\n", dev.api.c_str(), dev.device.c_str(), dev.driver.c_str(),
-                dev.software ? ", software: CPU numbers" : "");
-    std::printf("scene     %s, preset %s, %dD, N = %lld, spacing %.6g, h %.6g, dt %.6g, neighbour %s, wg %u\n",
-                scene.name.c_str(), std::string(to_string(scene.preset)).c_str(), p.dimension,
-                static_cast<long long>(p.particles), scene.spacing, p.h, p.dt,
-                std::string(to_string(backend->active_neighbor_mode())).c_str(), p.workgroup_size);
-    std::printf("steps     %d in %.4f s (%s): %.2f steps/s, %.4g particle-updates/s, cpu %.2f us/step\n",
-                total.steps, total.device_seconds, std::string(to_string(total.source)).c_str(), steps_per_s,
-                steps_per_s * static_cast<double>(p.particles),
-                total.steps > 0 ? total.cpu_seconds / total.steps * 1e6 : 0.0);
-    std::printf("density   mean dev %.3f %%, max dev %.3f %% (rho0 %.6g)\n", final_metrics.density_dev_mean_pct,
-                final_metrics.density_dev_max_pct, p.rest_density);
-    std::printf("energy    kinetic %.6g, potential %.6g, internal %.6g, total %.6g (initial %.6g)\n",
-                final_metrics.kinetic_energy, final_metrics.potential_energy, final_metrics.internal_energy,
-                final_metrics.total_energy, initial.total_energy);
-    std::printf("momentum  (%.6g, %.6g, %.6g); surge front %.6g; max speed %.6g (%.3f h/step)\n",
-                final_metrics.momentum.x, final_metrics.momentum.y, final_metrics.momentum.z,
-                final_metrics.surge_front, final_metrics.max_speed, final_metrics.max_step_move_h);
-    std::printf("checks    non-finite %lld, outside box %lld; %s\n",
-                static_cast<long long>(final_metrics.non_finite), static_cast<long long>(final_metrics.outside_box),
-                verdict.stable ? "stable" : ("UNSTABLE: " + verdict.message).c_str());
+    std::fprintf(summary, "backend   %s: %s (%s%s)\n", dev.api.c_str(), dev.device.c_str(), dev.driver.c_str(),
+                 dev.software ? ", software: CPU numbers" : "");
+    std::fprintf(summary, "scene     %s, preset %s, %dD, N = %lld, spacing %.6g, h %.6g, dt %.6g, neighbour %s, wg %u\n",
+                 scene.name.c_str(), std::string(to_string(scene.preset)).c_str(), p.dimension,
+                 static_cast<long long>(p.particles), scene.spacing, p.h, p.dt,
+                 std::string(to_string(active_mode)).c_str(), p.workgroup_size);
+    std::fprintf(summary, "steps     %lld in %.4f s (%s): %.2f steps/s, %.4g particle-updates/s, cpu %.2f us/step\n",
+                 static_cast<long long>(total.steps), total.device_seconds, std::string(to_string(total.source)).c_str(),
+                 steps_per_s, steps_per_s * static_cast<double>(p.particles),
+                 total.steps > 0 ? total.cpu_seconds / static_cast<double>(total.steps) * 1e6 : 0.0);
+    std::fprintf(summary, "density   mean dev %.3f %%, max dev %.3f %% (rho0 %.6g)\n", final_metrics.density_dev_mean_pct,
+                 final_metrics.density_dev_max_pct, p.rest_density);
+    std::fprintf(summary, "energy    kinetic %.6g, potential %.6g, internal %.6g, total %.6g (initial %.6g)\n",
+                 final_metrics.kinetic_energy, final_metrics.potential_energy, final_metrics.internal_energy,
+                 final_metrics.total_energy, initial.total_energy);
+    std::fprintf(summary, "momentum  (%.6g, %.6g, %.6g); surge front %.6g; max speed %.6g (%.3f h/step)\n",
+                 final_metrics.momentum.x, final_metrics.momentum.y, final_metrics.momentum.z,
+                 final_metrics.surge_front, final_metrics.max_speed, final_metrics.max_step_move_h);
+    std::fprintf(summary, "checks    non-finite %lld, outside box %lld; %s\n",
+                 static_cast<long long>(final_metrics.non_finite), static_cast<long long>(final_metrics.outside_box),
+                 verdict.stable ? "stable" : ("UNSTABLE: " + verdict.message).c_str());
 
     if (!json_path_.empty()) {
       nlohmann::json j;
@@ -94,7 +94,7 @@ class RunCommand : public Subcommand {
       j["spacing"] = scene.spacing;
       j["config"] = to_json(p);
       j["device"] = to_json(dev);
-      j["neighbor_active"] = to_string(backend->active_neighbor_mode());
+      j["neighbor_active"] = to_string(active_mode);
       j["timing"] = {{"steps", total.steps},
                      {"device_seconds", total.device_seconds},
                      {"cpu_seconds", total.cpu_seconds},
@@ -110,6 +110,7 @@ class RunCommand : public Subcommand {
     }
     if (!csv_path_.empty()) write_csv(csv_path_, state);
     if (!vtk_path_.empty()) write_vtk(vtk_path_, state);
+    messages.check();
     return verdict.stable ? 0 : 3;
   }
 

@@ -1,5 +1,7 @@
 #include "cli/simulation_options.hpp"
 
+#include <iostream>
+
 #include "cli/options.hpp"
 #include "core/error.hpp"
 #include "core/format.hpp"
@@ -19,7 +21,8 @@ void SimulationOptions::add_to(CLI::App& app, bool with_backend) {
   app.add_option("--wg,--workgroup-size", workgroup, "compute work-group size (default 128)");
   app.add_option("--device", device, "device index or name substring (default: the best one)");
   app.add_flag("--validate", validate,
-               "Vulkan: enable the Khronos validation layer with synchronization validation");
+               "Vulkan validation layer with synchronization validation, GL KHR_debug; any message is an error "
+               "(exit code 1, after the results are written)");
 }
 
 Scene SimulationOptions::build() const {
@@ -52,6 +55,30 @@ BackendOptions SimulationOptions::backend_options() const {
 
 std::unique_ptr<Backend> SimulationOptions::make_backend() const {
   return BackendRegistry::instance().create(backend, backend_options());
+}
+
+ValidationCounter::ValidationCounter(bool active, std::string prefix) : active_(active), prefix_(std::move(prefix)) {
+  if (!active_) return;
+  set_message_sink([this](const std::string& m) {
+    std::lock_guard lock(mutex_);
+    ++count_;
+    std::cerr << prefix_ << "backend message: " << m << '\n';
+  });
+}
+
+ValidationCounter::~ValidationCounter() {
+  if (active_) set_message_sink({});
+}
+
+std::size_t ValidationCounter::count() {
+  std::lock_guard lock(mutex_);
+  return count_;
+}
+
+void ValidationCounter::check() {
+  const std::size_t n = count();
+  if (n > 0)
+    throw Error(cat(n, " validation or debug message", n == 1 ? "" : "s", " reported (above): the run is not clean"));
 }
 
 }  // namespace sph::cli

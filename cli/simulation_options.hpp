@@ -1,7 +1,9 @@
 #pragma once
 // The options every simulation-running subcommand shares (run, validate, view, render): which
 // backend and device, which scene, preset, count and overrides.
+#include <cstddef>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -28,6 +30,25 @@ struct SimulationOptions {
   Scene build() const;  // throws InvalidInput
   std::unique_ptr<Backend> make_backend() const;
   BackendOptions backend_options() const;
+};
+
+// --validate, one rule for every command: from before the first backend starts until after the
+// last one is torn down, every validation/debug message is printed (with `prefix`) and counted;
+// check() then turns any into an error (exit code 1), after the command's results are written.
+class ValidationCounter {
+ public:
+  ValidationCounter(bool active, std::string prefix);
+  ~ValidationCounter();
+  ValidationCounter(const ValidationCounter&) = delete;
+  ValidationCounter& operator=(const ValidationCounter&) = delete;
+  std::size_t count();
+  void check();
+
+ private:
+  bool active_;
+  std::string prefix_;
+  std::mutex mutex_;
+  std::size_t count_ = 0;
 };
 
 // Subcommands implement this and are listed in commands.cpp.

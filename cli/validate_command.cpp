@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/options.hpp"
+#include "cli/simulation_options.hpp"
 #include "core/error.hpp"
 #include "core/format.hpp"
 #include "core/io.hpp"
@@ -30,16 +31,26 @@ namespace {
 
 using namespace sph::studies;
 
+// Limits of the studies' time flags: far beyond any study (the dam break ends at T = 3.5), and
+// small enough that no run or sample count overflows.
+constexpr double kMaxT = 1.0e4;
+constexpr double kMaxSeconds = 1.0e6;
+constexpr double kMaxSamples = 1.0e6;
+
 std::vector<double> parse_number_list(const std::string& text, const std::string& what) {
   std::vector<double> out;
   for (const auto& item : split(text, ',')) {
-    char* end = nullptr;
-    const double v = std::strtod(item.c_str(), &end);
-    if (item.empty() || end != item.c_str() + item.size() || !std::isfinite(v) || !(v > 0.0))
-      throw InvalidInput(cat(what, ": '", item, "' is not a positive number"));
+    const double v = parse_decimal(item, what);
+    if (!(v > 0.0) || v > 1.0e6) throw InvalidInput(cat(what, ": '", item, "' is not a positive number up to 1e6"));
     out.push_back(v);
   }
   return out;
+}
+
+void check_sampling(double t_end, double t_sample) {
+  if (!(t_end > 0.0) || !(t_sample > 0.0)) throw InvalidInput("--t-end and --t-sample must be positive");
+  if (t_end / t_sample > kMaxSamples)
+    throw InvalidInput(cat("--t-end / --t-sample asks for ", t_end / t_sample, " samples, more than ", kMaxSamples));
 }
 
 std::vector<std::int64_t> positive_counts(const std::string& text, const std::string& what) {
@@ -107,34 +118,6 @@ struct Common {
   }
 };
 
-// Validation/debug messages of the backends, counted for the whole command: a run with any is an
-// error (exit 1) once its results are written, so they are not lost.
-class Messages {
- public:
-  explicit Messages(bool active) : active_(active) {
-    if (active_)
-      set_message_sink([this](const std::string& m) {
-        std::lock_guard lock(mutex_);
-        ++count_;
-        std::cerr << "sph validate: backend message: " << m << '\n';
-      });
-  }
-  ~Messages() {
-    if (active_) set_message_sink({});
-  }
-  Messages(const Messages&) = delete;
-  Messages& operator=(const Messages&) = delete;
-  void check() {
-    std::lock_guard lock(mutex_);
-    if (count_ > 0) throw Error(cat(count_, " validation or debug message(s) during the study (printed above)"));
-  }
-
- private:
-  bool active_;
-  std::mutex mutex_;
-  std::size_t count_ = 0;
-};
-
 void write(const Common& common, const std::string& file, nlohmann::json j, const BackendPool& pool) {
   j["provenance"] = provenance(pool, command_line());
   const auto path = std::filesystem::path(common.out) / file;
@@ -200,8 +183,8 @@ struct DamBreakOptions {
     app.add_option("-s,--scene", scene, "dam-break scene (its first block is the column)")->capture_default_str();
     app.add_option("-n,--particles", particles, "resolutions (particle counts)")->capture_default_str();
     app.add_option("--variant", variants, "label:key=value;key=value, repeatable: configurations compared (default: the preset's)");
-    app.add_option("--t-end", t_end, "last sample, in T = t sqrt(2 g / a)")->capture_default_str();
-    app.add_option("--t-sample", t_sample, "sampling interval in T")->capture_default_str();
+    app.add_option("--t-end", t_end, "last sample, in T = t sqrt(2 g / a)")->capture_default_str()->check(decimal(0.0, kMaxT));
+    app.add_option("--t-sample", t_sample, "sampling interval in T")->capture_default_str()->check(decimal(0.0, kMaxT));
   }
   DamBreakSettings settings(const Overrides& extra) const {
     DamBreakSettings s;
@@ -211,7 +194,7 @@ struct DamBreakOptions {
     s.particles = positive_counts(particles, "--particles");
     s.variants = parse_variants(variants);
     s.extra = extra;
-    if (!(t_end > 0.0) || !(t_sample > 0.0)) throw InvalidInput("--t-end and --t-sample must be positive");
+    check_sampling(t_end, t_sample);
     s.T_end = t_end;
     s.T_sample = t_sample;
     return s;
@@ -229,9 +212,9 @@ struct HydrostaticOptions {
     app.add_option("--scenes", scenes, "column scenes")->capture_default_str();
     app.add_option("-n,--particles", particles, "particle count per scene (the last repeats)")->capture_default_str();
     app.add_option("--variant", variant, "label:key=value;key=value: the configuration measured");
-    app.add_option("--settle-alpha", settle_alpha, "artificial viscosity while settling")->capture_default_str();
-    app.add_option("--settle-time", settle_time, "settling time in s (0: four e-foldings of the slowest mode)")->capture_default_str();
-    app.add_option("--hold-time", hold_time, "time at the configuration's own viscosity, averaged (0: two periods of the column's breathing)")->capture_default_str();
+    app.add_option("--settle-alpha", settle_alpha, "artificial viscosity while settling")->capture_default_str()->check(decimal(0.0, 1000.0));
+    app.add_option("--settle-time", settle_time, "settling time in s (0: four e-foldings of the slowest mode)")->capture_default_str()->check(decimal(0.0, kMaxSeconds));
+    app.add_option("--hold-time", hold_time, "time at the configuration's own viscosity, averaged (0: two periods of the column's breathing)")->capture_default_str()->check(decimal(0.0, kMaxSeconds));
   }
   HydrostaticSettings settings(const Overrides& extra) const {
     HydrostaticSettings s;
@@ -266,9 +249,9 @@ struct CostOptions {
     app.add_option("--cfl", cfls, "CFL numbers, swept upwards until a run is unstable")->capture_default_str();
     app.add_option("-s,--scene", scene, "dam-break scene")->capture_default_str();
     app.add_option("--variant", variant, "label:key=value;key=value: the configuration swept");
-    app.add_option("--t-end", t_end, "last front sample, in T")->capture_default_str();
-    app.add_option("--t-sample", t_sample, "front sampling interval in T")->capture_default_str();
-    app.add_option("--t-agreement", t_agreement, "T of the agreement comparison")->capture_default_str();
+    app.add_option("--t-end", t_end, "last front sample, in T")->capture_default_str()->check(decimal(0.0, kMaxT));
+    app.add_option("--t-sample", t_sample, "front sampling interval in T")->capture_default_str()->check(decimal(0.0, kMaxT));
+    app.add_option("--t-agreement", t_agreement, "T of the agreement comparison")->capture_default_str()->check(decimal(0.0, kMaxT));
     app.add_option("--default-particles", default_particles, "the default configuration's count (default: the scene's)");
   }
   CostSettings settings(const Overrides& extra) const {
@@ -282,7 +265,8 @@ struct CostOptions {
     load_scene(scene);
     if (!variant.empty()) s.variant = parse_variant(variant);
     s.extra = extra;
-    if (!(t_end > 0.0) || !(t_sample > 0.0) || !(t_agreement > 0.0) || t_agreement > t_end)
+    check_sampling(t_end, t_sample);
+    if (!(t_agreement > 0.0) || t_agreement > t_end)
       throw InvalidInput("--t-end, --t-sample and --t-agreement must be positive, --t-agreement at most --t-end");
     s.T_end = t_end;
     s.T_sample = t_sample;
@@ -307,8 +291,8 @@ struct StabilityOptions {
     app.add_option("--dt-factors", dt_factors, "time steps, in units of the preset's")->capture_default_str();
     app.add_option("--stiffness-factors", stiffness_factors, "stiffness, in units of the preset's")->capture_default_str();
     app.add_option("--base-steps", base_steps, "simulated time of each run, in steps of the preset's dt")->capture_default_str();
-    app.add_option("--checks", checks, "detector checks per run")->capture_default_str();
-    app.add_option("--bisections", bisections, "refinements of the largest stable dt")->capture_default_str();
+    app.add_option("--checks", checks, "detector checks per run")->capture_default_str()->check(integer(1, 1000000));
+    app.add_option("--bisections", bisections, "refinements of the largest stable dt")->capture_default_str()->check(integer(0, 50));
   }
   std::vector<StabilityMapSettings> settings(const Overrides& extra) const {
     std::vector<StabilityMapSettings> out;
@@ -455,12 +439,14 @@ class ValidateCommand : public Subcommand {
     for (std::size_t i = 0; i < subs_.size(); ++i) {
       if (!subs_[i]->parsed()) continue;
       const Common& c = common_[i];
-      Messages messages(c.validate);
-      BackendPool pool(registry_backends(c.backend_options()));
+      // Messages are counted from before the backends start until after they are torn down (the
+      // pool's scope), and fail the command once its results are written.
+      ValidationCounter messages(c.validate, "sph validate: ");
       // A failed study leaves no empty output folder behind that it created itself.
       std::error_code ec;
       const bool had_out = std::filesystem::exists(c.out, ec);
       try {
+        BackendPool pool(registry_backends(c.backend_options()));
         switch (i) {
           case 0: run_agreement(c, agreement_, pool); break;
           case 1: run_dam_break(c, dam_, pool); break;

@@ -219,7 +219,7 @@ class ViewCommand : public Subcommand {
     const Scene scene = sim_.build();
     const ParticleState initial = with_density_and_pressure(scene);
 
-    ValidationCounter messages(sim_.validate);
+    ValidationCounter messages(sim_.validate, "sph view: ");
     const std::string title = cat("sph view: ", scene.name, " (", sim_.backend, ")");
     const auto width = static_cast<int>(draw_.width()), height = static_cast<int>(draw_.height());
     std::unique_ptr<View> view;

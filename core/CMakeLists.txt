@@ -15,10 +15,12 @@ add_library(sph_core STATIC
   backend.cpp
   cell_list.cpp
   io.cpp
+  json_input.cpp
   metrics.cpp
   presets.cpp
   reference_solver.cpp
   scene.cpp
+  stepping.cpp
   sim_config.cpp
   view.cpp)
 add_dependencies(sph_core sph_build_info)

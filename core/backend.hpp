@@ -40,7 +40,7 @@ enum class TimingSource : std::uint32_t {
 std::string_view to_string(TimingSource);
 
 struct BatchTiming {
-  int steps = 0;
+  std::int64_t steps = 0;
   double device_seconds = 0.0;  // time of the batch on the device (see source)
   double cpu_seconds = 0.0;     // host time spent recording and submitting the batch
   double wall_seconds = 0.0;    // host wall time of the whole call, waiting included

@@ -10,9 +10,6 @@ namespace sph {
 
 namespace {
 
-// The CPU grid is bounded by its 32-bit cell starts.
-constexpr std::uint64_t kCpuMaxCells = std::uint64_t{1} << 31;
-
 // Float rounding of the GPU's cell computation f = (x - box_min) * (dims / extent): the
 // subtraction, the rounded reciprocal and the product each err by at most 2^-24 relative, so f is
 // off by at most ~3 * 2^-24 * dims cells, and the difference of two particles' f by twice that.
@@ -51,15 +48,15 @@ GridLayout grid_layout(const Box& box, int dimension, double min_cell_size, std:
   }
 }
 
-std::uint64_t gpu_max_cells(std::int64_t particles) {
+std::uint64_t grid_max_cells(std::int64_t particles) {
   // Typical scenes need 0.5 (2D dam break) to 2 (3D dam break) cells per particle; 8 per particle
   // plus a floor for small N leaves every built-in scene at cell size ~h, and bounds the memory
   // (4 bytes a cell) of a scene whose box dwarfs its fluid.
   return 8 * static_cast<std::uint64_t>(std::max<std::int64_t>(particles, 0)) + (std::uint64_t{1} << 16);
 }
 
-CellList::CellList(const Box& box, int dimension, double cell_size)
-    : box_(box), dimension_(dimension), layout_(grid_layout(box, dimension, cell_size, kCpuMaxCells)) {
+CellList::CellList(const Box& box, int dimension, double cell_size, std::int64_t particles)
+    : box_(box), dimension_(dimension), layout_(grid_layout(box, dimension, cell_size, grid_max_cells(particles))) {
   start_.assign(layout_.cells + 1, 0);
 }
 

@@ -27,12 +27,14 @@ struct GridLayout {
 };
 GridLayout grid_layout(const Box& box, int dimension, double min_cell_size, std::uint64_t max_cells);
 
-// The GPU grid's cell budget for N particles: a few cells per particle, whatever the box.
-std::uint64_t gpu_max_cells(std::int64_t particles);
+// The grid's cell budget for N particles (the GPU grid's and the CPU cell list's): a few cells
+// per particle, whatever the box, so a tiny h or a huge box costs candidates, never memory.
+std::uint64_t grid_max_cells(std::int64_t particles);
 
 class CellList {
  public:
-  CellList(const Box& box, int dimension, double cell_size);
+  // At most grid_max_cells(particles) cells (see GridLayout).
+  CellList(const Box& box, int dimension, double cell_size, std::int64_t particles);
   void build(const std::vector<glm::dvec3>& positions);
 
   // Calls f(j) for every particle j in the 3^dim cells around p (candidates: the caller tests the

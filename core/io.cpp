@@ -1,14 +1,19 @@
 #include "core/io.hpp"
 
 #include <cerrno>
-#include <fcntl.h>
+#include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
+#include <fcntl.h>
+#include <iostream>
+#include <ostream>
 #include <random>
-#include <csignal>
+#include <streambuf>
+#include <sys/stat.h>
 #include <system_error>
 #include <unistd.h>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -21,38 +26,186 @@ namespace sph {
 namespace fs = std::filesystem;
 
 namespace {
-fs::path directory_of(const fs::path& path) {
+
+constexpr const char* kTempPrefix = ".sph-tmp-";
+
+fs::path folder_of(const fs::path& path) {
   const fs::path dir = path.parent_path();
   return dir.empty() ? fs::path(".") : dir;
 }
 
-// fsync of a file or a directory (the rename's entry); a file system that cannot sync a
-// directory (EINVAL) is not an error.
-void sync_to_disk(const fs::path& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw Error(cat("cannot open '", path.string(), "' to sync it: ", std::strerror(errno)));
+// fsync of a folder (the rename's entry); a file system that cannot sync one (EINVAL) is not an error.
+void sync_folder(const fs::path& dir) {
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) throw Error(cat("cannot open the folder '", dir.string(), "' to sync it: ", std::strerror(errno)));
   const int rc = ::fsync(fd);
   const int err = errno;
   ::close(fd);
-  if (rc != 0 && err != EINVAL) throw Error(cat("syncing '", path.string(), "' failed: ", std::strerror(err)));
+  if (rc != 0 && err != EINVAL) throw Error(cat("syncing the folder '", dir.string(), "' failed: ", std::strerror(err)));
 }
+
+// "/dev/stdout", "/dev/fd/N", "/proc/self/fd/N", "/proc/PID/fd/N": a link to an open descriptor,
+// whose target text ("pipe:[123]") is no path. Returns N, or -1 for other paths.
+int descriptor_of(const fs::path& p) {
+  const std::string s = p.string();
+  if (s == "/dev/stdin") return 0;
+  if (s == "/dev/stdout") return 1;
+  if (s == "/dev/stderr") return 2;
+  std::string rest;
+  for (const std::string& prefix : {std::string("/dev/fd/"), std::string("/proc/self/fd/"),
+                                   std::string("/proc/thread-self/fd/"), cat("/proc/", ::getpid(), "/fd/")})
+    if (s.size() > prefix.size() && s.compare(0, prefix.size(), prefix) == 0) rest = s.substr(prefix.size());
+  if (rest.empty() || rest.size() > 9 || rest.find_first_not_of("0123456789") != std::string::npos) return -1;
+  return std::atoi(rest.c_str());
+}
+
+const char* kind_of(mode_t mode) {
+  return S_ISDIR(mode) ? "a directory" : S_ISBLK(mode) ? "a block device" : S_ISSOCK(mode) ? "a socket" : "a special file";
+}
+
+// The nearest folder that exists at or above `dir` (created folders go below it).
+fs::path existing_ancestor(const fs::path& dir) {
+  fs::path p = dir;
+  for (;;) {
+    struct stat st {};
+    if (::stat(p.c_str(), &st) == 0) return p;
+    if (errno != ENOENT && errno != ENOTDIR) return p;  // reported by the caller's checks
+    const fs::path up = p.parent_path();
+    if (up.empty() || up == p) return fs::path(".");
+    p = up;
+  }
+}
+
+// An ostream's buffer over a file descriptor that remembers the first write error (errno), so
+// that a full disk is reported as such.
+class FdBuffer : public std::streambuf {
+ public:
+  explicit FdBuffer(int fd) : fd_(fd), buffer_(1 << 16) { reset(); }
+  int error() const { return error_; }
+  void reset() {
+    error_ = 0;
+    setp(buffer_.data(), buffer_.data() + buffer_.size());
+  }
+
+ protected:
+  int_type overflow(int_type c) override {
+    if (!drain()) return traits_type::eof();
+    if (!traits_type::eq_int_type(c, traits_type::eof())) {
+      *pptr() = traits_type::to_char_type(c);
+      pbump(1);
+    }
+    return traits_type::not_eof(c);
+  }
+  int sync() override { return drain() ? 0 : -1; }
+
+ private:
+  bool drain() {
+    if (error_ != 0) return false;
+    const char* p = pbase();
+    auto left = static_cast<std::size_t>(pptr() - pbase());
+    while (left > 0) {
+      const ssize_t n = ::write(fd_, p, left);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) {
+        error_ = n < 0 ? errno : EIO;
+        return false;
+      }
+      p += n;
+      left -= static_cast<std::size_t>(n);
+    }
+    setp(buffer_.data(), buffer_.data() + buffer_.size());
+    return true;
+  }
+  int fd_;
+  int error_ = 0;
+  std::vector<char> buffer_;
+};
+
 }  // namespace
 
-void check_writable(const fs::path& path) {
-  const fs::path dir = directory_of(path);
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec))
-    throw InvalidInput(cat("cannot write '", path.string(), "': directory '", dir.string(), "' does not exist"));
-  if (::access(dir.c_str(), W_OK) != 0)
-    throw InvalidInput(cat("cannot write '", path.string(), "': directory '", dir.string(), "' is not writable"));
-  if (fs::is_directory(path, ec))
-    throw InvalidInput(cat("cannot write '", path.string(), "': it is a directory"));
+OutputTarget resolve_output(const fs::path& path) {
+  OutputTarget t;
+  t.given = path;
+  if (path.empty()) throw InvalidInput("an output path is empty (give a file name, or '-' for stdout)");
+  if (path == "-") {
+    t.kind = OutputTarget::Kind::standard_output;
+    return t;
+  }
+  const std::string shown = path.string();
+  // Follow the symlinks one by one: a link to an open descriptor ends the walk (its target is no
+  // path), and so does the first name that is not a link.
+  fs::path p = path;
+  bool exists = false;
+  struct stat st {};
+  for (int hops = 0;; ++hops) {
+    if (hops > 40) throw InvalidInput(cat("cannot write '", shown, "': too many levels of symbolic links"));
+    if (const int fd = descriptor_of(p); fd >= 0) {
+      t.kind = fd == 1 ? OutputTarget::Kind::standard_output : OutputTarget::Kind::stream;
+      t.target = p;
+      if (fd != 1 && ::access(p.c_str(), W_OK) != 0)
+        throw InvalidInput(cat("cannot write '", shown, "': ", std::strerror(errno)));
+      return t;
+    }
+    if (::lstat(p.c_str(), &st) != 0) {
+      if (errno != ENOENT) throw InvalidInput(cat("cannot write '", shown, "': ", std::strerror(errno)));
+      break;  // a new name (or a dangling link's target): created
+    }
+    if (!S_ISLNK(st.st_mode)) {
+      exists = true;
+      break;
+    }
+    std::error_code ec;
+    const fs::path link = fs::read_symlink(p, ec);
+    if (ec) throw InvalidInput(cat("cannot write '", shown, "': cannot read the link '", p.string(), "': ", ec.message()));
+    p = link.is_absolute() ? link : p.parent_path() / link;
+  }
+  t.target = p;
+  if (exists && (S_ISCHR(st.st_mode) || S_ISFIFO(st.st_mode))) {
+    t.kind = OutputTarget::Kind::stream;
+    if (::access(p.c_str(), W_OK) != 0) throw InvalidInput(cat("cannot write '", shown, "': ", std::strerror(errno)));
+    return t;
+  }
+  if (exists && !S_ISREG(st.st_mode))
+    throw InvalidInput(cat("cannot write '", shown, "': it is ", kind_of(st.st_mode),
+                           S_ISDIR(st.st_mode) ? "" : " (outputs are regular files, character devices, FIFOs or '-')"));
+  t.kind = OutputTarget::Kind::regular;
+  if (!p.has_filename() || p.filename() == "." || p.filename() == "..")
+    throw InvalidInput(cat("cannot write '", shown, "': it names a folder, not a file"));
+  // The folder, or the nearest existing one above it (the rest is created), must be a writable
+  // folder, and every new name must fit the file system's limit.
+  const fs::path dir = folder_of(p);
+  const fs::path base = existing_ancestor(dir);
+  struct stat dst {};
+  if (::stat(base.c_str(), &dst) != 0)
+    throw InvalidInput(cat("cannot write '", shown, "': folder '", base.string(), "': ", std::strerror(errno)));
+  if (!S_ISDIR(dst.st_mode))
+    throw InvalidInput(cat("cannot write '", shown, "': '", base.string(), "' is not a folder"));
+  if (::access(base.c_str(), W_OK | X_OK) != 0)
+    throw InvalidInput(cat("cannot write '", shown, "': folder '", base.string(), "' is not writable"));
+  const long name_max = ::pathconf(base.c_str(), _PC_NAME_MAX);
+  if (name_max > 0) {
+    fs::path below = p.lexically_relative(base);
+    if (below.empty()) below = p.filename();
+    for (const auto& part : below)
+      if (part != ".." && part != "." && static_cast<long>(part.native().size()) > name_max)
+        throw InvalidInput(cat("cannot write '", shown, "': the name '", part.string().substr(0, 40), "...' has ",
+                               part.native().size(), " characters, over this file system's limit of ", name_max));
+  }
+  return t;
+}
+
+void check_writable(const fs::path& path) { (void)resolve_output(path); }
+
+bool is_standard_output(const fs::path& path) {
+  return resolve_output(path).kind == OutputTarget::Kind::standard_output;
 }
 
 void remove_stale_temporaries(const fs::path& path) {
-  const std::string prefix = cat(".", path.filename().string(), ".tmp-");
+  const OutputTarget t = resolve_output(path);
+  if (t.kind != OutputTarget::Kind::regular) return;
+  const std::string prefix = kTempPrefix;
   std::error_code ec;
-  for (fs::directory_iterator it(directory_of(path), ec), end; !ec && it != end; it.increment(ec)) {
+  for (fs::directory_iterator it(folder_of(t.target), ec), end; !ec && it != end; it.increment(ec)) {
     const std::string name = it->path().filename().string();
     if (name.compare(0, prefix.size(), prefix) != 0) continue;
     const std::string rest = name.substr(prefix.size());  // "PID-RANDOM"
@@ -66,28 +219,131 @@ void remove_stale_temporaries(const fs::path& path) {
   }
 }
 
-void write_atomically(const fs::path& path, const std::function<void(std::ostream&)>& write) {
-  check_writable(path);
+struct OutputFile::Stream {
+  int fd = -1;
+  std::unique_ptr<FdBuffer> buffer;
+  std::ostream out{nullptr};
+  ~Stream() {
+    if (fd >= 0) ::close(fd);
+  }
+  void attach(int descriptor) {
+    fd = descriptor;
+    buffer = std::make_unique<FdBuffer>(fd);
+    out.rdbuf(buffer.get());
+  }
+};
+
+OutputFile::OutputFile(const fs::path& path) : target_(resolve_output(path)), out_(std::make_unique<Stream>()) {
+  const std::string shown = target_.given.string();
+  if (target_.kind == OutputTarget::Kind::standard_output) return;
+  if (target_.kind == OutputTarget::Kind::stream) {
+    // No O_CREAT, no O_TRUNC: the device or FIFO is written, never replaced. (A FIFO waits here
+    // for its reader.)
+    int fd;
+    do fd = ::open(target_.target.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC | O_NOCTTY);
+    while (fd < 0 && errno == EINTR);
+    if (fd < 0) throw Error(cat("cannot open '", shown, "' for writing: ", std::strerror(errno)));
+    out_->attach(fd);
+    return;
+  }
+  const fs::path dir = folder_of(target_.target);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw Error(cat("cannot create the folder '", dir.string(), "' for '", shown, "': ", ec.message()));
+  // The replaced file's permissions carry over; a new one gets the usual 0666 less the umask.
+  struct stat old {};
+  const bool replacing = ::stat(target_.target.c_str(), &old) == 0;
   std::random_device rd;
-  const fs::path tmp = directory_of(path) / cat(".", path.filename().string(), ".tmp-", ::getpid(), "-", rd());
-  try {
-    {
-      std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-      if (!out) throw Error(cat("cannot create '", tmp.string(), "': ", std::strerror(errno)));
-      write(out);
-      out.flush();
-      if (!out) throw Error(cat("writing '", path.string(), "' failed"));
+  for (int attempt = 0;; ++attempt) {
+    temp_ = dir / cat(kTempPrefix, ::getpid(), "-", std::hex, rd() & 0xffffffu);
+    const int fd = ::open(temp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd >= 0) {
+      out_->attach(fd);
+      break;
     }
+    if (errno != EEXIST || attempt > 100) {
+      const int err = errno;
+      temp_.clear();
+      throw Error(cat("cannot create a temporary file in '", dir.string(), "' for '", shown, "': ", std::strerror(err)));
+    }
+  }
+  if (replacing) (void)::fchmod(out_->fd, old.st_mode & 07777);
+}
+
+OutputFile::~OutputFile() {
+  if (!committed_) discard();
+}
+
+void OutputFile::discard() {
+  if (out_ && out_->fd >= 0) {
+    ::close(out_->fd);
+    out_->fd = -1;
+  }
+  if (!temp_.empty()) {
+    ::unlink(temp_.c_str());
+    temp_.clear();
+  }
+}
+
+std::ostream& OutputFile::stream() {
+  return target_.kind == OutputTarget::Kind::standard_output ? std::cout : out_->out;
+}
+
+void OutputFile::restart() {
+  if (target_.kind != OutputTarget::Kind::regular || out_->fd < 0)
+    throw Error(cat("'", target_.given.string(), "' cannot be rewritten: it is not a regular file"));
+  out_->buffer->reset();
+  out_->out.clear();
+  if (::ftruncate(out_->fd, 0) != 0 || ::lseek(out_->fd, 0, SEEK_SET) != 0)
+    throw Error(cat("cannot empty the temporary file '", temp_.string(), "': ", std::strerror(errno)));
+}
+
+void OutputFile::commit() {
+  const std::string shown = target_.given.string();
+  if (target_.kind == OutputTarget::Kind::standard_output) {
+    finish_standard_output();
+    committed_ = true;
+    return;
+  }
+  auto fail = [&](const std::string& what, int err) {
+    discard();
+    throw Error(cat(what, ": ", std::strerror(err)));
+  };
+  out_->out.flush();
+  if (out_->buffer->error() != 0 || !out_->out)
+    fail(cat("writing '", shown, "' failed", target_.kind == OutputTarget::Kind::regular ? " (the earlier file, if any, is kept)" : ""),
+         out_->buffer->error() != 0 ? out_->buffer->error() : EIO);
+  if (target_.kind == OutputTarget::Kind::regular) {
     // On disk before the rename makes it visible: after a power cut the target is the old file
     // or the new one, never an empty one.
-    sync_to_disk(tmp);
-    fs::rename(tmp, path);
-    sync_to_disk(directory_of(path));
-  } catch (...) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    throw;
+    if (::fsync(out_->fd) != 0 && errno != EINVAL) fail(cat("syncing '", shown, "' failed"), errno);
   }
+  const int fd = std::exchange(out_->fd, -1);
+  if (::close(fd) != 0 && errno != EINTR) fail(cat("writing '", shown, "' failed"), errno);
+  if (target_.kind == OutputTarget::Kind::regular) {
+    if (::rename(temp_.c_str(), target_.target.c_str()) != 0)
+      fail(cat("cannot rename '", temp_.string(), "' to '", target_.target.string(), "'"), errno);
+    temp_.clear();
+    committed_ = true;
+    sync_folder(folder_of(target_.target));
+  }
+  committed_ = true;
+}
+
+void finish_standard_output() {
+  std::cout.flush();
+  const bool failed = std::fflush(stdout) != 0 || std::ferror(stdout) != 0 || !std::cout;
+  if (failed) {
+    const int err = errno;
+    std::clearerr(stdout);
+    throw Error(cat("writing to stdout failed: ", std::strerror(err != 0 ? err : EIO)));
+  }
+}
+
+void write_atomically(const fs::path& path, const std::function<void(std::ostream&)>& write) {
+  OutputFile out(path);
+  write(out.stream());
+  out.commit();
 }
 
 void write_json_atomically(const fs::path& path, const nlohmann::json& j) {

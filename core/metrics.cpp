@@ -24,7 +24,7 @@ std::vector<glm::dvec3> sanitized_positions(const ParticleState& s) {
 
 template <class F>
 void for_each_neighbor_pair(const SimConfig& c, const ParticleState& s, F&& f) {
-  CellList grid(c->box, c->dimension, c->h);
+  CellList grid(c->box, c->dimension, c->h, c->particles);
   const auto pos = sanitized_positions(s);
   grid.build(pos);
   const double h2 = c->h * c->h;
@@ -58,7 +58,7 @@ std::vector<double> density_at_positions(const SimConfig& c, const ParticleState
   });
   if (is_mirror(c->wall_model)) {
     // The mirror walls' images belong to the configuration's density sum too.
-    CellList grid(c->box, c->dimension, c->h);
+    CellList grid(c->box, c->dimension, c->h, c->particles);
     const auto pos = sanitized_positions(s);
     grid.build(pos);
     const auto n = static_cast<std::int64_t>(pos.size());

@@ -8,6 +8,7 @@
 
 #include "core/error.hpp"
 #include "core/format.hpp"
+#include "core/json_input.hpp"
 
 namespace sph {
 
@@ -19,7 +20,7 @@ std::optional<double> number(const Overrides& o, std::string_view key) {
   auto it = o.find(key);
   if (it == o.end()) return std::nullopt;
   if (!it->second.is_number())
-    throw InvalidInput(cat("override '", key, "' must be a number (got ", it->second.dump(), ")"));
+    throw InvalidInput(cat("override '", key, "' must be a number (got ", json_excerpt(it->second), ")"));
   double v = it->second.get<double>();
   if (!std::isfinite(v)) throw InvalidInput(cat("override '", key, "' must be finite"));
   return v;
@@ -29,7 +30,7 @@ std::optional<std::string> name(const Overrides& o, std::string_view key) {
   auto it = o.find(key);
   if (it == o.end()) return std::nullopt;
   if (!it->second.is_string())
-    throw InvalidInput(cat("override '", key, "' must be a name (got ", it->second.dump(), ")"));
+    throw InvalidInput(cat("override '", key, "' must be a name (got ", json_excerpt(it->second), ")"));
   return it->second.get<std::string>();
 }
 
@@ -40,13 +41,13 @@ std::optional<glm::dvec3> gravity_override(const Overrides& o, int dimension) {
   // Checked here: a non-finite gravity would otherwise surface as a non-finite dt (it sets v_max).
   auto component = [&](const nlohmann::json& c) {
     if (!c.is_number() || !std::isfinite(c.get<double>()))
-      throw InvalidInput(cat("override 'gravity' must hold finite numbers (got ", j.dump(), ")"));
+      throw InvalidInput(cat("override 'gravity' must hold finite numbers (got ", json_excerpt(j), ")"));
     return c.get<double>();
   };
   if (j.is_number()) return glm::dvec3(0.0, -component(j), 0.0);  // magnitude, downwards
   if (!j.is_array() || static_cast<int>(j.size()) != dimension)
     throw InvalidInput(cat("override 'gravity' must be a number (downwards) or ", dimension,
-                           " numbers (got ", j.dump(), ")"));
+                           " numbers (got ", json_excerpt(j), ")"));
   glm::dvec3 g(0.0);
   for (int a = 0; a < dimension; ++a) g[a] = component(j[static_cast<std::size_t>(a)]);
   return g;
@@ -58,7 +59,7 @@ std::optional<bool> boolean_override(const Overrides& o, std::string_view key) {
   auto it = o.find(key);
   if (it == o.end()) return std::nullopt;
   if (!it->second.is_boolean())
-    throw InvalidInput(cat("override '", key, "' must be true or false (got ", it->second.dump(), ")"));
+    throw InvalidInput(cat("override '", key, "' must be true or false (got ", json_excerpt(it->second), ")"));
   return it->second.get<bool>();
 }
 

@@ -28,7 +28,7 @@ ReferenceSolver::ReferenceSolver(const SimConfig& config, ParticleState initial)
   state_.density.resize(state_.size(), 0.0);
   state_.pressure.resize(state_.size(), 0.0);
   force_.assign(state_.size(), glm::dvec3(0.0));
-  if (wants_grid(config.params())) grid_.emplace(config->box, config->dimension, config->h);
+  if (wants_grid(config.params())) grid_.emplace(config->box, config->dimension, config->h, config->particles);
 }
 
 void ReferenceSolver::rebuild_grid() {

@@ -6,12 +6,14 @@
 #include <fstream>
 #include <sstream>
 #include <initializer_list>
+#include <limits>
 #include <string_view>
 
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
 #include "core/format.hpp"
+#include "core/json_input.hpp"
 #include "core/presets.hpp"
 
 namespace sph {
@@ -156,6 +158,20 @@ double coordinate(const LatticeBlock& b, int axis, std::int64_t i, std::int64_t 
 
 double as_float(double v) { return static_cast<double>(static_cast<float>(v)); }
 
+// A value the kernels will see as a float, refused when float cannot hold it: it would become
+// infinity (or 0 for a positive parameter), and the error would then quote that instead of the
+// number given.
+double as_float_checked(double v, std::string_view what, bool positive = false) {
+  const double f = as_float(v);
+  if (std::isfinite(v) && !std::isfinite(f))
+    throw InvalidInput(cat(what, " = ", v, " is beyond the range of float, the kernels' type (at most ",
+                           static_cast<double>(std::numeric_limits<float>::max()), ")"));
+  if (positive && v > 0.0 && f == 0.0)
+    throw InvalidInput(cat(what, " = ", v, " is below the smallest positive float, the kernels' type (",
+                           static_cast<double>(std::numeric_limits<float>::denorm_min()), ")"));
+  return f;
+}
+
 // ---- JSON ---------------------------------------------------------------------------------
 
 [[noreturn]] void field_error(const std::string& field, const std::string& what) {
@@ -164,7 +180,7 @@ double as_float(double v) { return static_cast<double>(static_cast<float>(v)); }
 
 // `j` must be an object whose keys are all in `known`: a misspelt key is an error, not a default.
 void require_object(const json& j, const std::string& field, std::initializer_list<std::string_view> known) {
-  if (!j.is_object()) field_error(field, cat("expected an object, got ", j.dump()));
+  if (!j.is_object()) field_error(field, cat("expected an object, got ", json_excerpt(j)));
   for (const auto& item : j.items())
     if (std::find(known.begin(), known.end(), item.key()) == known.end())
       field_error(field.empty() ? item.key() : field + "." + item.key(), "unknown field");
@@ -176,7 +192,7 @@ const json& member(const json& j, const std::string& parent, const char* key) {
 }
 
 double finite_number(const json& j, const std::string& field) {
-  if (!j.is_number()) field_error(field, cat("expected a number, got ", j.dump()));
+  if (!j.is_number()) field_error(field, cat("expected a number, got ", json_excerpt(j)));
   const double v = j.get<double>();
   if (!std::isfinite(v)) field_error(field, "not finite");
   return v;
@@ -184,7 +200,7 @@ double finite_number(const json& j, const std::string& field) {
 
 glm::dvec3 vector_of(const json& j, int dim, const std::string& field) {
   if (!j.is_array() || static_cast<int>(j.size()) != dim)
-    field_error(field, cat("expected ", dim, " numbers, got ", j.dump()));
+    field_error(field, cat("expected ", dim, " numbers, got ", json_excerpt(j)));
   glm::dvec3 v(0.0);
   for (int a = 0; a < dim; ++a)
     v[a] = finite_number(j[static_cast<std::size_t>(a)], cat(field, "[", a, "]"));
@@ -205,7 +221,7 @@ Anchor parse_anchor(const json& j, const std::string& field) {
   if (j == "min") return Anchor::min;
   if (j == "max") return Anchor::max;
   if (j == "center") return Anchor::center;
-  field_error(field, cat("expected \"min\", \"max\" or \"center\", got ", j.dump()));
+  field_error(field, cat("expected \"min\", \"max\" or \"center\", got ", json_excerpt(j)));
 }
 
 // nlohmann's message without its "[json.exception.parse_error.101] " prefix.
@@ -261,7 +277,7 @@ SceneSpec scene_from_json(const json& j) {
     s.description = j["description"].get<std::string>();
   }
   const json& dim = member(j, "", "dimension");
-  if (dim != 2 && dim != 3) field_error("dimension", cat("expected 2 or 3, got ", dim.dump()));
+  if (dim != 2 && dim != 3) field_error("dimension", cat("expected 2 or 3, got ", json_excerpt(dim)));
   s.dimension = dim.get<int>();
   const json& box = member(j, "", "box");
   require_object(box, "box", {"min", "max"});
@@ -273,7 +289,7 @@ SceneSpec scene_from_json(const json& j) {
   if (j.contains("default_particles")) {
     const json& n = j["default_particles"];
     if (!n.is_number_integer() || n.get<std::int64_t>() <= 0)
-      field_error("default_particles", cat("expected a positive integer, got ", n.dump()));
+      field_error("default_particles", cat("expected a positive integer, got ", json_excerpt(n)));
     s.default_particles = n.get<std::int64_t>();
   }
   if (j.contains("spacing")) {
@@ -369,20 +385,20 @@ SceneSpec load_scene(const std::string& name_or_path) {
   const bool is_path = name_or_path.find('/') != std::string::npos ||
                        name_or_path.ends_with(".json");
   if (!is_path) return find_builtin_scene(name_or_path);
-  std::ifstream in(name_or_path);
-  if (!in) throw InvalidInput(cat("cannot open scene file '", name_or_path, "'"));
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  const std::string text = buffer.str();
+  // A regular file of bounded size (a device or a FIFO would never end), nesting bounded, no key
+  // twice (json_input.hpp).
+  const std::string text = read_input_file(name_or_path, "scene file");
   json j;
   try {
-    j = json::parse(text);
+    j = parse_json_text(text);
   } catch (const json::parse_error& e) {
     throw InvalidInput(cat("scene file '", name_or_path, "' is not valid JSON: ", json_error_text(e),
                            non_finite_hint(text, e.byte)));
   } catch (const json::exception& e) {  // number overflow such as 1e999
     throw InvalidInput(cat("scene file '", name_or_path, "' is not valid JSON: ", json_error_text(e),
                            " (every number must be finite)"));
+  } catch (const JsonRuleError& e) {
+    throw InvalidInput(cat("scene file '", name_or_path, "' is refused: ", e.what()));
   }
   try {
     return scene_from_json(j);
@@ -432,8 +448,14 @@ void parse_override(const std::string& assignment, Overrides& into) {
   const auto& keys = override_keys();
   if (std::none_of(keys.begin(), keys.end(), [&](const OverrideKey& k) { return k.name == key; }))
     throw InvalidInput(cat("unknown parameter '", key, "' (see `sph scenes` for the list)"));
-  json value = json::parse(text, nullptr, false);
-  if (value.is_discarded()) value = text;  // a bare name such as clamp_all
+  json value;
+  try {
+    value = parse_json_text(text);
+  } catch (const JsonRuleError& e) {
+    throw InvalidInput(cat("parameter '", key, "': ", e.what()));
+  } catch (const json::exception&) {
+    value = text;  // a bare name such as clamp_all
+  }
   if (value.is_number() && !std::isfinite(value.get<double>()))
     throw InvalidInput(cat("parameter '", key, "' must be finite"));
   into[key] = value;
@@ -492,7 +514,7 @@ Scene build_scene(const SceneSpec& s, Preset preset, std::optional<std::int64_t>
   } else if (overrides.contains("h")) {
     const json& h = overrides.at("h");
     if (!h.is_number() || !(h.get<double>() > 0.0) || !std::isfinite(h.get<double>()))
-      throw InvalidInput(cat("override 'h' must be a positive number (got ", h.dump(), ")"));
+      throw InvalidInput(cat("override 'h' must be a positive number (got ", json_excerpt(h), ")"));
     dx = h.get<double>() / 2.0;
   } else {
     throw InvalidInput(cat("scene '", s.name, "' lists particles but gives neither 'spacing' nor an 'h' override"));
@@ -532,8 +554,8 @@ Scene build_scene(const SceneSpec& s, Preset preset, std::optional<std::int64_t>
   double max_speed = 0.0;
   for (std::size_t i = 0; i < st.size(); ++i) {
     for (int a = 0; a < 3; ++a) {
-      st.position[i][a] = as_float(st.position[i][a]);
-      st.velocity[i][a] = as_float(st.velocity[i][a]);
+      st.position[i][a] = as_float_checked(st.position[i][a], "a particle position");
+      st.velocity[i][a] = as_float_checked(st.velocity[i][a], "a particle velocity");
     }
     max_speed = std::max(max_speed, glm::length(st.velocity[i]));
   }
@@ -541,8 +563,8 @@ Scene build_scene(const SceneSpec& s, Preset preset, std::optional<std::int64_t>
   Box box = s.box;
   if (s.dimension == 2) box.min.z = box.max.z = 0.0;
   for (int a = 0; a < 3; ++a) {
-    box.min[a] = as_float(box.min[a]);
-    box.max[a] = as_float(box.max[a]);
+    box.min[a] = as_float_checked(box.min[a], "box minimum");
+    box.max[a] = as_float_checked(box.max[a], "box maximum");
   }
   for (std::size_t i = 0; i < st.size(); ++i)
     for (int a = 0; a < s.dimension; ++a)
@@ -585,16 +607,16 @@ Scene build_scene(const SceneSpec& s, Preset preset, std::optional<std::int64_t>
   }
   // Parameters exactly representable in float too, so the CPU reference and the GPU kernels
   // use the same numbers.
-  p.h = as_float(p.h);
-  p.mass = as_float(p.mass);
-  p.rest_density = as_float(p.rest_density);
-  p.stiffness = as_float(p.stiffness);
-  p.viscosity = as_float(p.viscosity);
-  p.dt = as_float(p.dt);
-  p.wall_damping = as_float(p.wall_damping);
-  p.gate_x = as_float(p.gate_x);
-  p.gate_speed = as_float(p.gate_speed);
-  for (int a = 0; a < 3; ++a) p.gravity[a] = as_float(p.gravity[a]);
+  p.h = as_float_checked(p.h, "smoothing length h", true);
+  p.mass = as_float_checked(p.mass, "particle mass", true);
+  p.rest_density = as_float_checked(p.rest_density, "rest density", true);
+  p.stiffness = as_float_checked(p.stiffness, "stiffness");
+  p.viscosity = as_float_checked(p.viscosity, "viscosity");
+  p.dt = as_float_checked(p.dt, "time step dt", true);
+  p.wall_damping = as_float_checked(p.wall_damping, "wall damping");
+  p.gate_x = as_float_checked(p.gate_x, "gate position");
+  p.gate_speed = as_float_checked(p.gate_speed, "gate speed");
+  for (int a = 0; a < 3; ++a) p.gravity[a] = as_float_checked(p.gravity[a], "gravity");
   return Scene{s.name, preset, SimConfig(p), std::move(st), dx, top - box.min.y};
 }
 

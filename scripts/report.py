@@ -24,8 +24,10 @@ import math
 import os
 import statistics
 import sys
-import tempfile
 from collections import OrderedDict
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import outputs  # noqa: E402
 
 # The paper: S. I. Gunadi and P. Yugopuspito, "Real-Time GPU-based SPH Fluid Simulation Using
 # Vulkan and OpenGL Compute Shaders", Universitas Pelita Harapan. Measured on a GTX 1070 with an
@@ -536,23 +538,8 @@ def series_label(g, backend, mode, extra=""):
     return f"{title(backend)} {mode}{extra} — {g.short_title()}"
 
 
-def readable(path):
-    """mkstemp makes 0600 files; results are for everyone to read."""
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(path, 0o666 & ~umask)
-
-
 def save(fig, path):
-    fd, tmp = tempfile.mkstemp(dir=os.path.dirname(path) or ".", prefix=".report-", suffix=".png")
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=110, bbox_inches="tight", metadata={"Software": None})
-        readable(tmp)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
+    outputs.save_figure(fig, path, dpi=110, bbox_inches="tight", metadata={"Software": None})
 
 
 def plot_particles(plt, groups, path):
@@ -648,15 +635,7 @@ def plot_cpu_overhead(plt, groups, path):
 
 
 def write_text(path, text):
-    fd, tmp = tempfile.mkstemp(dir=os.path.dirname(path) or ".", prefix=".report-", suffix=".md")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        readable(tmp)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
+    outputs.write_text(path, text)
 
 
 def main(argv):
@@ -673,9 +652,9 @@ def main(argv):
         print(f"report.py: error: {e}", file=sys.stderr)
         return 1
     try:
-        os.makedirs(args.out, exist_ok=True)
-    except OSError as e:
-        print(f"report.py: error: cannot create '{args.out}': {e.strerror}", file=sys.stderr)
+        outputs.prepare_folder(args.out)
+    except outputs.OutputError as e:
+        print(f"report.py: error: {e}", file=sys.stderr)
         return 1
     groups = group_results(results)
 

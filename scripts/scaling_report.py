@@ -27,8 +27,10 @@ import math
 import os
 import statistics
 import sys
-import tempfile
 from collections import OrderedDict, defaultdict
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import outputs  # noqa: E402
 
 
 def parse_name(name):
@@ -203,14 +205,7 @@ def write_report(entries, failures, devices, sources, out, link_prefix, title):
 
 
 def write_atomically(path, text):
-    fd, tmp = tempfile.mkstemp(dir=os.path.dirname(path) or ".", prefix=".scaling-")
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
+    outputs.write_text(path, text)
 
 
 def plot(series, out):
@@ -225,14 +220,7 @@ def plot(series, out):
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7)
     fig.tight_layout()
-    fd, tmp = tempfile.mkstemp(dir=out, prefix=".scaling-", suffix=".png")
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=110)
-        os.replace(tmp, os.path.join(out, "scaling.png"))
-    except BaseException:
-        os.unlink(tmp)
-        raise
+    outputs.save_figure(fig, os.path.join(out, "scaling.png"), dpi=110)
 
 
 def main():
@@ -246,8 +234,10 @@ def main():
         if not os.path.isfile(f):
             print(f"scaling_report.py: no results file '{f}'", file=sys.stderr)
             return 2
-    if not os.path.isdir(args.out) or not os.access(args.out, os.W_OK):
-        print(f"scaling_report.py: output folder '{args.out}' does not exist or is not writable", file=sys.stderr)
+    try:
+        outputs.prepare_folder(args.out)
+    except outputs.OutputError as e:
+        print(f"scaling_report.py: {e}", file=sys.stderr)
         return 2
     try:
         entries, failures, devices, sources = load(args.files)

@@ -24,6 +24,9 @@ import math
 import os
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import outputs  # noqa: E402
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -75,8 +78,7 @@ def pct(v):
 
 
 def save(fig, out, name):
-    path = os.path.join(out, name)
-    fig.savefig(path, dpi=110, bbox_inches="tight")
+    outputs.save_figure(fig, os.path.join(out, name), dpi=110, bbox_inches="tight")
     plt.close(fig)
     return name
 
@@ -334,7 +336,10 @@ def main():
     out = args.out or args.dir
     if not os.path.isdir(args.dir):
         sys.exit(f"validate_plots.py: '{args.dir}' is not a folder")
-    os.makedirs(out, exist_ok=True)
+    try:
+        outputs.prepare_folder(out)
+    except outputs.OutputError as e:
+        sys.exit(f"validate_plots.py: {e}")
     md = ["# Validation results (sph validate)\n"]
     found = 0
     for name, fn in (("agreement.json", agreement), ("dam_break.json", dam_break), ("hydrostatic.json", hydrostatic),
@@ -346,8 +351,7 @@ def main():
         fn(doc, out, md)
     if not found:
         sys.exit(f"validate_plots.py: no sph validate results in '{args.dir}'")
-    with open(os.path.join(out, "validation.md"), "w") as f:
-        f.write("\n".join(md) + "\n")
+    outputs.write_text(os.path.join(out, "validation.md"), "\n".join(md) + "\n")
     print(f"validate_plots.py: wrote {os.path.join(out, 'validation.md')} and the plots ({found} studies)")
 
 

@@ -179,7 +179,7 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
   std::uint64_t scan_words = 1;
   for (auto& d : params_.grid_dims) d = 1;
   if (grid) {
-    const GridLayout layout = grid_layout(p.box, p.dimension, p.h, gpu_max_cells(p.particles));
+    const GridLayout layout = grid_layout(p.box, p.dimension, p.h, grid_max_cells(p.particles));
     for (int a = 0; a < 3; ++a) {
       const auto axis = static_cast<std::size_t>(a);
       params_.grid_dims[a] = static_cast<std::uint32_t>(layout.dims[axis]);

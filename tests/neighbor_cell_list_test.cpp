@@ -115,7 +115,7 @@ std::vector<Cloud> clouds() {
 TEST(NeighborCellList, NeighbourSetsEqualBruteForce) {
   for (const Cloud& c : clouds()) {
     SCOPED_TRACE(::testing::Message() << c.label << " " << c.dimension << "D, N = " << c.positions.size());
-    CellList grid(c.box, c.dimension, c.h);
+    CellList grid(c.box, c.dimension, c.h, static_cast<std::int64_t>(c.positions.size()));
     grid.build(c.positions);
     const double h2 = c.h * c.h;
     std::size_t pairs = 0, mismatched = 0, on_boundary_pairs = 0;

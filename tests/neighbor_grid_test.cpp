@@ -106,7 +106,7 @@ Case random_case(int dimension, NeighborMode mode, std::uint32_t seed) {
 Case boundary_case(int dimension, NeighborMode mode) {
   SimParams p = base_params(dimension, mode);
   p.particles = 1;
-  const GridLayout g = grid_layout(p.box, dimension, p.h, gpu_max_cells(1));
+  const GridLayout g = grid_layout(p.box, dimension, p.h, grid_max_cells(1));
   std::vector<glm::dvec3> x;
   const int zn = dimension == 3 ? 2 * g.dims[2] : 0;
   for (int z = 0; z <= zn; ++z)
@@ -489,7 +489,7 @@ TEST(NeighborGridMemory, DeviceBytesAreExactForTheGridBuffers) {
     const std::int64_t n = 100000;
     const SimConfig config = dam_break_3d_config(n, deterministic);
     const kernels::Program program(config, fake_device(0, false));
-    const GridLayout g = grid_layout(config->box, 3, config->h, gpu_max_cells(n));
+    const GridLayout g = grid_layout(config->box, 3, config->h, grid_max_cells(n));
     // The prefix sum's levels: cells + 1, then one total per 512 (2 x 256 threads).
     std::uint64_t scan = 0;
     for (std::uint64_t level = g.cells + 1;; level = (level + 511) / 512) {

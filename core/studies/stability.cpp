@@ -5,6 +5,7 @@
 
 #include "core/error.hpp"
 #include "core/format.hpp"
+#include "core/stepping.hpp"
 #include "core/io.hpp"
 
 namespace sph::studies {
@@ -344,10 +345,7 @@ StressResult run_stress_case(Backend& backend, const std::string& backend_name, 
   BlowUpDetector detector(scene.config);
   detector.check(0, scene.initial);
   ParticleState s = scene.initial;
-  for (std::int64_t done = 0; done < c.steps;) {
-    const int k = static_cast<int>(std::min(c.check_every, c.steps - done));
-    backend.step(k);
-    done += k;
+  run_steps(backend, c.steps, c.check_every, [&](std::int64_t done) {
     s = backend.read_state();
     if (!all_finite(s) && r.finite) {
       r.finite = false;
@@ -356,8 +354,8 @@ StressResult run_stress_case(Backend& backend, const std::string& backend_name, 
     detector.check(done, s);
     r.max_speed = std::max(r.max_speed, max_speed(s));
     r.steps = done;
-    if (!r.finite) break;  // nothing more to learn from NaN
-  }
+    return r.finite;  // nothing more to learn from NaN
+  });
   r.max_step_move_h = r.max_speed * scene.config->dt / scene.config->h;
   r.verdict = detector.verdict();
   r.density_min = s.density.empty() ? 0.0 : *std::min_element(s.density.begin(), s.density.end());

@@ -1,0 +1,36 @@
+#include "core/stepping.hpp"
+
+#include <algorithm>
+
+#include "core/error.hpp"
+#include "core/format.hpp"
+
+namespace sph {
+
+void accumulate(BatchTiming& total, const BatchTiming& batch) {
+  total.steps += batch.steps;
+  total.device_seconds += batch.device_seconds;
+  total.cpu_seconds += batch.cpu_seconds;
+  total.wall_seconds += batch.wall_seconds;
+  total.source = batch.source;
+}
+
+BatchTiming run_steps(Backend& backend, std::int64_t steps, std::int64_t check_every,
+                      const std::function<bool(std::int64_t)>& check) {
+  if (steps <= 0) throw InvalidInput(cat("step count must be positive (got ", steps, ")"));
+  if (check_every <= 0) throw InvalidInput(cat("the check interval must be positive (got ", check_every, ")"));
+  BatchTiming total{0, 0.0, 0.0, 0.0, TimingSource::cpu};
+  for (std::int64_t done = 0; done < steps;) {
+    // The next check, computed without overflow for counts near the 64-bit limit.
+    const std::int64_t until = steps - done <= check_every ? steps : done + check_every;
+    while (done < until) {
+      const int k = static_cast<int>(std::min<std::int64_t>(kMaxBatchSteps, until - done));
+      accumulate(total, backend.step(k));
+      done += k;
+    }
+    if (!check(done)) break;
+  }
+  return total;
+}
+
+}  // namespace sph

@@ -1,0 +1,24 @@
+#pragma once
+// A long run on a backend: 64-bit step counts throughout, batches no larger than one
+// Backend::step call takes (an int), the state checked at chosen intervals.
+#include <cstdint>
+#include <functional>
+#include <limits>
+
+#include "core/backend.hpp"
+
+namespace sph {
+
+// The largest batch one Backend::step call is given.
+inline constexpr int kMaxBatchSteps = std::numeric_limits<int>::max();
+
+// Adds a batch's timing to a total.
+void accumulate(BatchTiming& total, const BatchTiming& batch);
+
+// Runs `steps` steps, calling `check(done)` (done: the steps so far) after every `check_every`
+// steps and after the last; stops early when check returns false. Returns the batches' timings
+// summed. Throws InvalidInput for a count below 1.
+BatchTiming run_steps(Backend& backend, std::int64_t steps, std::int64_t check_every,
+                      const std::function<bool(std::int64_t done)>& check);
+
+}  // namespace sph
