@@ -1,6 +1,7 @@
 #include "core/backend.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <iostream>
 #include <mutex>
 
@@ -38,7 +39,19 @@ BackendRegistry& BackendRegistry::instance() {
     BackendRegistry r;
     r.factories_.push_back(BackendFactory{
         "cpu", "double-precision CPU reference solver (OpenMP)",
-        [](const BackendOptions&) -> std::unique_ptr<Backend> { return std::make_unique<CpuBackend>(); },
+        [](const BackendOptions& options) -> std::unique_ptr<Backend> {
+          auto cpu = std::make_unique<CpuBackend>();
+          // One device, index 0; a selector that names no device is refused as by the GPU backends.
+          const std::string& selector = options.device_selector;
+          std::string name = cpu->device().device, wanted = selector;
+          for (auto* s : {&name, &wanted})
+            std::transform(s->begin(), s->end(), s->begin(), [](unsigned char c) { return std::tolower(c); });
+          if (!selector.empty() && selector != "0" && name.find(wanted) == std::string::npos)
+            throw InvalidInput(cat("no cpu device matches --device '", selector,
+                                   "' (an index or a name substring); the CPU reference has one: [0] ",
+                                   cpu->device().device));
+          return cpu;
+        },
         [] { return std::vector<DeviceInfo>{CpuBackend().device()}; }});
     return r;
   }();

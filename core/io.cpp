@@ -147,7 +147,8 @@ OutputTarget resolve_output(const fs::path& path) {
       return t;
     }
     if (::lstat(p.c_str(), &st) != 0) {
-      if (errno != ENOENT) throw InvalidInput(cat("cannot write '", shown, "': ", std::strerror(errno)));
+      // ENOTDIR: a file where a folder should be, reported below with its name.
+      if (errno != ENOENT && errno != ENOTDIR) throw InvalidInput(cat("cannot write '", shown, "': ", std::strerror(errno)));
       break;  // a new name (or a dangling link's target): created
     }
     if (!S_ISLNK(st.st_mode)) {

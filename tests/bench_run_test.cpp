@@ -215,7 +215,9 @@ TEST(BenchDriver, AnUnstableRunIsAnErrorEntryNeverATiming) {
   // dt 100 times the paper's: the column flies out of the box within a few steps.
   const BenchRun r = run_bench(dir, tiny("cpu", {"--sweep", "particles", "--counts", "200", "--mode", "compute", "--set",
                                             "dt=0.01"}));
-  ASSERT_EQ(r.status, 0) << r.err;
+  // A case that blew up fails the sweep (exit code 1), once every result is written.
+  ASSERT_EQ(r.status, 1) << r.err;
+  EXPECT_NE(r.err.find("1 benchmark(s) failed"), std::string::npos) << r.err;
   const auto runs = runs_named(r.results, "cpu/dam_break/brute/n:200/wg:128/mode:compute");
   ASSERT_EQ(runs.size(), 1u);
   EXPECT_TRUE(runs[0].value("error_occurred", false));

@@ -213,5 +213,80 @@ TEST(HardeningResume, CtrlCFinishesTheRunningBenchmarkKeepsWhatIsDoneAndExits130
   EXPECT_EQ(dir.files(), (std::set<std::string>{"results.json"}));
 }
 
+// An entry's runs as Google Benchmark writes them: each repetition, then each aggregate.
+std::vector<std::string> shape_of(const json& results) {
+  std::vector<std::string> out;
+  for (const auto& b : results.at("benchmarks"))
+    out.push_back(b.at("run_name").get<std::string>() + " " + b.at("run_type").get<std::string>() + " " +
+                  (b.contains("aggregate_name") ? b.at("aggregate_name").get<std::string>()
+                                                : std::to_string(b.at("repetition_index").get<int>())));
+  return out;
+}
+
+TEST(HardeningResume, WithRepetitionsAResumedFileHoldsEveryRepetitionAndAggregateAsAnUninterruptedOne) {
+  ScratchDir dir;
+  // Google Benchmark reports each repetition, then (in a second call) the aggregates: the partial
+  // file must keep both, so that a resumed file has what compare.py's U test needs.
+  auto reps_sweep = [&](const fs::path& results, std::vector<std::string> more = {}) {
+    std::vector<std::string> args = {"--backends", "cpu", "--sweep", "particles", "--counts", "300,400,4000",
+                                     "--mode", "compute", "--batch-ms", "1", "--benchmark_min_time=0.05",
+                                     "--benchmark_repetitions=2", "--benchmark_out=" + results.string()};
+    args.insert(args.end(), more.begin(), more.end());
+    return args;
+  };
+  const fs::path fresh = dir.path() / "fresh.json";
+  Bench whole(dir, "fresh", reps_sweep(fresh));
+  ASSERT_EQ(whole.wait(), 0) << whole.err();
+  const json expected = json::parse(slurp(fresh));
+  // 3 cases x (2 repetitions + mean, median, stddev, cv).
+  ASSERT_EQ(expected.at("benchmarks").size(), 18u) << expected.dump(1);
+
+  const fs::path results = dir.path() / "results.json";
+  const fs::path partial = dir.path() / "results.json.partial";
+  Bench killed(dir, "killed", reps_sweep(results));
+  ASSERT_TRUE(wait_for_finished(partial, 2)) << killed.err();
+  ::kill(killed.pid(), SIGKILL);
+  ASSERT_EQ(killed.wait(), 128 + SIGKILL);
+  const json kept = read_partial(partial);
+  ASSERT_EQ(finished_in(kept), 2u) << "the kill came too late to test anything";
+  // The two finished entries are whole in the partial file: repetitions and aggregates.
+  const auto all = shape_of(expected);
+  EXPECT_EQ(shape_of(kept), std::vector<std::string>(all.begin(), all.begin() + 12));
+
+  Bench resumed(dir, "resumed", reps_sweep(results, {"--resume"}));
+  ASSERT_EQ(resumed.wait(), 0) << resumed.err();
+  const json got = json::parse(slurp(results));
+  EXPECT_EQ(shape_of(got), all) << "entry for entry as the uninterrupted file";
+  for (std::size_t i = 0; i < 12; ++i) EXPECT_EQ(got.at("benchmarks")[i], kept.at("benchmarks")[i]);
+}
+
+TEST(HardeningResume, ASecondSweepWritingTheSameFileIsRefusedAndTheFirstKeepsIt) {
+  ScratchDir dir;
+  const fs::path results = dir.path() / "results.json";
+  const fs::path partial = dir.path() / "results.json.partial";
+  // The first benchmark is quick, the second runs long enough for the other sweep to start.
+  const std::vector<std::string> two = {"--backends", "cpu", "--sweep", "particles", "--counts", "300,5000",
+                                        "--mode", "compute", "--batch-ms", "1", "--benchmark_min_time=0.3",
+                                        "--benchmark_out=" + results.string()};
+  Bench first(dir, "first", two);
+  ASSERT_TRUE(wait_for_finished(partial, 1)) << first.err();
+  Bench second(dir, "second", two);
+  EXPECT_EQ(second.wait(), 1);
+  EXPECT_NE(second.err().find("is being written by another sph-bench (process " + std::to_string(first.pid()) + ")"),
+            std::string::npos)
+      << second.err();
+  // The refused sweep ran nothing and touched nothing.
+  EXPECT_EQ(second.err().find("sph-bench: ["), std::string::npos) << second.err();
+  ASSERT_EQ(first.wait(), 0) << first.err();
+  EXPECT_EQ(names_of(json::parse(slurp(results))),
+            (std::vector<std::string>{"cpu/dam_break/brute/n:300/wg:128/mode:compute",
+                                      "cpu/dam_break/brute/n:5000/wg:128/mode:compute"}));
+  EXPECT_EQ(dir.files(), (std::set<std::string>{"results.json"})) << "no lock, partial or temporary file left";
+  // Once the first is done, the file is free again.
+  Bench third(dir, "third", {"--backends", "cpu", "--sweep", "particles", "--counts", "300", "--mode", "compute",
+                             "--batch-ms", "1", "--benchmark_min_time=0.01", "--benchmark_out=" + results.string()});
+  EXPECT_EQ(third.wait(), 0) << third.err();
+}
+
 }  // namespace
 }  // namespace sph::test

@@ -218,5 +218,32 @@ TEST(NeighborCellList, FloatCellsNeverSplitNeighboursWithTheLayoutsMargin) {
   EXPECT_GT(split_without_margin, 0);
 }
 
+// The cell list is bounded by N, whatever the box or h: h = 1e-5 in a box 2e4 wide asked for
+// 4e18 cells (clamped to 2^31: 8 GiB of cell starts for 100 particles, on every metrics check).
+// The bounded grid still finds every neighbour brute force does.
+TEST(NeighborCellList, AHugeBoxOrATinyHCostsCandidatesNotMemory) {
+  const Box box{{-1e4, -1e4, 0.0}, {1e4, 1e4, 0.0}};
+  const double h = 1e-5;
+  std::vector<glm::dvec3> positions;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-2e-5, 2e-5);
+  for (int i = 0; i < 100; ++i) positions.push_back({u(rng), u(rng), 0.0});
+  CellList grid(box, 2, h, 100);
+  EXPECT_LE(grid.layout().cells, grid_max_cells(100));
+  grid.build(positions);
+  for (std::size_t i = 0; i < positions.size(); ++i) {
+    std::size_t brute = 0, found = 0;
+    for (std::size_t j = 0; j < positions.size(); ++j) {
+      const glm::dvec3 d = positions[i] - positions[j];
+      if (glm::dot(d, d) < h * h) ++brute;
+    }
+    grid.for_each_candidate(positions[i], [&](std::size_t j) {
+      const glm::dvec3 d = positions[i] - positions[j];
+      if (glm::dot(d, d) < h * h) ++found;
+    });
+    EXPECT_EQ(found, brute) << "particle " << i;
+  }
+}
+
 }  // namespace
 }  // namespace sph

@@ -47,9 +47,10 @@ sph_bench_test(unknown_override 2 "unknown parameter 'nope'"
   -- ${bench} --backends cpu --set nope=1)
 sph_bench_test(count_over_limit 2 "particle count 1000000000 exceeds the limit"
   -- ${bench} --backends cpu --sweep particles --counts 1e9)
-sph_bench_test(unwritable_output 2 "directory '/nonexistent-dir' does not exist"
-  --no-file /nonexistent-dir/out.json
-  -- ${bench} ${tiny} --benchmark_out=/nonexistent-dir/out.json)
+# Missing folders are created; a folder that is a file cannot be.
+sph_bench_test(unwritable_output 2 "cannot write '.*/bench_cli.cmake/out.json': '.*/bench_cli.cmake' is not a folder"
+  --no-file ${CMAKE_CURRENT_LIST_DIR}/bench_cli.cmake/out.json
+  -- ${bench} ${tiny} --benchmark_out=${CMAKE_CURRENT_LIST_DIR}/bench_cli.cmake/out.json)
 sph_bench_test(output_is_directory 2 "it is a directory"
   -- ${bench} ${tiny} --benchmark_out=/tmp)
 sph_bench_test(unknown_output_format 2 "unknown format 'xml'"
@@ -60,7 +61,9 @@ sph_bench_test(unknown_flag 2 "usage error: .*--no-such-flag"
   -- ${bench} --no-such-flag)
 sph_bench_test(unknown_benchmark_flag 2 "unknown or malformed Google Benchmark flag: --benchmark_bogus=1"
   -- ${bench} ${tiny} --benchmark_bogus=1)
-sph_bench_test(malformed_benchmark_flag 2 "malformed Google Benchmark flag: --benchmark_repetitions=many"
+sph_bench_test(malformed_benchmark_flag 2 "malformed Google Benchmark flag: --benchmark_context=novalue"
+  -- ${bench} ${tiny} --benchmark_context=novalue)
+sph_bench_test(malformed_benchmark_number 2 "--benchmark_repetitions: 'many' is not a number"
   -- ${bench} ${tiny} --benchmark_repetitions=many)
 # Google Benchmark itself answers these with its usage text and exit code 0.
 sph_bench_test(unknown_display_format 2 "--benchmark_format: unknown value 'xml'"

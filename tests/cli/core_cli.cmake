@@ -97,12 +97,13 @@ sph_core_cli_test(scene_file_particle_outside_box 2 "scene 'outside': particle [
   --no-file ${core_out}/outside.csv
   -- ${sph} run --scene ${core_data}/core_outside_scene.json --particles 200 --steps 1
      --dump ${core_out}/outside.csv)
-sph_core_cli_test(unwritable_json 2 "does not exist"
-  --no-file /nonexistent-dir/out.json
-  -- ${sph} run --particles 100 --steps 1 --json /nonexistent-dir/out.json)
-sph_core_cli_test(unwritable_dump 2 "cannot write '/nonexistent-dir/out.csv': directory '/nonexistent-dir' does not exist"
-  --no-file /nonexistent-dir/out.csv
-  -- ${sph} run --particles 100 --steps 1 --dump /nonexistent-dir/out.csv)
+# Missing folders are created; a folder that is a file cannot be.
+sph_core_cli_test(unwritable_json 2 "is not a folder"
+  --no-file ${CMAKE_CURRENT_LIST_DIR}/core_cli.cmake/out.json
+  -- ${sph} run --particles 100 --steps 1 --json ${CMAKE_CURRENT_LIST_DIR}/core_cli.cmake/out.json)
+sph_core_cli_test(unwritable_dump 2 "cannot write '.*/core_cli.cmake/sub/out.csv': '.*/core_cli.cmake' is not a folder"
+  --no-file ${CMAKE_CURRENT_LIST_DIR}/core_cli.cmake/sub/out.csv
+  -- ${sph} run --particles 100 --steps 1 --dump ${CMAKE_CURRENT_LIST_DIR}/core_cli.cmake/sub/out.csv)
 sph_core_cli_test(dump_is_a_directory 2 "it is a directory"
   -- ${sph} run --particles 100 --steps 1 --dump ${core_out})
 sph_core_cli_test(unknown_flag 2 "usage error"

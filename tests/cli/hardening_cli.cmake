@@ -141,3 +141,166 @@ add_test(NAME cli.hardening.perf_smoke_needs_a_baseline
   COMMAND ${SPH_EXPECT} 1 "baseline .* none fits .* FAIL"
           -- env SPH_BENCH=${bench} ${PROJECT_SOURCE_DIR}/scripts/perf_smoke.sh --backends cpu --particles 300
              --grid-factor 0 --repetitions 1 --min-time 0.01)
+
+# ==== Round two: inputs the first round missed ===================================================
+set(round2 ${hardening_out}/round2)
+file(MAKE_DIRECTORY ${round2})
+set(run_tiny run --backend cpu --particles 100 --steps 1)
+
+# --- Deeply nested JSON: refused at parse time (nesting over 64 levels) instead of a stack overflow
+# in nlohmann's recursive dump and copies; a huge value in an error is summarised, not echoed.
+string(REPEAT "[" 60000 deep_open)
+string(REPEAT "]" 60000 deep_close)
+file(WRITE ${round2}/deep_scene.json "{\"name\": \"deep\", \"dimension\": ${deep_open}${deep_close}}\n")
+sph_hardening_test(json_deep_scene_file 2 "scene file '.*deep_scene.json' is refused: nested deeper than 64 levels"
+  -- ${sph} ${run_tiny} --scene ${round2}/deep_scene.json)
+sph_hardening_test(json_deep_set_value 2 "parameter 'gravity': nested deeper than 64 levels"
+  -- ${sph} ${run_tiny} --set gravity=${deep_open}${deep_close})
+sph_hardening_test(json_deep_bench_set 2 "parameter 'gravity': nested deeper than 64 levels"
+  -- ${bench} --backends cpu ${tiny_bench} --counts 100 --set gravity=${deep_open}${deep_close})
+sph_hardening_test(json_deep_validate_scene 2 "nested deeper than 64 levels"
+  -- ${sph} validate dam-break --scene ${round2}/deep_scene.json -o ${round2}/v_deep)
+string(REPEAT "0," 99999 many_zeros)
+file(WRITE ${round2}/huge_value_scene.json
+  "{\"name\": \"huge\", \"dimension\": 2, \"box\": {\"min\": [${many_zeros}0], \"max\": [1, 1]}}\n")
+sph_hardening_test(json_huge_value_summarised 2 "scene field 'box.min': expected 2 numbers, got an array of 100000 values$"
+  -- ${sph} ${run_tiny} --scene ${round2}/huge_value_scene.json)
+file(WRITE ${round2}/duplicate_key_scene.json
+  "{\"name\": \"a\", \"dimension\": 2, \"name\": \"b\", \"box\": {\"min\": [-1, -1], \"max\": [1, 1]}}\n")
+sph_hardening_test(json_duplicate_key 2 "the key 'name' appears twice in one object"
+  -- ${sph} ${run_tiny} --scene ${round2}/duplicate_key_scene.json)
+
+# --- Scene files are regular files of at most 1 GiB: a device would be read until memory runs out,
+# a FIFO would block forever. (The FIFO and the sparse 1 GiB file are made at test time.)
+sph_hardening_test(scene_is_a_device 2 "scene file '/dev/zero' is not a regular file \\(a character device\\)"
+  -- ${sph} ${run_tiny} --scene /dev/zero)
+sph_hardening_test(scene_is_a_fifo 2 "scene file '.*scene.fifo.json' is not a regular file \\(a FIFO\\)"
+  -- sh -c "rm -f ${round2}/scene.fifo.json && mkfifo ${round2}/scene.fifo.json && exec \"$@\"" sh
+     ${sph} ${run_tiny} --scene ${round2}/scene.fifo.json)
+sph_hardening_test(scene_over_the_size_limit 2 "is 1073741825 bytes, over the limit of 1073741824"
+  -- sh -c "truncate -s 1073741825 ${round2}/huge_scene.json && exec \"$@\"" sh
+     ${sph} ${run_tiny} --scene ${round2}/huge_scene.json)
+sph_hardening_test(bench_scene_is_a_device 2 "scene file '/dev/zero' is not a regular file"
+  -- ${bench} --backends cpu ${tiny_bench} --counts 100 --scene /dev/zero)
+set_tests_properties(cli.hardening.scene_is_a_fifo cli.hardening.scene_is_a_device PROPERTIES TIMEOUT 30)
+
+# --- The CPU-side metrics grid (every check, every backend) is bounded by N: h = 1e-5 in the
+# paper's box asked for 4e10 cells (8 GiB of cell starts). Under a 3 GB address-space limit that
+# was an allocation failure; now the run is instant. (No limit under the sanitizers, which reserve
+# terabytes of address space.)
+if(SPH_SANITIZE)
+  set(memory_limited)
+else()
+  set(memory_limited sh -c "ulimit -v 3000000 && exec \"$@\"" sh)
+endif()
+sph_hardening_test(metrics_grid_bounded_by_n 0 "checks +non-finite 0, outside box 0"
+  -- ${memory_limited} ${sph} ${run_tiny} --set h=1e-5)
+sph_hardening_test(metrics_grid_huge_box 0 "ERROR OCCURRED|cpu/dam_break/brute/n:100"
+  -- ${memory_limited} ${bench} --backends cpu ${tiny_bench} --counts 100 --set h=1e-5)
+set_tests_properties(cli.hardening.metrics_grid_bounded_by_n cli.hardening.metrics_grid_huge_box PROPERTIES TIMEOUT 60)
+# An allocation that fails is "out of host memory" (exit 1), not an internal error.
+if(NOT SPH_SANITIZE)
+  sph_hardening_test(out_of_host_memory 1 "out of host memory"
+    -- sh -c "ulimit -v 2000000 && exec \"$@\"" sh ${sph} run --backend cpu --particles 1.3e8 --steps 1)
+endif()
+
+# --- Step counts: 64-bit throughout (tests/hardening_steps_test.cpp); counts are exact up to 2^53.
+sph_hardening_test(steps_beyond_exact_doubles 2 "step count: '9007199254740993' is too large"
+  -- ${sph} run --backend cpu --particles 100 --steps 9007199254740993)
+
+# --- Every numeric flag refuses NaN, infinity, out-of-range and absurd values.
+sph_hardening_test(bench_batch_ms_nan 2 "--batch-ms: 'nan' is not a number"
+  -- ${bench} --backends cpu --sweep particles --counts 100 --batch-ms nan)
+sph_hardening_test(bench_min_time_nan 2 "--benchmark_min_time: 'nan' is not a number"
+  -- ${bench} --backends cpu --sweep particles --counts 100 --benchmark_min_time=nan)
+sph_hardening_test(bench_min_time_overflow 2 "--benchmark_min_time: '1e309' is not a number"
+  -- ${bench} --backends cpu --sweep particles --counts 100 --benchmark_min_time=1e309)
+sph_hardening_test(bench_min_time_absurd 2 "--benchmark_min_time: '1e9' must be a number above 0 up to 86400"
+  -- ${bench} --backends cpu --sweep particles --counts 100 --benchmark_min_time=1e9)
+sph_hardening_test(bench_min_time_from_environment 2 "BENCHMARK_MIN_TIME \\(environment\\): .*'inf' is not a number"
+  -- env BENCHMARK_MIN_TIME=inf ${bench} --backends cpu --sweep particles --counts 100)
+sph_hardening_test(bench_repetitions_zero 2 "--benchmark_repetitions: '0' must be a whole number from 1"
+  --no-file ${round2}/reps0.json
+  -- ${bench} --backends cpu ${tiny_bench} --counts 100 --benchmark_repetitions=0 --benchmark_out=${round2}/reps0.json)
+sph_hardening_test(bench_repetitions_negative 2 "--benchmark_repetitions: '-1' must be a whole number from 1"
+  -- ${bench} --backends cpu ${tiny_bench} --counts 100 --benchmark_repetitions=-1)
+sph_hardening_test(validate_t_end_inf 2 "--t-end: 'inf' is not a number"
+  -- ${sph} validate dam-break -n 100 --t-end inf -o ${round2}/v_inf)
+sph_hardening_test(validate_settle_time_nan 2 "--settle-time: 'nan' is not a number"
+  -- ${sph} validate hydrostatic -n 100 --settle-time nan -o ${round2}/v_nan)
+sph_hardening_test(validate_samples_absurd 2 "asks for .* samples, more than 1000000"
+  -- ${sph} validate dam-break -n 100 --t-end 3.5 --t-sample 1e-300 -o ${round2}/v_samples)
+sph_hardening_test(validate_cfl_list_nan 2 "--cfl: 'nan' is not a number"
+  -- ${sph} validate cost --cfl 0.5,nan -o ${round2}/v_cfl)
+sph_hardening_test(render_fps_nan 2 "--fps: 'nan' is not a number"
+  -- ${sph} render --frames ${round2}/r_fps --fps nan)
+sph_hardening_test(view_distance_inf 2 "--distance: 'inf' is not a number"
+  -- ${sph} view --distance inf)
+sph_hardening_test(view_yaw_hex 2 "--yaw: '0x10' is not a number"
+  -- ${sph} view --yaw 0x10)
+
+# --- Output paths: one rule everywhere (tests/cli/output_rule.sh; special files are stand-ins made
+# in a scratch folder, so a regression can never replace a real device).
+foreach(case run_creates_folders run_json_to_stdout run_descriptor_link run_symlink_followed run_fifo
+             run_char_device run_disk_full_keeps_old run_long_name bench_creates_folders bench_stdout bench_fifo
+             bench_char_device_full bench_disk_full_keeps_old bench_long_name stdout_errors scripts_create_folders)
+  add_test(NAME cli.hardening.output.${case}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/output_rule.sh ${case} ${sph} ${bench} ${SPH_SYSTEM_PYTHON})
+  set_tests_properties(cli.hardening.output.${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+endforeach()
+
+# --- --validate, one rule: any message is an error (exit 1) once the results are written, for
+# sph run as for sph validate and sph-bench, and for sph-bench also the messages outside every
+# benchmark (instance creation, teardown). The Khronos layer's best-practices checks, turned on
+# through its own environment variable, give real messages in a normal run.
+set(best_practices env VK_LAYER_ENABLES=VK_VALIDATION_FEATURE_ENABLE_BEST_PRACTICES_EXT)
+set(expect_tail ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_tail.sh)
+add_test(NAME cli.hardening.run_validate_counts_messages
+  COMMAND ${expect_tail} 1 "sph: error: [0-9]+ validation or debug messages? reported \\(above\\): the run is not clean"
+          -- ${best_practices} ${sph} run --backend vulkan --particles 100 --steps 1 --validate
+             --json ${round2}/run_validate.json)
+add_test(NAME cli.hardening.bench_validate_counts_messages_outside_benchmarks
+  COMMAND ${expect_tail} 1 "sph-bench: error: [0-9]+ validation/debug message\\(s\\) outside the benchmarks"
+          -- ${best_practices} ${bench} --backends vulkan ${tiny_bench} --counts 100 --validate)
+
+# --- A damaged partial file (well-formed JSON, wrong types): exit 2 naming the field.
+file(WRITE ${round2}/damaged_planned.json.partial
+  "{\"sph_bench_partial\": {\"schema\": 1, \"planned\": \"all\"}, \"benchmarks\": []}\n")
+sph_hardening_test(partial_wrong_type_planned 2 "damaged: field 'sph_bench_partial.planned' must be an array of strings"
+  -- ${bench} --backends cpu ${tiny_bench} --counts 100 --resume --benchmark_out=${round2}/damaged_planned.json)
+file(WRITE ${round2}/damaged_schema.json.partial
+  "{\"sph_bench_partial\": {\"schema\": \"1\"}, \"benchmarks\": []}\n")
+sph_hardening_test(partial_wrong_type_schema 2 "damaged: field 'sph_bench_partial.schema' must be an integer"
+  -- ${bench} --backends cpu ${tiny_bench} --counts 100 --resume --benchmark_out=${round2}/damaged_schema.json)
+file(WRITE ${round2}/damaged_run.json.partial
+  "{\"sph_bench_partial\": {\"schema\": 1}, \"context\": {\"date\": 5}, \"benchmarks\": [{\"run_name\": 5}]}\n")
+sph_hardening_test(partial_wrong_type_context 2 "damaged: field 'context.date' must be a string"
+  -- ${bench} --backends cpu ${tiny_bench} --counts 100 --resume --benchmark_out=${round2}/damaged_run.json)
+
+# --- Exit codes of sph-bench (a failed case: tests/bench_run_test.cpp), said in --help.
+sph_hardening_test(bench_help_says_exit_codes 0 "1 a benchmark failed \\(it blew up, the device was lost or hung"
+  -- ${bench} --help)
+
+# --- Minor: numbers have one strict syntax; an empty value is not the default; a device selector
+# that names no device is refused by the CPU reference too; a reversed colour range is refused;
+# an out-of-float value is reported as written.
+sph_hardening_test(count_empty 2 "--particles: empty value"
+  -- sh -c "exec \"$0\" run --backend cpu --particles '' --steps 1" ${sph})
+sph_hardening_test(count_hexadecimal 2 "particle count: '0x10' is not a number"
+  -- ${sph} run --backend cpu --particles 0x10 --steps 1)
+sph_hardening_test(count_leading_space 2 "particle count: ' 100' is not a number"
+  -- ${sph} run --backend cpu --particles " 100" --steps 1)
+sph_hardening_test(count_trailing_space 2 "particle count: '100 ' is not a number"
+  -- ${sph} run --backend cpu --particles "100 " --steps 1)
+sph_hardening_test(bench_count_hexadecimal 2 "particle count: '0x10' is not a number"
+  -- ${bench} --backends cpu --sweep particles --counts 0x10)
+sph_hardening_test(json_path_empty 2 "--json: empty value"
+  -- sh -c "exec \"$0\" run --backend cpu --particles 100 --steps 1 --json ''" ${sph})
+sph_hardening_test(cpu_device_selector 2 "no cpu device matches --device '99'"
+  -- ${sph} ${run_tiny} --device 99)
+sph_hardening_test(render_range_reversed 2 "--range takes LOW:HIGH with LOW below HIGH \\(got '5:1'\\)"
+  -- ${sph} render --frames ${round2}/r_range --range 5:1)
+sph_hardening_test(dt_beyond_float 2 "time step dt = 1e\\+39 is beyond the range of float"
+  -- ${sph} ${run_tiny} --set dt=1e39)
+sph_hardening_test(dt_below_float 2 "time step dt = 1e-300 is below the smallest positive float"
+  -- ${sph} ${run_tiny} --set dt=1e-300)
