@@ -80,7 +80,7 @@ CLI::Validator integer(long long lo, long long hi) {
             (body.size() > 1 && body[0] == '0'))
           return cat("'", text_excerpt(text), "' is not a whole number");
         const long long v = std::stoll(text);
-        if (v < lo || v > hi) return cat("'", text, "' is outside [", lo, ", ", hi, "]");
+        if (v < lo || v > hi) return cat("'", text_excerpt(text), "' is outside [", lo, ", ", hi, "]");
         return {};
       },
       cat("INTEGER in [", lo, ", ", hi, "]"));
@@ -88,7 +88,7 @@ CLI::Validator integer(long long lo, long long hi) {
 
 std::int64_t parse_count(const std::string& text, const std::string& what) {
   const double v = parse_decimal(text, what);
-  if (v != std::floor(v)) throw InvalidInput(cat(what, ": '", text, "' is not a whole number"));
+  if (v != std::floor(v)) throw InvalidInput(cat(what, ": '", text_excerpt(text), "' is not a whole number"));
   // Beyond 2^53 a double no longer holds every integer: the count would not be the one written.
   if (std::abs(v) > 9007199254740992.0)
     throw InvalidInput(cat(what, ": '", text, "' is too large (counts are exact up to 2^53 = 9007199254740992)"));
@@ -99,7 +99,7 @@ std::vector<std::int64_t> parse_count_list(const std::string& text, const std::s
   std::vector<std::int64_t> out;
   if (text.empty()) throw InvalidInput(cat(what, ": empty list"));
   for (const auto& item : split(text, ',')) {
-    if (item.empty()) throw InvalidInput(cat(what, ": empty entry in '", text, "'"));
+    if (item.empty()) throw InvalidInput(cat(what, ": empty entry in '", text_excerpt(text), "'"));
     const auto parts = split(item, ':');
     if (parts.size() == 1) {
       out.push_back(parse_count(item, what));

@@ -91,7 +91,10 @@ class RenderCommand : public Subcommand {
       if (ffmpeg.empty())
         throw Unsupported(cat("--video ", video_, " needs ffmpeg, which is not on PATH (Debian: apt install ffmpeg); "
                               "without --video the PNG frames are written as usual"));
-      check_writable(video_);
+      // ffmpeg picks the container from the name's extension and seeks in the file: a file it
+      // must be. It writes a temporary name beside it (same extension), renamed when complete.
+      if (resolve_output(video_).kind != OutputTarget::Kind::regular)
+        throw InvalidInput(cat("--video ", video_, ": a video must be a file (ffmpeg seeks in it), not stdout or a device"));
     }
     std::error_code ec;
     std::filesystem::create_directories(dir_, ec);
@@ -160,11 +163,22 @@ class RenderCommand : public Subcommand {
 
     if (!video_.empty()) {
       const std::string pattern = (std::filesystem::path(dir_) / (prefix_ + "step_*.png")).string();
+      const std::filesystem::path target = resolve_output(video_).target;
+      const std::filesystem::path folder = target.parent_path().empty() ? std::filesystem::path(".") : target.parent_path();
+      std::filesystem::create_directories(folder, ec);
+      if (ec) throw Error(cat("cannot create the folder '", folder.string(), "' for ", video_, ": ", ec.message()));
+      const std::filesystem::path temp = folder / cat(".sph-tmp-", ::getpid(), "-video", target.extension().string());
       const int rc = run_process({ffmpeg.string(), "-y", "-loglevel", "error", "-framerate", cat(fps_),
                                   "-pattern_type", "glob", "-i", pattern, "-vf",
                                   "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-pix_fmt", "yuv420p",
-                                  video_});
-      if (rc != 0) throw Error(cat("ffmpeg exited with status ", rc, " encoding ", video_, " from ", pattern));
+                                  temp.string()});
+      if (rc == 0) std::filesystem::rename(temp, target, ec);
+      if (rc != 0 || ec) {
+        std::error_code ignored;
+        std::filesystem::remove(temp, ignored);  // an earlier video stays as it was
+        if (rc != 0) throw Error(cat("ffmpeg exited with status ", rc, " encoding ", video_, " from ", pattern));
+        throw Error(cat("cannot rename ", temp.string(), " to ", target.string(), ": ", ec.message()));
+      }
       std::printf("video     %s (%d frames at %g fps)\n", video_.c_str(), written, fps_);
     }
     return stable ? 0 : 3;

@@ -25,7 +25,7 @@ std::string_view to_string(Preset p) { return p == Preset::paper ? "paper" : "ph
 Preset parse_preset(std::string_view s) {
   if (s == "paper") return Preset::paper;
   if (s == "physical") return Preset::physical;
-  throw InvalidInput(cat("unknown preset '", s, "' (known: paper, physical)"));
+  throw InvalidInput(cat("unknown preset '", text_excerpt(s), "' (known: paper, physical)"));
 }
 
 bool SceneSpec::operator==(const SceneSpec&) const = default;
@@ -261,7 +261,7 @@ const SceneSpec& find_builtin_scene(std::string_view name) {
     known += known.empty() ? "" : ", ";
     known += s.name;
   }
-  throw InvalidInput(cat("unknown scene '", name, "' (known: ", known, "; or a path to a .json scene file)"));
+  throw InvalidInput(cat("unknown scene '", text_excerpt(name), "' (known: ", known, "; or a path to a .json scene file)"));
 }
 
 SceneSpec scene_from_json(const json& j) {
@@ -442,12 +442,12 @@ const std::vector<OverrideKey>& override_keys() {
 void parse_override(const std::string& assignment, Overrides& into) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
-    throw InvalidInput(cat("expected key=value, got '", assignment, "'"));
+    throw InvalidInput(cat("expected key=value, got '", text_excerpt(assignment), "'"));
   const std::string key = assignment.substr(0, eq);
   const std::string text = assignment.substr(eq + 1);
   const auto& keys = override_keys();
   if (std::none_of(keys.begin(), keys.end(), [&](const OverrideKey& k) { return k.name == key; }))
-    throw InvalidInput(cat("unknown parameter '", key, "' (see `sph scenes` for the list)"));
+    throw InvalidInput(cat("unknown parameter '", text_excerpt(key), "' (see `sph scenes` for the list)"));
   json value;
   try {
     value = parse_json_text(text);

@@ -5,6 +5,7 @@
 
 #include "core/error.hpp"
 #include "core/format.hpp"
+#include "core/json_input.hpp"
 
 namespace sph {
 
@@ -19,7 +20,7 @@ Enum parse_enum(std::string_view what, std::string_view text,
     known += known.empty() ? "" : ", ";
     known += name;
   }
-  throw InvalidInput(cat("unknown ", what, " '", text, "' (known: ", known, ")"));
+  throw InvalidInput(cat("unknown ", what, " '", text_excerpt(text), "' (known: ", known, ")"));
 }
 
 constexpr std::pair<std::string_view, WallModel> kWallModels[] = {
