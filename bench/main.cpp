@@ -251,7 +251,7 @@ int run(int argc, char** argv) {
   std::unique_ptr<benchmark::BenchmarkReporter> display =
       std::make_unique<NameReporter>(std::unique_ptr<benchmark::BenchmarkReporter>(benchmark::CreateDefaultDisplayReporter()));
   // With the results on stdout, the table goes to stderr.
-  if (out && out->path() == "-") display->SetOutputStream(&std::cerr);
+  if (out && out->to_stdout()) display->SetOutputStream(&std::cerr);
   NameReporter::Listeners listeners;
   if (partial) {
     // The devices are known now: a resumed sweep must run on the earlier entries' devices.

@@ -82,6 +82,8 @@ class ResultFile {
   const std::filesystem::path& target() const { return file_->target().target; }
   // A regular file (or new name): atomic replacement, a partial file and --resume are possible.
   bool regular() const { return file_->target().kind == OutputTarget::Kind::regular; }
+  // "-" (or /dev/stdout): the results go to stdout.
+  bool to_stdout() const { return file_->target().kind == OutputTarget::Kind::standard_output; }
   const std::string& format() const { return format_; }
   // The reporter that writes this file's format to it (names without Google Benchmark's
   // "/manual_time" suffix, see NameReporter), telling `listeners` what it writes.

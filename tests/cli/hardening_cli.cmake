@@ -195,7 +195,7 @@ else()
 endif()
 sph_hardening_test(metrics_grid_bounded_by_n 0 "checks +non-finite 0, outside box 0"
   -- ${memory_limited} ${sph} ${run_tiny} --set h=1e-5)
-sph_hardening_test(metrics_grid_huge_box 0 "ERROR OCCURRED|cpu/dam_break/brute/n:100"
+sph_hardening_test(metrics_grid_huge_box 0 "cpu/dam_break/brute/n:100/wg:128/mode:compute +[0-9.]+ us .*stable=1"
   -- ${memory_limited} ${bench} --backends cpu ${tiny_bench} --counts 100 --set h=1e-5)
 set_tests_properties(cli.hardening.metrics_grid_bounded_by_n cli.hardening.metrics_grid_huge_box PROPERTIES TIMEOUT 60)
 # An allocation that fails is "out of host memory" (exit 1), not an internal error.

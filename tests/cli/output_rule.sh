@@ -22,7 +22,8 @@ is_json() { "$python" -c 'import json,sys; json.load(open(sys.argv[1]))' "$1" 2>
 # A character device node standing in for /dev/full (1, 7) or /dev/null (1, 3): needs root or CAP_MKNOD.
 char_device() { mknod "$1" c 1 "$2" 2>/dev/null || { echo "cannot make a device node here: skipped"; exit 77; }; }
 # Reads a FIFO into a file in the background (a FIFO's writer waits for a reader).
-read_fifo() { cat "$1" >"$2" & reader=$!; }
+# (Bounded in time: if a regression replaced the FIFO, the reader would wait for a writer forever.)
+read_fifo() { timeout 60 cat "$1" >"$2" & reader=$!; }
 # limited LOG KIB COMMAND...: COMMAND under a file size limit (in KiB), beyond which writing is an
 # error (EFBIG; the signal ignored); its output goes through a pipe to LOG (a pipe has no size
 # limit). Sets rc.
@@ -64,8 +65,8 @@ case $case_name in
     mkfifo out.fifo
     read_fifo out.fifo got.json
     timeout 60 "$sph" "${tiny_run[@]}" --json out.fifo >run.log 2>&1 || fail "exit $?"
-    wait "$reader"; reader=""
     [ -p out.fifo ] || fail "the FIFO was replaced"
+    wait "$reader"; reader=""
     is_json got.json || fail "the reader did not get the JSON"
     ;;
   run_char_device)
@@ -117,8 +118,8 @@ case $case_name in
     mkfifo r.fifo
     read_fifo r.fifo got.json
     timeout 60 "$bench" "${tiny_bench[@]}" --benchmark_out=r.fifo >bench.log 2>&1 || fail "exit $?"
-    wait "$reader"; reader=""
     [ -p r.fifo ] || fail "the FIFO was replaced"
+    wait "$reader"; reader=""
     is_json got.json || fail "the reader did not get the JSON"
     [ ! -e r.fifo.partial ] || fail "a partial file beside a FIFO"
     ;;
