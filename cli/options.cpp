@@ -89,9 +89,9 @@ CLI::Validator integer(long long lo, long long hi) {
 std::int64_t parse_count(const std::string& text, const std::string& what) {
   const double v = parse_decimal(text, what);
   if (v != std::floor(v)) throw InvalidInput(cat(what, ": '", text_excerpt(text), "' is not a whole number"));
-  // Beyond 2^53 a double no longer holds every integer: the count would not be the one written.
-  if (std::abs(v) > 9007199254740992.0)
-    throw InvalidInput(cat(what, ": '", text, "' is too large (counts are exact up to 2^53 = 9007199254740992)"));
+  // From 2^53 on a double no longer holds every integer: the count might not be the one written.
+  if (std::abs(v) >= 9007199254740992.0)
+    throw InvalidInput(cat(what, ": '", text_excerpt(text), "' is too large (counts are exact up to 2^53 - 1 = 9007199254740991)"));
   return static_cast<std::int64_t>(v);
 }
 

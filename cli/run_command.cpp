@@ -1,5 +1,7 @@
 // sph run: one simulation, a summary on stdout, optional JSON, CSV and VTK outputs.
 #include <cstdio>
+#include <memory>
+#include <optional>
 #include <iostream>
 
 #include <nlohmann/json.hpp>
@@ -10,11 +12,28 @@
 #include "core/format.hpp"
 #include "core/io.hpp"
 #include "core/metrics.hpp"
+#include "core/profiled_backend.hpp"
 #include "core/stepping.hpp"
 
 namespace sph::cli {
 
 namespace {
+
+void print_profile(std::FILE* out, const PassProfile& p) {
+  if (!p.unavailable.empty()) {
+    std::fprintf(out, "passes    unavailable: %s\n", p.unavailable.c_str());
+    return;
+  }
+  if (p.steps <= 0 || p.device_seconds <= 0.0) return;
+  const double per_step = 1e3 / p.steps;
+  std::fprintf(out, "passes    device time per step (a timestamp before and after every pass):\n");
+  for (const auto& t : p.passes)
+    std::fprintf(out, "          %-20s %10.4f ms %6.1f %%\n", t.pass.c_str(), t.device_seconds * per_step,
+                100.0 * t.device_seconds / p.device_seconds);
+  std::fprintf(out, "          %-20s %10.4f ms %6.1f %%  (barriers, idle, timestamps)\n", "gap",
+              p.gap_seconds() * per_step, 100.0 * p.gap_seconds() / p.device_seconds);
+  std::fprintf(out, "          %-20s %10.4f ms\n", "step (profiled)", p.device_seconds * per_step);
+}
 
 class RunCommand : public Subcommand {
  public:
@@ -27,6 +46,10 @@ class RunCommand : public Subcommand {
     sub->add_option("--json", json_path_, "write the summary as JSON");
     sub->add_option("--dump", csv_path_, "write the final particles as CSV");
     sub->add_option("--vtk", vtk_path_, "write the final particles as legacy VTK (ParaView)");
+    sub->add_option("--profile", profile_,
+                    "passes: run the steps with a device timestamp around every pass and print each pass's time "
+                    "per step and the idle gap (perturbs the timing a little); none (default)")
+        ->check(CLI::IsMember({"none", "passes"}));
     return sub;
   }
 
@@ -44,9 +67,17 @@ class RunCommand : public Subcommand {
     std::FILE* const summary = to_stdout > 0 ? stderr : stdout;
 
     const Scene scene = sim_.build();
+    const Tuning tuning = sim_.tuning_map();
+    const bool profiling = profile_ == "passes";
     ValidationCounter messages(sim_.validate, "sph run: ");
-    auto backend = sim_.make_backend();
-    backend->load(scene.config, scene.initial);
+    std::unique_ptr<Backend> backend = sim_.make_backend();
+    ProfiledBackend* profiled = nullptr;
+    if (profiling) {
+      auto wrapper = std::make_unique<ProfiledBackend>(std::move(backend));
+      profiled = wrapper.get();
+      backend = std::move(wrapper);
+    }
+    backend->load(scene.config, scene.initial, tuning);
     const SimParams& p = scene.config.params();
 
     const Metrics initial = compute_metrics(scene.config, scene.initial);
@@ -62,6 +93,9 @@ class RunCommand : public Subcommand {
     const StabilityVerdict& verdict = detector.verdict();
     const DeviceInfo dev = backend->device();
     const NeighborMode active_mode = backend->active_neighbor_mode();
+    const std::optional<PassProfile> profile =
+        profiled ? std::optional<PassProfile>(profiled->passes()) : std::nullopt;
+    profiled = nullptr;
     backend.reset();  // torn down before the messages are counted: its messages count too
     const double steps_per_s = total.device_seconds > 0 ? static_cast<double>(total.steps) / total.device_seconds : 0.0;
 
@@ -71,10 +105,12 @@ class RunCommand : public Subcommand {
                  scene.name.c_str(), std::string(to_string(scene.preset)).c_str(), p.dimension,
                  static_cast<long long>(p.particles), scene.spacing, p.h, p.dt,
                  std::string(to_string(active_mode)).c_str(), p.workgroup_size);
-    std::fprintf(summary, "steps     %lld in %.4f s (%s): %.2f steps/s, %.4g particle-updates/s, cpu %.2f us/step\n",
+    if (!tuning.empty()) std::fprintf(summary, "tuning    %s\n", to_string(tuning).c_str());
+    std::fprintf(summary, "steps     %lld in %.4f s (%s%s): %.2f steps/s, %.4g particle-updates/s, cpu %.2f us/step\n",
                  static_cast<long long>(total.steps), total.device_seconds, std::string(to_string(total.source)).c_str(),
-                 steps_per_s, steps_per_s * static_cast<double>(p.particles),
+                 profiled ? ", profiled" : "", steps_per_s, steps_per_s * static_cast<double>(p.particles),
                  total.steps > 0 ? total.cpu_seconds / static_cast<double>(total.steps) * 1e6 : 0.0);
+    if (profile) print_profile(summary, *profile);
     std::fprintf(summary, "density   mean dev %.3f %%, max dev %.3f %% (rho0 %.6g)\n", final_metrics.density_dev_mean_pct,
                  final_metrics.density_dev_max_pct, p.rest_density);
     std::fprintf(summary, "energy    kinetic %.6g, potential %.6g, internal %.6g, total %.6g (initial %.6g)\n",
@@ -101,6 +137,8 @@ class RunCommand : public Subcommand {
                      {"wall_seconds", total.wall_seconds},
                      {"source", to_string(total.source)},
                      {"steps_per_s", steps_per_s}};
+      j["tuning"] = tuning;
+      if (profile) j["profile"] = to_json(*profile);
       j["metrics_initial"] = to_json(initial);
       j["metrics_final"] = to_json(final_metrics);
       j["stability"] = to_json(verdict);
@@ -118,6 +156,7 @@ class RunCommand : public Subcommand {
   SimulationOptions sim_;
   std::string steps_text_ = "1000";
   std::string check_text_;
+  std::string profile_ = "none";
   std::string json_path_, csv_path_, vtk_path_;
 };
 

@@ -18,6 +18,7 @@ add_library(sph_core STATIC
   json_input.cpp
   metrics.cpp
   presets.cpp
+  profiled_backend.cpp
   reference_solver.cpp
   scene.cpp
   stepping.cpp

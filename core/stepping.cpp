@@ -7,14 +7,6 @@
 
 namespace sph {
 
-void accumulate(BatchTiming& total, const BatchTiming& batch) {
-  total.steps += batch.steps;
-  total.device_seconds += batch.device_seconds;
-  total.cpu_seconds += batch.cpu_seconds;
-  total.wall_seconds += batch.wall_seconds;
-  total.source = batch.source;
-}
-
 BatchTiming run_steps(Backend& backend, std::int64_t steps, std::int64_t check_every,
                       const std::function<bool(std::int64_t)>& check) {
   if (steps <= 0) throw InvalidInput(cat("step count must be positive (got ", steps, ")"));

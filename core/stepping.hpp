@@ -12,9 +12,6 @@ namespace sph {
 // The largest batch one Backend::step call is given.
 inline constexpr int kMaxBatchSteps = std::numeric_limits<int>::max();
 
-// Adds a batch's timing to a total.
-void accumulate(BatchTiming& total, const BatchTiming& batch);
-
 // Runs `steps` steps, calling `check(done)` (done: the steps so far) after every `check_every`
 // steps and after the last; stops early when check returns false. Returns the batches' timings
 // summed. Throws InvalidInput for a count below 1.

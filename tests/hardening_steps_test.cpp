@@ -18,7 +18,7 @@ namespace {
 class CountingBackend : public Backend {
  public:
   const DeviceInfo& device() const override { return info_; }
-  void load(const SimConfig&, const ParticleState&) override {}
+  void load(const SimConfig&, const ParticleState&, const Tuning&) override {}
   BatchTiming step(int k) override {
     batches.push_back(k);
     steps += k;

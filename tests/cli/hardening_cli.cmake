@@ -178,7 +178,7 @@ sph_hardening_test(scene_is_a_fifo 2 "scene file '.*scene.fifo.json' is not a re
   -- sh -c "rm -f ${round2}/scene.fifo.json && mkfifo ${round2}/scene.fifo.json && exec \"$@\"" sh
      ${sph} ${run_tiny} --scene ${round2}/scene.fifo.json)
 sph_hardening_test(scene_over_the_size_limit 2 "is 1073741825 bytes, over the limit of 1073741824"
-  -- sh -c "truncate -s 1073741825 ${round2}/huge_scene.json && exec \"$@\"" sh
+  -- sh -c "trap 'rm -f ${round2}/huge_scene.json' EXIT && truncate -s 1073741825 ${round2}/huge_scene.json && \"$@\"" sh
      ${sph} ${run_tiny} --scene ${round2}/huge_scene.json)
 sph_hardening_test(bench_scene_is_a_device 2 "scene file '/dev/zero' is not a regular file"
   -- ${bench} --backends cpu ${tiny_bench} --counts 100 --scene /dev/zero)
@@ -204,9 +204,10 @@ if(NOT SPH_SANITIZE)
     -- sh -c "ulimit -v 2000000 && exec \"$@\"" sh ${sph} run --backend cpu --particles 1.3e8 --steps 1)
 endif()
 
-# --- Step counts: 64-bit throughout (tests/hardening_steps_test.cpp); counts are exact up to 2^53.
+# --- Step counts: 64-bit throughout (tests/hardening_steps_test.cpp); counts are exact up to 2^53 - 1.
 sph_hardening_test(steps_beyond_exact_doubles 2 "step count: '9007199254740993' is too large"
   -- ${sph} run --backend cpu --particles 100 --steps 9007199254740993)
+set_tests_properties(cli.hardening.steps_beyond_exact_doubles PROPERTIES TIMEOUT 30)
 
 # --- Every numeric flag refuses NaN, infinity, out-of-range and absurd values.
 sph_hardening_test(bench_batch_ms_nan 2 "--batch-ms: 'nan' is not a number"
