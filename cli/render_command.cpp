@@ -41,26 +41,6 @@ std::filesystem::path find_on_path(const std::string& program) {
   return {};
 }
 
-ValidationCounter::ValidationCounter(bool active) : active_(active) {
-  if (!active_) return;
-  set_message_sink([this](const std::string& m) {
-    std::lock_guard lock(mutex_);
-    ++count_;
-    std::cerr << m << '\n';
-  });
-}
-
-ValidationCounter::~ValidationCounter() {
-  if (active_) set_message_sink({});
-}
-
-void ValidationCounter::check() {
-  std::lock_guard lock(mutex_);
-  if (count_ > 0)
-    throw Error(cat(count_, " validation or debug message", count_ == 1 ? "" : "s",
-                    " reported (above): the run is not clean"));
-}
-
 namespace {
 
 int run_process(const std::vector<std::string>& args) {
@@ -89,7 +69,7 @@ class RenderCommand : public Subcommand {
     sub->add_option("--steps", steps_text_, "steps to run (default 1000)");
     sub->add_option("--prefix", prefix_, "file name prefix: PREFIXstep_000100.png");
     sub->add_option("--video", video_, "also encode the frames into this video (needs ffmpeg)");
-    sub->add_option("--fps", fps_, "frames per second of the video")->capture_default_str();
+    sub->add_option("--fps", fps_, "frames per second of the video")->capture_default_str()->check(decimal(0.0, 1000.0));
     sub->add_flag("--keep-going", keep_going_,
                   "go on drawing after the blow-up detector flags the run (exit code 3 all the same)");
     return sub;
@@ -111,14 +91,17 @@ class RenderCommand : public Subcommand {
       if (ffmpeg.empty())
         throw Unsupported(cat("--video ", video_, " needs ffmpeg, which is not on PATH (Debian: apt install ffmpeg); "
                               "without --video the PNG frames are written as usual"));
-      check_writable(video_);
+      // ffmpeg picks the container from the name's extension and seeks in the file: a file it
+      // must be. It writes a temporary name beside it (same extension), renamed when complete.
+      if (resolve_output(video_).kind != OutputTarget::Kind::regular)
+        throw InvalidInput(cat("--video ", video_, ": a video must be a file (ffmpeg seeks in it), not stdout or a device"));
     }
     std::error_code ec;
     std::filesystem::create_directories(dir_, ec);
     if (ec) throw InvalidInput(cat("cannot create the frame directory ", dir_, ": ", ec.message()));
     check_writable(std::filesystem::path(dir_) / (prefix_ + "step_000000.png"));
 
-    ValidationCounter messages(sim_.validate);
+    ValidationCounter messages(sim_.validate, "sph render: ");
     auto backend = sim_.make_backend();
     if (!backend->can_draw())
       throw InvalidInput(cat("the ", sim_.backend, " backend cannot draw: render with --backend vulkan or opengl"));
@@ -175,15 +158,27 @@ class RenderCommand : public Subcommand {
     std::printf("done      %d frames; %lld steps in %.4g s (%s)%s\n", written, static_cast<long long>(steps_done),
                 device_seconds, std::string(to_string(source)).c_str(),
                 stable ? "" : ("; UNSTABLE: " + detector.verdict().message).c_str());
+    backend.reset();  // torn down before the messages are counted: its messages count too
     messages.check();
 
     if (!video_.empty()) {
       const std::string pattern = (std::filesystem::path(dir_) / (prefix_ + "step_*.png")).string();
+      const std::filesystem::path target = resolve_output(video_).target;
+      const std::filesystem::path folder = target.parent_path().empty() ? std::filesystem::path(".") : target.parent_path();
+      std::filesystem::create_directories(folder, ec);
+      if (ec) throw Error(cat("cannot create the folder '", folder.string(), "' for ", video_, ": ", ec.message()));
+      const std::filesystem::path temp = folder / cat(".sph-tmp-", ::getpid(), "-video", target.extension().string());
       const int rc = run_process({ffmpeg.string(), "-y", "-loglevel", "error", "-framerate", cat(fps_),
                                   "-pattern_type", "glob", "-i", pattern, "-vf",
                                   "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-pix_fmt", "yuv420p",
-                                  video_});
-      if (rc != 0) throw Error(cat("ffmpeg exited with status ", rc, " encoding ", video_, " from ", pattern));
+                                  temp.string()});
+      if (rc == 0) std::filesystem::rename(temp, target, ec);
+      if (rc != 0 || ec) {
+        std::error_code ignored;
+        std::filesystem::remove(temp, ignored);  // an earlier video stays as it was
+        if (rc != 0) throw Error(cat("ffmpeg exited with status ", rc, " encoding ", video_, " from ", pattern));
+        throw Error(cat("cannot rename ", temp.string(), " to ", target.string(), ": ", ec.message()));
+      }
       std::printf("video     %s (%d frames at %g fps)\n", video_.c_str(), written, fps_);
     }
     return stable ? 0 : 3;

@@ -1,8 +1,11 @@
 #include "cli/simulation_options.hpp"
 
+#include <iostream>
+
 #include "cli/options.hpp"
 #include "core/error.hpp"
 #include "core/format.hpp"
+#include "core/json_input.hpp"
 
 namespace sph::cli {
 
@@ -19,7 +22,8 @@ void SimulationOptions::add_to(CLI::App& app, bool with_backend) {
   app.add_option("--wg,--workgroup-size", workgroup, "compute work-group size (default 128)");
   app.add_option("--device", device, "device index or name substring (default: the best one)");
   app.add_flag("--validate", validate,
-               "Vulkan: enable the Khronos validation layer with synchronization validation");
+               "Vulkan validation layer with synchronization validation, GL KHR_debug; any message is an error "
+               "(exit code 1, after the results are written)");
   app.add_option("--tune", tuning,
                  "backend tuning key=value, repeatable: an experiment that changes how the backend runs the same "
                  "kernels (keys: sph-bench --help)");
@@ -30,7 +34,7 @@ Tuning SimulationOptions::tuning_map() const {
   for (const auto& assignment : tuning) {
     const auto eq = assignment.find('=');
     if (eq == std::string::npos || eq == 0 || eq + 1 == assignment.size())
-      throw InvalidInput(cat("--tune '", assignment, "' is not key=value"));
+      throw InvalidInput(cat("--tune '", text_excerpt(assignment), "' is not key=value"));
     const std::string key = assignment.substr(0, eq);
     if (t.count(key)) throw InvalidInput(cat("--tune: key '", key, "' given twice"));
     t[key] = assignment.substr(eq + 1);
@@ -69,6 +73,30 @@ BackendOptions SimulationOptions::backend_options() const {
 
 std::unique_ptr<Backend> SimulationOptions::make_backend() const {
   return BackendRegistry::instance().create(backend, backend_options());
+}
+
+ValidationCounter::ValidationCounter(bool active, std::string prefix) : active_(active), prefix_(std::move(prefix)) {
+  if (!active_) return;
+  set_message_sink([this](const std::string& m) {
+    std::lock_guard lock(mutex_);
+    ++count_;
+    std::cerr << prefix_ << "backend message: " << m << '\n';
+  });
+}
+
+ValidationCounter::~ValidationCounter() {
+  if (active_) set_message_sink({});
+}
+
+std::size_t ValidationCounter::count() {
+  std::lock_guard lock(mutex_);
+  return count_;
+}
+
+void ValidationCounter::check() {
+  const std::size_t n = count();
+  if (n > 0)
+    throw Error(cat(n, " validation or debug message", n == 1 ? "" : "s", " reported (above): the run is not clean"));
 }
 
 }  // namespace sph::cli

@@ -1,6 +1,7 @@
 #include "core/backend.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <string>
 #include <iostream>
@@ -8,6 +9,7 @@
 
 #include "core/error.hpp"
 #include "core/format.hpp"
+#include "core/json_input.hpp"
 #include "core/reference_solver.hpp"
 
 namespace sph {
@@ -87,7 +89,7 @@ void check_tuning(std::string_view backend, const std::vector<TuningKey>& keys, 
     if (k == nullptr) {
       std::string known;
       for (const auto& key : keys) known += (known.empty() ? "" : ", ") + key.name;
-      throw InvalidInput(cat("the ", backend, " backend has no tuning key '", name, "' (",
+      throw InvalidInput(cat("the ", backend, " backend has no tuning key '", text_excerpt(name), "' (",
                              known.empty() ? std::string("it has none") : "its keys: " + known, ")"));
     }
     bool ok = false;
@@ -100,7 +102,7 @@ void check_tuning(std::string_view backend, const std::vector<TuningKey>& keys, 
       ok = std::find(k->values.begin(), k->values.end(), value) != k->values.end();
     }
     if (!ok)
-      throw InvalidInput(cat("tuning key '", name, "' of the ", backend, " backend: '", value, "' is not ",
+      throw InvalidInput(cat("tuning key '", name, "' of the ", backend, " backend: '", text_excerpt(value), "' is not ",
                              accepted(*k)));
   }
 }
@@ -141,7 +143,19 @@ BackendRegistry& BackendRegistry::instance() {
     BackendRegistry r;
     r.factories_.push_back(BackendFactory{
         "cpu", "double-precision CPU reference solver (OpenMP)",
-        [](const BackendOptions&) -> std::unique_ptr<Backend> { return std::make_unique<CpuBackend>(); },
+        [](const BackendOptions& options) -> std::unique_ptr<Backend> {
+          auto cpu = std::make_unique<CpuBackend>();
+          // One device, index 0; a selector that names no device is refused as by the GPU backends.
+          const std::string& selector = options.device_selector;
+          std::string name = cpu->device().device, wanted = selector;
+          for (auto* s : {&name, &wanted})
+            std::transform(s->begin(), s->end(), s->begin(), [](unsigned char c) { return std::tolower(c); });
+          if (!selector.empty() && selector != "0" && name.find(wanted) == std::string::npos)
+            throw InvalidInput(cat("no cpu device matches --device '", selector,
+                                   "' (an index or a name substring); the CPU reference has one: [0] ",
+                                   cpu->device().device));
+          return cpu;
+        },
         [] { return std::vector<DeviceInfo>{CpuBackend().device()}; },
         {}});
     return r;

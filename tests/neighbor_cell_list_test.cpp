@@ -115,7 +115,7 @@ std::vector<Cloud> clouds() {
 TEST(NeighborCellList, NeighbourSetsEqualBruteForce) {
   for (const Cloud& c : clouds()) {
     SCOPED_TRACE(::testing::Message() << c.label << " " << c.dimension << "D, N = " << c.positions.size());
-    CellList grid(c.box, c.dimension, c.h);
+    CellList grid(c.box, c.dimension, c.h, static_cast<std::int64_t>(c.positions.size()));
     grid.build(c.positions);
     const double h2 = c.h * c.h;
     std::size_t pairs = 0, mismatched = 0, on_boundary_pairs = 0;
@@ -216,6 +216,33 @@ TEST(NeighborCellList, FloatCellsNeverSplitNeighboursWithTheLayoutsMargin) {
   for (double cells_across : {1000.0, 2828.0, 6000.0})
     split_without_margin += split_pairs(2.0, 2.0 / cells_across, static_cast<int>(cells_across), 200000, 11u);
   EXPECT_GT(split_without_margin, 0);
+}
+
+// The cell list is bounded by N, whatever the box or h: h = 1e-5 in a box 2e4 wide asked for
+// 4e18 cells (clamped to 2^31: 8 GiB of cell starts for 100 particles, on every metrics check).
+// The bounded grid still finds every neighbour brute force does.
+TEST(NeighborCellList, AHugeBoxOrATinyHCostsCandidatesNotMemory) {
+  const Box box{{-1e4, -1e4, 0.0}, {1e4, 1e4, 0.0}};
+  const double h = 1e-5;
+  std::vector<glm::dvec3> positions;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-2e-5, 2e-5);
+  for (int i = 0; i < 100; ++i) positions.push_back({u(rng), u(rng), 0.0});
+  CellList grid(box, 2, h, 100);
+  EXPECT_LE(grid.layout().cells, grid_max_cells(100));
+  grid.build(positions);
+  for (std::size_t i = 0; i < positions.size(); ++i) {
+    std::size_t brute = 0, found = 0;
+    for (std::size_t j = 0; j < positions.size(); ++j) {
+      const glm::dvec3 d = positions[i] - positions[j];
+      if (glm::dot(d, d) < h * h) ++brute;
+    }
+    grid.for_each_candidate(positions[i], [&](std::size_t j) {
+      const glm::dvec3 d = positions[i] - positions[j];
+      if (glm::dot(d, d) < h * h) ++found;
+    });
+    EXPECT_EQ(found, brute) << "particle " << i;
+  }
 }
 
 }  // namespace
