@@ -5,6 +5,7 @@
 #include <numeric>
 
 #include "core/cell_list.hpp"
+#include "core/error.hpp"
 #include "core/format.hpp"
 #include "core/mirror_walls.hpp"
 
@@ -79,6 +80,14 @@ std::vector<double> density_at_positions(const SimConfig& c, const ParticleState
   return rho;
 }
 
+std::vector<double> model_density(const SimConfig& c, const ParticleState& s) {
+  if (!c->continuity()) return density_at_positions(c, s);
+  if (s.density.size() != s.size())
+    throw Error(cat("a continuity-density state without its densities (", s.density.size(), " for ", s.size(),
+                    " particles)"));
+  return s.density;
+}
+
 std::vector<int> neighbor_counts(const SimConfig& c, const ParticleState& s) {
   std::vector<int> count(s.size(), 0);
   for_each_neighbor_pair(c, s, [&](std::size_t i, std::size_t j, double) {
@@ -100,7 +109,7 @@ Metrics compute_metrics(const SimConfig& c, const ParticleState& s) {
   const SimParams& p = c.params();
   Metrics m;
   m.particles = static_cast<std::int64_t>(s.size());
-  const auto rho = density_at_positions(c, s);
+  const auto rho = model_density(c, s);
   const double g = glm::length(p.gravity);
   const glm::dvec3 down = g > 0.0 ? p.gravity / g : glm::dvec3(0.0);
   double dev_sum = 0.0;
@@ -195,7 +204,7 @@ double speed_bound(const SimConfig& c, const ParticleState& s) {
   double v0 = 0.0, e0 = 0.0;
   for (const auto& v : s.velocity)
     if (finite(v)) v0 = std::max(v0, glm::length(v));
-  for (const double rho : density_at_positions(c, s)) e0 = std::max(e0, eos_energy(p, rho));
+  for (const double rho : model_density(c, s)) e0 = std::max(e0, eos_energy(p, rho));
   return std::sqrt(v0 * v0 + 2.0 * glm::length(p.gravity) * height_along_gravity(p) + 2.0 * e0);
 }
 
@@ -244,7 +253,7 @@ bool BlowUpDetector::check(std::int64_t step, const ParticleState& s, const Metr
   if (limits_.check_density) {
     // High side over all particles. Low side only where a particle has a full neighbourhood:
     // free-surface and splash particles are legitimately light in SPH.
-    const auto rho = density_at_positions(config_, s);
+    const auto rho = model_density(config_, s);
     const auto count = neighbor_counts(config_, s);
     if (!have_initial_) {
       std::vector<int> sorted = count;

@@ -10,7 +10,7 @@
 namespace sph {
 
 struct Metrics {
-  double density_dev_mean_pct = 0.0;  // mean |rho/rho0 - 1| in %, density summed at the current positions
+  double density_dev_mean_pct = 0.0;  // mean |rho/rho0 - 1| in %, the model's density (model_density)
   double density_dev_max_pct = 0.0;
   double density_min = 0.0, density_max = 0.0;
   double kinetic_energy = 0.0;
@@ -28,6 +28,10 @@ struct Metrics {
 
 // Densities by the configuration's own density sum at the state's positions (CPU, grid).
 std::vector<double> density_at_positions(const SimConfig& config, const ParticleState& state);
+// The configuration's density of each particle: the sum above for the summation model, the
+// density the state carries for the continuity model (it is state there, not a function of the
+// positions). What the metrics, the energy and the detector use.
+std::vector<double> model_density(const SimConfig& config, const ParticleState& state);
 // Neighbour counts within h (self excluded).
 std::vector<int> neighbor_counts(const SimConfig& config, const ParticleState& state);
 

@@ -166,6 +166,11 @@ SimParams make_params(Preset preset, const PresetInputs& in, const Overrides& o,
   if (auto v = number(o, "cfl")) cfl = *v;
   if (auto v = number(o, "gate_speed")) p.gate_speed = *v;
   if (auto v = number(o, "gate_x")) p.gate_x = *v;
+  // delta-SPH acts on the continuity equation: a delta alone selects the continuity density; an
+  // explicit density=summation with it is refused by SimConfig.
+  if (auto v = number(o, "delta")) p.delta = *v;
+  if (p.delta > 0.0) p.density_model = DensityModel::continuity;
+  if (auto v = name(o, "density")) p.density_model = parse_density_model(*v);
 
   // Derived values.
   const double g = glm::length(p.gravity);

@@ -8,6 +8,9 @@
 #include "core/error.hpp"
 #include "core/mirror_walls.hpp"
 
+#include <glm/mat3x3.hpp>
+#include <glm/matrix.hpp>
+
 namespace sph {
 
 namespace {
@@ -28,7 +31,13 @@ ReferenceSolver::ReferenceSolver(const SimConfig& config, ParticleState initial)
   state_.density.resize(state_.size(), 0.0);
   state_.pressure.resize(state_.size(), 0.0);
   force_.assign(state_.size(), glm::dvec3(0.0));
+  force_pressure_.assign(state_.size(), glm::dvec3(0.0));
+  force_viscous_.assign(state_.size(), glm::dvec3(0.0));
   if (wants_grid(config.params())) grid_.emplace(config->box, config->dimension, config->h);
+  if (config->continuity())
+    for (const double rho : state_.density)
+      if (!(rho > 0.0) || !std::isfinite(rho))
+        throw InvalidInput("the continuity density needs every particle's initial density, finite and positive, in the state");
 }
 
 void ReferenceSolver::rebuild_grid() {
@@ -44,9 +53,120 @@ void ReferenceSolver::for_each_candidate(std::size_t i, F&& f) const {
   }
 }
 
+namespace {
+
+// The renormalisation matrix counts as invertible when det M > kRenormalizationDet (tr M / dim)^dim:
+// the ratio of its eigenvalues' geometric to arithmetic mean, scale-free. A full neighbourhood
+// gives about 1, a flat free surface (half a kernel) 1 as well; neighbours along a line give 0.
+constexpr double kRenormalizationDet = 0.01;
+
+}  // namespace
+
+std::vector<glm::dvec3> ReferenceSolver::density_gradients() {
+  rebuild_grid();
+  return compute_density_gradients();
+}
+
+ReferenceSolver::DensityRates ReferenceSolver::density_rates() {
+  rebuild_grid();
+  return compute_density_rates();
+}
+
+std::vector<glm::dvec3> ReferenceSolver::compute_density_gradients() const {
+  const SimParams& p = config_.params();
+  const double h2 = p.h * p.h;
+  const auto n = static_cast<std::int64_t>(state_.size());
+  std::vector<glm::dvec3> grad(state_.size(), glm::dvec3(0.0));
+#pragma omp parallel for schedule(static)
+  for (std::int64_t ii = 0; ii < n; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    const glm::dvec3 xi = state_.position[i];
+    const double rho_i = state_.density[i];
+    const MirrorWalls walls = mirror_walls(p, xi);
+    glm::dmat3 m(0.0);
+    glm::dvec3 b(0.0);
+    // grad_i W_ij = -G(r) d / r with d = x_i - x_j, so (x_j - x_i) (x) grad_i W_ij = (G / r) d d^T.
+    auto add = [&](const glm::dvec3& xj, double rho_j) {
+      const glm::dvec3 d = xi - xj;
+      const double r2 = glm::dot(d, d);
+      if (!(r2 < h2) || r2 == 0.0) return;
+      const double r = std::sqrt(r2);
+      const double gw = pressure_kernel_gradient(p, k_, r) / r * (p.mass / rho_j);
+      m += gw * glm::outerProduct(d, d);
+      b += (gw * (rho_i - rho_j)) * d;
+    };
+    for_each_candidate(i, [&](std::size_t j) {
+      add(state_.position[j], state_.density[j]);
+      if (walls.count > 0)
+        for_each_mirror_image(walls, state_.position[j], [&](const glm::dvec3& x, const glm::dvec3&, const glm::dvec3&) {
+          add(x, state_.density[j]);
+        });
+    });
+    if (p.dimension == 2) m[2][2] = 1.0;  // the z row is empty in 2D; b.z = 0 keeps grad.z = 0
+    const double trace = (m[0][0] + m[1][1] + (p.dimension == 3 ? m[2][2] : 0.0)) / p.dimension;
+    const double det = glm::determinant(m);
+    if (trace > 0.0 && det > kRenormalizationDet * std::pow(trace, p.dimension)) grad[i] = glm::inverse(m) * b;
+  }
+  return grad;
+}
+
+ReferenceSolver::DensityRates ReferenceSolver::compute_density_rates() const {
+  const SimParams& p = config_.params();
+  const double h2 = p.h * p.h;
+  const auto n = static_cast<std::int64_t>(state_.size());
+  DensityRates rates{std::vector<double>(state_.size(), 0.0), std::vector<double>(state_.size(), 0.0)};
+  const std::vector<glm::dvec3> grad = p.has_delta() ? compute_density_gradients() : std::vector<glm::dvec3>();
+#pragma omp parallel for schedule(static)
+  for (std::int64_t ii = 0; ii < n; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    const glm::dvec3 xi = state_.position[i];
+    const glm::dvec3 vi = state_.velocity[i];
+    const double rho_i = state_.density[i];
+    const glm::dvec3 gi = p.has_delta() ? grad[i] : glm::dvec3(0.0);
+    const MirrorWalls walls = mirror_walls(p, xi);
+    double continuity = 0.0, diffusion = 0.0;
+    // One neighbour (or image) at xj; coincident ones have no direction and add nothing.
+    auto add = [&](const glm::dvec3& xj, const glm::dvec3& vj, double rho_j, const glm::dvec3& gj) {
+      const glm::dvec3 d = xi - xj;
+      const double r2 = glm::dot(d, d);
+      if (!(r2 < h2) || r2 == 0.0) return;
+      const double r = std::sqrt(r2);
+      const double gw = pressure_kernel_gradient(p, k_, r) / r;
+      // m (v_i - v_j) . grad_i W_ij
+      continuity -= p.mass * gw * glm::dot(vi - vj, d);
+      // psi_ij . grad_i W_ij V_j = [2 (rho_j - rho_i) + (g_i + g_j) . d] G / r V_j
+      if (p.has_delta()) diffusion += (p.mass / rho_j) * gw * (2.0 * (rho_j - rho_i) + glm::dot(gi + gj, d));
+    };
+    for_each_candidate(i, [&](std::size_t j) {
+      const glm::dvec3 gj = p.has_delta() ? grad[j] : glm::dvec3(0.0);
+      add(state_.position[j], state_.velocity[j], state_.density[j], gj);
+      // An image moves as the reflection of its particle (free-slip sign under either mirror
+      // model): the density rate is then the exact time derivative of the image's kernel term.
+      if (walls.count > 0)
+        for_each_mirror_image(walls, state_.position[j], [&](const glm::dvec3& x, const glm::dvec3& sign, const glm::dvec3&) {
+          add(x, sign * state_.velocity[j], state_.density[j], sign * gj);
+        });
+    });
+    rates.continuity[i] = continuity;
+    rates.diffusion[i] = p.has_delta() ? p.delta * 0.5 * p.h * std::sqrt(p.stiffness) * diffusion : 0.0;
+  }
+  return rates;
+}
+
 void ReferenceSolver::density_pressure() {
   const SimParams& p = config_.params();
   rebuild_grid();
+  if (p.continuity()) {
+    const DensityRates rates = compute_density_rates();
+    for (std::size_t i = 0; i < state_.size(); ++i) {
+      const double rho = state_.density[i] + p.dt * (rates.continuity[i] + rates.diffusion[i]);
+      double pressure = p.stiffness * (rho - p.rest_density);
+      if (p.clamp_pressure) pressure = std::max(pressure, 0.0);
+      state_.density[i] = rho;
+      state_.pressure[i] = pressure;
+    }
+    return;
+  }
   const double h2 = p.h * p.h;
   const auto n = static_cast<std::int64_t>(state_.size());
 #pragma omp parallel for schedule(static)
@@ -124,8 +244,75 @@ const std::vector<glm::dvec3>& ReferenceSolver::forces() {
       if (r2 < h2) add(d, r2, j, state_.velocity[j], glm::dvec3(0.0));
     });
     force_[i] = f_pressure + (viscous ? p.viscosity * f_viscosity : glm::dvec3(0.0)) + state_.density[i] * p.gravity;
+    force_pressure_[i] = f_pressure;
+    force_viscous_[i] = viscous ? p.viscosity * f_viscosity : glm::dvec3(0.0);
   }
   return force_;
+}
+
+std::vector<double> ReferenceSolver::summation_density_rates() const {
+  const SimParams& p = config_.params();
+  const double h2 = p.h * p.h;
+  const auto n = static_cast<std::int64_t>(state_.size());
+  std::vector<double> rate(state_.size(), 0.0);
+#pragma omp parallel for schedule(static)
+  for (std::int64_t ii = 0; ii < n; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    const glm::dvec3 xi = state_.position[i];
+    const glm::dvec3 vi = state_.velocity[i];
+    const MirrorWalls walls = mirror_walls(p, xi);
+    double sum = 0.0;
+    // d/dt m W(x_i - x_j) = m (v_i - v_j) . grad W; grad W_poly6 = -6 poly6 (h^2 - r^2)^2 d.
+    auto add = [&](const glm::dvec3& xj, const glm::dvec3& vj) {
+      const glm::dvec3 d = xi - xj;
+      const double r2 = glm::dot(d, d);
+      if (!(r2 < h2)) return;
+      sum -= p.mass * 6.0 * k_.poly6 * (h2 - r2) * (h2 - r2) * glm::dot(vi - vj, d);
+    };
+    for_each_candidate(i, [&](std::size_t j) {
+      add(state_.position[j], state_.velocity[j]);
+      if (walls.count > 0)
+        for_each_mirror_image(walls, state_.position[j], [&](const glm::dvec3& x, const glm::dvec3& sign, const glm::dvec3&) {
+          add(x, sign * state_.velocity[j]);
+        });
+    });
+    rate[i] = sum;
+  }
+  return rate;
+}
+
+ReferenceSolver::EnergyRates ReferenceSolver::energy_rates() {
+  const SimParams& p = config_.params();
+  EnergyRates e;
+  std::vector<double> internal_rate, diffusion_rate;
+  if (p.continuity()) {
+    rebuild_grid();
+    for (std::size_t i = 0; i < state_.size(); ++i) {
+      double pressure = p.stiffness * (state_.density[i] - p.rest_density);
+      if (p.clamp_pressure) pressure = std::max(pressure, 0.0);
+      state_.pressure[i] = pressure;
+    }
+    DensityRates rates = compute_density_rates();
+    internal_rate = std::move(rates.continuity);
+    diffusion_rate = std::move(rates.diffusion);
+  } else {
+    density_pressure();  // rebuilds the grid
+    internal_rate = summation_density_rates();
+    diffusion_rate.assign(state_.size(), 0.0);
+  }
+  forces();
+  for (std::size_t i = 0; i < state_.size(); ++i) {
+    const double rho = state_.density[i];
+    const glm::dvec3& v = state_.velocity[i];
+    // F is a force density: the particle's force is (m / rho) F.
+    e.pressure += p.mass / rho * glm::dot(v, force_pressure_[i]);
+    e.viscous += p.mass / rho * glm::dot(v, force_viscous_[i]);
+    e.gravity += p.mass * glm::dot(v, p.gravity);
+    const double dedrho = state_.pressure[i] / (rho * rho);  // e'(rho) = p / rho^2 (clamped with p)
+    e.internal += p.mass * dedrho * internal_rate[i];
+    e.diffusion += p.mass * dedrho * diffusion_rate[i];
+  }
+  return e;
 }
 
 void ReferenceSolver::apply_walls(const SimParams& p, glm::dvec3& x, glm::dvec3& v) {

@@ -14,7 +14,36 @@ class ReferenceSolver {
   ReferenceSolver(const SimConfig& config, ParticleState initial);
 
   // The three passes of one step, exposed for tests.
+  // Summation: density from the positions. Continuity: the density advanced by one step of its
+  // rate at the current positions and velocities (then the pressure), before the forces use it:
+  // with the velocity updated from those forces this is symplectic Euler for (rho, v), so that
+  // a sound wave neither grows nor decays by the time stepping alone.
   void density_pressure();                    // writes state().density, state().pressure
+  // Continuity: d rho_i / dt at the current state, the continuity part and the delta-SPH
+  // diffusion separately (public for tests and the energy budget). Needs the renormalised
+  // density gradients first when delta > 0.
+  struct DensityRates {
+    std::vector<double> continuity, diffusion;
+  };
+  DensityRates density_rates();
+  // <grad rho>_i = L_i sum_j (rho_j - rho_i) grad_i W_ij V_j with the renormalisation matrix
+  // L_i = [sum_j (x_j - x_i) (x) grad_i W_ij V_j]^-1 (exact for a linear density field), or 0
+  // where that matrix is near singular (a particle with neighbours on a line or fewer).
+  std::vector<glm::dvec3> density_gradients();
+
+  // Where the energy goes at the current state (W, the rates of the terms of d(K + U + E)/dt with
+  // K kinetic, U potential, E the equation of state's internal energy sum m e(rho)): the power of
+  // the pressure, viscous and gravity forces on the particles and the internal energy's rate
+  // through the density (sum m p / rho^2 d rho / dt; summation: the rate of the poly6 sum at the
+  // current velocities, continuity: the continuity part) and through the delta-SPH diffusion.
+  // gravity cancels U's rate; pressure + internal is what the discretisation itself does not
+  // conserve (0 for the continuity density with the symmetric force); viscous and diffusion are
+  // the dissipation. Walls' clamps and the time stepping are not in it. The density and pressure
+  // are those of the state (summation: summed again at the current positions).
+  struct EnergyRates {
+    double pressure = 0.0, viscous = 0.0, gravity = 0.0, internal = 0.0, diffusion = 0.0;
+  };
+  EnergyRates energy_rates();
   const std::vector<glm::dvec3>& forces();    // force density F_i from current density/pressure
   void integrate();                           // uses the last forces(); applies the walls
   void step();                                // all three
@@ -34,11 +63,15 @@ class ReferenceSolver {
   template <class F>
   void for_each_candidate(std::size_t i, F&& f) const;
   void rebuild_grid();
+  std::vector<glm::dvec3> compute_density_gradients() const;  // the grid built
+  DensityRates compute_density_rates() const;
+  std::vector<double> summation_density_rates() const;        // d/dt of the poly6 sum
 
   SimConfig config_;
   KernelConstants k_;
   ParticleState state_;
   std::vector<glm::dvec3> force_;
+  std::vector<glm::dvec3> force_pressure_, force_viscous_;  // the last forces()' parts (energy_rates)
   std::optional<CellList> grid_;
   std::int64_t steps_ = 0;
 };

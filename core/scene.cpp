@@ -154,7 +154,13 @@ double coordinate(const LatticeBlock& b, int axis, std::int64_t i, std::int64_t 
   return b.min[axis] + 0.5 * (b.max[axis] - b.min[axis] - used) + static_cast<double>(i) * dx;
 }
 
-double as_float(double v) { return static_cast<double>(static_cast<float>(v)); }
+// Through a volatile float: GCC 12.2 (Debian 12) at -O2 and -O3 vectorises short loops of
+// x = (double)(float)x, such as the three components of a glm vector, and drops the round trip
+// from all but the last element, so without it positions and gravity were not float values.
+double as_float(double v) {
+  volatile float f = static_cast<float>(v);
+  return f;
+}
 
 // ---- JSON ---------------------------------------------------------------------------------
 
@@ -419,6 +425,9 @@ const std::vector<OverrideKey>& override_keys() {
       {"gate_x", "the gate's x (default: the first block's right face)"},
       {"hydrostatic_start", "true: lattice rows compressed to the hydrostatic density under gravity (a column at rest "
                             "in equilibrium from step 1)"},
+      {"density", "summation (default) | continuity: density summed from positions every step, or integrated in time "
+                  "(starting from rho0, or the hydrostatic density with hydrostatic_start)"},
+      {"delta", "delta-SPH density diffusion coefficient (0: off, the default; 0.1 usual; implies density=continuity)"},
   };
   return keys;
 }
@@ -563,6 +572,9 @@ Scene build_scene(const SceneSpec& s, Preset preset, std::optional<std::int64_t>
   // equation of state p = k (rho - rho0) puts it under the weight of the fluid above:
   // rho(m) = rho0 (1 + g (H - m) / k), dy/dm = rho0 / rho, so
   // y(m) = (k / g) ln[(1 + g H / k) / (1 + g (H - m) / k)], H the lattice's top surface.
+  // The continuity density is state: it starts at rest density (the lattice's summed density
+  // in the interior, where the summation model also starts), the free surface included.
+  if (p.continuity()) std::fill(st.density.begin(), st.density.end(), p.rest_density);
   if (boolean_override(overrides, "hydrostatic_start").value_or(false) && n_lattice > 0) {
     const double g = -p.gravity.y;
     if (!(g > 0.0) || p.gravity.x != 0.0 || p.gravity.z != 0.0)
@@ -576,6 +588,9 @@ Scene build_scene(const SceneSpec& s, Preset preset, std::optional<std::int64_t>
       double& y = st.position[static_cast<std::size_t>(i)].y;
       const double m = y - floor;
       y = as_float(floor + (stiff / g) * std::log((1.0 + g * H / stiff) / (1.0 + g * (H - m) / stiff)));
+      // The continuity density starts at the same rho(m), so that m / rho is the particle's
+      // share of the compressed volume.
+      if (p.continuity()) st.density[static_cast<std::size_t>(i)] = p.rest_density * (1.0 + g * (H - m) / stiff);
     }
   }
   // The gate stands against the column (the first block) unless placed elsewhere.
@@ -594,6 +609,8 @@ Scene build_scene(const SceneSpec& s, Preset preset, std::optional<std::int64_t>
   p.wall_damping = as_float(p.wall_damping);
   p.gate_x = as_float(p.gate_x);
   p.gate_speed = as_float(p.gate_speed);
+  p.delta = as_float(p.delta);
+  for (auto& rho : st.density) rho = as_float(rho);
   for (int a = 0; a < 3; ++a) p.gravity[a] = as_float(p.gravity[a]);
   return Scene{s.name, preset, SimConfig(p), std::move(st), dx, top - box.min.y};
 }

@@ -31,6 +31,8 @@ constexpr std::pair<std::string_view, PressureForm> kPressureForms[] = {
     {"paper_mean", PressureForm::paper_mean}, {"symmetric", PressureForm::symmetric}};
 constexpr std::pair<std::string_view, PressureKernel> kPressureKernels[] = {
     {"spiky", PressureKernel::spiky}, {"wendland", PressureKernel::wendland}};
+constexpr std::pair<std::string_view, DensityModel> kDensityModels[] = {
+    {"summation", DensityModel::summation}, {"continuity", DensityModel::continuity}};
 constexpr std::pair<std::string_view, KernelNormalization> kNormalizations[] = {
     {"mueller_3d", KernelNormalization::mueller_3d}, {"dimension", KernelNormalization::dimension}};
 constexpr std::pair<std::string_view, NeighborMode> kNeighborModes[] = {
@@ -65,6 +67,8 @@ std::string_view to_string(KernelNormalization v) { return enum_name(v, kNormali
 std::string_view to_string(NeighborMode v) { return enum_name(v, kNeighborModes); }
 std::string_view to_string(PressureForm v) { return enum_name(v, kPressureForms); }
 std::string_view to_string(PressureKernel v) { return enum_name(v, kPressureKernels); }
+std::string_view to_string(DensityModel v) { return enum_name(v, kDensityModels); }
+DensityModel parse_density_model(std::string_view s) { return parse_enum("density model", s, kDensityModels); }
 PressureForm parse_pressure_form(std::string_view s) { return parse_enum("pressure form", s, kPressureForms); }
 PressureKernel parse_pressure_kernel(std::string_view s) { return parse_enum("pressure kernel", s, kPressureKernels); }
 WallModel parse_wall_model(std::string_view s) { return parse_enum("wall model", s, kWallModels); }
@@ -129,6 +133,12 @@ SimConfig::SimConfig(const SimParams& p) : params_(p) {
                                p.box.max[a] - p.box.min[a], ", h = ", p.h, ")"));
   if (to_string(p.neighbor_mode) == "?")
     throw InvalidInput(cat("unknown neighbour mode (value ", static_cast<std::uint32_t>(p.neighbor_mode), ")"));
+  if (to_string(p.density_model) == "?")
+    throw InvalidInput(cat("unknown density model (value ", static_cast<std::uint32_t>(p.density_model), ")"));
+  require_non_negative(p.delta, "delta (density diffusion)");
+  if (p.has_delta() && !p.continuity())
+    throw InvalidInput(cat("delta = ", p.delta, " diffuses the continuity equation's density; it needs density=continuity "
+                           "(summation density has no such equation)"));
   if (p.wall_damping > 1.0)
     throw InvalidInput(cat("wall damping above 1 adds energy at every wall hit (got ",
                            p.wall_damping, ")"));
@@ -147,6 +157,12 @@ KernelConstants kernel_constants(KernelNormalization norm, int dimension, double
   // Wendland C2 in 2D: W = 7 / (pi h^2) (1 - q)^4 (1 + 4 q), dW/dr = -140 / (pi h^3) q (1 - q)^3.
   return {4.0 / (pi * std::pow(h, 8)), 30.0 / (pi * std::pow(h, 5)), 40.0 / (pi * std::pow(h, 5)),
           10.0 / (3.0 * pi * std::pow(h, 2)), 140.0 / (pi * std::pow(h, 3))};
+}
+
+double pressure_kernel_gradient(const SimParams& p, const KernelConstants& k, double r) {
+  if (p.pressure_kernel == PressureKernel::spiky) return k.spiky_grad * (p.h - r) * (p.h - r);
+  const double q = r / p.h;
+  return k.wendland_grad * q * std::pow(1.0 - q, 3);
 }
 
 }  // namespace sph

@@ -53,6 +53,22 @@ enum class KernelNormalization : std::uint32_t {
   dimension = 1,   // normalised for the scene's dimension (the physical preset)
 };
 
+// How a particle's density is obtained.
+enum class DensityModel : std::uint32_t {
+  // Every step from the positions: rho_i = sum_j m W_poly6(x_i - x_j) (and the mirror images).
+  // A free surface's truncated kernel makes its particles light.
+  summation = 0,
+  // Integrated in time (the continuity equation): d rho_i / dt = sum_j m (v_i - v_j) . grad_i W_ij
+  // with the pressure force's own gradient kernel, so that with the symmetric pressure force the
+  // pair conserves kinetic plus equation-of-state energy exactly in continuous time (the power
+  // of the pressure forces is minus the rate of the internal energy, pair by pair; mirror images
+  // included, whose velocity here is the kinematic image's, normal component reversed, whatever
+  // the wall model). A particle keeps the density it starts with (the rest density, or the
+  // hydrostatic one) until its neighbours move relative to it; a free surface is not light.
+  // Density diffusion (delta-SPH, SimParams::delta) acts on this equation only.
+  continuity = 1,
+};
+
 enum class NeighborMode : std::uint32_t {
   brute = 0,        // the paper's O(N^2) loop
   brute_tiled = 1,  // the same arithmetic with positions staged through shared memory
@@ -65,6 +81,8 @@ std::string_view to_string(KernelNormalization);
 std::string_view to_string(NeighborMode);
 std::string_view to_string(PressureForm);
 std::string_view to_string(PressureKernel);
+std::string_view to_string(DensityModel);
+DensityModel parse_density_model(std::string_view);
 PressureForm parse_pressure_form(std::string_view);
 PressureKernel parse_pressure_kernel(std::string_view);
 WallModel parse_wall_model(std::string_view);
@@ -113,6 +131,17 @@ struct SimParams {
   double gate_x = 0.0;
   double gate_speed = 0.0;
   bool has_gate() const { return gate_speed > 0.0; }
+  DensityModel density_model = DensityModel::summation;
+  // delta-SPH density diffusion (Molteni & Colagrossi 2009; Antuono et al. 2010, 2012): the
+  // continuity equation gains delta (h / 2) c0 sum_j psi_ij . grad_i W_ij V_j with
+  // psi_ij = 2 (rho_j - rho_i) (x_j - x_i) / |x_j - x_i|^2 - (<grad rho>_i + <grad rho>_j), the
+  // gradients renormalised (Marrone et al. 2011; see ReferenceSolver), c0 = sqrt(stiffness) and
+  // V_j = m / rho_j. h / 2 is the smoothing length in the papers' convention (their kernels reach
+  // 2 h; ours reach h), so delta has the papers' meaning: 0.1 is their usual value. 0: off (the
+  // kernels then do not contain the term). Needs the continuity density.
+  double delta = 0.0;
+  bool has_delta() const { return delta > 0.0; }
+  bool continuity() const { return density_model == DensityModel::continuity; }
 
   bool operator==(const SimParams&) const = default;
 };
@@ -144,6 +173,9 @@ struct KernelConstants {
   // in 2D, 21 / (2 pi h^3) in 3D; mueller_3d takes the 3D constant in 2D too, like its others).
   double wendland_grad;
 };
+// The pressure kernel's |grad W| at distance r (spiky or Wendland C2): the pressure force and the
+// continuity equation's density rate both use it.
+double pressure_kernel_gradient(const SimParams& p, const KernelConstants& k, double r);
 KernelConstants kernel_constants(KernelNormalization norm, int dimension, double h);
 inline KernelConstants kernel_constants(const SimParams& p) {
   return kernel_constants(p.kernels, p.dimension, p.h);

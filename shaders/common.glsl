@@ -43,6 +43,15 @@ SPEC(uint, 14, TILE_SPLIT, 1)
 // (sph::SimParams::gate_x). The clock it needs is the step count, kept exactly (an integer
 // below 2^24) in every particle's velocity.w, which is otherwise unused and 0.
 SPEC(bool, 15, HAS_GATE, false)
+// The continuity density (sph::DensityModel::continuity): density is integrated in time by
+// density_continuity.comp instead of summed by density_pressure.comp, and carried from step to
+// step in position.w (integrate.comp writes it there; the grid's scatter sorts it with the
+// position). Off: position.w stays 0 and no kernel reads it.
+SPEC(bool, 16, CONTINUITY, false)
+// delta-SPH density diffusion in the continuity equation (sph::SimParams::delta): the
+// renormalised density gradients of density_gradient.comp and the diffusive term. Off: neither
+// exists in the kernels.
+SPEC(bool, 17, DELTA_SPH, false)
 
 const uint WALL_PAPER_ONE_WALL = 0;
 const uint WALL_CLAMP_ALL = 1;
@@ -61,7 +70,7 @@ const uint SCAN_NO_SUMS = 0xffffffffu;  // SCAN_SUMS of the top level: one block
 layout(std140, binding = 0) uniform Params {
   vec4 gravity;       // xyz
   vec4 box_min;       // xyz
-  vec4 box_max;       // xyz
+  vec4 box_max;       // xyz; w: delta_diffusion()
   vec4 cell_inv;      // grid: cells per unit length on each axis (dims / extent)
   uvec4 grid_dims;    // grid: cells per axis (1 beyond the dimension), w = total cells
   float h;
@@ -81,6 +90,9 @@ layout(std140, binding = 0) uniform Params {
   float gate_speed;   // its lower edge's rise per second from box_min.y
   uint pad;
 } P;
+// delta (h / 2) c0, the delta-SPH term's coefficient (DELTA_SPH), in box_max's otherwise unused w
+// (the block's layout stays that of the kernels without the term).
+float delta_diffusion() { return P.box_max.w; }
 
 // The particle state, in "slot" order: index order for the brute modes; for the grid, the cell
 // order of the last sort (particle_id says which particle sits in a slot).
@@ -112,6 +124,18 @@ uint group_index() { return gl_WorkGroupID.x + gl_WorkGroupID.y * gl_NumWorkGrou
 uint tile_particles() { return gl_WorkGroupSize.x / TILE_SPLIT; }
 uint tile_particle() { return group_index() * tile_particles() + gl_LocalInvocationID.x % tile_particles(); }
 uint tile_part() { return gl_LocalInvocationID.x / tile_particles(); }
+
+// |grad W| of the pressure kernel at 0 < r < h (the pressure force's, which the continuity
+// equation shares): spiky -spiky_grad (h - r)^2, Wendland C2 -wendland_grad q (1 - q)^3.
+float pressure_kernel_gradient(float r) {
+  if (PRESSURE_KERNEL == PRESSURE_SPIKY) {
+    const float q = P.h - r;
+    return P.spiky_grad * q * q;
+  }
+  const float s = r / P.h;
+  const float u = 1.0 - s;
+  return P.wendland_grad * s * u * u * u;
+}
 
 // Squared distance in the scene's dimension (the z terms vanish in 2D).
 float dist2(vec3 d) { return DIM == 2 ? dot(d.xy, d.xy) : dot(d, d); }

@@ -48,7 +48,8 @@ void main() {
       }
     }
   }
-  position[i] = vec4(x, 0.0);
+  // The continuity density rides along in position.w (this step's, density_continuity.comp).
+  position[i] = vec4(x, CONTINUITY ? density[i] : 0.0);
   velocity[i] = vec4(v, steps);
   if (grid) particle_id[i] = sorted_id[i];
 }

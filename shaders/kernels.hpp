@@ -26,12 +26,18 @@ enum class Kernel : std::uint32_t {
   grid_scan_add,
   grid_scatter_keys,  // deterministic runs only
   grid_scatter,
+  // The continuity density (SimParams::density_model) in place of density_pressure: the
+  // renormalised density gradients (delta-SPH only), then the density's time step.
+  density_gradient,
+  density_continuity,
 };
 // The kernels every neighbour mode runs, the first of the enumeration: a brute or brute_tiled
 // load uses exactly these, in this order.
 inline constexpr std::size_t kKernelCount = 3;
-// Every kernel embedded (a grid load adds the grid's kernels to the first kKernelCount).
-inline constexpr std::size_t kAllKernelCount = 8;
+// The grid's rebuild kernels (grid_count ... grid_scatter), which a grid load adds.
+inline constexpr std::size_t kGridKernelCount = 5;
+// Every kernel embedded.
+inline constexpr std::size_t kAllKernelCount = 10;
 std::string_view name(Kernel);
 // The module exactly as embedded (validated for vulkan1.0 and opengl4.5 at build time).
 std::span<const std::uint32_t> spirv(Kernel);
@@ -40,7 +46,7 @@ std::span<const std::uint32_t> spirv(Kernel);
 struct Params {
   float gravity[4];
   float box_min[4];
-  float box_max[4];
+  float box_max[4];  // [3]: delta (h / 2) c0, the delta-SPH coefficient (read only when DELTA_SPH)
   float cell_inv[4];
   std::uint32_t grid_dims[4];
   float h, h2, mass, rest_density;
@@ -96,6 +102,9 @@ enum SpecId : std::uint32_t {
   kSpecTileSplit = 14,
   // A gate (SimParams::gate_x): integrate.comp clamps at it and counts steps in velocity.w.
   kSpecHasGate = 15,
+  // The continuity density (position.w carries it) and delta-SPH (common.glsl CONTINUITY, DELTA_SPH).
+  kSpecContinuity = 16,
+  kSpecDeltaSph = 17,
 };
 inline constexpr std::uint32_t kScanNoSums = 0xffffffffu;  // kSpecScanSums of the top level
 
@@ -113,6 +122,7 @@ enum Binding : std::uint32_t {
   kBindSortedVelocity = 10,
   kBindSortedId = 11,
   kBindSortedKey = 12,
+  kBindDensityGradient = 13,  // delta-SPH: <grad rho> per slot (one word otherwise)
 };
 struct SpecConstant {
   std::uint32_t id;

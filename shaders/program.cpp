@@ -28,6 +28,10 @@ extern const std::uint32_t grid_scatter_keys[];
 extern const std::size_t grid_scatter_keys_words;
 extern const std::uint32_t grid_scatter[];
 extern const std::size_t grid_scatter_words;
+extern const std::uint32_t density_gradient[];
+extern const std::size_t density_gradient_words;
+extern const std::uint32_t density_continuity[];
+extern const std::size_t density_continuity_words;
 }  // namespace embedded
 
 std::string_view name(Kernel k) {
@@ -40,6 +44,8 @@ std::string_view name(Kernel k) {
     case Kernel::grid_scan_add: return "grid_scan_add";
     case Kernel::grid_scatter_keys: return "grid_scatter_keys";
     case Kernel::grid_scatter: return "grid_scatter";
+    case Kernel::density_gradient: return "density_gradient";
+    case Kernel::density_continuity: return "density_continuity";
   }
   return "?";
 }
@@ -54,6 +60,8 @@ std::span<const std::uint32_t> spirv(Kernel k) {
     case Kernel::grid_scan_add: return {embedded::grid_scan_add, embedded::grid_scan_add_words};
     case Kernel::grid_scatter_keys: return {embedded::grid_scatter_keys, embedded::grid_scatter_keys_words};
     case Kernel::grid_scatter: return {embedded::grid_scatter, embedded::grid_scatter_words};
+    case Kernel::density_gradient: return {embedded::density_gradient, embedded::density_gradient_words};
+    case Kernel::density_continuity: return {embedded::density_continuity, embedded::density_continuity_words};
   }
   return {};
 }
@@ -166,6 +174,7 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
   params_.n = static_cast<std::uint32_t>(p.particles);
   params_.gate_x = static_cast<float>(p.gate_x);
   params_.gate_speed = static_cast<float>(p.gate_speed);
+  params_.box_max[3] = static_cast<float>(p.delta * 0.5 * p.h * std::sqrt(p.stiffness));
 
   const auto n = static_cast<std::uint64_t>(p.particles);
   const std::uint32_t scan_wg = scan_workgroup_size(lim);
@@ -209,7 +218,8 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
               {kBindSortedPosition, "sorted_position", sized(16 * n), false},
               {kBindSortedVelocity, "sorted_velocity", sized(16 * n), false},
               {kBindSortedId, "sorted_id", sized(4 * n), false},
-              {kBindSortedKey, "sorted_key", grid && p.deterministic ? 4 * n : kUnusedBufferBytes, false}};
+              {kBindSortedKey, "sorted_key", grid && p.deterministic ? 4 * n : kUnusedBufferBytes, false},
+              {kBindDensityGradient, "density_gradient", p.has_delta() ? 16 * n : kUnusedBufferBytes, false}};
   for (const auto& b : buffers_)
     if (lim.max_storage_buffer_bytes && b.bytes > lim.max_storage_buffer_bytes)
       throw Unsupported(cat("N = ", n, " needs a ", b.name, " buffer of ", mib(b.bytes),
@@ -243,6 +253,8 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
       {kSpecPressureKernel, static_cast<std::uint32_t>(p.pressure_kernel)},
       {kSpecTileSplit, tile_split},
       {kSpecHasGate, p.has_gate() ? 1u : 0u},
+      {kSpecContinuity, p.continuity() ? 1u : 0u},
+      {kSpecDeltaSph, p.has_delta() ? 1u : 0u},
   };
   auto dispatch = [&](Kernel kernel, std::vector<std::uint32_t> writes, std::uint64_t invocations = 0) {
     Pass pass;
@@ -264,6 +276,19 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
     pass.spec.push_back({kSpecScanSums, sums});
     pass.spec.push_back({kSpecScanBlock, scan_block});
     return pass;
+  };
+
+  // The density pass: the summation, or the continuity density's (with delta-SPH the gradients
+  // before it), one invocation a particle.
+  auto density_passes = [&] {
+    std::vector<Pass> out;
+    if (!p.continuity()) {
+      out.push_back(dispatch(Kernel::density_pressure, {kBindDensity, kBindPressure}));
+      return out;
+    }
+    if (p.has_delta()) out.push_back(dispatch(Kernel::density_gradient, {kBindDensityGradient}));
+    out.push_back(dispatch(Kernel::density_continuity, {kBindDensity, kBindPressure}));
+    return out;
   };
 
   passes_.clear();
@@ -295,20 +320,24 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
     if (p.deterministic) passes_.push_back(with_candidates(dispatch(Kernel::grid_scatter_keys, {kBindSortedKey}), 1));
     passes_.push_back(with_candidates(
         dispatch(Kernel::grid_scatter, {kBindSortedPosition, kBindSortedVelocity, kBindSortedId}), per_cell));
-    passes_.push_back(with_candidates(dispatch(Kernel::density_pressure, {kBindDensity, kBindPressure}), candidates));
+    for (Pass& pass : density_passes()) passes_.push_back(with_candidates(std::move(pass), candidates));
     passes_.push_back(with_candidates(dispatch(Kernel::force, {kBindForce}), candidates));
     passes_.push_back(with_candidates(dispatch(Kernel::integrate, {kBindPosition, kBindVelocity, kBindParticleId}), 1));
   } else if (neighbor_ == NeighborMode::brute_tiled) {
     // S threads a particle: each group of wg threads sums wg / S particles (common.glsl).
     const std::uint64_t per_group = wg / tile_split;
     const std::uint64_t threads = (n + per_group - 1) / per_group * wg;
-    passes_ = {dispatch(Kernel::density_pressure, {kBindDensity, kBindPressure}, threads),
-               dispatch(Kernel::force, {kBindForce}, threads),
-               dispatch(Kernel::integrate, {kBindPosition, kBindVelocity})};
+    if (p.continuity()) {
+      passes_ = density_passes();  // one invocation a particle (their loops are brute's)
+    } else {
+      passes_ = {dispatch(Kernel::density_pressure, {kBindDensity, kBindPressure}, threads)};
+    }
+    passes_.push_back(dispatch(Kernel::force, {kBindForce}, threads));
+    passes_.push_back(dispatch(Kernel::integrate, {kBindPosition, kBindVelocity}));
   } else {
-    passes_ = {dispatch(Kernel::density_pressure, {kBindDensity, kBindPressure}),
-               dispatch(Kernel::force, {kBindForce}),
-               dispatch(Kernel::integrate, {kBindPosition, kBindVelocity})};
+    passes_ = density_passes();
+    passes_.push_back(dispatch(Kernel::force, {kBindForce}));
+    passes_.push_back(dispatch(Kernel::integrate, {kBindPosition, kBindVelocity}));
   }
 }
 
@@ -339,6 +368,10 @@ std::uint64_t Program::device_bytes() const {
 
 std::vector<std::vector<std::byte>> Program::upload_contents(const ParticleState& s) const {
   const std::size_t n = s.size();
+  if (sim_.continuity())
+    for (std::size_t i = 0; i < n; ++i)
+      if (i >= s.density.size() || !(s.density[i] > 0.0) || !std::isfinite(s.density[i]))
+        throw InvalidInput("the continuity density needs every particle's initial density, finite and positive, in the state");
   std::vector<float> pos(4 * n), vel(4 * n), rho(n), pr(n);
   std::vector<std::uint32_t> ids(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -346,6 +379,8 @@ std::vector<std::vector<std::byte>> Program::upload_contents(const ParticleState
       pos[4 * i + static_cast<std::size_t>(a)] = static_cast<float>(s.position[i][a]);
       vel[4 * i + static_cast<std::size_t>(a)] = static_cast<float>(s.velocity[i][a]);
     }
+    // The continuity density is carried in position.w (common.glsl CONTINUITY).
+    if (sim_.continuity() && i < s.density.size()) pos[4 * i + 3] = static_cast<float>(s.density[i]);
     rho[i] = i < s.density.size() ? static_cast<float>(s.density[i]) : 0.0f;
     pr[i] = i < s.pressure.size() ? static_cast<float>(s.pressure[i]) : 0.0f;
     ids[i] = static_cast<std::uint32_t>(i);  // slots start in index order

@@ -366,7 +366,8 @@ TEST_P(NeighborGrid, ALoadCompilesExactlyItsModesKernels) {
     std::size_t kernels;
   };
   for (const Expect& e : {Expect{"brute", false, kernels::kKernelCount}, Expect{"brute_tiled", false, kernels::kKernelCount},
-                          Expect{"grid", false, kernels::kAllKernelCount - 1}, Expect{"grid", true, kernels::kAllKernelCount}}) {
+                          Expect{"grid", false, kernels::kKernelCount + kernels::kGridKernelCount - 1},
+                          Expect{"grid", true, kernels::kKernelCount + kernels::kGridKernelCount}}) {
     // 1444 cells: a two-level prefix sum, so grid_scan_add runs too.
     const Scene s = scene("dam_break", Preset::physical, 3000, {{"neighbor", e.mode}, {"deterministic", e.deterministic}});
     backend->load(s.config, s.initial);

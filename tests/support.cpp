@@ -53,6 +53,11 @@ std::unique_ptr<Backend> make_backend_or_skip(const std::string& name) {
   return BackendRegistry::instance().create(name, strict_options());
 }
 
+double float_rounded(double v) {
+  volatile float f = static_cast<float>(v);
+  return f;
+}
+
 Scene scene(const std::string& name, Preset preset, std::int64_t particles, const Overrides& o) {
   return build_scene(find_builtin_scene(name), preset, particles, o);
 }

@@ -44,6 +44,10 @@ class StrictBackendTest : public ::testing::Test {
 // Creates `name` with strict options, or skips the test when no device exists.
 std::unique_ptr<Backend> make_backend_or_skip(const std::string& name);
 
+// v rounded to float, through a volatile: GCC 12.2 at -O2/-O3 drops the round trip of
+// x = (double)(float)x from vectorised short loops (see as_float in core/scene.cpp).
+double float_rounded(double v);
+
 // A built-in scene made concrete.
 Scene scene(const std::string& name, Preset preset, std::int64_t particles, const Overrides& o = {});
 

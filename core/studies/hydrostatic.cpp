@@ -36,7 +36,7 @@ void measure_hydrostatic(const Scene& scene, const ParticleState& s, Hydrostatic
   const double floor = p.box.min.y;
   const double scale = p.rest_density * g * H;
   out.depth = H;
-  const auto rho = density_at_positions(scene.config, s);
+  const auto rho = model_density(scene.config, s);
   double dev_sum = 0.0, err2 = 0.0;
   out.interior = 0;
   out.density_dev_max_pct = 0.0;
