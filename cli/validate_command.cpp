@@ -1,5 +1,4 @@
-// sph validate <study>: agreement, dam-break, hydrostatic, cost, stability, stress, or all of
-// them. Every study takes its backend(s), sizes and step counts on the command line, so the same
+// sph validate <study>: agreement, dam-break, hydrostatic, cost, stability, stress, wall-pressure. Every study takes its backend(s), sizes and step counts on the command line, so the same
 // command runs small on the CPU and software drivers (CI) and at full size on a GPU.
 #include "cli/validate_command.hpp"
 
@@ -23,6 +22,7 @@
 #include "core/studies/dam_break.hpp"
 #include "core/studies/hydrostatic.hpp"
 #include "core/studies/stability.hpp"
+#include "core/studies/wall_pressure.hpp"
 
 namespace sph::cli {
 
@@ -194,7 +194,9 @@ struct DamBreakOptions {
   std::string scene = "martin_moyce";
   std::string particles = "1250,5000,20000";
   std::vector<std::string> variants;
-  double t_end = 3.5, t_sample = 0.05;
+  double t_end = 3.5, t_sample = 0.05, tank_length = 0.0;
+  std::string experiment;
+  bool no_energy_budget = false;
   void add_to(CLI::App& app) {
     app.add_option("-b,--backend", backend, "backend")->capture_default_str();
     app.add_option("-s,--scene", scene, "dam-break scene (its first block is the column)")->capture_default_str();
@@ -202,6 +204,13 @@ struct DamBreakOptions {
     app.add_option("--variant", variants, "label:key=value;key=value, repeatable: configurations compared (default: the preset's)");
     app.add_option("--t-end", t_end, "last sample, in T = t sqrt(2 g / a)")->capture_default_str();
     app.add_option("--t-sample", t_sample, "sampling interval in T")->capture_default_str();
+    app.add_option("--experiment", experiment,
+                   "experimental series, a CSV file with a header naming source, normalisation and quantity surge_front "
+                   "(default: Martin & Moyce 1952, core/studies/data/martin_moyce_1952.csv)");
+    app.add_option("--tank-length", tank_length,
+                   "tank length in column widths a (default 0: 1.1 x the experiment's largest Z/a, rounded up; 16 for Martin & Moyce)")
+        ->capture_default_str();
+    app.add_flag("--no-energy-budget", no_energy_budget, "energies only, without the works of the budget (saves CPU time per sample)");
   }
   DamBreakSettings settings(const Overrides& extra) const {
     DamBreakSettings s;
@@ -214,6 +223,51 @@ struct DamBreakOptions {
     if (!(t_end > 0.0) || !(t_sample > 0.0)) throw InvalidInput("--t-end and --t-sample must be positive");
     s.T_end = t_end;
     s.T_sample = t_sample;
+    if (!experiment.empty()) s.experiment = load_experiment(experiment, "surge_front");
+    if (tank_length < 0.0 || !std::isfinite(tank_length)) throw InvalidInput("--tank-length must not be negative");
+    s.tank_length = tank_length;
+    s.energy_budget = !no_energy_budget;
+    return s;
+  }
+};
+
+struct WallPressureOptions {
+  std::string backend = "cpu";
+  std::string scene;
+  std::string resolutions = "40,80";
+  std::vector<std::string> variants;
+  double t_end = 7.3, t_sample = 0.01, t_check = 0.1;
+  std::string experiment;
+  void add_to(CLI::App& app) {
+    app.add_option("-b,--backend", backend, "backend")->capture_default_str();
+    app.add_option("-s,--scene", scene, "scene file (default: the built-in tank, H = 0.6 m, column 2H x H, tank 5.366H)");
+    app.add_option("--resolutions", resolutions, "column heights in spacings, H / dx (N = 2 (H/dx)^2 in the built-in tank)")
+        ->capture_default_str();
+    app.add_option("--variant", variants,
+                   "label:key=value;key=value, repeatable (default: summation: the preset; delta: delta=0.1)");
+    app.add_option("--t-end", t_end, "last sample, in T = t sqrt(g / H)")->capture_default_str();
+    app.add_option("--t-sample", t_sample, "sampling interval of the pressure in T")->capture_default_str();
+    app.add_option("--t-check", t_check, "blow-up detector interval in T")->capture_default_str();
+    app.add_option("--experiment", experiment,
+                   "experimental series, a CSV file with a header naming source, normalisation and quantity wall_pressure "
+                   "(default: Buchner 2002, P1, core/studies/data/buchner_2002_p1.csv)");
+  }
+  WallPressureSettings settings(const Overrides& extra) const {
+    WallPressureSettings s;
+    s.backend = backend;
+    s.scene = scene;
+    if (!scene.empty()) load_scene(scene);
+    s.resolutions = parse_number_list(resolutions, "--resolutions");
+    for (const double r : s.resolutions)
+      if (r < 2.0) throw InvalidInput(cat("--resolutions: H / dx must be at least 2 (got ", r, ")"));
+    if (!variants.empty()) s.variants = parse_variants(variants);
+    s.extra = extra;
+    if (!(t_end > 0.0) || !(t_sample > 0.0) || !(t_check > 0.0))
+      throw InvalidInput("--t-end, --t-sample and --t-check must be positive");
+    s.T_end = t_end;
+    s.T_sample = t_sample;
+    s.T_check = t_check;
+    if (!experiment.empty()) s.experiment = load_experiment(experiment, "wall_pressure");
     return s;
   }
 };
@@ -223,8 +277,10 @@ struct HydrostaticOptions {
   std::string scenes = "hydrostatic,hydrostatic_3d";
   std::string particles = "800,2000";
   std::string variant;
-  double settle_alpha = 0.3, settle_time = 0.0, hold_time = 0.0;
+  double settle_alpha = 0.3, settle_time = 0.0, hold_time = 0.0, ringing_time = 1.0;
   void add_to(CLI::App& app) {
+    app.add_option("--ringing-time", ringing_time, "run from p = 0 for this long and measure the ringing at its end (0: skip)")
+        ->capture_default_str();
     app.add_option("-b,--backend", backend, "backend")->capture_default_str();
     app.add_option("--scenes", scenes, "column scenes")->capture_default_str();
     app.add_option("-n,--particles", particles, "particle count per scene (the last repeats)")->capture_default_str();
@@ -246,6 +302,10 @@ struct HydrostaticOptions {
     s.settle_alpha = settle_alpha;
     s.settle_time = settle_time;
     s.hold_time = hold_time;
+    if (ringing_time < 0.0 || !std::isfinite(ringing_time)) throw InvalidInput("--ringing-time must not be negative");
+    if (ringing_time > 0.0 && ringing_time < kRingingWindow)
+      throw InvalidInput(cat("--ringing-time must be 0 or at least the ", kRingingWindow, " s window"));
+    s.ringing_time = ringing_time;
     return s;
   }
 };
@@ -375,6 +435,13 @@ void run_dam_break(const Common& c, const DamBreakOptions& o, BackendPool& pool)
   write(c, "dam_break.json", to_json(run_dam_break_study(settings, pool, progress)), pool);
 }
 
+void run_wall_pressure(const Common& c, const WallPressureOptions& o, BackendPool& pool) {
+  const auto settings = o.settings(c.extra());
+  c.prepare("wall_pressure.json");
+  Progress progress(std::cerr, "wall-pressure");
+  write(c, "wall_pressure.json", to_json(run_wall_pressure_study(settings, pool, progress)), pool);
+}
+
 void run_hydrostatic(const Common& c, const HydrostaticOptions& o, BackendPool& pool) {
   const auto settings = o.settings(c.extra());
   c.prepare("hydrostatic.json");
@@ -447,7 +514,10 @@ class ValidateCommand : public Subcommand {
     CLI::App* stress = study("stress", "coincident particles, walls and corners, dense overlap, viscosity, zero gravity, long run");
     common_[5].add_to(*stress);
     stress_.add_to(*stress);
-    subs_ = {agreement, dam, hydro, cost, stability, stress};
+    CLI::App* wall = study("wall-pressure", "the Buchner / Marrone dam break: pressure on the right wall against T, with and without delta-SPH");
+    common_[6].add_to(*wall);
+    wall_.add_to(*wall);
+    subs_ = {agreement, dam, hydro, cost, stability, stress, wall};
     return sub;
   }
 
@@ -467,7 +537,8 @@ class ValidateCommand : public Subcommand {
           case 2: run_hydrostatic(c, hydro_, pool); break;
           case 3: run_cost(c, cost_, pool); break;
           case 4: run_stability(c, stability_, pool); break;
-          default: run_stress(c, stress_, pool); break;
+          case 5: run_stress(c, stress_, pool); break;
+          default: run_wall_pressure(c, wall_, pool); break;
         }
       } catch (...) {
         if (!had_out && std::filesystem::is_empty(c.out, ec)) std::filesystem::remove(c.out, ec);
@@ -480,13 +551,14 @@ class ValidateCommand : public Subcommand {
   }
 
  private:
-  Common common_[6];
+  Common common_[7];
   AgreementOptions agreement_;
   DamBreakOptions dam_;
   HydrostaticOptions hydro_;
   CostOptions cost_;
   StabilityOptions stability_;
   StressOptions stress_;
+  WallPressureOptions wall_;
   std::vector<CLI::App*> subs_;
 };
 

@@ -137,8 +137,8 @@ SimConfig::SimConfig(const SimParams& p) : params_(p) {
     throw InvalidInput(cat("unknown density model (value ", static_cast<std::uint32_t>(p.density_model), ")"));
   require_non_negative(p.delta, "delta (density diffusion)");
   if (p.has_delta() && !p.continuity())
-    throw InvalidInput(cat("delta = ", p.delta, " diffuses the continuity equation's density; it needs density=continuity "
-                           "(summation density has no such equation)"));
+    throw InvalidInput("delta-SPH (delta > 0) diffuses the continuity equation's density; it needs density=continuity "
+                       "(summation density has no such equation)");
   if (p.wall_damping > 1.0)
     throw InvalidInput(cat("wall damping above 1 adds energy at every wall hit (got ",
                            p.wall_damping, ")"));

@@ -28,7 +28,8 @@ def main():
             fail(f"validate_plots.py exited {r.returncode}: {r.stderr}")
         md = open(os.path.join(out, "validation.md")).read()
         for title in ("## Agreement with the CPU double-precision reference", "## Dam break against Martin & Moyce",
-                      "## Hydrostatic column", "## Run time against error", "## Stability maps", "## Stress cases"):
+                      "## Hydrostatic column", "## Run time against error", "## Stability maps", "## Stress cases",
+                      "## Wall pressure against Buchner (2002), probe P1"):
             if title not in md:
                 fail(f"validation.md lacks the section '{title}'")
         # Numbers from the JSON appear in the tables.
@@ -36,13 +37,18 @@ def main():
         rms = dam["runs"][0]["error"]["neighbors"]["rms"]
         if f"{100 * rms:.2f} %" not in md:
             fail(f"the dam-break RMS {100 * rms:.2f} % is not in validation.md")
+        wall = json.load(open(os.path.join(src, "wall_pressure.json")))
+        if f"| {wall['runs'][0]['variant']} | {wall['runs'][0]['resolution']:.3g} |" not in md:
+            fail("the wall-pressure run's row is missing")
+        if "Energy (in units of the initial energy" not in md or "From p = 0" not in md:
+            fail("the energy budget or the ringing table is missing")
         stress = json.load(open(os.path.join(src, "stress.json")))
         if f"| {stress['results'][0]['case']} | cpu |" not in md:
             fail("the stress case's row is missing")
         if "software: CPU numbers" not in md:
             fail("software-driver results are not labelled as CPU numbers")
         for png in ("agreement.png", "dam_break.png", "hydrostatic.png", "cost_front.png", "cost_agreement.png",
-                    "stability_physical.png"):
+                    "stability_physical.png", "wall_pressure.png", "dam_break_energy.png", "hydrostatic_ringing.png"):
             path = os.path.join(out, png)
             if not os.path.exists(path):
                 fail(f"{png} was not written")

@@ -4,12 +4,17 @@
 usage: /usr/bin/python3 scripts/validate_plots.py DIR [--out OUTDIR]
 
 Reads whichever of agreement.json, dam_break.json, hydrostatic.json, cost.json,
-stability_map.json and stress.json DIR holds and writes into OUTDIR (default: DIR):
+stability_map.json, stress.json and wall_pressure.json DIR holds and writes into OUTDIR
+(default: DIR):
   validation.md          the figures against the goals, Markdown (ready for README)
   agreement.png          max and RMS position deviation from the CPU reference against steps
   dam_break.png          front Z/a against T per configuration and resolution, with the
                          experiment's points; relative error at those points
+  dam_break_energy.png   the energy budget against T per configuration (finest resolution)
   hydrostatic.png        layer pressure against the exact rho0 g (H - y), per column
+  hydrostatic_ringing.png  the floor's load from the p = 0 start against time
+  wall_pressure.png      p / (rho0 g H) on the right wall against T, per configuration and
+                         resolution, with the experiment's points and its smoothed curve
   cost_front.png         simulated seconds per device second against the front error, Pareto
                          front drawn, the default configuration starred
   cost_agreement.png     the same against the agreement error (RMS position deviation in h)
@@ -182,6 +187,81 @@ def dam_break(doc, out, md):
         ax_err.legend(fontsize=7)
     fig.suptitle(f"Martin & Moyce dam break — {devices_line(doc)}", fontsize=8)
     md.append(f"![dam break]({save(fig, out, 'dam_break.png')})\n")
+    dam_break_convergence(doc, md)
+    dam_break_energy(doc, out, md, variants)
+
+
+def order_text(conv):
+    """'dx 0.04 -> 0.02: 1.2; ...' and where it stops falling, from a convergence_json object."""
+    if not conv:
+        return "—"
+    parts = [f"{fmt(o['from_dx'])}→{fmt(o['to_dx'])}: {fmt(o['order'])}" for o in conv.get("observed_order", [])]
+    stop = conv.get("stops_falling_at_dx")
+    tail = "falls throughout" if conv.get("falling_throughout") else (
+        f"stops falling at dx {fmt(stop)}" if stop is not None else "—")
+    return ("; ".join(parts) or "one resolution") + f" ({tail})"
+
+
+def dam_break_convergence(doc, md):
+    rows = [s for s in doc.get("summary", []) if "convergence_error" in s]
+    if not rows:
+        return
+    md.append("Convergence (dx in column widths a): observed order p = ln(e_coarse / e_fine) / ln(dx_coarse / dx_fine) "
+              "of the error against the experiment, and of the curve's own change between successive resolutions "
+              "(RMS of Z_coarse - Z_fine, which goes to zero as the discretisation converges, whatever the model's error).\n")
+    md.append("| configuration | front | error: order | self-difference: order |")
+    md.append("| --- | --- | --- | --- |")
+    for s in rows:
+        md.append(f"| {s['variant']} | {s['front']} | {order_text(s['convergence_error'])} | "
+                  f"{order_text(s['convergence_self_difference'])} |")
+    md.append("")
+
+
+def dam_break_energy(doc, out, md, variants):
+    runs = [r for r in doc["runs"] if r.get("energy") and r["energy"].get("samples")]
+    if not runs:
+        return
+    md.append("Energy (in units of the initial energy E0, potential energy above the floor): the largest rise "
+              "above E0 at any sample and, at the last sample, where it went: kinetic, potential and internal energy "
+              "left; dissipated by the viscosity and the delta-SPH diffusion; the discretisation's imbalance (the "
+              "pressure forces' power plus the internal energy's rate: what the model itself does not conserve; "
+              "negative: energy it creates); the residual (walls' clamps, time stepping, sampling).\n")
+    md.append("| configuration | N | max rise | T | kinetic | potential | internal | viscous | diffusion | imbalance | residual |")
+    md.append("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    for r in runs:
+        e = r["energy"]
+        end = e.get("at_end_over_initial", {})
+        md.append(f"| {r['variant']} | {r['particles']} | {pct(e['max_rise_rel'])} | {fmt(end.get('T'))} | "
+                  f"{fmt(end.get('kinetic'))} | {fmt(end.get('potential'))} | {fmt(end.get('internal'))} | "
+                  f"{fmt(end.get('dissipated_viscous'))} | {fmt(end.get('dissipated_diffusion'))} | "
+                  f"{fmt(end.get('lost_discretisation_imbalance'))} | {fmt(end.get('lost_walls_time_stepping_residual'))} |")
+    md.append("")
+    fig, axes = plt.subplots(1, len(variants), figsize=(5.0 * len(variants), 4), squeeze=False)
+    for ax, v in zip(axes[0], variants):
+        vr = [r for r in runs if r["variant"] == v]
+        if not vr:
+            continue
+        r = max(vr, key=lambda q: q["particles"])
+        e = r["energy"]
+        cols = e["columns"]
+        rows = e["samples"]
+        e0 = e["initial"] or 1.0
+        T = [x[0] for x in rows]
+        for name in ("kinetic", "potential", "total"):
+            k = cols.index(name)
+            ax.plot(T, [x[k] / e0 for x in rows], label=name)
+        if e.get("with_rates"):
+            for name in ("work_viscous", "work_diffusion", "work_imbalance"):
+                k = cols.index(name)
+                ax.plot(T, [-x[k] / e0 for x in rows], linestyle="--", label=name.replace("work_", "lost: "))
+        ax.axhline(1.01, color="k", linewidth=0.5, linestyle=":")
+        ax.set_xlabel("T")
+        ax.set_ylabel("energy / E0")
+        ax.set_title(f"{v}, N = {r['particles']}")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=6)
+    fig.suptitle(f"Dam break energy budget — {devices_line(doc)}", fontsize=8)
+    md.append(f"![dam break energy]({save(fig, out, 'dam_break_energy.png')})\n")
 
 
 # ---- hydrostatic -------------------------------------------------------------------------
@@ -214,6 +294,103 @@ def hydrostatic(doc, out, md):
         ax.legend(fontsize=7)
     fig.suptitle(f"Hydrostatic pressure — {devices_line(doc)}", fontsize=8)
     md.append(f"![hydrostatic]({save(fig, out, 'hydrostatic.png')})\n")
+    ring = [r for r in res if r.get("ringing")]
+    if not ring:
+        return
+    md.append("From p = 0 (the lattice at rest density, the configuration's own viscosity, no settling): the floor's "
+              "load (the bottom row's mean pressure over rho0 g H) rings at the column's period 4H/c; ringing = half its "
+              f"peak-to-peak over the last {ring[0]['ringing']['window']} s of {doc['settings'].get('ringing_time')} s "
+              f"(goal < {pct(ring[0]['ringing']['goal'])} of the weight).\n")
+    md.append("| scene | N | first period | ringing at the end | mean load there | goal |")
+    md.append("| --- | --- | --- | --- | --- | --- |")
+    for r in ring:
+        g = r["ringing"]
+        md.append(f"| {r['scene']} | {r['particles']} | {pct(g['first_period_amplitude'])} | {pct(g['amplitude'])} | "
+                  f"{fmt(g['mean'])} | {'met' if g['meets_goal'] else 'NOT met'} |")
+    md.append("")
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    for r in ring:
+        ser = r["ringing"]["series"]
+        ax.plot([x[0] for x in ser], [x[1] for x in ser], label=f"{r['scene']} N = {r['particles']}")
+    ax.axhspan(0.95, 1.05, color="green", alpha=0.1, label="goal band")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("bottom-row pressure / (rho0 g H)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.suptitle(f"Column from p = 0 — {devices_line(doc)}", fontsize=8)
+    md.append(f"![ringing]({save(fig, out, 'hydrostatic_ringing.png')})\n")
+
+
+# ---- wall pressure -------------------------------------------------------------------------
+
+def moving_average(T, v, width):
+    out, lo, hi, acc = [], 0, 0, 0.0
+    half = 0.5 * width * (1 + 1e-9)
+    for i in range(len(v)):
+        while hi < len(v) and T[hi] <= T[i] + half:
+            acc += v[hi]
+            hi += 1
+        while T[lo] < T[i] - half:
+            acc -= v[lo]
+            lo += 1
+        out.append(acc / (hi - lo))
+    return out
+
+
+def wall_pressure(doc, out, md):
+    runs = doc["runs"]
+    exp = doc["experiment"]["points"]
+    md.append("## Wall pressure against Buchner (2002), probe P1\n")
+    c = doc["comparison"]
+    md.append(f"Backend: {doc['settings']['backend']}; devices: {devices_line(doc)}. {provenance_line(doc)}. Probe: "
+              f"{doc['probe']['interpolation']}, averaged over {doc['probe']['points']} points of a sensor "
+              f"{1000 * doc['probe']['sensor_height']:.1f} mm tall centred {1000 * doc['probe']['sensor_centre_above_floor']:.1f} mm "
+              f"above the floor. Smoothing: {c['smoothing']}. Goals at the finest resolution: arrival (first rise of the "
+              f"smoothed curves through {c['arrival_level']}) within 0.1 in T, plateau (T {c['plateau_window'][0]}-"
+              f"{c['plateau_window'][1]}) within 15 %, RMS(signal - smoothed experiment) over T {c['rms_window'][0]}-"
+              f"{c['rms_window'][1]} <= 0.1; noise = RMS(signal - its own moving average), lower with delta-SPH.\n")
+    md.append("| configuration | H/dx | N | arrival dT | plateau (exp.) | plateau error | RMS | RMS smoothed | noise | 2nd peak (exp.) | goals | stable |")
+    md.append("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    for r in runs:
+        f = r["figures"]
+        md.append(f"| {r['variant']} | {fmt(r['resolution'])} | {r['particles']} | {fmt(f['arrival_error'])} | "
+                  f"{fmt(f['plateau'])} ({fmt(f['plateau_experiment'])}) | {pct(f['plateau_error'])} | {fmt(f['rms'])} | "
+                  f"{fmt(f['rms_smoothed'])} | {fmt(f['noise'])} | {fmt(f['second_peak'])} ({fmt(f['second_peak_experiment'])}) | "
+                  f"{'met' if f['meets_goals'] else 'not met'} | "
+                  f"{'yes' if r['stability']['stable'] else r['stability']['message']} |")
+    md.append("")
+    md.append("| configuration | RMS: order | noise: order | smoothed signal's self-difference: order |")
+    md.append("| --- | --- | --- | --- |")
+    for s in doc.get("summary", []):
+        md.append(f"| {s['variant']} | {order_text(s.get('convergence_rms'))} | {order_text(s.get('convergence_noise'))} | "
+                  f"{order_text(s.get('convergence_self_difference'))} |")
+    md.append("")
+    variants = []
+    for r in runs:
+        if r["variant"] not in variants:
+            variants.append(r["variant"])
+    fig, axes = plt.subplots(len(variants), 1, figsize=(9, 3.2 * len(variants)), squeeze=False)
+    eT = [p[0] for p in exp]
+    ev = [p[1] for p in exp]
+    es = moving_average(eT, ev, 0.1)
+    for ax, v in zip(axes[:, 0], variants):
+        ax.plot(eT, ev, "k.", markersize=3, label="Buchner P1 (digitised)")
+        ax.plot(eT, es, "k-", linewidth=1, label="smoothed")
+        vr = sorted([r for r in runs if r["variant"] == v], key=lambda q: q["resolution"])
+        for k, r in enumerate(vr):
+            T = [x[0] for x in r["signal"]]
+            p = [x[1] if x[1] is not None else float("nan") for x in r["signal"]]
+            ax.plot(T, p, color=f"C{k}", alpha=0.25, linewidth=0.6)
+            ax.plot(T, moving_average(T, p, 0.1), color=f"C{k}", label=f"H/dx = {fmt(r['resolution'])}")
+        ax.set_xlim(0, 7.4)
+        ax.set_ylim(-0.2, 2.5)
+        ax.set_ylabel("p / (rho0 g H)")
+        ax.set_title(v, fontsize=9)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=6, loc="upper left")
+    axes[-1][0].set_xlabel("T = t sqrt(g / H)")
+    fig.suptitle(f"Wall pressure (raw faint, 0.1-T moving average solid) — {devices_line(doc)}", fontsize=8)
+    md.append(f"![wall pressure]({save(fig, out, 'wall_pressure.png')})\n")
 
 
 # ---- cost ---------------------------------------------------------------------------------
@@ -338,7 +515,8 @@ def main():
     md = ["# Validation results (sph validate)\n"]
     found = 0
     for name, fn in (("agreement.json", agreement), ("dam_break.json", dam_break), ("hydrostatic.json", hydrostatic),
-                     ("cost.json", cost), ("stability_map.json", stability), ("stress.json", stress)):
+                     ("cost.json", cost), ("stability_map.json", stability), ("stress.json", stress),
+                     ("wall_pressure.json", wall_pressure)):
         doc = load(os.path.join(args.dir, name))
         if doc is None:
             continue

@@ -123,7 +123,7 @@ Scene moving_scene(int dimension, const Overrides& extra) {
   static std::deque<std::pair<std::pair<int, Overrides>, Scene>> cache;
   for (const auto& [key, cached] : cache)
     if (key.first == dimension && key.second == o) return cached;
-  Scene s = dimension == 2 ? scene("martin_moyce", Preset::physical, 600, o) : scene("dam_break_3d", Preset::physical, 1000, o);
+  Scene s = dimension == 2 ? scene("martin_moyce", Preset::physical, 400, o) : scene("dam_break_3d", Preset::physical, 500, o);
   ReferenceSolver warm(s.config, s.initial);
   for (int k = 0; k < 300; ++k) warm.step();
   s.initial = warm.state();

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/studies/experiment.hpp"
 #include "core/studies/run.hpp"
 
 namespace sph::studies {
@@ -17,11 +18,13 @@ struct ExperimentPoint {
   double T;  // t sqrt(2 g / a)
   double Z;  // front / a
 };
-// Martin & Moyce (1952), Fig. 3, the series for a = 2.25 in (n^2 = 2), as digitised in
-// validation.md: 15 points, T = 0.832 ... 9.237.
+// Martin & Moyce (1952), Fig. 3, the series for a = 2.25 in (n^2 = 2): 15 points, T = 0.832 ...
+// 9.237, from the shipped file core/studies/data/martin_moyce_1952.csv (martin_moyce_series()).
 const std::vector<ExperimentPoint>& martin_moyce_experiment();
-// The error is taken over the points up to this T (the tank of `martin_moyce` is 5a long; the
-// front reaches its end wall near T = 4).
+// A surge-front series (quantity surge_front) as points.
+std::vector<ExperimentPoint> front_points(const ExperimentSeries& series);
+// The goal's error is taken over the points up to this T (the early collapse, before the built-in
+// scene's 5a tank would stop the front; the study's own tank is longer, see tank_length).
 inline constexpr double kMartinMoyceErrorTmax = 3.5;
 
 // How the front is read from the particles (x measured from the left wall, in units of a).
@@ -60,6 +63,29 @@ struct FrontError {
 // `delay` shifts the simulation later by that much T (the diagnostic above; 0 for the error).
 FrontError front_error(const std::vector<FrontSample>& curve, FrontDefinition def,
                        double T_max = kMartinMoyceErrorTmax, double delay = 0.0);
+FrontError front_error(const std::vector<FrontSample>& curve, FrontDefinition def,
+                       const std::vector<ExperimentPoint>& experiment, double T_max, double delay = 0.0);
+
+// Where the energy goes (ReferenceSolver::EnergyRates, integrated over the samples by the
+// trapezoidal rule): at each sample the kinetic, potential (above the floor) and internal energy,
+// and the work done since the start by the viscous forces, by the delta-SPH diffusion and by the
+// discretisation's own imbalance (pressure power plus internal energy rate: what the model does
+// not conserve). total - initial - those works is what the walls' clamps, the time stepping and
+// the sampling leave (the residual).
+struct EnergySample {
+  double T = 0.0;
+  double kinetic = 0.0, potential = 0.0, internal = 0.0, total = 0.0;
+  double viscous_power = 0.0, diffusion_power = 0.0, imbalance_power = 0.0;
+  double work_viscous = 0.0, work_diffusion = 0.0, work_imbalance = 0.0;
+};
+struct EnergyBudget {
+  std::vector<EnergySample> samples;
+  double initial = 0.0;
+  double max_rise = 0.0;  // max over samples of (total - initial) / initial
+  double T_max_rise = 0.0;
+  bool with_rates = false;  // the works were computed (DamBreakSettings::energy_budget)
+};
+nlohmann::json to_json(const EnergyBudget& budget);
 
 struct DamBreakSettings {
   std::string backend = "cpu";
@@ -69,7 +95,20 @@ struct DamBreakSettings {
   Overrides extra;            // applied to every run after the variant's
   double T_end = 3.5;         // last sample
   double T_sample = 0.05;     // sampling interval of the front
+  ExperimentSeries experiment = martin_moyce_series();  // --experiment FILE (quantity surge_front)
+  // The tank's length in column widths a (box.max.x = box.min.x + tank_length a); 0: long
+  // enough for the experiment: 1.1 times its largest Z/a, rounded up (16 a for Martin & Moyce,
+  // whose last point is at 13.97 a), never shorter than the scene's own. The front then never
+  // meets the far wall before the last experimental point.
+  double tank_length = 0.0;
+  // The energy's rates (ReferenceSolver::energy_rates on every sampled state, a few steps' worth
+  // of CPU work each): the works of the budget. Off: the energies alone.
+  bool energy_budget = true;
 };
+
+// The tank length a study uses (see DamBreakSettings::tank_length), in column widths.
+double tank_length_for(const SceneSpec& spec, const DamBreakSettings& settings);
+SceneSpec with_tank_length(SceneSpec spec, double length_in_a);
 
 struct DamBreakRun {
   Variant variant;
@@ -82,9 +121,18 @@ struct DamBreakRun {
   const FrontError& error(FrontDefinition d) const {
     return d == FrontDefinition::neighbors ? error_neighbors : error_percentile;
   }
+  FrontError error_all_neighbors, error_all_percentile;  // every experimental point within T_end
+  EnergyBudget energy;
   StabilityVerdict verdict;
   nlohmann::json timing;
   double simulated_per_device_second = 0.0;
+};
+
+// What a run samples besides the front (the study's settings; the cost study takes the defaults).
+struct DamBreakSampling {
+  const ExperimentSeries* experiment = nullptr;  // nullptr: Martin & Moyce
+  bool energy = false;                           // the energies at every sample
+  bool energy_rates = false;                     // and the works (DamBreakSettings::energy_budget)
 };
 
 // The column width a of a dam-break scene: the x extent of its first block.
@@ -95,7 +143,7 @@ double column_width(const SceneSpec& spec);
 // agreement error); it stays empty when the run failed before.
 DamBreakRun run_dam_break(Backend& backend, const SceneSpec& spec, std::int64_t particles, const Variant& variant,
                           const Overrides& extra, double T_end, double T_sample, std::int64_t capture_step = -1,
-                          ParticleState* captured = nullptr);
+                          ParticleState* captured = nullptr, const DamBreakSampling& sampling = {});
 
 struct DamBreakStudy {
   DamBreakSettings settings;

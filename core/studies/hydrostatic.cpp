@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "core/error.hpp"
@@ -167,6 +168,52 @@ HydrostaticResult run_hydrostatic(Backend& backend, const SceneSpec& spec, std::
   return r;
 }
 
+RingingResult run_ringing(Backend& backend, const SceneSpec& spec, std::int64_t particles,
+                          const HydrostaticSettings& settings) {
+  RingingResult out;
+  if (!(settings.ringing_time > 0.0)) return out;
+  Overrides o = settings.variant.overrides;
+  for (const auto& [k, v] : settings.extra) o[k] = v;
+  const Scene scene = build_scene(spec, Preset::physical, particles, o);
+  const SimParams& p = scene.config.params();
+  const double g = -p.gravity.y;
+  if (!(g > 0.0) || glm::length(p.gravity) != g) throw InvalidInput("the hydrostatic study needs gravity along -y");
+  const double H = rest_depth(scene);
+  const double period = 4.0 * H / std::sqrt(p.stiffness);
+  const double interval = period / std::max(1, settings.ringing_samples_per_period);
+  const double floor = p.box.min.y;
+  out.run = true;
+  SimulationRun run(backend, scene);
+  auto sample = [&] {
+    double sum = 0.0;
+    int count = 0;
+    for (std::size_t i = 0; i < run.state().size(); ++i)
+      if (run.state().position[i].y < floor + scene.spacing) sum += run.state().pressure[i], ++count;
+    out.t.push_back(run.time());
+    out.load.push_back(count > 0 ? sum / count / (p.rest_density * g * H) : kNaN);
+  };
+  sample();
+  const auto samples = static_cast<int>(std::ceil(settings.ringing_time / interval));
+  for (int k = 1; k <= samples; ++k) {
+    if (!run.advance_to(run.step_at(std::min(settings.ringing_time, k * interval)))) break;
+    sample();
+  }
+  out.verdict = run.verdict();
+  auto half_range = [&](double lo, double hi, double* mean) {
+    double a = std::numeric_limits<double>::infinity(), b = -a, sum = 0.0;
+    int n = 0;
+    for (std::size_t i = 0; i < out.t.size(); ++i)
+      if (out.t[i] >= lo && out.t[i] <= hi) a = std::min(a, out.load[i]), b = std::max(b, out.load[i]), sum += out.load[i], ++n;
+    if (mean) *mean = n > 0 ? sum / n : kNaN;
+    return n > 1 ? 0.5 * (b - a) : kNaN;
+  };
+  // The first sample (t = 0, before any step) is the unloaded lattice; the first period after it.
+  out.first_amplitude = half_range(interval / 2, period + interval / 2, nullptr);
+  out.amplitude = half_range(settings.ringing_time - kRingingWindow, settings.ringing_time, &out.mean);
+  if (!out.verdict.stable) out.amplitude = kNaN;
+  return out;
+}
+
 HydrostaticStudy run_hydrostatic_study(const HydrostaticSettings& settings, BackendPool& pool, Progress& progress) {
   if (settings.particles.empty()) throw InvalidInput("the hydrostatic study needs a particle count");
   HydrostaticStudy study{settings, {}};
@@ -175,14 +222,39 @@ HydrostaticStudy run_hydrostatic_study(const HydrostaticSettings& settings, Back
     const SceneSpec spec = load_scene(settings.scenes[i]);
     const std::int64_t n = settings.particles[std::min(i, settings.particles.size() - 1)];
     HydrostaticResult r = run_hydrostatic(backend, spec, n, settings);
+    r.ringing = run_ringing(backend, spec, n, settings);
     progress.line(cat(settings.backend, " ", r.scene, " N = ", r.particles, ": density deviation mean ",
                       r.density_dev_mean_pct, " % (max ", r.density_dev_max_pct, " %), profile error ",
                       r.layer_profile_error * 100.0, " % of rho0 g H (per particle ", r.profile_error * 100.0,
-                      " %), slope ", r.pressure_slope, r.verdict.stable ? "" : "; UNSTABLE: " + r.verdict.message));
+                      " %), slope ", r.pressure_slope, r.verdict.stable ? "" : "; UNSTABLE: " + r.verdict.message,
+                      r.ringing.run ? cat("; from p = 0: ringing ", r.ringing.amplitude * 100.0, " % of the weight after ",
+                                          settings.ringing_time, " s (", r.ringing.first_amplitude * 100.0,
+                                          " % in the first period)")
+                                    : std::string()));
     study.results.push_back(std::move(r));
   }
   return study;
 }
+
+namespace {
+
+nlohmann::json ringing_json(const RingingResult& r) {
+  if (!r.run) return nullptr;
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+  nlohmann::json series = nlohmann::json::array();
+  for (std::size_t i = 0; i < r.t.size(); ++i) series.push_back({r.t[i], num(r.load[i])});
+  return {{"series_columns", {"t", "bottom-row pressure / (rho0 g H)"}},
+          {"series", series},
+          {"window", kRingingWindow},
+          {"amplitude", num(r.amplitude)},
+          {"mean", num(r.mean)},
+          {"first_period_amplitude", num(r.first_amplitude)},
+          {"goal", kRingingGoal},
+          {"meets_goal", r.meets_goal()},
+          {"stability", sph::to_json(r.verdict)}};
+}
+
+}  // namespace
 
 nlohmann::json to_json(const HydrostaticStudy& study) {
   const HydrostaticSettings& s = study.settings;
@@ -210,7 +282,8 @@ nlohmann::json to_json(const HydrostaticStudy& study) {
                        {"max_speed_end", r.max_speed},
                        {"meets_goals", r.meets_goals()},
                        {"stability", sph::to_json(r.verdict)},
-                       {"timing", r.timing}});
+                       {"timing", r.timing},
+                       {"ringing", ringing_json(r.ringing)}});
   return {{"study", "hydrostatic"},
           {"schema", 1},
           {"settings",
@@ -222,10 +295,14 @@ nlohmann::json to_json(const HydrostaticStudy& study) {
             {"settle_alpha", s.settle_alpha},
             {"settle_time", s.settle_time},
             {"hold_time", s.hold_time},
-            {"hold_samples", kHoldSamples}}},
+            {"hold_samples", kHoldSamples},
+            {"ringing_time", s.ringing_time},
+            {"ringing_samples_per_period", s.ringing_samples_per_period}}},
           {"goals",
            {{"density_dev_mean_pct", "< 1 (interior: more than 2 h below the surface)"},
-            {"layer_profile_error", "< 0.05 (RMS over layers h thick of (p - rho0 g (H - y)) / (rho0 g H))"}}},
+            {"layer_profile_error", "< 0.05 (RMS over layers h thick of (p - rho0 g (H - y)) / (rho0 g H))"},
+            {"ringing", "from p = 0: half the peak-to-peak of the bottom row's pressure over the last 0.1 s of "
+                        "ringing_time (1 s) < 0.05 rho0 g H"}}},
           {"results", results}};
 }
 

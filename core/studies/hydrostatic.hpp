@@ -26,6 +26,25 @@ struct HydrostaticSettings {
   double settle_alpha = 0.3;
   double settle_time = 0.0;
   double hold_time = 0.0;
+  // The start from p = 0 (the lattice at rest density, the configuration's own viscosity and
+  // density model, no settling): the floor carries nothing at first, the column falls and rings
+  // at its breathing period 4H/c. Run for ringing_time (s; 0: not run), the load on the floor
+  // (the bottom row's mean pressure over rho0 g H) sampled ringing_samples_per_period times a
+  // period; the ringing is half its peak-to-peak over the last kRingingWindow seconds.
+  double ringing_time = 1.0;
+  int ringing_samples_per_period = 16;
+};
+inline constexpr double kRingingWindow = 0.1;  // s: the goal's window, [ringing_time - 0.1, ringing_time]
+inline constexpr double kRingingGoal = 0.05;   // of the weight
+
+struct RingingResult {
+  bool run = false;
+  std::vector<double> t, load;  // s, bottom-row pressure / (rho0 g H)
+  double amplitude = 0.0;       // half peak-to-peak of load over the last window
+  double mean = 0.0;            // its mean there (1 minus the bottom row's height, plus the model's bias)
+  double first_amplitude = 0.0; // the same over the first period (how hard it rang at the start)
+  StabilityVerdict verdict;
+  bool meets_goal() const { return run && verdict.stable && amplitude < kRingingGoal; }
 };
 
 // The exact column: depth from the fluid's volume at rest density, H = N m / (rho0 footprint).
@@ -55,8 +74,12 @@ struct HydrostaticResult {
   double sound_speed = 0.0;
   StabilityVerdict verdict;
   nlohmann::json timing;
+  RingingResult ringing;
   bool meets_goals() const { return verdict.stable && density_dev_mean_pct < 1.0 && layer_profile_error < 0.05; }
 };
+
+// The p = 0 start of a column (see HydrostaticSettings::ringing_time).
+RingingResult run_ringing(Backend& backend, const SceneSpec& spec, std::int64_t particles, const HydrostaticSettings& settings);
 
 HydrostaticResult run_hydrostatic(Backend& backend, const SceneSpec& spec, std::int64_t particles,
                                   const HydrostaticSettings& settings);

@@ -84,7 +84,7 @@ std::int64_t SimulationRun::step_at(double t) const {
   return static_cast<std::int64_t>(std::ceil(t / dt_ - 1e-9));
 }
 
-bool SimulationRun::advance_to(std::int64_t step) {
+bool SimulationRun::advance_to(std::int64_t step, bool check) {
   if (!stable()) return false;
   if (step <= steps_) return true;
   while (steps_ < step) {
@@ -98,7 +98,7 @@ bool SimulationRun::advance_to(std::int64_t step) {
     steps_ += k;
   }
   state_ = backend_.read_state();
-  return detector_.check(steps_, state_);
+  return check ? detector_.check(steps_, state_) : true;
 }
 
 double SimulationRun::simulated_per_device_second() const {
@@ -113,6 +113,31 @@ nlohmann::json SimulationRun::timing_json() const {
           {"wall_seconds", timing_.wall_seconds},
           {"source", to_string(timing_.source)},
           {"simulated_per_device_second", simulated_per_device_second()}};
+}
+
+nlohmann::json convergence_json(std::vector<ConvergencePoint> points) {
+  std::sort(points.begin(), points.end(), [](const auto& a, const auto& b) { return a.dx > b.dx; });
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+  nlohmann::json list = nlohmann::json::array(), orders = nlohmann::json::array();
+  for (const auto& q : points) list.push_back({{"dx", q.dx}, {"value", num(q.value)}});
+  nlohmann::json stops = nullptr;
+  bool falling = points.size() >= 2;
+  for (std::size_t i = 1; i < points.size(); ++i) {
+    const ConvergencePoint& a = points[i - 1];
+    const ConvergencePoint& b = points[i];
+    const double order = std::log(a.value / b.value) / std::log(a.dx / b.dx);
+    orders.push_back({{"from_dx", a.dx}, {"to_dx", b.dx}, {"order", num(order)}});
+    const bool fell = std::isfinite(a.value) && std::isfinite(b.value) && b.value <= (1.0 - kStopFalling) * a.value;
+    if (!fell) {
+      falling = false;
+      if (stops.is_null()) stops = a.dx;
+    }
+  }
+  return {{"points", list},
+          {"observed_order", orders},
+          {"falling_throughout", falling},
+          {"stops_falling_at_dx", stops},
+          {"rule", "stops falling at dx: the next finer resolution is not at least 10 % lower"}};
 }
 
 nlohmann::json provenance(const BackendPool& pool, const std::string& command) {

@@ -58,9 +58,10 @@ class SimulationRun {
  public:
   SimulationRun(Backend& backend, const Scene& scene, DetectorLimits limits = {});
 
-  // Steps until `step` (batches of at most kMaxBatch), reads the state back and checks it.
+  // Steps until `step` (batches of at most kMaxBatch), reads the state back and checks it
+  // (`check` false: reads it back only, for frequent samples between checks).
   // Returns false once the detector has judged the run unstable; no step is taken after that.
-  bool advance_to(std::int64_t step);
+  bool advance_to(std::int64_t step, bool check = true);
   // The step at which simulated time reaches `t` (rounded up).
   std::int64_t step_at(double t) const;
 
@@ -87,6 +88,18 @@ class SimulationRun {
   BatchTiming timing_{0, 0.0, 0.0, 0.0, TimingSource::cpu};
   BlowUpDetector detector_;
 };
+
+// How a figure (an error) changes with the resolution: for points of spacing dx (any order; sorted
+// coarse to fine here), the observed order between successive resolutions,
+// p = ln(e_coarse / e_fine) / ln(dx_coarse / dx_fine), and the first resolution from which it
+// stops falling: the next finer one is not at least (1 - kStopFalling) lower. Non-finite values
+// (a blown-up run) end the sequence's falling.
+struct ConvergencePoint {
+  double dx = 0.0;
+  double value = 0.0;
+};
+inline constexpr double kStopFalling = 0.1;
+nlohmann::json convergence_json(std::vector<ConvergencePoint> points);
 
 // Provenance every results file carries: build, devices, the command line.
 nlohmann::json provenance(const BackendPool& pool, const std::string& command);

@@ -1,5 +1,5 @@
-# `sph validate` (issue 7): every study runs end to end at a tiny size on the CPU reference and
-# writes its JSON; scripts/validate_plots.py turns the six files into validation.md and PNGs;
+# `sph validate`: every study runs end to end at a tiny size on the CPU reference and writes its
+# JSON; scripts/validate_plots.py turns the seven files into validation.md and PNGs;
 # bad input is one line on stderr and exit code 2, with no results file left.
 if(NOT DEFINED SPH_SYSTEM_PYTHON)
   set(SPH_SYSTEM_PYTHON /usr/bin/python3)  # Debian's, with matplotlib
@@ -26,8 +26,15 @@ sph_validate_test(stability 0 "physical: largest stable dt [0-9.]+ x the preset'
      --checks 5 --bisections 1 --out ${validate_out})
 sph_validate_test(stress 0 "cpu coincident_pair \\(N = 129, 500 steps\\): finite"
   -- ${sph} validate stress --backend cpu --cases coincident_pair --long-steps 100 --out ${validate_out})
+# The wall-pressure study at H/dx = 4 (32 particles) to T = 2.6, with and without delta-SPH.
+sph_validate_test(wall_pressure 0 "cpu delta H/dx = 4 \\(N = 32\\): arrival"
+  -- ${sph} validate wall-pressure --resolutions 4 --t-end 2.6 --t-sample 0.05 --set neighbor=grid --out ${validate_out})
 set_tests_properties(cli.validate.agreement cli.validate.dam_break cli.validate.hydrostatic cli.validate.cost
-  cli.validate.stability cli.validate.stress PROPERTIES FIXTURES_SETUP validate_results)
+  cli.validate.stability cli.validate.stress cli.validate.wall_pressure PROPERTIES FIXTURES_SETUP validate_results)
+# An experiment from a file: the shipped Martin & Moyce series read from its CSV.
+sph_validate_test(dam_break_experiment_file 0 "cpu default N = 200: front error RMS [0-9.]+ %"
+  -- ${sph} validate dam-break -n 200 --t-end 0.9 --t-sample 0.1 --set neighbor=grid --no-energy-budget
+     --experiment ${PROJECT_SOURCE_DIR}/core/studies/data/martin_moyce_1952.csv --out ${validate_out}/experiment)
 add_test(NAME cli.validate.plots
   COMMAND ${SPH_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/test_validate_plots.py ${validate_out})
 set_tests_properties(cli.validate.plots PROPERTIES FIXTURES_REQUIRED validate_results)
@@ -51,6 +58,19 @@ sph_validate_test(unwritable_out 2 "cannot create the output folder '/proc/sph-v
 sph_validate_test(dam_break_3d_scene 2 "the dam-break study is 2D. scene 'dam_break_3d' is 3D"
   --no-file ${validate_out}/bad3d/dam_break.json
   -- ${sph} validate dam-break --scene dam_break_3d -n 200 --out ${validate_out}/bad3d)
+
+sph_validate_test(missing_experiment 2 "cannot read the experiment file '/nonexistent/x.csv'"
+  --no-file ${validate_out}/bad/dam_break.json
+  -- ${sph} validate dam-break --experiment /nonexistent/x.csv --out ${validate_out}/bad)
+sph_validate_test(wrong_experiment 2 "is a 'wall_pressure' series. this study compares 'surge_front'"
+  --no-file ${validate_out}/bad/dam_break.json
+  -- ${sph} validate dam-break --experiment ${PROJECT_SOURCE_DIR}/core/studies/data/buchner_2002_p1.csv --out ${validate_out}/bad)
+sph_validate_test(bad_resolution 2 "--resolutions: H / dx must be at least 2"
+  --no-file ${validate_out}/bad/wall_pressure.json
+  -- ${sph} validate wall-pressure --resolutions 1 --out ${validate_out}/bad)
+sph_validate_test(bad_delta 2 "delta-SPH \\(delta > 0\\) diffuses the continuity equation's density"
+  --no-file ${validate_out}/bad/wall_pressure.json
+  -- ${sph} validate wall-pressure --resolutions 4 --set delta=0.1 --set density=summation --out ${validate_out}/bad)
 
 # scripts/validate.sh keeps going when a study fails (here every one: /bin/false for sph), lists
 # each in its summary and exits 1 at the end.

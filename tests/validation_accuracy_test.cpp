@@ -1,0 +1,230 @@
+// The accuracy studies of the continuity density and delta-SPH at CI sizes (CPU reference), with
+// bounds a broken solver fails:
+//   - Martin & Moyce without viscosity: with delta-SPH the energy never rises more than 1 %
+//     above its start to T = 3.5; without it (summation density, or the continuity density
+//     alone) it does; the energy budget of the default closes;
+//   - the experimental series as data: the shipped files parse, bad files are refused, the
+//     tank is long enough for the series;
+//   - the wall-pressure probe reads a resting column's bottom pressure; its signal processing by
+//     hand; the Buchner dam break at H/dx = 20: the front arrives when the experiment's does
+//     (free-slip walls) and delta-SPH's pressure is less noisy than the summation's;
+//   - the hydrostatic column: from p = 0 it rings at twice its weight (an undamped elastic column),
+//     from the hydrostatic start it does not.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "core/error.hpp"
+#include "core/reference_solver.hpp"
+#include "core/studies/dam_break.hpp"
+#include "core/studies/experiment.hpp"
+#include "core/studies/hydrostatic.hpp"
+#include "core/studies/wall_pressure.hpp"
+#include "tests/support.hpp"
+
+namespace sph {
+namespace {
+
+using namespace studies;
+
+DamBreakRun martin_moyce(const Overrides& o, bool rates = true) {
+  BackendPool pool(registry_backends({}));
+  DamBreakSampling sampling;
+  sampling.energy = true;
+  sampling.energy_rates = rates;
+  Overrides all = o;
+  all["neighbor"] = "grid";
+  const DamBreakRun r =
+      run_dam_break(pool.get("cpu"), find_builtin_scene("martin_moyce"), 400, {"test", all}, {}, 3.5, 0.05, -1, nullptr, sampling);
+  std::printf("[ measured ] martin_moyce N=400 (cpu) %s: energy at most %.3f %% above its start, %s\n",
+              nlohmann::json(o).dump().c_str(), r.energy.max_rise * 100.0,
+              r.verdict.stable ? "stable to T = 3.5" : r.verdict.message.c_str());
+  return r;
+}
+
+// Measured at N = 400: delta 0.0 % (never above the start), summation +8.4 % and flagged at
+// T = 1.7 (energy_growth), continuity alone +2.4 % at T = 3.5.
+TEST(ValidationEnergy, WithoutViscosityOnlyDeltaSphKeepsTheEnergyWithinOnePercent) {
+  const DamBreakRun delta = martin_moyce({{"delta", 0.1}, {"viscosity", 0.0}});
+  ASSERT_TRUE(delta.verdict.stable) << delta.verdict.message;
+  EXPECT_GT(delta.curve.back().T, 3.49);
+  EXPECT_LE(delta.energy.max_rise, 0.01);
+  const auto& end = delta.energy.samples.back();
+  // Energy is lost only to the diffusion and the walls: kinetic energy at T = 3.5 is most of it.
+  EXPECT_GT(end.kinetic, 0.5 * delta.energy.initial);
+  EXPECT_LT(std::abs(end.work_imbalance), 1e-9 * delta.energy.initial);  // the continuity pair conserves
+  EXPECT_LT(end.work_diffusion, 0.0);
+
+  const DamBreakRun summed = martin_moyce({{"viscosity", 0.0}});
+  EXPECT_TRUE(!summed.verdict.stable || summed.energy.max_rise > 0.01) << summed.energy.max_rise;
+  EXPECT_GT(summed.energy.max_rise, 0.01);
+  const DamBreakRun plain = martin_moyce({{"density", "continuity"}, {"viscosity", 0.0}});
+  EXPECT_GT(plain.energy.max_rise, 0.01);
+}
+
+// The default (summation density, alpha 0.05): where the energy goes closes to a few percent.
+// Measured at N = 400, T = 3.5, in E0: kinetic 0.26, potential 0.33, viscous dissipation 0.51,
+// the summation's imbalance +0.086 (energy it creates), residual (walls, time stepping) +0.020.
+TEST(ValidationEnergy, TheDefaultsBudgetCloses) {
+  const DamBreakRun r = martin_moyce({});
+  ASSERT_TRUE(r.verdict.stable) << r.verdict.message;
+  const EnergySample& e = r.energy.samples.back();
+  const double e0 = r.energy.initial;
+  const double residual = e.total - e0 - e.work_viscous - e.work_diffusion - e.work_imbalance;
+  std::printf("[ measured ] default budget at T = %.2f, in E0: kinetic %.3f potential %.3f internal %.4f, viscous %.3f, "
+              "imbalance %.3f, residual %.3f\n",
+              e.T, e.kinetic / e0, e.potential / e0, e.internal / e0, -e.work_viscous / e0, -e.work_imbalance / e0,
+              -residual / e0);
+  EXPECT_GT(-e.work_viscous, 0.3 * e0);
+  EXPECT_LT(-e.work_viscous, 0.7 * e0);
+  EXPECT_LT(std::abs(residual), 0.05 * e0);
+  EXPECT_NEAR(e.kinetic + e.potential + e.internal, e.total, 1e-9 * e0);
+  EXPECT_EQ(e.work_diffusion, 0.0);
+}
+
+TEST(ValidationExperiments, TheShippedSeriesParse) {
+  const ExperimentSeries& mm = martin_moyce_series();
+  ASSERT_EQ(mm.T.size(), 15u);
+  EXPECT_EQ(mm.T.front(), 0.832);
+  EXPECT_EQ(mm.value.back(), 13.970);
+  EXPECT_EQ(mm.quantity(), "surge_front");
+  EXPECT_NE(mm.source().find("Martin and W. J. Moyce"), std::string::npos);
+  EXPECT_NE(mm.normalisation().find("sqrt(2 g / a)"), std::string::npos);
+  EXPECT_EQ(martin_moyce_experiment().size(), 15u);
+  const ExperimentSeries& p1 = buchner_p1_series();
+  ASSERT_EQ(p1.T.size(), 98u);
+  EXPECT_EQ(p1.T.front(), 2.02512);
+  EXPECT_EQ(p1.value.back(), 0.41565);
+  EXPECT_EQ(p1.quantity(), "wall_pressure");
+  EXPECT_NE(p1.normalisation().find("p/(rho0 g H)"), std::string::npos);
+  // The study's tank holds the whole series: 1.1 x 13.97 a, rounded up.
+  DamBreakSettings s;
+  EXPECT_EQ(tank_length_for(find_builtin_scene("martin_moyce"), s), 16.0);
+  EXPECT_THROW(with_tank_length(find_builtin_scene("martin_moyce"), 0.5), InvalidInput);
+}
+
+TEST(ValidationExperiments, BadFilesAreRefusedNamingTheLine) {
+  const std::string head = "# source: s\n# normalisation: n\n# quantity: surge_front\nT,Z\n";
+  EXPECT_NO_THROW(parse_experiment(head + "1,2\n2,3\n", "t"));
+  auto message = [](const std::string& text) {
+    try {
+      parse_experiment(text, "f.csv");
+    } catch (const InvalidInput& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(message("# normalisation: n\n# quantity: q\nT,Z\n1,2\n").find("source"), std::string::npos);
+  EXPECT_NE(message(head + "1,2\n0.5,3\n").find("line 6: T decreases"), std::string::npos);
+  EXPECT_NE(message(head + "1,x\n").find("line 5"), std::string::npos);
+  EXPECT_NE(message(head + "1,2,3\n").find("line 5"), std::string::npos);
+  EXPECT_NE(message(head + "1,nan\n").find("line 5"), std::string::npos);
+  EXPECT_NE(message(head + "1,2\n# late: x\n").find("header line after"), std::string::npos);
+  EXPECT_NE(message(head).find("no data rows"), std::string::npos);
+  const auto path = std::filesystem::temp_directory_path() / "sph_experiment_test.csv";
+  std::ofstream(path) << head << "1,2\n";
+  EXPECT_NO_THROW(load_experiment(path.string(), "surge_front"));
+  EXPECT_THROW(load_experiment(path.string(), "wall_pressure"), InvalidInput);
+  std::filesystem::remove(path);
+  EXPECT_THROW(load_experiment((std::filesystem::temp_directory_path() / "no_such_sph_file.csv").string(), "surge_front"),
+               InvalidInput);
+}
+
+TEST(ValidationWallPressure, SignalProcessingByHand) {
+  const std::vector<double> T = {0.0, 0.05, 0.1, 0.15, 0.2};
+  const std::vector<double> v = {0.0, 1.0, 2.0, 3.0, 10.0};
+  const auto m = moving_average(T, v, 0.1);  // a window of +-0.05 holds 2 or 3 samples
+  EXPECT_DOUBLE_EQ(m[0], 0.5);
+  EXPECT_DOUBLE_EQ(m[2], 2.0);
+  EXPECT_DOUBLE_EQ(m[4], 6.5);
+  EXPECT_DOUBLE_EQ(interpolate(T, v, 0.175), 6.5);
+  EXPECT_DOUBLE_EQ(interpolate(T, v, -1.0), 0.0);
+  EXPECT_DOUBLE_EQ(first_crossing(T, v, 2.5), 0.125);
+  EXPECT_TRUE(std::isnan(first_crossing(T, v, 11.0)));
+  // A signal equal to the smoothed experiment meets every goal; the same 0.3 later misses the
+  // arrival and the RMS, and a signal at twice the pressure misses the plateau.
+  const ExperimentSeries& e = buchner_p1_series();
+  std::vector<double> t, exact, late, twice;
+  const auto smooth = moving_average(e.T, e.value, kSmoothingWidth);
+  for (double s = 0.0; s <= 7.3; s += 0.01) {
+    t.push_back(s);
+    exact.push_back(s < e.T.front() ? 0.0 : interpolate(e.T, smooth, s));
+    late.push_back(s - 0.3 < e.T.front() ? 0.0 : interpolate(e.T, smooth, s - 0.3));
+    twice.push_back(2.0 * exact.back());
+  }
+  const WallPressureFigures f = wall_pressure_figures(t, exact, e);
+  EXPECT_NEAR(f.arrival_error, 0.0, 0.02);
+  EXPECT_NEAR(f.plateau_error, 0.0, 0.02);
+  EXPECT_LT(f.rms, 0.03);
+  EXPECT_TRUE(f.meets_goals());
+  const WallPressureFigures g = wall_pressure_figures(t, late, e);
+  EXPECT_NEAR(g.arrival_error, 0.3, 0.02);
+  EXPECT_FALSE(g.meets_goals());
+  EXPECT_GT(wall_pressure_figures(t, twice, e).plateau_error, 0.9);
+}
+
+// The probe at the bottom corner of a resting column (hydrostatic start, N = 3200) reads the
+// column's bottom pressure rho0 g H (measured 1.036 after 100 steps at N = 3200, 1.07 at 800: the kernel average
+// over the corner's images).
+TEST(ValidationWallPressure, ProbeReadsARestingColumnsBottomPressure) {
+  for (const char* density : {"summation", "continuity"}) {
+    const Scene s = test::scene("hydrostatic", Preset::physical, 3200,
+                                {{"hydrostatic_start", true}, {"neighbor", "grid"}, {"density", density}});
+    ReferenceSolver r(s.config, s.initial);
+    for (int k = 0; k < 100; ++k) r.step();
+    const double p = sensor_pressure(s.config, r.state()) / (1000.0 * 9.81 * 1.0);
+    std::printf("[ measured ] %s column N=3200: sensor %.4f rho0 g H\n", density, p);
+    EXPECT_NEAR(p, 1.0, 0.05) << density;
+  }
+}
+
+// H/dx = 20 (800 particles, CPU) with free-slip walls. Measured: arrival +0.08 (summation) and
+// -0.03 (delta) in T; noise 2.04 and 1.46 rho0 g H.
+TEST(ValidationWallPressure, TheFrontArrivesOnTimeAndDeltaSphIsQuieter) {
+  BackendPool pool(registry_backends({}));
+  WallPressureSettings s;
+  s.extra = {{"neighbor", "grid"}, {"wall_model", "mirror_free_slip"}};
+  const WallPressureRun summed = run_wall_pressure(pool.get("cpu"), wall_pressure_scene(), 20, {"summation", {}}, s);
+  const WallPressureRun delta = run_wall_pressure(pool.get("cpu"), wall_pressure_scene(), 20, {"delta", {{"delta", 0.1}}}, s);
+  for (const WallPressureRun* r : {&summed, &delta}) {
+    std::printf("[ measured ] wall pressure H/dx=20 %s (cpu): arrival %+.3f, plateau %+.0f %%, RMS %.3f, noise %.3f\n",
+                r->variant.label.c_str(), r->figures.arrival_error, r->figures.plateau_error * 100.0, r->figures.rms,
+                r->figures.noise);
+    ASSERT_TRUE(r->verdict.stable) << r->verdict.message;
+    EXPECT_EQ(r->particles, 800);
+    EXPECT_GT(r->T.back(), 7.29);
+    EXPECT_LT(std::abs(r->figures.arrival_error), 0.2) << r->variant.label;
+    for (std::size_t i = 0; i < r->T.size() && r->T[i] < 2.0; ++i) EXPECT_EQ(r->pressure[i], 0.0) << "dry until T = 2";
+    EXPECT_GT(r->figures.plateau, 0.3);
+  }
+  EXPECT_LT(delta.figures.noise, summed.figures.noise);
+}
+
+// From p = 0 the column is an undamped elastic column: the load on the floor swings to about
+// twice the weight in the first period and still rings after 1 s (delta-SPH does not damp the
+// slowest mode: its diffusion acts as delta (h/2) c k^2, 0.3 / s here); from the hydrostatic
+// start it carries its weight within the goal's 5 %. Measured at N = 800: 88 / 55 % (summation),
+// 87 / 55 % (delta), 3.6 / 2.3 % (hydrostatic start, delta).
+TEST(ValidationHydrostatic, RingingFromRestDensityAndFromTheHydrostaticStart) {
+  BackendPool pool(registry_backends({}));
+  HydrostaticSettings s;
+  s.extra = {{"neighbor", "grid"}, {"delta", 0.1}};
+  const RingingResult zero = run_ringing(pool.get("cpu"), find_builtin_scene("hydrostatic"), 800, s);
+  s.extra["hydrostatic_start"] = true;
+  const RingingResult start = run_ringing(pool.get("cpu"), find_builtin_scene("hydrostatic"), 800, s);
+  std::printf("[ measured ] hydrostatic N=800 delta 0.1: from p = 0 %.1f %% (first period %.1f %%), hydrostatic start %.1f %% "
+              "(%.1f %%) of the weight\n",
+              zero.amplitude * 100, zero.first_amplitude * 100, start.amplitude * 100, start.first_amplitude * 100);
+  ASSERT_TRUE(zero.verdict.stable && start.verdict.stable);
+  EXPECT_GT(zero.first_amplitude, 0.7);
+  EXPECT_LT(zero.first_amplitude, 1.1);
+  EXPECT_FALSE(zero.meets_goal());
+  EXPECT_TRUE(start.meets_goal());
+  EXPECT_NEAR(start.mean, 1.0, 0.06);
+}
+
+}  // namespace
+}  // namespace sph
