@@ -1,5 +1,6 @@
 // sph run: one simulation, a summary on stdout, optional JSON, CSV and VTK outputs.
 #include <cstdio>
+#include <memory>
 #include <iostream>
 
 #include <nlohmann/json.hpp>
@@ -10,10 +11,27 @@
 #include "core/format.hpp"
 #include "core/io.hpp"
 #include "core/metrics.hpp"
+#include "core/profiled_backend.hpp"
 
 namespace sph::cli {
 
 namespace {
+
+void print_profile(const PassProfile& p) {
+  if (!p.unavailable.empty()) {
+    std::printf("passes    unavailable: %s\n", p.unavailable.c_str());
+    return;
+  }
+  if (p.steps <= 0 || p.device_seconds <= 0.0) return;
+  const double per_step = 1e3 / p.steps;
+  std::printf("passes    device time per step (a timestamp before and after every pass):\n");
+  for (const auto& t : p.passes)
+    std::printf("          %-20s %10.4f ms %6.1f %%\n", t.pass.c_str(), t.device_seconds * per_step,
+                100.0 * t.device_seconds / p.device_seconds);
+  std::printf("          %-20s %10.4f ms %6.1f %%  (barriers, idle, timestamps)\n", "gap",
+              p.gap_seconds() * per_step, 100.0 * p.gap_seconds() / p.device_seconds);
+  std::printf("          %-20s %10.4f ms\n", "step (profiled)", p.device_seconds * per_step);
+}
 
 class RunCommand : public Subcommand {
  public:
@@ -26,6 +44,10 @@ class RunCommand : public Subcommand {
     sub->add_option("--json", json_path_, "write the summary as JSON");
     sub->add_option("--dump", csv_path_, "write the final particles as CSV");
     sub->add_option("--vtk", vtk_path_, "write the final particles as legacy VTK (ParaView)");
+    sub->add_option("--profile", profile_,
+                    "passes: run the steps with a device timestamp around every pass and print each pass's time "
+                    "per step and the idle gap (perturbs the timing a little); none (default)")
+        ->check(CLI::IsMember({"none", "passes"}));
     return sub;
   }
 
@@ -38,8 +60,16 @@ class RunCommand : public Subcommand {
       if (!path->empty()) check_writable(*path);
 
     const Scene scene = sim_.build();
-    auto backend = sim_.make_backend();
-    backend->load(scene.config, scene.initial);
+    const Tuning tuning = sim_.tuning_map();
+    const bool profiling = profile_ == "passes";
+    std::unique_ptr<Backend> backend = sim_.make_backend();
+    ProfiledBackend* profiled = nullptr;
+    if (profiling) {
+      auto wrapper = std::make_unique<ProfiledBackend>(std::move(backend));
+      profiled = wrapper.get();
+      backend = std::move(wrapper);
+    }
+    backend->load(scene.config, scene.initial, tuning);
     const SimParams& p = scene.config.params();
 
     const Metrics initial = compute_metrics(scene.config, scene.initial);
@@ -50,12 +80,7 @@ class RunCommand : public Subcommand {
     Metrics final_metrics = initial;
     for (std::int64_t done = 0; done < steps;) {
       const int k = static_cast<int>(std::min<std::int64_t>(every, steps - done));
-      const BatchTiming t = backend->step(k);
-      total.steps += t.steps;
-      total.device_seconds += t.device_seconds;
-      total.cpu_seconds += t.cpu_seconds;
-      total.wall_seconds += t.wall_seconds;
-      total.source = t.source;
+      accumulate(total, backend->step(k));
       done += k;
       state = backend->read_state();
       final_metrics = compute_metrics(scene.config, state);
@@ -71,10 +96,12 @@ class RunCommand : public Subcommand {
                 scene.name.c_str(), std::string(to_string(scene.preset)).c_str(), p.dimension,
                 static_cast<long long>(p.particles), scene.spacing, p.h, p.dt,
                 std::string(to_string(backend->active_neighbor_mode())).c_str(), p.workgroup_size);
-    std::printf("steps     %d in %.4f s (%s): %.2f steps/s, %.4g particle-updates/s, cpu %.2f us/step\n",
-                total.steps, total.device_seconds, std::string(to_string(total.source)).c_str(), steps_per_s,
-                steps_per_s * static_cast<double>(p.particles),
+    if (!tuning.empty()) std::printf("tuning    %s\n", to_string(tuning).c_str());
+    std::printf("steps     %d in %.4f s (%s%s): %.2f steps/s, %.4g particle-updates/s, cpu %.2f us/step\n",
+                total.steps, total.device_seconds, std::string(to_string(total.source)).c_str(),
+                profiled ? ", profiled" : "", steps_per_s, steps_per_s * static_cast<double>(p.particles),
                 total.steps > 0 ? total.cpu_seconds / total.steps * 1e6 : 0.0);
+    if (profiled) print_profile(profiled->passes());
     std::printf("density   mean dev %.3f %%, max dev %.3f %% (rho0 %.6g)\n", final_metrics.density_dev_mean_pct,
                 final_metrics.density_dev_max_pct, p.rest_density);
     std::printf("energy    kinetic %.6g, potential %.6g, internal %.6g, total %.6g (initial %.6g)\n",
@@ -101,6 +128,8 @@ class RunCommand : public Subcommand {
                      {"wall_seconds", total.wall_seconds},
                      {"source", to_string(total.source)},
                      {"steps_per_s", steps_per_s}};
+      j["tuning"] = tuning;
+      if (profiled) j["profile"] = to_json(profiled->passes());
       j["metrics_initial"] = to_json(initial);
       j["metrics_final"] = to_json(final_metrics);
       j["stability"] = to_json(verdict);
@@ -117,6 +146,7 @@ class RunCommand : public Subcommand {
   SimulationOptions sim_;
   std::string steps_text_ = "1000";
   std::string check_text_;
+  std::string profile_ = "none";
   std::string json_path_, csv_path_, vtk_path_;
 };
 
