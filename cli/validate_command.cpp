@@ -438,14 +438,26 @@ void run_dam_break(const Common& c, const DamBreakOptions& o, BackendPool& pool)
   const auto settings = o.settings(c.extra());
   c.prepare("dam_break.json");
   Progress progress(std::cerr, "dam-break");
-  write(c, "dam_break.json", to_json(run_dam_break_study(settings, pool, progress)), pool);
+  // Rewritten (atomically) after every run with "complete": false, as the cost study's file, so
+  // that a study stopped by a time limit keeps the runs it finished.
+  const auto keep = [&](const DamBreakStudy& so_far) {
+    nlohmann::json j = to_json(so_far);
+    j["provenance"] = provenance(pool, command_line());
+    write_json_atomically(std::filesystem::path(c.out) / "dam_break.json", j);
+  };
+  write(c, "dam_break.json", to_json(run_dam_break_study(settings, pool, progress, keep)), pool);
 }
 
 void run_wall_pressure(const Common& c, const WallPressureOptions& o, BackendPool& pool) {
   const auto settings = o.settings(c.extra());
   c.prepare("wall_pressure.json");
   Progress progress(std::cerr, "wall-pressure");
-  write(c, "wall_pressure.json", to_json(run_wall_pressure_study(settings, pool, progress)), pool);
+  const auto keep = [&](const WallPressureStudy& so_far) {
+    nlohmann::json j = to_json(so_far);
+    j["provenance"] = provenance(pool, command_line());
+    write_json_atomically(std::filesystem::path(c.out) / "wall_pressure.json", j);
+  };
+  write(c, "wall_pressure.json", to_json(run_wall_pressure_study(settings, pool, progress, keep)), pool);
 }
 
 void run_hydrostatic(const Common& c, const HydrostaticOptions& o, BackendPool& pool) {

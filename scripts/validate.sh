@@ -59,8 +59,8 @@ case $profile in
     # 2D physical preset takes about 0.15 ms at 20000-80000 particles on the H100 and some
     # 0.3-0.4 ms at 2-3e5 (more with delta-SPH's two density passes); 44000 steps at 320000 for
     # T = 3.5, 72000 at H/dx = 320 for T = 7.3: some 20-30 s a run there. The energy budget's
-    # rates (CPU work per sample) are left out at these sizes.
-    agree_n=5000; agree_modes=brute_tiled,grid; dam_n=1250,5000,20000,80000,320000; dam_budget=(--no-energy-budget)
+    # rates (CPU work per sample) are left out at these sizes, the front sampled every 0.1 T.
+    agree_n=5000; agree_modes=brute_tiled,grid; dam_n=1250,5000,20000,80000,320000; dam_budget=(--no-energy-budget --t-sample 0.1)
     hydro_n=10000,100000; wall_backend=vulkan; wall_res=40,80,160,320
     cost_n=2500,5000; cost_default=5000; cost_cfl=0.05,0.1,0.25,0.5,1,2; cost_modes=brute_tiled,grid
     map_n=20000; map_checks=50; long_steps=100000; long_n=20000
@@ -83,7 +83,7 @@ run_study() {
     "$@" || rc=$?
   fi
   local took=$((SECONDS - start)) note=""
-  if [ $rc -eq 124 ] || [ $rc -eq 137 ]; then note=" (stopped at its limit of ${limit} s: no result, except cost.json, which keeps its points so far with \"complete\": false)"; fi
+  if [ $rc -eq 124 ] || [ $rc -eq 137 ]; then note=" (stopped at its limit of ${limit} s: no result, except cost.json, dam_break.json and wall_pressure.json, which keep their runs so far with \"complete\": false)"; fi
   echo "$name rc=$rc seconds=$took$note" >> "$summary.tmp"
   echo "validate.sh: $name finished, exit code $rc, ${took} s$note" >&2
   [ $rc -eq 0 ] || failed+=("$name")

@@ -175,7 +175,7 @@ DamBreakRun run_dam_break(Backend& backend, const SceneSpec& spec, std::int64_t 
     run.curve.push_back({T, front_position(scene.config, sim.state(), FrontDefinition::neighbors) / run.a,
                          front_position(scene.config, sim.state(), FrontDefinition::percentile) / run.a});
     if (!sampling.energy) return;
-    const Metrics m = compute_metrics(scene.config, sim.state());
+    const Metrics m = sim.metrics() ? *sim.metrics() : compute_metrics(scene.config, sim.state());
     EnergySample e{T, m.kinetic_energy, m.potential_energy, m.internal_energy, m.total_energy};
     if (run.energy.with_rates) {
       ReferenceSolver reference(scene.config, sim.state());
@@ -226,7 +226,8 @@ DamBreakRun run_dam_break(Backend& backend, const SceneSpec& spec, std::int64_t 
   return run;
 }
 
-DamBreakStudy run_dam_break_study(const DamBreakSettings& settings, BackendPool& pool, Progress& progress) {
+DamBreakStudy run_dam_break_study(const DamBreakSettings& settings, BackendPool& pool, Progress& progress,
+                                  const std::function<void(const DamBreakStudy&)>& keep) {
   DamBreakStudy study{settings, {}};
   if (settings.experiment.quantity() != "surge_front")
     throw InvalidInput(cat("experiment ", settings.experiment.origin, " is a '", settings.experiment.quantity(),
@@ -238,8 +239,8 @@ DamBreakStudy run_dam_break_study(const DamBreakSettings& settings, BackendPool&
   sampling.experiment = &settings.experiment;
   sampling.energy = true;
   sampling.energy_rates = settings.energy_budget;
-  for (const auto& variant : settings.variants)
-    for (const auto n : settings.particles) {
+  for (const auto n : settings.particles)
+    for (const auto& variant : settings.variants) {
       DamBreakRun run = run_dam_break(backend, spec, n, variant, settings.extra, settings.T_end, settings.T_sample, -1,
                                       nullptr, sampling);
       progress.line(cat(settings.backend, " ", variant.label, " N = ", run.particles, ": front error RMS ",
@@ -247,7 +248,9 @@ DamBreakStudy run_dam_break_study(const DamBreakSettings& settings, BackendPool&
                         " % (99.5th percentile); energy at most ", run.energy.max_rise * 100.0, " % above its start",
                         run.verdict.stable ? "" : "; UNSTABLE: " + run.verdict.message));
       study.runs.push_back(std::move(run));
+      if (keep) keep(study);
     }
+  study.complete = true;
   return study;
 }
 
@@ -344,6 +347,7 @@ nlohmann::json to_json(const DamBreakStudy& study) {
     }
   return {{"study", "dam_break"},
           {"schema", 1},
+          {"complete", study.complete},
           {"settings",
            {{"backend", s.backend},
             {"scene", s.scene},

@@ -4,6 +4,7 @@
 // non-dimensionally Z/a against T = t sqrt(2 g / a), and compared with the experiment's points
 // up to T = 3.5 (../shared/reference/validation.md).
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -147,9 +148,15 @@ DamBreakRun run_dam_break(Backend& backend, const SceneSpec& spec, std::int64_t 
 
 struct DamBreakStudy {
   DamBreakSettings settings;
-  std::vector<DamBreakRun> runs;  // variant-major, then particles in the order given
+  // Resolution-major (every configuration at the first count, then the next), so that a study
+  // stopped at a time limit has every configuration at the resolutions it finished.
+  std::vector<DamBreakRun> runs;
+  bool complete = false;  // false while running (the partial files `keep` writes)
 };
-DamBreakStudy run_dam_break_study(const DamBreakSettings& settings, BackendPool& pool, Progress& progress);
+// `keep` (optional) is handed the study after every run, for a results file that survives a
+// study stopped before its end.
+DamBreakStudy run_dam_break_study(const DamBreakSettings& settings, BackendPool& pool, Progress& progress,
+                                  const std::function<void(const DamBreakStudy&)>& keep = {});
 // The study's results file (schema in core/studies/README.md).
 nlohmann::json to_json(const DamBreakStudy& study);
 

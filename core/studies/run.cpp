@@ -76,7 +76,19 @@ SimulationRun::SimulationRun(Backend& backend, const Scene& scene, DetectorLimit
     : backend_(backend), scene_(scene), dt_(scene.config->dt), state_(scene.initial),
       detector_(scene.config, limits) {
   backend_.load(scene_.config, scene_.initial);
-  detector_.check(0, state_);
+  check_state();
+}
+
+bool SimulationRun::check_state() {
+  // A state with non-finite values has no meaningful metrics; the detector reports it first.
+  bool finite = true;
+  for (std::size_t i = 0; i < state_.size() && finite; ++i)
+    for (int a = 0; a < 3; ++a)
+      finite = finite && std::isfinite(state_.position[i][a]) && std::isfinite(state_.velocity[i][a]);
+  metrics_valid_ = finite;
+  if (!finite) return detector_.check(steps_, state_);
+  metrics_ = compute_metrics(scene_.config, state_);
+  return detector_.check(steps_, state_, &metrics_);
 }
 
 std::int64_t SimulationRun::step_at(double t) const {
@@ -98,7 +110,8 @@ bool SimulationRun::advance_to(std::int64_t step, bool check) {
     steps_ += k;
   }
   state_ = backend_.read_state();
-  return check ? detector_.check(steps_, state_) : true;
+  metrics_valid_ = false;
+  return check ? check_state() : true;
 }
 
 double SimulationRun::simulated_per_device_second() const {

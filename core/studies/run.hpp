@@ -70,6 +70,8 @@ class SimulationRun {
   const ParticleState& state() const { return state_; }
   const BatchTiming& timing() const { return timing_; }
   const StabilityVerdict& verdict() const { return detector_.verdict(); }
+  // The metrics of the last state the detector checked (null after an unchecked advance_to).
+  const Metrics* metrics() const { return metrics_valid_ ? &metrics_ : nullptr; }
   bool stable() const { return detector_.verdict().stable; }
   const Scene& scene() const { return scene_; }
   Backend& backend() { return backend_; }
@@ -87,6 +89,9 @@ class SimulationRun {
   ParticleState state_;
   BatchTiming timing_{0, 0.0, 0.0, 0.0, TimingSource::cpu};
   BlowUpDetector detector_;
+  Metrics metrics_;
+  bool metrics_valid_ = false;
+  bool check_state();
 };
 
 // How a figure (an error) changes with the resolution: for points of spacing dx (any order; sorted

@@ -206,7 +206,8 @@ WallPressureRun run_wall_pressure(Backend& backend, const SceneSpec& spec, doubl
   return run;
 }
 
-WallPressureStudy run_wall_pressure_study(const WallPressureSettings& settings, BackendPool& pool, Progress& progress) {
+WallPressureStudy run_wall_pressure_study(const WallPressureSettings& settings, BackendPool& pool, Progress& progress,
+                                          const std::function<void(const WallPressureStudy&)>& keep) {
   if (settings.experiment.quantity() != "wall_pressure")
     throw InvalidInput(cat("experiment ", settings.experiment.origin, " is a '", settings.experiment.quantity(),
                            "' series; the wall-pressure study compares 'wall_pressure'"));
@@ -215,8 +216,8 @@ WallPressureStudy run_wall_pressure_study(const WallPressureSettings& settings, 
   WallPressureStudy study{settings, {}};
   const SceneSpec spec = settings.scene.empty() ? wall_pressure_scene() : load_scene(settings.scene);
   Backend& backend = pool.get(settings.backend);
-  for (const auto& variant : settings.variants)
-    for (const double r : settings.resolutions) {
+  for (const double r : settings.resolutions)
+    for (const auto& variant : settings.variants) {
       WallPressureRun run = run_wall_pressure(backend, spec, r, variant, settings);
       const WallPressureFigures& f = run.figures;
       progress.line(cat(settings.backend, " ", variant.label, " H/dx = ", r, " (N = ", run.particles, "): arrival ",
@@ -224,7 +225,9 @@ WallPressureStudy run_wall_pressure_study(const WallPressureSettings& settings, 
                         f.rms_smoothed, "), noise ", f.noise,
                         run.verdict.stable ? "" : "; UNSTABLE: " + run.verdict.message));
       study.runs.push_back(std::move(run));
+      if (keep) keep(study);
     }
+  study.complete = true;
   return study;
 }
 
@@ -324,6 +327,7 @@ nlohmann::json to_json(const WallPressureStudy& study) {
   }
   return {{"study", "wall_pressure"},
           {"schema", 1},
+          {"complete", study.complete},
           {"settings",
            {{"backend", s.backend},
             {"scene", s.scene.empty() ? "wall_pressure (built in)" : s.scene},

@@ -6,6 +6,7 @@
 // wall (T ~ 2.4-2.5), the plateau after it, the second peak of the plunging jet's re-entry
 // (T ~ 5.8). Plain weakly compressible SPH pressure is noisy; delta-SPH is meant to calm it.
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -98,9 +99,11 @@ WallPressureRun run_wall_pressure(Backend& backend, const SceneSpec& spec, doubl
 
 struct WallPressureStudy {
   WallPressureSettings settings;
-  std::vector<WallPressureRun> runs;  // variant-major, then resolution in the order given
+  std::vector<WallPressureRun> runs;  // resolution-major (see DamBreakStudy)
+  bool complete = false;
 };
-WallPressureStudy run_wall_pressure_study(const WallPressureSettings& settings, BackendPool& pool, Progress& progress);
+WallPressureStudy run_wall_pressure_study(const WallPressureSettings& settings, BackendPool& pool, Progress& progress,
+                                          const std::function<void(const WallPressureStudy&)>& keep = {});
 nlohmann::json to_json(const WallPressureStudy& study);
 
 }  // namespace sph::studies
