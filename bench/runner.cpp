@@ -98,7 +98,7 @@ StudyRunner::~StudyRunner() {
 
 std::size_t StudyRunner::close() {
   slots_.clear();
-  calibration_backend_.reset();
+  calibration_backends_.clear();
   outside_messages_ += messages_.take().size();
   return outside_messages_;
 }
