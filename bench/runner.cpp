@@ -57,6 +57,11 @@ void Progress::begin(const std::string& name) {
   out_.flush();
 }
 
+void Progress::warn(const std::string& text) {
+  out_ << "sph-bench: warning: " << text << '\n';
+  out_.flush();
+}
+
 void MessageLog::add(const std::string& message) {
   std::lock_guard lock(mutex_);
   messages_.push_back(message);
@@ -76,6 +81,7 @@ struct StudyRunner::CaseState {
   int batch_steps = 0;            // k
   std::int64_t steps_done = 0;    // since load, warm-up and calibration included
   std::optional<BlowUpDetector> detector;
+  bool warned = false;            // the scene's warnings printed
 };
 
 BackendMaker registry_backends(const BackendOptions& options) {
@@ -155,9 +161,13 @@ void StudyRunner::prepare(std::size_t index, CaseState& cs, Slot& slot) {
     throw Unsupported(cat("the ", c.backend, " backend cannot draw: frame mode is not supported there"));
   // Untimed: the state is built and the pipelines made and specialised here.
   const Scene scene = build_case_scene(study_, c);
+  if (!cs.warned) {
+    cs.warned = true;
+    for (const auto& w : scene.warnings) progress_.warn(cat(c.name(), ": ", w));
+  }
   backend.load(scene.config, scene.initial);
   slot.loaded = index;
-  cs.detector.emplace(scene.config);
+  cs.detector.emplace(scene.config, scene.started_outside);
   cs.detector->check(0, scene.initial);
   cs.steps_done = 0;
 
@@ -218,7 +228,19 @@ std::string StudyRunner::measure(std::size_t index, CaseState& cs, Slot& slot, b
   state.counters["wall_ms_per_step"] = total.wall_seconds / steps * 1e3;
   state.counters["batch_steps"] = k;
   state.counters["stable"] = 1;
-  state.SetLabel(label);
+  // Particles with a non-finite position or velocity in the state after the timed batches: 0
+  // unless the layout started some outside the box (layout=authors), which the detector judges
+  // apart; such an entry is a timing of a partly non-finite run, and its label says so.
+  std::int64_t non_finite = 0;
+  for (std::size_t i = 0; i < after.size(); ++i)
+    if (!std::isfinite(after.position[i].x) || !std::isfinite(after.position[i].y) ||
+        !std::isfinite(after.position[i].z) || !std::isfinite(after.velocity[i].x) ||
+        !std::isfinite(after.velocity[i].y) || !std::isfinite(after.velocity[i].z))
+      ++non_finite;
+  const std::int64_t outside = cs.detector->verdict().started_outside;
+  state.counters["non_finite"] = static_cast<double>(non_finite);
+  state.counters["started_outside"] = static_cast<double>(outside);
+  state.SetLabel(outside > 0 ? cat(label, " started_outside:", outside, " non_finite:", non_finite) : label);
   return {};
 }
 

@@ -43,6 +43,7 @@ class Progress {
  public:
   Progress(std::size_t total, std::ostream& out);
   void begin(const std::string& name);  // once per case, when it first runs
+  void warn(const std::string& text);   // "sph-bench: warning: text"
   std::size_t started() const { return started_; }
   double elapsed_seconds() const;
 

@@ -142,7 +142,7 @@ class RenderCommand : public Subcommand {
                 static_cast<long long>(every), dir_.c_str());
 
     const int digits = std::max(6, static_cast<int>(std::to_string(steps).size()));
-    BlowUpDetector detector(scene.config);
+    BlowUpDetector detector(scene.config, scene.started_outside);
     int written = 0;
     double device_seconds = 0.0;
     TimingSource source = TimingSource::cpu;

@@ -43,7 +43,7 @@ class RunCommand : public Subcommand {
     const SimParams& p = scene.config.params();
 
     const Metrics initial = compute_metrics(scene.config, scene.initial);
-    BlowUpDetector detector(scene.config);
+    BlowUpDetector detector(scene.config, scene.started_outside);
     detector.check(0, scene.initial, &initial);
     BatchTiming total{0, 0.0, 0.0, 0.0, TimingSource::cpu};
     ParticleState state = scene.initial;
@@ -86,6 +86,10 @@ class RunCommand : public Subcommand {
     std::printf("checks    non-finite %lld, outside box %lld; %s\n",
                 static_cast<long long>(final_metrics.non_finite), static_cast<long long>(final_metrics.outside_box),
                 verdict.stable ? "stable" : ("UNSTABLE: " + verdict.message).c_str());
+    if (verdict.started_outside > 0)
+      std::printf("          %lld particles started outside the box (judged apart), %lld of them non-finite now\n",
+                  static_cast<long long>(verdict.started_outside),
+                  static_cast<long long>(verdict.started_outside_non_finite));
 
     if (!json_path_.empty()) {
       nlohmann::json j;

@@ -1,5 +1,7 @@
 #include "cli/simulation_options.hpp"
 
+#include <iostream>
+
 #include "cli/options.hpp"
 #include "core/error.hpp"
 #include "core/format.hpp"
@@ -39,7 +41,9 @@ Scene SimulationOptions::build() const {
   }
   std::optional<std::int64_t> n;
   if (!particles.empty()) n = parse_count(particles, "particle count");
-  return build_scene(spec, p, n, o);
+  Scene built = build_scene(spec, p, n, o);
+  for (const auto& w : built.warnings) std::cerr << "sph: warning: " << w << '\n';
+  return built;
 }
 
 BackendOptions SimulationOptions::backend_options() const {

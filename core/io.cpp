@@ -193,7 +193,9 @@ nlohmann::json to_json(const DeviceInfo& d) {
 nlohmann::json to_json(const StabilityVerdict& v) {
   return {{"stable", v.stable},           {"reason", to_string(v.reason)}, {"step", v.step},
           {"message", v.message},         {"warning", v.warning},
-          {"max_step_move_h", v.max_step_move_h}};
+          {"max_step_move_h", v.max_step_move_h},
+          {"started_outside", v.started_outside},
+          {"started_outside_non_finite", v.started_outside_non_finite}};
 }
 
 std::string git_commit() { return kGitCommit; }

@@ -87,16 +87,17 @@ std::vector<int> neighbor_counts(const SimConfig& c, const ParticleState& s) {
   return count;
 }
 
-double surge_front(const SimConfig& c, const ParticleState& s, int min_neighbors) {
+double surge_front(const SimConfig& c, const ParticleState& s, int min_neighbors,
+                   const std::vector<std::uint8_t>* skip) {
   const auto count = neighbor_counts(c, s);
   double front = 0.0;
   for (std::size_t i = 0; i < s.size(); ++i)
-    if (count[i] >= min_neighbors && finite(s.position[i]))
+    if (count[i] >= min_neighbors && finite(s.position[i]) && !(skip && (*skip)[i]))
       front = std::max(front, s.position[i].x - c->box.min.x);
   return front;
 }
 
-Metrics compute_metrics(const SimConfig& c, const ParticleState& s) {
+Metrics compute_metrics(const SimConfig& c, const ParticleState& s, const std::vector<std::uint8_t>* skip) {
   const SimParams& p = c.params();
   Metrics m;
   m.particles = static_cast<std::int64_t>(s.size());
@@ -107,6 +108,10 @@ Metrics compute_metrics(const SimConfig& c, const ParticleState& s) {
   m.density_min = std::numeric_limits<double>::infinity();
   m.density_max = 0.0;
   for (std::size_t i = 0; i < s.size(); ++i) {
+    if (skip && (*skip)[i]) {
+      --m.particles;
+      continue;
+    }
     const bool ok = finite(s.position[i]) && finite(s.velocity[i]);
     if (!ok) {
       ++m.non_finite;
@@ -138,7 +143,7 @@ Metrics compute_metrics(const SimConfig& c, const ParticleState& s) {
   if (valid == 0) m.density_min = 0.0;
   m.total_energy = m.kinetic_energy + m.potential_energy + m.internal_energy;
   m.max_step_move_h = m.max_speed * p.dt / p.h;
-  m.surge_front = surge_front(c, s);
+  m.surge_front = surge_front(c, s, 2, skip);
   return m;
 }
 
@@ -177,6 +182,16 @@ BlowUpDetector::BlowUpDetector(const SimConfig& config, DetectorLimits limits)
   if (config->kernels != KernelNormalization::dimension) limits_.check_density = false;
 }
 
+BlowUpDetector::BlowUpDetector(const SimConfig& config, const std::vector<std::size_t>& started_outside,
+                               DetectorLimits limits)
+    : BlowUpDetector(config, limits) {
+  if (started_outside.empty()) return;
+  skip_.assign(static_cast<std::size_t>(config->particles), 0);
+  for (const std::size_t i : started_outside)
+    if (i < skip_.size()) skip_[i] = 1;
+  verdict_.started_outside = static_cast<std::int64_t>(started_outside.size());
+}
+
 namespace {
 
 // The box's extent along gravity (along y without gravity).
@@ -209,37 +224,59 @@ bool BlowUpDetector::fail(BlowUp reason, std::int64_t step, std::string message)
 
 bool BlowUpDetector::check(std::int64_t step, const ParticleState& s, const Metrics* given) {
   if (!verdict_.stable) return false;
-  // Non-finite values first: everything else is meaningless then.
+  const bool skipping = !skip_.empty() && skip_.size() == s.size();
+  auto skipped = [&](std::size_t i) { return skipping && skip_[i] != 0; };
+  // Non-finite values first: everything else is meaningless then. Those of the particles that
+  // started outside are counted, not judged.
+  std::int64_t outside_non_finite = 0;
   for (std::size_t i = 0; i < s.size(); ++i)
-    if (!finite(s.position[i]) || !finite(s.velocity[i]))
+    if (!finite(s.position[i]) || !finite(s.velocity[i])) {
+      if (skipped(i)) {
+        ++outside_non_finite;
+        continue;
+      }
       return fail(BlowUp::non_finite, step, cat("particle ", i, " has a non-finite position or velocity at step ", step));
-  const Metrics m = given ? *given : compute_metrics(config_, s);
+    }
+  verdict_.started_outside_non_finite = outside_non_finite;
+  // The given metrics cover every particle; with particles judged apart they are recomputed.
+  const Metrics m = given && !skipping ? *given : compute_metrics(config_, s, skipping ? &skip_ : nullptr);
   const SimParams& p = config_.params();
   if (!have_initial_) speed_limit_ = limits_.fast_speed_factor * speed_bound(config_, s);
   const double escape_h = p.wall_model == WallModel::paper_one_wall
                               ? std::max(limits_.escape_h, limits_.escape_h_one_wall)
                               : limits_.escape_h;
   std::int64_t escaped = 0;
-  for (const auto& x : s.position)
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (skipped(i)) continue;
+    const glm::dvec3& x = s.position[i];
     for (int a = 0; a < p.dimension; ++a)
       if (x[a] < p.box.min[a] - escape_h * p.h || x[a] > p.box.max[a] + escape_h * p.h) {
         ++escaped;
         break;
       }
+  }
   if (escaped > 0)
     return fail(BlowUp::escaped, step, cat(escaped, " particles more than ", escape_h,
                                            " h outside the box at step ", step));
   verdict_.max_step_move_h = std::max(verdict_.max_step_move_h, m.max_step_move_h);
   if (m.max_step_move_h > limits_.max_move_h) {
-    if (limits_.fast_speed_factor <= 0.0 || m.max_speed > speed_limit_)
+    if (skipping) {
+      // The particles judged apart do work on the rest that the scene's energy does not bound
+      // (DetectorLimits): a fast move is a warning only.
+      if (verdict_.warning.empty())
+        verdict_.warning = cat("a particle moves ", m.max_step_move_h, " h in one step at ", m.max_speed,
+                               " at step ", step, ", pushed by the ", verdict_.started_outside,
+                               " particles that started outside the box (judged apart: no speed or energy bound)");
+    } else if (limits_.fast_speed_factor <= 0.0 || m.max_speed > speed_limit_) {
       return fail(BlowUp::fast_move, step,
                   cat("a particle moves ", m.max_step_move_h, " h in one step (limit ", limits_.max_move_h,
                       ") at ", m.max_speed, ", faster than the scene's energy allows (limit ", speed_limit_,
                       ") at step ", step));
-    if (verdict_.warning.empty())
+    } else if (verdict_.warning.empty()) {
       verdict_.warning = cat("a particle moves ", m.max_step_move_h, " h in one step at step ", step,
                              ": the time step does not resolve it, but its speed ", m.max_speed,
                              " is within the energy bound (", speed_limit_, "): bounded, not a blow-up");
+    }
   }
   if (limits_.check_density) {
     // High side over all particles. Low side only where a particle has a full neighbourhood:
@@ -247,7 +284,9 @@ bool BlowUpDetector::check(std::int64_t step, const ParticleState& s, const Metr
     const auto rho = density_at_positions(config_, s);
     const auto count = neighbor_counts(config_, s);
     if (!have_initial_) {
-      std::vector<int> sorted = count;
+      std::vector<int> sorted;
+      for (std::size_t i = 0; i < count.size(); ++i)
+        if (!skipped(i)) sorted.push_back(count[i]);
       std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
       interior_neighbors_ = sorted.empty() ? 0 : sorted[sorted.size() / 2];
     }
@@ -256,6 +295,7 @@ bool BlowUpDetector::check(std::int64_t step, const ParticleState& s, const Metr
     // splashing flow at low resolution goes below -30 % among many neighbours (N = 400).
     const bool low_side = !p.clamp_pressure;
     for (std::size_t i = 0; i < s.size(); ++i) {
+      if (skipped(i)) continue;
       const double dev = rho[i] / p.rest_density - 1.0;
       const bool interior = count[i] >= interior_neighbors_ && interior_neighbors_ > 0;
       if (dev > limits_.density_band || (low_side && interior && dev < -limits_.density_band))
@@ -270,10 +310,10 @@ bool BlowUpDetector::check(std::int64_t step, const ParticleState& s, const Metr
     // Near zero (no gravity, a fluid at rest) the initial energy is no scale: any rounding
     // would count as growth. The floor: the whole mass falling 1 % of the box height.
     const double g = glm::length(p.gravity);
-    const double fall = 0.01 * static_cast<double>(s.size()) * p.mass * (g > 0.0 ? g : 9.80665) * height_along_gravity(p);
+    const double fall = 0.01 * static_cast<double>(m.particles) * p.mass * (g > 0.0 ? g : 9.80665) * height_along_gravity(p);
     energy_scale_ = std::max({std::abs(m.total_energy), m.potential_energy + m.kinetic_energy + m.internal_energy, fall});
     if (energy_scale_ <= 0.0) energy_scale_ = 1e-300;
-  } else if (m.total_energy > initial_energy_ + limits_.energy_growth * energy_scale_) {
+  } else if (!skipping && m.total_energy > initial_energy_ + limits_.energy_growth * energy_scale_) {
     return fail(BlowUp::energy_growth, step,
                 cat("total energy grew from ", initial_energy_, " to ", m.total_energy, " (limit +",
                     limits_.energy_growth * 100.0, "%) at step ", step));

@@ -31,11 +31,16 @@ std::vector<double> density_at_positions(const SimConfig& config, const Particle
 // Neighbour counts within h (self excluded).
 std::vector<int> neighbor_counts(const SimConfig& config, const ParticleState& state);
 
-Metrics compute_metrics(const SimConfig& config, const ParticleState& state);
+// `skip` (one flag per particle, non-zero: skipped) leaves particles out of every figure except
+// the densities of the others, which still include them; the blow-up detector judges the
+// particles that started outside the box apart this way.
+Metrics compute_metrics(const SimConfig& config, const ParticleState& state,
+                        const std::vector<std::uint8_t>* skip = nullptr);
 
 // The surge front: the largest x (from the left wall) of a particle that has at least
 // `min_neighbors` neighbours within h, so that isolated splashes do not count.
-double surge_front(const SimConfig& config, const ParticleState& state, int min_neighbors = 2);
+double surge_front(const SimConfig& config, const ParticleState& state, int min_neighbors = 2,
+                   const std::vector<std::uint8_t>* skip = nullptr);
 
 // Deviation between two states of the same particles, in units of h.
 struct StateDeviation {
@@ -89,6 +94,12 @@ struct StabilityVerdict {
   // a speed within the energy bound (an under-resolved time step, such as the paper's own).
   std::string warning;
   double max_step_move_h = 0.0;  // the largest seen at any sample
+  // Particles that the layout placed outside the box (Scene::started_outside: only the paper
+  // programs' own lattice beyond their N does that), judged apart: no check looks at them, but
+  // they still push the others. How many there are, and how many of them had a non-finite
+  // position or velocity at the latest sample (the paper's programs turn them into NaN).
+  std::int64_t started_outside = 0;
+  std::int64_t started_outside_non_finite = 0;
 };
 
 // The fastest speed a scene's energy allows a particle: sqrt(v0^2 + 2 |g| L + 2 e0), with v0
@@ -100,6 +111,16 @@ double speed_bound(const SimConfig& config, const ParticleState& initial);
 class BlowUpDetector {
  public:
   explicit BlowUpDetector(const SimConfig& config, DetectorLimits limits = {});
+  // `started_outside`: the indices of Scene::started_outside, judged apart. Non-finite values,
+  // escapes and densities are then checked for the other particles only, and their non-finite
+  // values counted (StabilityVerdict). The particles judged apart still push the others, with a
+  // force the scene's energy does not bound: in the first step the paper's wall clamp puts the
+  // lattice rows beyond the box onto the wall, each column into a few points of up to 399
+  // coincident particles (dam_break, N = 60000: 39900 particles at 979 points), whose pressure
+  // then drives the rest at up to 530 m/s (2.7 h a step; cube_drop, N = 40000) and
+  // raises their energy by up to 28 % within 130 steps (dam_break, N = 60000; CPU reference).
+  // So a fast move is a warning here, and the energy check is off.
+  BlowUpDetector(const SimConfig& config, const std::vector<std::size_t>& started_outside, DetectorLimits limits = {});
   // Returns false once the run is judged unstable. `metrics` may be passed when already computed.
   bool check(std::int64_t step, const ParticleState& state, const Metrics* metrics = nullptr);
   const StabilityVerdict& verdict() const { return verdict_; }
@@ -113,6 +134,7 @@ class BlowUpDetector {
   double energy_scale_ = 0.0;
   double speed_limit_ = 0.0;  // fast_speed_factor * speed_bound of the first state
   int interior_neighbors_ = 0;
+  std::vector<std::uint8_t> skip_;  // per particle: started outside the box (empty: none did)
   StabilityVerdict verdict_;
 };
 

@@ -154,7 +154,69 @@ double coordinate(const LatticeBlock& b, int axis, std::int64_t i, std::int64_t 
   return b.min[axis] + 0.5 * (b.max[axis] - b.min[axis] - used) + static_cast<double>(i) * dx;
 }
 
-double as_float(double v) { return static_cast<double>(static_cast<float>(v)); }
+// The float is stored before it is widened again: Debian's GCC 12.2 at -O3 (its SLP vectorizer;
+// -fno-tree-slp-vectorize keeps them) dropped the x and y roundings of the initial positions
+// and velocities, so that the release build's CPU reference started from double values while
+// the GPU backends started from their floats (tests/core_authors_layout_test.cpp).
+double as_float(double v) {
+  volatile float f = static_cast<float>(v);
+  return static_cast<double>(f);
+}
+glm::dvec3 as_float(const glm::dvec3& v) { return {as_float(v.x), as_float(v.y), as_float(v.z)}; }
+
+// ---- the paper programs' own lattice (layout=authors) --------------------------------------
+
+// Their initialisation loop for their two test cases: particle i sits in column i mod `columns`
+// and row i / `columns` of a lattice of spacing 2r (r = 0.005, their particle radius); its
+// position is x0 + r*2*column and y0 + r*2*row (dam break: rows from the floor upwards) or
+// y0 - r*2*row (cube drop: rows from the top wall downwards), every operation in float. The
+// particle count only sets how many rows are filled, so past 20000 particles rows lie outside
+// the box.
+struct AuthorsLattice {
+  const char* scene;  // the built-in scene whose geometry this fills
+  float x0, y0;
+  bool rows_down;
+  std::int64_t columns;
+  const char* beyond;  // where rows past the box lie
+};
+
+constexpr AuthorsLattice kAuthorsLattices[] = {
+    {"dam_break", -1.0f, -1.0f, false, 100, "above the top wall"},
+    {"cube_drop", -0.625f, 1.0f, true, 125, "below the floor"},
+};
+
+constexpr double kAuthorsSpacing = 0.01;  // 2r: their spacing at every particle count
+
+glm::dvec3 authors_position(const AuthorsLattice& a, std::int64_t i) {
+  constexpr float r = 0.005f;
+  const auto column = static_cast<float>(i % a.columns);
+  const auto row = static_cast<float>(i / a.columns);  // exact: rows stay far below 2^24
+  // Each product is stored as a float before its sum, so that no compiler fuses the multiply
+  // and the add into one rounding: the authors' build rounded both.
+  volatile float dx = r * 2 * column;
+  volatile float dy = r * 2 * row;
+  const float x = a.x0 + dx;
+  const float y = a.rows_down ? a.y0 - dy : a.y0 + dy;
+  return {static_cast<double>(x), static_cast<double>(y), 0.0};
+}
+
+// The paper scene `s` has the geometry of (any name: a scene file copied from a built-in one
+// counts), for the paper preset; InvalidInput otherwise.
+const AuthorsLattice& authors_lattice(const SceneSpec& s, Preset preset, const Overrides& overrides) {
+  if (preset != Preset::paper)
+    throw InvalidInput("layout=authors is the paper programs' own lattice, with their constants: it needs "
+                       "--preset paper");
+  if (boolean_override(overrides, "hydrostatic_start").value_or(false))
+    throw InvalidInput("layout=authors starts from the paper programs' positions; hydrostatic_start would move them");
+  for (const auto& a : kAuthorsLattices) {
+    const SceneSpec& paper = find_builtin_scene(a.scene);
+    if (s.dimension == paper.dimension && s.box == paper.box && s.blocks == paper.blocks && s.particles.empty() &&
+        !s.spacing)
+      return a;
+  }
+  throw InvalidInput(cat("layout=authors is the paper programs' own lattice of their two scenes, dam_break and "
+                         "cube_drop; scene '", s.name, "' is neither (use layout=scaled)"));
+}
 
 // ---- JSON ---------------------------------------------------------------------------------
 
@@ -232,6 +294,16 @@ std::string non_finite_hint(const std::string& text, std::size_t byte) {
 }
 
 }  // namespace
+
+std::string_view to_string(Layout l) { return l == Layout::scaled ? "scaled" : "authors"; }
+
+Layout layout_for(const Overrides& o) {
+  auto it = o.find("layout");
+  if (it == o.end()) return Layout::scaled;
+  if (it->second == "scaled") return Layout::scaled;
+  if (it->second == "authors") return Layout::authors;
+  throw InvalidInput(cat("override 'layout' must be scaled or authors (got ", it->second.dump(), ")"));
+}
 
 const std::vector<SceneSpec>& builtin_scenes() {
   static const std::vector<SceneSpec> scenes = make_builtin_scenes();
@@ -419,6 +491,9 @@ const std::vector<OverrideKey>& override_keys() {
       {"gate_x", "the gate's x (default: the first block's right face)"},
       {"hydrostatic_start", "true: lattice rows compressed to the hydrostatic density under gravity (a column at rest "
                             "in equilibrium from step 1)"},
+      {"layout", "scaled (default: the blocks hold N at the largest spacing that fits) | authors (paper preset, "
+                 "dam_break and cube_drop: the paper programs' spacing 0.01 filled row by row at any N, in float as "
+                 "they compute it; beyond N = 20000 rows lie outside the box, kept and reported)"},
   };
   return keys;
 }
@@ -481,8 +556,13 @@ Scene build_scene(const SceneSpec& s, Preset preset, std::optional<std::int64_t>
     throw InvalidInput(cat("scene '", s.name, "' has ", n_explicit,
                            " explicit particles; the particle count must exceed that"));
 
+  const Layout layout = layout_for(overrides);
+  const AuthorsLattice* authors = layout == Layout::authors ? &authors_lattice(s, preset, overrides) : nullptr;
+
   double dx;
-  if (s.spacing) {
+  if (authors) {
+    dx = kAuthorsSpacing;
+  } else if (s.spacing) {
     dx = *s.spacing;
     if (!s.blocks.empty() && capacity(s, dx) < n_lattice)
       throw InvalidInput(cat("scene '", s.name, "' holds ", capacity(s, dx), " lattice particles at spacing ",
@@ -508,7 +588,9 @@ Scene build_scene(const SceneSpec& s, Preset preset, std::optional<std::int64_t>
   st.dimension = s.dimension;
   st.resize(static_cast<std::size_t>(n));
   std::size_t k = 0;
-  std::int64_t remaining = n_lattice;
+  std::int64_t remaining = authors ? 0 : n_lattice;
+  for (; authors && k < static_cast<std::size_t>(n); ++k)
+    st.position[k] = authors_position(*authors, static_cast<std::int64_t>(k));
   for (const auto& b : s.blocks) {
     const BlockCounts c = counts(b, s.dimension, dx);
     // x fastest, then z, then y, so that a partial last layer is the one farthest from the
@@ -531,10 +613,8 @@ Scene build_scene(const SceneSpec& s, Preset preset, std::optional<std::int64_t>
   // representable in float.
   double max_speed = 0.0;
   for (std::size_t i = 0; i < st.size(); ++i) {
-    for (int a = 0; a < 3; ++a) {
-      st.position[i][a] = as_float(st.position[i][a]);
-      st.velocity[i][a] = as_float(st.velocity[i][a]);
-    }
+    st.position[i] = as_float(st.position[i]);
+    st.velocity[i] = as_float(st.velocity[i]);
     max_speed = std::max(max_speed, glm::length(st.velocity[i]));
   }
 
@@ -544,15 +624,34 @@ Scene build_scene(const SceneSpec& s, Preset preset, std::optional<std::int64_t>
     box.min[a] = as_float(box.min[a]);
     box.max[a] = as_float(box.max[a]);
   }
+  // Outside the box is an error, except for the authors' lattice beyond their N, which is kept
+  // as they run it and counted.
+  std::vector<std::size_t> outside;
   for (std::size_t i = 0; i < st.size(); ++i)
     for (int a = 0; a < s.dimension; ++a)
-      if (!(st.position[i][a] >= box.min[a] && st.position[i][a] <= box.max[a]))
-        throw InvalidInput(cat("scene '", s.name, "': particle ", i, " at ", "xyz"[a], " = ",
-                               st.position[i][a], " lies outside the box [", box.min[a], ", ",
-                               box.max[a], "]"));
+      if (!(st.position[i][a] >= box.min[a] && st.position[i][a] <= box.max[a])) {
+        if (!authors)
+          throw InvalidInput(cat("scene '", s.name, "': particle ", i, " at ", "xyz"[a], " = ",
+                                 st.position[i][a], " lies outside the box [", box.min[a], ", ",
+                                 box.max[a], "]"));
+        outside.push_back(i);
+        break;
+      }
+  std::vector<std::string> warnings;
+  if (!outside.empty())
+    warnings.push_back(cat("layout=authors: ", outside.size(), " of ", n, " particles start outside the box (",
+                           authors->beyond, "), as in the paper's programs at this count; they are kept, and "
+                           "the blow-up detector counts them apart"));
 
+  // The fluid's height: the highest particle inside the box.
   double top = box.min.y;
-  for (const auto& p : st.position) top = std::max(top, p.y);
+  for (std::size_t i = 0, o = 0; i < st.size(); ++i) {
+    if (o < outside.size() && outside[o] == i) {
+      ++o;
+      continue;
+    }
+    top = std::max(top, st.position[i].y);
+  }
   PresetInputs in{s.dimension, dx, top - box.min.y, max_speed, box, n};
   SimParams p = make_params(preset, in, overrides);
   // A column at rest in equilibrium from its first step (override hydrostatic_start): the
@@ -595,7 +694,8 @@ Scene build_scene(const SceneSpec& s, Preset preset, std::optional<std::int64_t>
   p.gate_x = as_float(p.gate_x);
   p.gate_speed = as_float(p.gate_speed);
   for (int a = 0; a < 3; ++a) p.gravity[a] = as_float(p.gravity[a]);
-  return Scene{s.name, preset, SimConfig(p), std::move(st), dx, top - box.min.y};
+  return Scene{s.name, preset, SimConfig(p), std::move(st), dx, top - box.min.y, std::move(outside),
+               std::move(warnings)};
 }
 
 }  // namespace sph

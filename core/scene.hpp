@@ -64,7 +64,27 @@ struct Scene {
   ParticleState initial;
   double spacing;       // lattice spacing used
   double fluid_height;  // highest particle above the floor at t = 0 (sets v_max)
+  // Particles the layout placed outside the box, in index order. Only layout=authors does that
+  // (the paper programs' fixed lattice beyond N = 20000); every other layout refuses such a
+  // state. The blow-up detector counts them apart (metrics.hpp).
+  std::vector<std::size_t> started_outside;
+  // What a caller should print before running (one sentence each), e.g. how many particles
+  // start outside the box.
+  std::vector<std::string> warnings;
 };
+
+// How a scene's lattice blocks are filled with N particles (override `layout`):
+// - scaled (default): the blocks keep their region; the spacing is the largest at which they hold
+//   exactly N particles (spacing_for), so that every N is the same geometry;
+// - authors: the paper programs' own rule for the paper's two scenes (dam_break, cube_drop, by
+//   their geometry), paper preset only: the spacing fixed at 0.01, particle i in column
+//   i mod C of row i / C of their lattice, positions computed in float in their order, so that
+//   the initial state equals theirs bitwise at every N. Rows beyond the 20000 that fit the box
+//   lie outside it, as in their programs (Scene::started_outside, a warning).
+enum class Layout { scaled, authors };
+std::string_view to_string(Layout);
+// The layout the overrides name (scaled when absent); InvalidInput for anything else.
+Layout layout_for(const Overrides& overrides);
 
 const std::vector<SceneSpec>& builtin_scenes();
 const SceneSpec& find_builtin_scene(std::string_view name);  // throws InvalidInput

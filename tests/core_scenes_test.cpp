@@ -86,6 +86,29 @@ TEST(CorePaperScenes, LayoutsAtTwentyThousandAreThePapers) {
   }
 }
 
+// Every backend starts from the same numbers: each initial coordinate and velocity, and each
+// parameter the kernels use, is a float (the GPU backends upload floats; the CPU reference runs
+// in double from the same values).
+TEST(CoreScenes, InitialStateAndParametersAreFloats) {
+  for (const auto& spec : builtin_scenes()) {
+    for (const Preset preset : {Preset::paper, Preset::physical}) {
+      if (preset == Preset::paper && spec.dimension == 3) continue;
+      SCOPED_TRACE(testing::Message() << spec.name << " " << to_string(preset));
+      const Scene s = test::scene(spec.name, preset, spec.dimension == 3 ? 3000 : 5000);
+      std::int64_t not_float = 0;
+      for (std::size_t i = 0; i < s.initial.size(); ++i)
+        for (int a = 0; a < 3; ++a)
+          not_float += (s.initial.position[i][a] != f32(s.initial.position[i][a])) +
+                       (s.initial.velocity[i][a] != f32(s.initial.velocity[i][a]));
+      EXPECT_EQ(not_float, 0);
+      const SimParams& p = s.config.params();
+      for (const double v : {p.h, p.mass, p.rest_density, p.stiffness, p.viscosity, p.dt, p.wall_damping,
+                             p.gravity.x, p.gravity.y, p.gravity.z})
+        EXPECT_EQ(v, f32(v));
+    }
+  }
+}
+
 // h = 2 dx; m = 0.02 (dx / 0.01)^3 (the paper's 3D-normalised kernels make a 2D lattice's density
 // go as m / dx^3, so the density ratio stays the paper's); dt = 1e-4 at the paper's spacing and
 // coarser, 1e-4 (dx / 0.01)^2 on finer lattices (the viscous limit, see core/presets.cpp).

@@ -30,7 +30,7 @@ inline Scene state_with(const std::vector<glm::dvec3>& positions, int dimension 
                            dimension == 2 ? Preset::paper : Preset::physical, 1000);
   SimParams p = base.config.params();
   p.particles = static_cast<std::int64_t>(positions.size());
-  Scene s{base.name, base.preset, SimConfig(p), base.initial, base.spacing, base.fluid_height};
+  Scene s{base.name, base.preset, SimConfig(p), base.initial, base.spacing, base.fluid_height, {}, {}};
   s.initial.resize(positions.size());
   for (std::size_t i = 0; i < positions.size(); ++i) {
     s.initial.position[i] = positions[i];

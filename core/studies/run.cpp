@@ -74,7 +74,7 @@ nlohmann::json to_json(const Variant& v) { return {{"label", v.label}, {"overrid
 
 SimulationRun::SimulationRun(Backend& backend, const Scene& scene, DetectorLimits limits)
     : backend_(backend), scene_(scene), dt_(scene.config->dt), state_(scene.initial),
-      detector_(scene.config, limits) {
+      detector_(scene.config, scene.started_outside, limits) {
   backend_.load(scene_.config, scene_.initial);
   detector_.check(0, state_);
 }
