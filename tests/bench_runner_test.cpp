@@ -70,6 +70,11 @@ class FakeBackend : public Backend {
   ParticleState read_state() override {
     ParticleState s = state_;
     if (n_ == 300) s.position[0].x = std::nan("");  // this case "blows up"
+    // Particles loaded outside the box turn NaN, as the paper's programs make them; at N = 20600
+    // one of the others too.
+    for (std::size_t i = 0; i < s.size(); ++i)
+      if (std::abs(state_.position[i].x) > 1.0 || std::abs(state_.position[i].y) > 1.0) s.velocity[i].y = std::nan("");
+    if (n_ == 20600) s.position[5].y = std::nan("");
     return s;
   }
   NeighborMode active_neighbor_mode() const override { return NeighborMode::brute; }
@@ -213,6 +218,37 @@ TEST_F(BenchRunner, RefusalsBlowUpsAndMessagesAreErrorEntriesAndTheSweepGoesOn) 
   EXPECT_DOUBLE_EQ(counter(fine, "steps_per_s"), 1.0 / kStepSeconds);
   EXPECT_EQ(errors_, 5u);
   EXPECT_NE(progress_.str().find("backend message: fake validation"), std::string::npos);
+}
+
+// The paper programs' own layout beside the default (--variant layout=authors): past N = 20100
+// its particles start outside the box. Those are judged apart: their NaN is counted and the entry
+// stays a timing, labelled; a NaN among the others is still a blow-up.
+TEST_F(BenchRunner, ParticlesThatStartedOutsideMakeALabelledTimingWithTheirNonFiniteCount) {
+  StudyOptions o;
+  o.sweep = "particles";
+  o.counts = "20500,20600";
+  o.modes = "compute";
+  o.variants = {"layout=authors"};
+  const Collector c = run(o);
+  const auto& meant = c.find("fake/dam_break/brute/n:20500/wg:128/mode:compute");
+  ASSERT_FALSE(meant.error_occurred) << meant.error_message;
+  EXPECT_EQ(counter(meant, "started_outside"), 0.0);
+  EXPECT_EQ(counter(meant, "non_finite"), 0.0);
+  EXPECT_EQ(meant.report_label, "timing:gpu_timestamps neighbour:brute");
+  const auto& as_run = c.find("fake/dam_break/brute/n:20500/wg:128/mode:compute/layout:authors");
+  ASSERT_FALSE(as_run.error_occurred) << as_run.error_message;
+  EXPECT_EQ(counter(as_run, "started_outside"), 400.0);
+  EXPECT_EQ(counter(as_run, "non_finite"), 400.0);
+  EXPECT_DOUBLE_EQ(counter(as_run, "steps_per_s"), 1.0 / kStepSeconds);
+  EXPECT_EQ(as_run.report_label, "timing:gpu_timestamps neighbour:brute started_outside:400 non_finite:400");
+  const auto& inside_nan = c.find("fake/dam_break/brute/n:20600/wg:128/mode:compute/layout:authors");
+  EXPECT_TRUE(inside_nan.error_occurred);
+  EXPECT_EQ(inside_nan.error_message.rfind("unstable: particle 5 has a non-finite position", 0), 0u)
+      << inside_nan.error_message;
+  EXPECT_NE(progress_.str().find("sph-bench: warning: fake/dam_break/brute/n:20500/wg:128/mode:compute/layout:authors: "
+                                 "layout=authors: 400 of 20500 particles start outside the box"),
+            std::string::npos)
+      << progress_.str();
 }
 
 TEST_F(BenchRunner, VariantsLoadTheirTuningAndProfilesBecomeCountersOutsideTheTiming) {

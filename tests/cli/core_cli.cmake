@@ -107,3 +107,16 @@ sph_core_cli_test(dump_is_a_directory 2 "it is a directory"
   -- ${sph} run --particles 100 --steps 1 --dump ${core_out})
 sph_core_cli_test(unknown_flag 2 "usage error"
   -- ${sph} run --no-such-flag)
+
+# layout=authors: the paper programs' own lattice at any N; past N = 20100 its rows lie above the
+# box: kept, named in one warning line, judged apart by the blow-up detector (the run succeeds).
+add_test(NAME cli.core.run_authors_layout_keeps_particles_outside_the_box COMMAND ${SPH_CHECK_CSV}
+  --expect "^sph: warning: layout=authors: 100 of 20200 particles start outside the box \\(above the top wall\\)"
+  --expect "N = 20200, spacing 0.01, h 0.02, dt 0.0001"
+  --expect "; stable"
+  --expect "100 particles started outside the box \\(judged apart\\), 0 of them non-finite now"
+  -- ${sph} run --backend cpu --scene dam_break --set layout=authors --particles 20200 --steps 2 --neighbour grid)
+sph_core_cli_test(authors_layout_other_scene 2 "layout=authors is the paper programs' own lattice of their two scenes, dam_break and cube_drop. scene 'hydrostatic' is neither"
+  -- ${sph} run --backend cpu --scene hydrostatic --set layout=authors --particles 100 --steps 1)
+sph_core_cli_test(authors_layout_physical 2 "layout=authors .* needs --preset paper"
+  -- ${sph} run --backend cpu --preset physical --set layout=authors --particles 100 --steps 1)
