@@ -51,6 +51,19 @@ PAPER_TABLE_I_WORKGROUP = 128
 PAPER_FIG_1 = OrderedDict([(16, 52.0), (32, 76.45), (64, 119.8), (128, 121.3), (256, 112.1),
                            (512, 110.65), (1024, 83.4)])
 PAPER_FIG_1_PARTICLES = 20000
+# The paper programs' own layout (sph-bench --variant layout=authors): their fixed lattice of
+# spacing 0.01 filled row by row, this many columns. Row 200 lies on the wall; every particle
+# past row 200 starts outside the box (dam_break above the top wall, cube_drop below the floor),
+# and their programs turn those into NaN within two steps.
+AUTHORS_COLUMNS = {"dam_break": 100, "cube_drop": 125}
+AS_RUN = "layout:authors"  # the name suffix of that variant
+
+
+def authors_outside(scene, n):
+    """Particles that the paper programs' layout puts outside the box at N = n, or None."""
+    columns = AUTHORS_COLUMNS.get(scene)
+    return None if columns is None else max(0, n - 201 * columns)
+
 
 BACKEND_ORDER = ["vulkan", "opengl", "cpu"]
 BACKEND_TITLE = {"vulkan": "Vulkan", "opengl": "OpenGL", "cpu": "CPU reference"}
@@ -75,13 +88,15 @@ def backend_rank(backend):
 # Reading results
 
 def parse_name(name):
-    """backend/scene/neighbour/n:N/wg:W/mode:M -> dict, or None for a name of another form."""
+    """backend/scene/neighbour/n:N/wg:W/mode:M[/key:value...] -> dict, or None for a name of
+    another form. The /key:value parts name a --variant ("variant": "key:value/...", "" for the
+    baseline)."""
     parts = name.split("/")
     if parts and parts[-1] == "manual_time":  # Google Benchmark's suffix, if another tool kept it
         parts = parts[:-1]
-    if len(parts) != 6:
+    if len(parts) < 6 or any(not k or not v for k, _, v in (p.partition(":") for p in parts[6:])):
         return None
-    fields = {"backend": parts[0], "scene": parts[1], "neighbour": parts[2]}
+    fields = {"backend": parts[0], "scene": parts[1], "neighbour": parts[2], "variant": "/".join(parts[6:])}
     for part, key in zip(parts[3:], ("n", "wg", "mode")):
         k, sep, v = part.partition(":")
         if k != key or not sep or not v:
@@ -96,7 +111,7 @@ def parse_name(name):
 
 
 COUNTERS = ["steps_per_s", "frames_per_s", "gpu_ms_per_step", "cpu_us_per_step", "wall_ms_per_step",
-            "particle_updates_per_s", "batch_steps"]
+            "particle_updates_per_s", "batch_steps", "non_finite", "started_outside"]
 
 
 class Case:
@@ -206,9 +221,9 @@ class Group:
     def backends(self):
         return sorted(self.devices, key=backend_rank)
 
-    def value(self, backend, scene, neighbour, n, wg, mode):
+    def value(self, backend, scene, neighbour, n, wg, mode, variant=""):
         """(counters, None), (None, error message) or (None, None) when not measured."""
-        name = f"{backend}/{scene}/{neighbour}/n:{n}/wg:{wg}/mode:{mode}"
+        name = f"{backend}/{scene}/{neighbour}/n:{n}/wg:{wg}/mode:{mode}" + (f"/{variant}" if variant else "")
         cases = self.cases.get(name, [])
         values = [c.value() for c in cases]
         valid = [v for v in values if v is not None]
@@ -224,7 +239,8 @@ class Group:
         out = []
         for cases in self.cases.values():
             for c in cases:
-                if c.fields["backend"] == backend and c.fields["mode"] == mode and c.label and not c.errors:
+                if (c.fields["backend"] == backend and c.fields["mode"] == mode and not c.fields["variant"]
+                        and c.label and not c.errors):
                     timing = c.label.split()[0].partition(":")[2]
                     if timing and timing not in out:
                         out.append(timing)
@@ -244,20 +260,20 @@ def group_results(results):
 
 
 def studies(group):
-    """(scene, neighbour) pairs measured in this group, in first-seen order."""
+    """(scene, neighbour) pairs measured in this group (baseline entries), in first-seen order."""
     out = []
     for cases in group.cases.values():
         f = cases[0].fields
-        if (f["scene"], f["neighbour"]) not in out:
+        if not f["variant"] and (f["scene"], f["neighbour"]) not in out:
             out.append((f["scene"], f["neighbour"]))
     return out
 
 
-def points(group, scene, neighbour):
+def points(group, scene, neighbour, variant=""):
     pts = set()
     for cases in group.cases.values():
         f = cases[0].fields
-        if f["scene"] == scene and f["neighbour"] == neighbour:
+        if f["scene"] == scene and f["neighbour"] == neighbour and f["variant"] == variant:
             pts.add((f["n"], f["wg"]))
     return pts
 
@@ -282,11 +298,12 @@ def workgroup_sweep_counts(pts):
     return sorted(n for n, wgs in by_n.items() if len(wgs) >= 2)
 
 
-def modes_measured(group, backend):
+def modes_measured(group, backend, variant=""):
     """The modes with at least one valid timing for `backend` (the rest only has error entries,
     listed under "Entries without a timing")."""
     return [m for m in ("compute", "frame")
             if any(cs[0].fields["backend"] == backend and cs[0].fields["mode"] == m
+                   and cs[0].fields["variant"] == variant
                    and any(c.value() is not None for c in cs) for cs in group.cases.values())]
 
 
@@ -313,8 +330,8 @@ def table(header, rows):
     return "\n".join(lines)
 
 
-def cell(group, backend, scene, neighbour, n, wg, mode, counter, fmt=sig):
-    v, err = group.value(backend, scene, neighbour, n, wg, mode)
+def cell(group, backend, scene, neighbour, n, wg, mode, counter, fmt=sig, variant=""):
+    v, err = group.value(backend, scene, neighbour, n, wg, mode, variant)
     if err:
         return "error", None
     if v is None or counter not in v:
@@ -369,7 +386,26 @@ def table_one(group, scene, neighbour, pts):
     if paper:
         notes += (" The paper's fps are wall-clock frames (one step and one presented frame, vsync off) "
                   "on a GTX 1070.")
+        caveat = partly_nan_caveat(scene, [n for n in counts if n in PAPER_TABLE_I])
+        if caveat:
+            notes += "\n\n" + caveat
     return wg, counts, "\n".join([caption, "", table(header, rows), "", notes])
+
+
+def partly_nan_caveat(scene, counts):
+    """Which rows of the paper's Table I would have timed partly-NaN runs, had the paper made
+    them by changing its programs' particle count alone (it does not say how it made them)."""
+    rows = [(n, authors_outside(scene, n)) for n in counts]
+    rows = [(n, k) for n, k in rows if k]
+    if not rows:
+        return ""
+    where = "above the top wall" if scene == "dam_break" else "below the floor"
+    listed = ", ".join(f"{n:,} ({k:,}, {100 * k / n:.0f} %)" for n, k in rows)
+    return (f"Caveat: the paper does not say how it made its rows other than 20,000. Had it changed only "
+            f"its programs' particle count, their fixed lattice (spacing 0.01, filled row by row) would "
+            f"have put particles {where} at N = {listed}; their programs turn those into NaN within two "
+            f"steps, which makes the remaining pair tests cheaper: those rows of its Table I would have "
+            f"timed partly-NaN runs. `--variant layout=authors` times that start here (\"as run\").")
 
 
 def figure_one(group, scene, neighbour, pts):
@@ -457,6 +493,64 @@ def time_per_step(group, scene, neighbour, wg, counts):
     return "\n\n".join(parts)
 
 
+def as_run_table(group, scene, neighbour, wg):
+    """Table I "as run" beside "as meant": the paper programs' own layout (variant layout=authors)
+    beside the default scaled lattice, with the particles that started outside the box and the
+    non-finite count at the end of each as-run entry."""
+    pts = points(group, scene, neighbour, AS_RUN)
+    counts = sorted({n for n, w in pts if w == wg})
+    columns = [(b, m) for b in group.backends() for m in modes_measured(group, b, AS_RUN)]
+    if not counts or not columns:
+        return ""
+    paper = preset_of(group) == "paper"
+    unit = lambda m: "steps/s" if m == "compute" else "fps"
+    header = ["particles"]
+    if paper:
+        header += ["paper Vulkan fps", "paper OpenGL fps"]
+    header.append("started outside the box")
+    for b, m in columns:
+        header += [f"{title(b)} {unit(m)} as meant", f"{title(b)} {unit(m)} as run", f"{title(b)} run/meant ({m})"]
+    header.append("non-finite at the end (as run)")
+    rows = []
+    for n in counts:
+        row = [f"{n:,}"]
+        if paper:
+            pv = PAPER_TABLE_I.get(n)
+            row += [f"{pv[0]:.2f}", f"{pv[1]:.2f}"] if pv else ["—", "—"]
+        outside, non_finite = set(), set()
+        cells = []
+        for b, m in columns:
+            meant_text, meant = cell(group, b, scene, neighbour, n, wg, m, "steps_per_s")
+            run_text, run = cell(group, b, scene, neighbour, n, wg, m, "steps_per_s", variant=AS_RUN)
+            cells += [meant_text, run_text, ratio(run, meant)]
+            v, _ = group.value(b, scene, neighbour, n, wg, m, AS_RUN)
+            if v and "started_outside" in v:
+                outside.add(int(v["started_outside"]))
+            if v and "non_finite" in v:
+                non_finite.add(int(v["non_finite"]))
+        if not outside and authors_outside(scene, n) is not None:
+            outside.add(authors_outside(scene, n))  # no valid as-run entry: the layout's rule
+        row.append(" / ".join(f"{k:,} ({100 * k / n:.0f} %)" if k else "0" for k in sorted(outside)) or "—")
+        row += cells
+        row.append(" / ".join(f"{k:,}" for k in sorted(non_finite)) or "—")
+        rows.append(row)
+    partly = [n for n in counts if n in PAPER_TABLE_I and authors_outside(scene, n)]
+    notes = ("As meant: the default layout (the scene's blocks hold N at the largest spacing that fits). "
+             "As run: `layout=authors`, the paper programs' own start at every N (their fixed lattice, "
+             "bitwise), whose rows beyond the box (from N = 20,101 in the dam break, 25,126 in the cube drop) "
+             "start outside it; the blow-up detector judges "
+             "those particles apart, so such an entry is a timing of that run, not an error. Non-finite: "
+             "particles with a NaN or infinite position or velocity after the timed batches (our kernels "
+             "give coincident particles a zero pair pressure force; the paper's programs turn the "
+             "particles outside the box into NaN within two steps).")
+    if partly:
+        notes += (" Rows of the paper's Table I that would have timed partly-NaN runs under that layout: "
+                  + ", ".join(f"{n:,}" for n in partly) + ".")
+    caption = (f"#### Table I as run: the paper programs' layout beside the default ({scene}, "
+               f"{preset_of(group)} preset, {neighbour} neighbour search, work-group size {wg})")
+    return "\n".join([caption, "", table(header, rows), "", notes])
+
+
 def errors_section(group):
     by_message = OrderedDict()
     for name, cases in group.cases.items():
@@ -464,7 +558,8 @@ def errors_section(group):
             if c.errors:
                 f = c.fields
                 key = (f["backend"], f["mode"], c.errors[0])
-                by_message.setdefault(key, []).append(f"n:{f['n']}/wg:{f['wg']}")
+                by_message.setdefault(key, []).append(f"n:{f['n']}/wg:{f['wg']}"
+                                                      + (f"/{f['variant']}" if f["variant"] else ""))
                 break
     if not by_message:
         return ""
@@ -501,6 +596,9 @@ def write_report(groups, link_prefix, plots):
             pts = points(g, scene, neighbour)
             wg, counts, t1 = table_one(g, scene, neighbour, pts)
             out += [t1, ""]
+            as_run = as_run_table(g, scene, neighbour, wg)
+            if as_run:
+                out += [as_run, ""]
             f1 = figure_one(g, scene, neighbour, pts)
             if f1:
                 out += [f1, ""]

@@ -204,6 +204,61 @@ class FixtureReport(unittest.TestCase):
             shutil.rmtree(out, ignore_errors=True)
 
 
+class AsRunReport(unittest.TestCase):
+    """Table I "as run" (sph-bench --variant layout=authors) beside the default, from a synthetic
+    fixture: names with a /layout:authors suffix are that variant's entries."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.file = os.path.join(ARGS.data, "bench_as_run_fixture.json")
+        cls.doc = json.load(open(cls.file))
+        cls.out = tempfile.mkdtemp(prefix="sph-report-test-")
+        cls.result = run_report([cls.file], cls.out)
+        with open(os.path.join(cls.out, "report.md"), encoding="utf-8") as f:
+            cls.md = f.read()
+        cls.tables = tables(cls.md)
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.out, ignore_errors=True)
+
+    def value(self, name, key="steps_per_s"):
+        runs = [b for b in self.doc["benchmarks"] if b["run_name"] == name and not b.get("error_occurred")]
+        return runs[0][key] if runs else None
+
+    def test_table_one_keeps_the_baseline(self):
+        self.assertEqual(self.result.returncode, 0, self.result.stderr)
+        t = [t for t in self.tables if t[0].startswith("Table I:")][0]
+        for n in (5000, 30000, 60000):
+            self.assertEqual(column(t, "Vulkan steps/s")[f"{n:,}"],
+                             shown(self.value(f"vulkan/dam_break/brute/n:{n}/wg:128/mode:compute")))
+
+    def test_as_run_beside_as_meant_with_the_particles_outside_and_the_non_finite_count(self):
+        t = [t for t in self.tables if t[0].startswith("Table I as run")][0]
+        for n in (5000, 20000, 30000, 60000):
+            row = f"{n:,}"
+            base = f"vulkan/dam_break/brute/n:{n}/wg:128/mode:compute"
+            meant, run = self.value(base), self.value(base + "/layout:authors")
+            self.assertEqual(column(t, "Vulkan steps/s as meant")[row], shown(meant))
+            self.assertEqual(column(t, "Vulkan steps/s as run")[row], shown(run))
+            self.assertEqual(column(t, "Vulkan run/meant (compute)")[row], f"{run / meant:.2f}")
+            # The paper programs' rule: 100 columns, rows past row 200 outside the box.
+            outside = max(0, n - 201 * 100)
+            self.assertEqual(column(t, "started outside the box")[row],
+                             f"{outside:,} ({100 * outside / n:.0f} %)" if outside else "0")
+            self.assertEqual(column(t, "non-finite at the end (as run)")[row],
+                             f"{int(self.value(base + '/layout:authors', 'non_finite')):,}")
+        # An as-run entry that blew up is an error, never a timing, and is listed with its variant.
+        self.assertEqual(column(t, "OpenGL steps/s as run")["60,000"], "error")
+        self.assertEqual(column(t, "OpenGL run/meant (compute)")["60,000"], "—")
+        self.assertIn("(n:60000/wg:128/layout:authors): unstable: particle 7", self.md)
+
+    def test_the_rows_that_would_have_timed_partly_nan_runs_are_named(self):
+        self.assertIn("Rows of the paper's Table I that would have timed partly-NaN runs under that layout: "
+                      "30,000, 60,000.", self.md)
+        self.assertIn("above the top wall at N = 30,000 (9,900, 33 %), 60,000 (39,900, 66 %)", self.md)
+
+
 class RealReport(unittest.TestCase):
     """The report of a file sph-bench wrote: every valid timing appears where it belongs."""
 
@@ -246,12 +301,13 @@ class RealReport(unittest.TestCase):
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser()
-    parser.add_argument("--data", help="folder with the bench_fixture_*.json files")
+    parser.add_argument("--data", help="folder with the bench_fixture_*.json and bench_as_run_fixture.json files")
     parser.add_argument("--real", help="a results file written by sph-bench")
     ARGS, rest = parser.parse_known_args()
     suites = []
     if ARGS.data:
         suites.append(unittest.defaultTestLoader.loadTestsFromTestCase(FixtureReport))
+        suites.append(unittest.defaultTestLoader.loadTestsFromTestCase(AsRunReport))
     if ARGS.real:
         suites.append(unittest.defaultTestLoader.loadTestsFromTestCase(RealReport))
     if not suites:
