@@ -218,7 +218,8 @@ class ScenesCommand : public Subcommand {
                     p.viscosity, -p.gravity.y, p.dt, std::string(to_string(p.wall_model)).c_str());
       }
     }
-    std::cout << "\nPresets: paper (the paper's code exactly, 2D), physical (SI, normalised kernels, CFL dt)\n";
+    std::cout << "\nPresets: paper (the paper's kernels and constants, 2D; --set layout=authors for its programs' own start), "
+                 "physical (SI, normalised kernels, CFL dt)\n";
     std::cout << "\nOverride keys (--set key=value, or \"overrides\" in a scene file):\n";
     for (const auto& k : override_keys()) std::printf("  %-20s %s\n", k.name.c_str(), k.help.c_str());
     return 0;

@@ -1,5 +1,6 @@
 #pragma once
-// The two presets. `paper` reproduces the paper's code exactly (see README "Presets");
+// The two presets. `paper` runs the paper programs' kernels and constants (to float rounding;
+// their own initial layout is the scene option layout=authors, see README "Presets");
 // `physical` is a weakly compressible SPH in SI units with kernels normalised for the dimension
 // and stiffness and time step derived from the scene.
 #include "core/scene.hpp"
