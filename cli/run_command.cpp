@@ -81,7 +81,7 @@ class RunCommand : public Subcommand {
     const SimParams& p = scene.config.params();
 
     const Metrics initial = compute_metrics(scene.config, scene.initial);
-    BlowUpDetector detector(scene.config);
+    BlowUpDetector detector(scene.config, scene.started_outside);
     detector.check(0, scene.initial, &initial);
     ParticleState state = scene.initial;
     Metrics final_metrics = initial;
@@ -122,6 +122,10 @@ class RunCommand : public Subcommand {
     std::fprintf(summary, "checks    non-finite %lld, outside box %lld; %s\n",
                  static_cast<long long>(final_metrics.non_finite), static_cast<long long>(final_metrics.outside_box),
                  verdict.stable ? "stable" : ("UNSTABLE: " + verdict.message).c_str());
+    if (verdict.started_outside > 0)
+      std::fprintf(summary, "          %lld particles started outside the box (judged apart), %lld of them non-finite now\n",
+                   static_cast<long long>(verdict.started_outside),
+                   static_cast<long long>(verdict.started_outside_non_finite));
 
     if (!json_path_.empty()) {
       nlohmann::json j;
@@ -185,7 +189,8 @@ class ScenesCommand : public Subcommand {
                     p.viscosity, -p.gravity.y, p.dt, std::string(to_string(p.wall_model)).c_str());
       }
     }
-    std::cout << "\nPresets: paper (the paper's code exactly, 2D), physical (SI, normalised kernels, CFL dt)\n";
+    std::cout << "\nPresets: paper (the paper's kernels and constants, 2D; --set layout=authors for its programs' own start), "
+                 "physical (SI, normalised kernels, CFL dt)\n";
     std::cout << "\nOverride keys (--set key=value, or \"overrides\" in a scene file):\n";
     for (const auto& k : override_keys()) std::printf("  %-20s %s\n", k.name.c_str(), k.help.c_str());
     return 0;

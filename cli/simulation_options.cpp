@@ -60,7 +60,9 @@ Scene SimulationOptions::build() const {
   }
   std::optional<std::int64_t> n;
   if (!particles.empty()) n = parse_count(particles, "particle count");
-  return build_scene(spec, p, n, o);
+  Scene built = build_scene(spec, p, n, o);
+  for (const auto& w : built.warnings) std::cerr << "sph: warning: " << w << '\n';
+  return built;
 }
 
 BackendOptions SimulationOptions::backend_options() const {
