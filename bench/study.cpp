@@ -139,7 +139,7 @@ std::vector<VariantSetting> parse_variant(const std::string& text,
     const auto eq = item.find('=');
     if (eq == std::string::npos || eq == 0 || eq + 1 == item.size())
       throw InvalidInput(cat("--variant '", text, "': '", item, "' is not key=value"));
-    VariantSetting s{item.substr(0, eq), item.substr(eq + 1)};
+    VariantSetting s{canonical_override_key(item.substr(0, eq)), item.substr(eq + 1)};
     for (const auto& earlier : out)
       if (earlier.key == s.key) throw InvalidInput(cat("--variant '", text, "': key '", s.key, "' given twice"));
     const auto owners = tuning_owners(s.key, tuning);

@@ -408,12 +408,15 @@ SceneSpec scene_from_json(const json& j) {
   if (j.contains("overrides")) {
     const json& o = j["overrides"];
     if (!o.is_object()) field_error("overrides", "expected an object");
-    for (const auto& [key, value] : o.items()) {
+    for (const auto& [given, value] : o.items()) {
+      const std::string key = canonical_override_key(given);
       const auto& keys = override_keys();
       if (std::none_of(keys.begin(), keys.end(), [&](const OverrideKey& k) { return k.name == key; }))
-        field_error("overrides." + key, "unknown parameter (see `sph scenes`)");
+        field_error("overrides." + given, "unknown parameter (see `sph scenes`)");
       if (value.is_number() && !std::isfinite(value.get<double>()))
-        field_error("overrides." + key, "not finite");
+        field_error("overrides." + given, "not finite");
+      if (s.overrides.count(key))
+        field_error("overrides." + given, "given twice (neighbour and neighbor are one key)");
       s.overrides[key] = value;
     }
   }
@@ -496,7 +499,7 @@ const std::vector<OverrideKey>& override_keys() {
       {"wall_damping", "normal-velocity restitution at walls (paper 0.3, physical 0)"},
       {"clamp_pressure", "true: p = max(p, 0)"},
       {"kernels", "mueller_3d | dimension"},
-      {"neighbor", "brute | brute_tiled | grid | auto"},
+      {"neighbor", "brute | brute_tiled | grid | auto (also spelt neighbour, as --neighbour)"},
       {"workgroup_size", "compute work-group size (default 128)"},
       {"deterministic", "grid: stable order inside cells (bitwise reproducible)"},
       {"tile_split", "brute_tiled: threads per particle, 1, 2, 4, ... 64 (0: automatic, 1 on software drivers)"},
@@ -515,11 +518,16 @@ const std::vector<OverrideKey>& override_keys() {
   return keys;
 }
 
+std::string canonical_override_key(std::string_view key) {
+  if (key == "neighbour") return "neighbor";
+  return std::string(key);
+}
+
 void parse_override(const std::string& assignment, Overrides& into) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
     throw InvalidInput(cat("expected key=value, got '", text_excerpt(assignment), "'"));
-  const std::string key = assignment.substr(0, eq);
+  const std::string key = canonical_override_key(assignment.substr(0, eq));
   const std::string text = assignment.substr(eq + 1);
   const auto& keys = override_keys();
   if (std::none_of(keys.begin(), keys.end(), [&](const OverrideKey& k) { return k.name == key; }))

@@ -7,6 +7,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -100,6 +101,9 @@ struct OverrideKey {
   std::string help;
 };
 const std::vector<OverrideKey>& override_keys();
+// The key as override_keys() spells it: "neighbour" (the documented spelling, as in --neighbour)
+// becomes "neighbor"; any other key is returned as given.
+std::string canonical_override_key(std::string_view key);
 // Parses "key=value" (value as JSON, or as a bare name) into the map; throws InvalidInput.
 void parse_override(const std::string& assignment, Overrides& into);
 

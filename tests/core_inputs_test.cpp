@@ -257,6 +257,28 @@ json valid_scene_json() {
   })");
 }
 
+// Both spellings name one key: the documented "neighbour" (as --neighbour) and the code's "neighbor",
+// in --set, in a scene file's overrides, and the run they build selects the mode given.
+TEST(CoreOverrideValidation, NeighbourAndNeighborAreOneKey) {
+  Overrides british, american;
+  parse_override("neighbour=grid", british);
+  parse_override("neighbor=grid", american);
+  EXPECT_EQ(british, american);
+  ASSERT_EQ(british.count("neighbor"), 1u);
+  const SceneSpec& dam = find_builtin_scene("dam_break");
+  EXPECT_EQ(build_scene(dam, Preset::paper, 500, british).config.params().neighbor_mode, NeighborMode::grid);
+  Overrides o;
+  parse_override("neighbour=brute_tiled", o);
+  EXPECT_EQ(build_scene(dam, Preset::paper, 500, o).config.params().neighbor_mode, NeighborMode::brute_tiled);
+  expect_invalid([&] { parse_override("neighbours=grid", o); }, "unknown parameter 'neighbours'");
+
+  json j = valid_scene_json();
+  j["overrides"] = {{"neighbour", "grid"}};
+  EXPECT_EQ(build_scene(scene_from_json(j), Preset::paper, 500).config.params().neighbor_mode, NeighborMode::grid);
+  j["overrides"] = {{"neighbour", "grid"}, {"neighbor", "brute"}};
+  expect_invalid([&] { scene_from_json(j); }, "given twice (neighbour and neighbor are one key)");
+}
+
 TEST(CoreSceneJsonValidation, AcceptsAValidScene) { EXPECT_NO_THROW(scene_from_json(valid_scene_json())); }
 
 TEST(CoreSceneJsonValidation, RejectsEachProblemNamingTheField) {
