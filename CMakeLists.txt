@@ -62,3 +62,25 @@ endforeach()
 add_subdirectory(cli)
 add_subdirectory(bench)
 add_subdirectory(tests)
+
+# `cmake --install build-release [--prefix P]`: sph and sph-bench into P/bin, the report scripts
+# into P/share/sph-bench/scripts with links on PATH (sph-report, sph-scaling-report,
+# sph-validate-plots, sph-pass-report). The scripts find their helper modules through the link.
+include(GNUInstallDirs)
+install(TARGETS sph sph-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+set(sph_script_dir ${CMAKE_INSTALL_DATADIR}/sph-bench/scripts)
+install(PROGRAMS scripts/report.py scripts/scaling_report.py scripts/validate_plots.py scripts/pass_report.py
+        DESTINATION ${sph_script_dir})
+install(FILES scripts/outputs.py scripts/needs.py DESTINATION ${sph_script_dir})
+file(RELATIVE_PATH sph_script_from_bin /${CMAKE_INSTALL_BINDIR} /${sph_script_dir})
+foreach(pair IN ITEMS sph-report=report.py sph-scaling-report=scaling_report.py
+                      sph-validate-plots=validate_plots.py sph-pass-report=pass_report.py)
+  string(REPLACE "=" ";" pair "${pair}")
+  list(GET pair 0 link)
+  list(GET pair 1 script)
+  install(CODE "
+    set(bin \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}\")
+    file(MAKE_DIRECTORY \"\${bin}\")
+    message(STATUS \"Installing: \${bin}/${link} -> ${sph_script_from_bin}/${script}\")
+    file(CREATE_LINK \"${sph_script_from_bin}/${script}\" \"\${bin}/${link}\" SYMBOLIC)")
+endforeach()

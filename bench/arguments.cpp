@@ -96,6 +96,8 @@ Arguments split_arguments(const std::vector<std::string>& args,
     };
     if (arg == "-h" || arg == "--help") {
       a.help = true;
+    } else if (arg == "--version") {
+      a.version = true;
     } else if (arg == "--benchmark_list_tests") {
       a.list_tests = true;
     } else if (starts_with(arg, "--benchmark_list_tests=")) {

@@ -19,6 +19,7 @@ struct Arguments {
   std::string filter;                  // --benchmark_filter (empty: all)
   bool list_tests = false;             // --benchmark_list_tests
   bool help = false;                   // -h / --help
+  bool version = false;                // --version
 };
 
 // Reads `args` (argv[0] first). Like Google Benchmark, the four flags above default to the

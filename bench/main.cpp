@@ -17,6 +17,7 @@
 #include "bench/partial.hpp"
 #include "bench/runner.hpp"
 #include "bench/study.hpp"
+#include "bench/summary.hpp"
 #include "cli/options.hpp"
 #include "core/error.hpp"
 #include "core/format.hpp"
@@ -139,10 +140,17 @@ int run(int argc, char** argv) {
     return v ? std::optional<std::string>(v) : std::nullopt;
   });
 
-  CLI::App app{"sph-bench: the SPH step timed on every backend (Google Benchmark)"};
+  CLI::App app{"sph-bench: the SPH step timed on every backend (Google Benchmark)", "sph-bench"};
   app.set_help_flag();  // help is ours and Google Benchmark's together, printed below
+  // Listed in the help; split_arguments() finds it before CLI11 parses anything.
+  app.add_flag("--version")->description("print the version, git commit and build type, and exit");
   Flags flags;
   add_flags(app, flags);
+  if (a.version && !a.help) {
+    std::cout << version_line("sph-bench") << '\n';
+    finish_standard_output();
+    return 0;
+  }
   if (a.help) {
     std::cout << app.help() << "\nBackend tuning keys (--variant; experiments that isolate where time goes):\n";
     for (const auto& f : BackendRegistry::instance().all())
@@ -274,8 +282,14 @@ int run(int argc, char** argv) {
   benchmark::AddCustomContext("command", command);
   runner.register_benchmarks();
 
-  std::unique_ptr<benchmark::BenchmarkReporter> display =
-      std::make_unique<NameReporter>(std::unique_ptr<benchmark::BenchmarkReporter>(benchmark::CreateDefaultDisplayReporter()));
+  // The display's entries feed the summary lines printed at the end.
+  std::vector<SummaryEntry> summary;
+  NameReporter::Listeners shown;
+  shown.entry = [&summary](const std::vector<benchmark::BenchmarkReporter::Run>& runs) {
+    if (auto e = summary_entry(runs)) summary.push_back(std::move(*e));
+  };
+  std::unique_ptr<benchmark::BenchmarkReporter> display = std::make_unique<NameReporter>(
+      std::unique_ptr<benchmark::BenchmarkReporter>(benchmark::CreateDefaultDisplayReporter()), std::move(shown));
   // With the results on stdout, the table goes to stderr.
   if (out && out->to_stdout()) display->SetOutputStream(&std::cerr);
   NameReporter::Listeners listeners;
@@ -325,6 +339,8 @@ int run(int argc, char** argv) {
   }
   if (partial) partial->remove();
 
+  for (const auto& line : summary_lines(runner.study().backends, summary))
+    std::cerr << "sph-bench: " << line << (resumed > 0 ? " (this run's benchmarks only)" : "") << '\n';
   std::cerr << "sph-bench: " << to_run << " benchmarks";
   if (resumed > 0) std::cerr << " (and " << resumed << " resumed)";
   std::cerr << ", " << runner.error_entries() << " without a timing (see their error messages), in "

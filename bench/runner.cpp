@@ -208,7 +208,8 @@ std::string StudyRunner::measure(std::size_t index, CaseState& cs, Slot& slot, b
   }
   cs.steps_done += total.steps;
   std::string label =
-      cat("timing:", to_string(total.source), " neighbour:", to_string(backend.active_neighbor_mode()));
+      cat("timing:", to_string(total.source), " clock:", total.source == TimingSource::gpu_timestamps ? "gpu_timestamp" : "wall",
+          " neighbour:", to_string(backend.active_neighbor_mode()));
   for (const auto& [key, value] : c.tuning) label += cat(" ", key, ":", value);
 
   // --profile passes: after the timed batches, as many steps again with a timestamp around

@@ -40,8 +40,9 @@ int finish(int code) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"sph: one SPH fluid simulation on Vulkan, OpenGL or the CPU reference"};
+  CLI::App app{"sph: one SPH fluid simulation on Vulkan, OpenGL or the CPU reference", "sph"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", sph::version_line("sph"), "Print the version, git commit and build type, and exit");
   app.set_help_all_flag("--help-all", "Help for every subcommand");
   sph::cli::Commands commands(app);
   try {
@@ -49,6 +50,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForHelp& e) {
     return finish(app.exit(e));
   } catch (const CLI::CallForAllHelp& e) {
+    return finish(app.exit(e));
+  } catch (const CLI::CallForVersion& e) {
     return finish(app.exit(e));
   } catch (const CLI::ParseError& e) {
     std::string what = e.what();

@@ -6,6 +6,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include <unistd.h>
+
+#include "cli/progress.hpp"
 #include "cli/simulation_options.hpp"
 #include "cli/options.hpp"
 #include "core/error.hpp"
@@ -50,6 +53,9 @@ class RunCommand : public Subcommand {
                     "passes: run the steps with a device timestamp around every pass and print each pass's time "
                     "per step and the idle gap (perturbs the timing a little); none (default)")
         ->check(CLI::IsMember({"none", "passes"}));
+    sub->add_flag("--progress", progress_,
+                  "progress on stderr (steps, steps/s, time left, at most once a second) also when stderr is not a "
+                  "terminal; on a terminal it is on anyway");
     return sub;
   }
 
@@ -85,11 +91,25 @@ class RunCommand : public Subcommand {
     detector.check(0, scene.initial, &initial);
     ParticleState state = scene.initial;
     Metrics final_metrics = initial;
-    const BatchTiming total = run_steps(*backend, steps, every, [&](std::int64_t done) {
-      state = backend->read_state();
-      final_metrics = compute_metrics(scene.config, state);
-      return detector.check(done, state, &final_metrics);
-    });
+    // Progress splits the run into batches of about a quarter second (a batch boundary costs a
+    // wait for the device, microseconds against a quarter second); without it one batch does.
+    const bool terminal = isatty(STDERR_FILENO) == 1;
+    std::optional<ProgressLine> progress;
+    StepObserver observer;
+    if (terminal || progress_) {
+      progress.emplace(stderr, steps, terminal);
+      observer.batch_limit = [&] { return progress->batch_limit(); };
+      observer.after_batch = [&](std::int64_t done) { progress->update(done); };
+    }
+    const BatchTiming total = run_steps(
+        *backend, steps, every,
+        [&](std::int64_t done) {
+          state = backend->read_state();
+          final_metrics = compute_metrics(scene.config, state);
+          return detector.check(done, state, &final_metrics);
+        },
+        progress ? &observer : nullptr);
+    if (progress) progress->finish();
     const StabilityVerdict& verdict = detector.verdict();
     const DeviceInfo dev = backend->device();
     const NeighborMode active_mode = backend->active_neighbor_mode();
@@ -113,6 +133,11 @@ class RunCommand : public Subcommand {
     if (profile) print_profile(summary, *profile);
     std::fprintf(summary, "density   mean dev %.3f %%, max dev %.3f %% (rho0 %.6g)\n", final_metrics.density_dev_mean_pct,
                  final_metrics.density_dev_max_pct, p.rest_density);
+    // The paper's 3D kernel constants are not normalised in 2D: a lattice sums to about 12.5 rho0,
+    // so a deviation of a thousand per cent and more is that model's state, not a failure.
+    if (p.kernels == KernelNormalization::mueller_3d && p.dimension == 2)
+      std::fprintf(summary, "          expected for this model: its 3D kernel constants in 2D put the fluid at about "
+                            "12.5 rho0, a compressed gas (README, \"paper\"); the checks below judge stability\n");
     std::fprintf(summary, "energy    kinetic %.6g, potential %.6g, internal %.6g, total %.6g (initial %.6g)\n",
                  final_metrics.kinetic_energy, final_metrics.potential_energy, final_metrics.internal_energy,
                  final_metrics.total_energy, initial.total_energy);
@@ -161,6 +186,7 @@ class RunCommand : public Subcommand {
   std::string steps_text_ = "1000";
   std::string check_text_;
   std::string profile_ = "none";
+  bool progress_ = false;
   std::string json_path_, csv_path_, vtk_path_;
 };
 

@@ -5,7 +5,7 @@ if(SPH_SANITIZE)
 endif()
 set(build_info ${CMAKE_CURRENT_BINARY_DIR}/generated/core/build_info.hpp)
 add_custom_target(sph_build_info
-  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DSPH_BUILD_TYPE=${SPH_BUILD_TYPE}
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DSPH_BUILD_TYPE=${SPH_BUILD_TYPE} -DSPH_VERSION=${PROJECT_VERSION}
           -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/build_info.hpp.in -DOUTPUT=${build_info}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/git_info.cmake
   BYPRODUCTS ${build_info}
@@ -29,4 +29,8 @@ target_include_directories(sph_core PUBLIC ${PROJECT_SOURCE_DIR}
                                     PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(sph_core PUBLIC glm::glm nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
                                PRIVATE sph_warnings)
+# Linked into each executable (sph, sph-bench, sph-tests): a passive OpenMP wait policy unless
+# OMP_WAIT_POLICY is set (omp_defaults.cpp says why it must be an executable's object).
+add_library(sph_omp_defaults OBJECT omp_defaults.cpp)
+target_link_libraries(sph_omp_defaults PRIVATE sph_warnings)
 add_subdirectory(studies)  # the validation studies (issue 7)

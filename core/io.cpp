@@ -481,5 +481,8 @@ nlohmann::json to_json(const PassProfile& p) {
 
 std::string git_commit() { return kGitCommit; }
 std::string build_type() { return kBuildType; }
+std::string version_line(std::string_view program) {
+  return cat(program, ' ', kVersion, " (commit ", kGitCommit, ", ", kBuildType, " build)");
+}
 
 }  // namespace sph

@@ -14,6 +14,7 @@
 #include <iosfwd>
 #include <memory>
 #include <string>
+#include <string_view>
 
 #include <nlohmann/json_fwd.hpp>
 
@@ -100,5 +101,7 @@ nlohmann::json to_json(const PassProfile& p);
 // Build provenance for results.
 std::string git_commit();
 std::string build_type();
+// "PROGRAM VERSION (commit COMMIT, BUILD build)": what --version prints.
+std::string version_line(std::string_view program);
 
 }  // namespace sph

@@ -8,6 +8,7 @@
 #include "core/error.hpp"
 #include "core/format.hpp"
 #include "core/mirror_walls.hpp"
+#include "core/parallel.hpp"
 
 namespace sph {
 
@@ -30,7 +31,7 @@ void for_each_neighbor_pair(const SimConfig& c, const ParticleState& s, F&& f) {
   grid.build(pos);
   const double h2 = c->h * c->h;
   const auto n = static_cast<std::int64_t>(pos.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
   for (std::int64_t ii = 0; ii < n; ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     grid.for_each_candidate(pos[i], [&](std::size_t j) {
@@ -63,7 +64,7 @@ std::vector<double> density_at_positions(const SimConfig& c, const ParticleState
     const auto pos = sanitized_positions(s);
     grid.build(pos);
     const auto n = static_cast<std::int64_t>(pos.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
     for (std::int64_t ii = 0; ii < n; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
       const MirrorWalls walls = mirror_walls(c.params(), pos[i]);

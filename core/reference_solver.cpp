@@ -7,6 +7,7 @@
 
 #include "core/error.hpp"
 #include "core/mirror_walls.hpp"
+#include "core/parallel.hpp"
 
 #include <glm/mat3x3.hpp>
 #include <glm/matrix.hpp>
@@ -77,7 +78,7 @@ std::vector<glm::dvec3> ReferenceSolver::compute_density_gradients() const {
   const double h2 = p.h * p.h;
   const auto n = static_cast<std::int64_t>(state_.size());
   std::vector<glm::dvec3> grad(state_.size(), glm::dvec3(0.0));
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
   for (std::int64_t ii = 0; ii < n; ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     const glm::dvec3 xi = state_.position[i];
@@ -116,7 +117,7 @@ ReferenceSolver::DensityRates ReferenceSolver::compute_density_rates() const {
   const auto n = static_cast<std::int64_t>(state_.size());
   DensityRates rates{std::vector<double>(state_.size(), 0.0), std::vector<double>(state_.size(), 0.0)};
   const std::vector<glm::dvec3> grad = p.has_delta() ? compute_density_gradients() : std::vector<glm::dvec3>();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
   for (std::int64_t ii = 0; ii < n; ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     const glm::dvec3 xi = state_.position[i];
@@ -169,7 +170,7 @@ void ReferenceSolver::density_pressure() {
   }
   const double h2 = p.h * p.h;
   const auto n = static_cast<std::int64_t>(state_.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
   for (std::int64_t ii = 0; ii < n; ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     const glm::dvec3 xi = state_.position[i];
@@ -198,7 +199,7 @@ const std::vector<glm::dvec3>& ReferenceSolver::forces() {
   const SimParams& p = config_.params();
   const double h2 = p.h * p.h;
   const auto n = static_cast<std::int64_t>(state_.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
   for (std::int64_t ii = 0; ii < n; ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     const glm::dvec3 xi = state_.position[i];
@@ -255,7 +256,7 @@ std::vector<double> ReferenceSolver::summation_density_rates() const {
   const double h2 = p.h * p.h;
   const auto n = static_cast<std::int64_t>(state_.size());
   std::vector<double> rate(state_.size(), 0.0);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
   for (std::int64_t ii = 0; ii < n; ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     const glm::dvec3 xi = state_.position[i];
@@ -356,7 +357,7 @@ void ReferenceSolver::integrate() {
   const auto n = static_cast<std::int64_t>(state_.size());
   ++steps_;
   const double t = static_cast<double>(steps_) * p.dt;  // at the end of this step
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
   for (std::int64_t ii = 0; ii < n; ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     glm::dvec3& x = state_.position[i];

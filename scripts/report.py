@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Tables and plots from sph-bench results (Google Benchmark JSON).
 
 usage: /usr/bin/python3 scripts/report.py RESULTS.json [RESULTS.json ...] --out DIR [--link-prefix P]
@@ -18,7 +18,8 @@ Writes into DIR:
 Files whose backends ran on the same devices and drivers (say a compute-mode and a frame-mode run
 on one machine) are merged into one section; different devices get sections of their own.
 Results from software drivers (lavapipe, llvmpipe, the CPU reference) are labelled
-"CPU (software driver)". Use Debian's interpreter (/usr/bin/python3): it has matplotlib.
+"CPU (software driver)". Needs matplotlib (Debian's /usr/bin/python3 has it after scripts/setup.sh);
+where the python3 first on PATH lacks it, one line says how to get it.
 """
 
 import argparse
@@ -29,7 +30,8 @@ import statistics
 import sys
 from collections import OrderedDict
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
+import needs  # noqa: E402
 import outputs  # noqa: E402
 
 # The paper: S. I. Gunadi and P. Yugopuspito, "Real-Time GPU-based SPH Fluid Simulation Using
@@ -752,16 +754,13 @@ def main(argv):
     except ReportError as e:
         print(f"report.py: error: {e}", file=sys.stderr)
         return 1
+    plt = needs.pyplot(__file__)  # before anything is written
     try:
         outputs.prepare_folder(args.out)
     except outputs.OutputError as e:
         print(f"report.py: error: {e}", file=sys.stderr)
         return 1
     groups = group_results(results)
-
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     plots = [("particles.png", "steps per second against particle count"),
              ("workgroup.png", "steps per second against work-group size"),
              ("cpu_overhead.png", "CPU overhead per step by backend")]

@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Neighbour-search and scaling tables from sph-bench results (Google Benchmark JSON).
 
 usage: /usr/bin/python3 scripts/scaling_report.py RESULTS.json [RESULTS.json ...] --out DIR
@@ -29,7 +29,8 @@ import statistics
 import sys
 from collections import OrderedDict, defaultdict
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
+import needs  # noqa: E402
 import outputs  # noqa: E402
 
 
@@ -209,9 +210,7 @@ def write_atomically(path, text):
 
 
 def plot(series, out):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = needs.pyplot(__file__)
     fig, ax = plt.subplots(figsize=(9, 6))
     for label, pts in series.items():
         ax.loglog([n for n, _ in pts], [ms for _, ms in pts], marker="o", label=label)
@@ -234,6 +233,7 @@ def main():
         if not os.path.isfile(f):
             print(f"scaling_report.py: no results file '{f}'", file=sys.stderr)
             return 2
+    needs.pyplot(__file__)  # before anything is written: the plot needs it
     try:
         outputs.prepare_folder(args.out)
     except outputs.OutputError as e:

@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Tests of scripts/pass_report.py (run by ctest; also by hand: /usr/bin/python3 scripts/test_pass_report.py).
 
 A synthetic sph-bench file with known per-pass counters: the expected medians, ratios and the

@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Tests of scripts/report.py (run by ctest; also by hand).
 
   /usr/bin/python3 scripts/test_report.py --data tests/data   # the committed fixtures

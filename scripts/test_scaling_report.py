@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Tests of scripts/scaling_report.py (run by ctest; also by hand: /usr/bin/python3 scripts/test_scaling_report.py).
 
 A synthetic sph-bench file with known timings: the expectations (medians, ratios, slopes, the

@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Checks scripts/validate_plots.py on a folder of real `sph validate` results (the CLI tests'
 tiny runs): every study's section is in validation.md with its numbers, every plot is a PNG,
 and a folder without results is an error (exit 1, one line).

@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Plots and a summary table from `sph validate` results (core/studies/README.md has the schemas).
 
 usage: /usr/bin/python3 scripts/validate_plots.py DIR [--out OUTDIR]
@@ -20,7 +20,7 @@ stability_map.json, stress.json and wall_pressure.json DIR holds and writes into
   cost_agreement.png     the same against the agreement error (RMS position deviation in h)
   stability_<preset>.png the dt x stiffness map, each cell stable or its failure reason and step
 Every figure names the device(s) the results came from; software drivers (lavapipe, llvmpipe,
-the CPU reference) are labelled as CPU numbers. Use Debian's interpreter: it has matplotlib.
+the CPU reference) are labelled as CPU numbers. Needs matplotlib (Debian: python3-matplotlib).
 """
 
 import argparse
@@ -29,13 +29,11 @@ import math
 import os
 import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
+import needs  # noqa: E402
 import outputs  # noqa: E402
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+plt = None  # matplotlib.pyplot, imported by main() (one line instead of a traceback when missing)
 
 BACKEND_COLOR = {"vulkan": "tab:red", "opengl": "tab:blue", "cpu": "tab:green"}
 MARKERS = ["o", "s", "^", "D", "v", "P", "X", "*"]
@@ -513,6 +511,8 @@ def main():
     out = args.out or args.dir
     if not os.path.isdir(args.dir):
         sys.exit(f"validate_plots.py: '{args.dir}' is not a folder")
+    global plt
+    plt = needs.pyplot(__file__)
     try:
         outputs.prepare_folder(out)
     except outputs.OutputError as e:

@@ -1,0 +1,48 @@
+# A user's first hour: --version, the program's name in --help, installation onto PATH, progress
+# of `sph run`, both spellings of neighbour, the OpenMP wait policy, the report scripts under a
+# python3 without matplotlib, the sweep's closing summary and its clock labels.
+set(u_sph $<TARGET_FILE:sph>)
+set(u_bench $<TARGET_FILE:sph-bench>)
+set(u_cli ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+set(u_fixture ${CMAKE_CURRENT_SOURCE_DIR}/data/bench_fixture_software.json)
+set(u_version "[0-9]+\\.[0-9]+\\.[0-9]+ \\(commit ([0-9a-f]+(-dirty)?|unknown), [A-Za-z+]+ build\\)$")
+
+add_test(NAME cli.usability.sph_version COMMAND ${SPH_EXPECT} 0 "^sph ${u_version}" -- ${u_sph} --version)
+add_test(NAME cli.usability.bench_version COMMAND ${SPH_EXPECT} 0 "^sph-bench ${u_version}" -- ${u_bench} --version)
+add_test(NAME cli.usability.bench_help_names_program COMMAND ${SPH_EXPECT} 0 "^Usage: sph-bench \\[OPTIONS\\]"
+  -- ${u_bench} --help)
+# cmake --install into a fresh prefix: sph, sph-bench and the scripts' links on PATH.
+add_test(NAME cli.usability.install_puts_commands_on_path
+  COMMAND ${u_cli}/install.sh ${CMAKE_BINARY_DIR} ${u_fixture})
+
+# The wait policy libgomp ends up with (OMP_DISPLAY_ENV prints it): passive when the environment
+# names none (ctest's presets set one: removed here), the user's when it does.
+add_test(NAME cli.usability.omp_wait_policy_passive_by_default COMMAND ${SPH_EXPECT} 0 "OMP_WAIT_POLICY = 'PASSIVE'"
+  -- env -u OMP_WAIT_POLICY OMP_DISPLAY_ENV=true ${u_sph} --version)
+add_test(NAME cli.usability.omp_wait_policy_bench_passive_by_default COMMAND ${SPH_EXPECT} 0
+  "OMP_WAIT_POLICY = 'PASSIVE'" -- env -u OMP_WAIT_POLICY OMP_DISPLAY_ENV=true ${u_bench} --version)
+add_test(NAME cli.usability.omp_wait_policy_user_choice_kept COMMAND ${SPH_EXPECT} 0 "OMP_WAIT_POLICY = 'ACTIVE'"
+  -- env OMP_WAIT_POLICY=active OMP_DISPLAY_ENV=true ${u_sph} --version)
+
+# neighbour and neighbor: one key for --set (the default mode is brute, so grid shows it took),
+# one flag for --neighbour.
+add_test(NAME cli.usability.set_neighbour_spelling COMMAND ${SPH_EXPECT} 0 "neighbour grid, wg 128"
+  -- ${u_sph} run --backend cpu -n 500 --steps 5 --set neighbour=grid)
+add_test(NAME cli.usability.set_neighbor_spelling COMMAND ${SPH_EXPECT} 0 "neighbour grid, wg 128"
+  -- ${u_sph} run --backend cpu -n 500 --steps 5 --set neighbor=grid)
+add_test(NAME cli.usability.bench_neighbor_flag COMMAND ${SPH_EXPECT} 0 "^cpu/dam_break/grid/n:500/wg:128/mode:compute$"
+  -- ${u_bench} --backends cpu --sweep particles -n 500 --mode compute --neighbor grid --benchmark_list_tests)
+add_test(NAME cli.usability.bench_set_neighbour_is_sweep_axis COMMAND ${SPH_EXPECT} 2
+  "--set neighbor is a sweep axis here: use --neighbour"
+  -- ${u_bench} --backends cpu --sweep particles -n 500 --set neighbour=grid)
+
+# The paper preset's density deviation is explained where it is printed.
+add_test(NAME cli.usability.paper_density_explained COMMAND ${SPH_EXPECT} 0
+  "expected for this model: its 3D kernel constants in 2D put the fluid at about 12.5 rho0"
+  -- ${u_sph} run --backend cpu --preset paper -n 500 --steps 5)
+
+add_test(NAME cli.usability.run_progress COMMAND ${u_cli}/progress.sh ${u_sph})
+set_tests_properties(cli.usability.run_progress PROPERTIES SKIP_RETURN_CODE 77)
+add_test(NAME cli.usability.scripts_without_matplotlib
+  COMMAND ${u_cli}/python_without_module.sh ${PROJECT_SOURCE_DIR}/scripts ${u_fixture})
+add_test(NAME cli.usability.bench_summary_line COMMAND ${u_cli}/summary.sh ${u_bench})
