@@ -242,6 +242,23 @@ class Group:
                 return None, c.errors[0]
         return None, None
 
+    def clock(self, name):
+        """The clock that timed case `name` in this group: "gpu_timestamp" or "wall" (the label's
+        clock:, or for files older than it, its timing: source), None when unknown."""
+        for c in self.cases.get(name, []):
+            tokens = dict(t.partition(":")[::2] for t in c.label.split())
+            if tokens.get("clock"):
+                return tokens["clock"]
+            if tokens.get("timing"):
+                return "gpu_timestamp" if tokens["timing"] == "gpu_timestamps" else "wall"
+        return None
+
+    def mixed_clocks(self, a, b, scene, neighbour, n, wg, mode, variant=""):
+        """Whether backends a and b timed this configuration by different clocks."""
+        suffix = f"/{scene}/{neighbour}/n:{n}/wg:{wg}/mode:{mode}" + (f"/{variant}" if variant else "")
+        ca, cb = self.clock(a + suffix), self.clock(b + suffix)
+        return ca is not None and cb is not None and ca != cb
+
     def labels(self, backend, mode):
         out = []
         for cases in self.cases.values():
@@ -327,8 +344,65 @@ def sig(v, digits=3):
     return f"{v:,.{decimals}f}"
 
 
-def ratio(a, b):
-    return f"{a / b:.2f}" if a and b else "—"
+def ratio(a, b, mixed=False):
+    """a / b, marked with MIXED_CLOCKS when the two were timed by different clocks."""
+    return (f"{a / b:.2f}" + (MIXED_CLOCKS if mixed else "")) if a and b else "—"
+
+
+# The mark of a ratio between entries timed by different clocks, and its footnote.
+MIXED_CLOCKS = " †"
+MIXED_CLOCKS_NOTE = ("† the two entries were timed by different clocks (one by GPU timestamps, the other by the "
+                     "wall clock, as llvmpipe's GL timer reads zero): not a like-for-like ratio.")
+
+
+def summary_section(group):
+    """The lines a user can quote, as sph-bench prints at the end of a sweep: per backend pair the
+    geometric mean of the steps/s ratio over the configurations both measured (baseline and
+    variants alike), a warning when those ratios mix clocks, and each backend's best configuration
+    by particle updates per second."""
+    by_backend = OrderedDict((b, {}) for b in group.backends())
+    for name in group.cases:
+        backend, _, config = name.partition("/")
+        if backend not in by_backend:
+            continue
+        v, _ = group.value(*name_args(name))
+        if v and v.get("steps_per_s"):
+            by_backend[backend][config] = v
+    lines = []
+    names = list(by_backend)
+    for i, a in enumerate(names):
+        for b in names[i + 1:]:
+            common = [c for c in by_backend[a] if c in by_backend[b]]
+            if not common:
+                continue
+            ratios = [by_backend[a][c]["steps_per_s"] / by_backend[b][c]["steps_per_s"] for c in common]
+            g = math.exp(sum(math.log(r) for r in ratios) / len(ratios))
+            text = (f"- **{title(a)}/{title(b)}**: steps/s ratio {g:.3g}x, the geometric mean over {len(common)} "
+                    f"matching {'entry' if len(common) == 1 else 'entries'}")
+            if len(common) > 1:
+                text += f" (range {min(ratios):.3g}x to {max(ratios):.3g}x)"
+            mixed = sum(group.clock(f"{a}/{c}") != group.clock(f"{b}/{c}") for c in common)
+            if mixed:
+                text += (f". **Warning**: {mixed} of the {len(common)} compare different clocks "
+                         f"({title(a)} {group.clock(a + '/' + common[0]) or '?'}, "
+                         f"{title(b)} {group.clock(b + '/' + common[0]) or '?'}): not a like-for-like comparison")
+            lines.append(text)
+    for b, configs in by_backend.items():
+        best = max(configs, key=lambda c: configs[c].get("particle_updates_per_s", 0.0), default=None)
+        if best:
+            v = configs[best]
+            lines.append(f"- best {title(b)} (most particle updates/s): `{best}`, {sig(v['steps_per_s'])} steps/s, "
+                         f"{v.get('particle_updates_per_s', 0.0):.3g} particle updates/s "
+                         f"({group.clock(b + '/' + best) or '?'} clock)")
+    if not lines:
+        return ""
+    return "\n".join(["#### Summary", ""] + lines)
+
+
+def name_args(name):
+    """The Group.value arguments of a benchmark name."""
+    f = parse_name(name)
+    return f["backend"], f["scene"], f["neighbour"], f["n"], f["wg"], f["mode"], f["variant"]
 
 
 def table(header, rows):
@@ -372,6 +446,7 @@ def table_one(group, scene, neighbour, pts):
     if pair(frame):
         header.append("Vulkan/OpenGL (frame)")
     rows = []
+    marked = False
     for n in counts:
         row = [f"{n:,}"]
         if paper:
@@ -383,13 +458,17 @@ def table_one(group, scene, neighbour, pts):
                 text, values[b] = cell(group, b, scene, neighbour, n, wg, mode, counter)
                 row.append(text)
             if pair(bs):
-                row.append(ratio(values.get("vulkan"), values.get("opengl")))
+                mixed = group.mixed_clocks("vulkan", "opengl", scene, neighbour, n, wg, mode)
+                marked = marked or (mixed and values.get("vulkan") and values.get("opengl"))
+                row.append(ratio(values.get("vulkan"), values.get("opengl"), mixed))
         rows.append(row)
     caption = (f"#### Table I: steps per second against particle count ({scene}, {preset_of(group)} preset, "
                f"{neighbour} neighbour search, work-group size {wg})")
     notes = ("steps/s: simulation steps per second of GPU time (compute mode); fps: frames per second "
              "of GPU time, each frame one step and one offscreen draw of the particles (1000 x 1000, "
              "5-pixel points; frame mode). Ratios above 1: Vulkan faster.")
+    if marked:
+        notes += " " + MIXED_CLOCKS_NOTE
     if paper:
         notes += (" The paper's fps are wall-clock frames (one step and one presented frame, vsync off) "
                   "on a GTX 1070.")
@@ -443,6 +522,7 @@ def figure_one(group, scene, neighbour, pts):
             if vals:
                 best[(b, m)] = max(vals)[1]
         rows = []
+        marked = False
         for w in wgs:
             row = [str(w)]
             if show_paper:
@@ -455,12 +535,15 @@ def figure_one(group, scene, neighbour, pts):
                 values[(b, m)] = v
                 row.append(f"**{text}**" if best.get((b, m)) == w else text)
             if compute_pair:
-                row.append(ratio(values.get(("vulkan", "compute")), values.get(("opengl", "compute"))))
+                va, vb = values.get(("vulkan", "compute")), values.get(("opengl", "compute"))
+                mixed = group.mixed_clocks("vulkan", "opengl", scene, neighbour, n, w, "compute")
+                marked = marked or (mixed and va and vb)
+                row.append(ratio(va, vb, mixed))
             rows.append(row)
         parts.append("\n".join([
             f"#### Fig. 1: steps per second against work-group size ({scene}, {preset_of(group)} preset, "
             f"{neighbour} neighbour search, N = {n:,})", "", table(header, rows), "",
-            "Bold: the fastest size in each column."]))
+            "Bold: the fastest size in each column." + (" " + MIXED_CLOCKS_NOTE if marked else "")]))
     return "\n\n".join(parts)
 
 
@@ -478,6 +561,7 @@ def time_per_step(group, scene, neighbour, wg, counts):
         if pair:
             header.append("GPU time Vulkan/OpenGL")
         rows = []
+        marked = False
         for n in counts:
             if not any(group.value(b, scene, neighbour, n, wg, mode)[0] for b in bs):
                 continue  # not measured in this mode (errors are listed below)
@@ -488,7 +572,9 @@ def time_per_step(group, scene, neighbour, wg, counts):
                 row += [text, cell(group, b, scene, neighbour, n, wg, mode, "cpu_us_per_step")[0],
                         cell(group, b, scene, neighbour, n, wg, mode, "wall_ms_per_step")[0]]
             if pair:
-                row.append(ratio(gpu.get("vulkan"), gpu.get("opengl")))
+                mixed = group.mixed_clocks("vulkan", "opengl", scene, neighbour, n, wg, mode)
+                marked = marked or (mixed and gpu.get("vulkan") and gpu.get("opengl"))
+                row.append(ratio(gpu.get("vulkan"), gpu.get("opengl"), mixed))
             rows.append(row)
         sources = ", ".join(f"{title(b)} {'/'.join(group.labels(b, mode)) or '?'}" for b in bs)
         parts.append("\n".join([
@@ -496,7 +582,7 @@ def time_per_step(group, scene, neighbour, wg, counts):
             table(header, rows), "",
             f"{device} ms: device time per step (the benchmark's time); CPU µs: host time spent recording "
             "and submitting per step (the CPU overhead); wall ms: host wall time per step, waiting "
-            f"included. Timing source: {sources}."]))
+            f"included. Timing source: {sources}." + (" " + MIXED_CLOCKS_NOTE if marked else "")]))
     return "\n\n".join(parts)
 
 
@@ -599,6 +685,9 @@ def write_report(groups, link_prefix, plots):
            + "; regenerate rather than edit. -->", ""]
     for g in groups:
         out += [f"### {g.title()}", "", devices_section(g), ""]
+        s = summary_section(g)
+        if s:
+            out += [s, ""]
         for scene, neighbour in studies(g):
             pts = points(g, scene, neighbour)
             wg, counts, t1 = table_one(g, scene, neighbour, pts)

@@ -259,6 +259,89 @@ class AsRunReport(unittest.TestCase):
         self.assertIn("above the top wall at N = 30,000 (9,900, 33 %), 60,000 (39,900, 66 %)", self.md)
 
 
+class SummaryAndClocks(unittest.TestCase):
+    """The report's summary (per backend pair the geometric mean of the steps/s ratio over the
+    entries both measured; each backend's best entry by particle updates/s) and the marks of
+    ratios whose two entries were timed by different clocks. The fixture as committed (every
+    entry timed by GPU timestamps) and a copy whose OpenGL entries say wall clock (llvmpipe's
+    fallback, in the label form of files older than the clock: token)."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.mkdtemp(prefix="sph-report-summary-")
+        src = os.path.join(ARGS.data, "bench_fixture_gpu_compute.json")
+        cls.doc = json.load(open(src))
+        mixed = json.loads(json.dumps(cls.doc))
+        for b in mixed["benchmarks"]:
+            if b["run_name"].startswith("opengl/") and b.get("label"):
+                b["label"] = b["label"].replace("timing:gpu_timestamps", "timing:wall_clock_fallback")
+        cls.mixed_path = os.path.join(cls.tmp, "mixed.json")
+        with open(cls.mixed_path, "w") as f:
+            json.dump(mixed, f)
+        cls.md = {}
+        for key, path in (("same", src), ("mixed", cls.mixed_path)):
+            out = os.path.join(cls.tmp, key)
+            r = run_report([path], out)
+            assert r.returncode == 0, r.stderr
+            with open(os.path.join(out, "report.md"), encoding="utf-8") as f:
+                cls.md[key] = f.read()
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp, ignore_errors=True)
+
+    def expected(self):
+        import math
+        names = {b["run_name"] for b in self.doc["benchmarks"]}
+        configs = {n.split("/", 1)[1] for n in names}
+        ratios = []
+        for c in sorted(configs):
+            vk, gl = steps_per_s(self.doc, "vulkan/" + c), steps_per_s(self.doc, "opengl/" + c)
+            if vk and gl:
+                ratios.append(vk / gl)
+        return len(ratios), math.exp(sum(math.log(r) for r in ratios) / len(ratios))
+
+    def summary_line(self, md, start):
+        lines = [l for l in md.splitlines() if l.startswith(start)]
+        self.assertEqual(len(lines), 1, f"no single '{start}' line in:\n{md}")
+        return lines[0]
+
+    def test_geometric_mean_over_matching_entries(self):
+        count, g = self.expected()
+        self.assertGreater(count, 1)
+        line = self.summary_line(self.md["same"], "- **Vulkan/OpenGL**: steps/s ratio ")
+        self.assertIn(f"steps/s ratio {g:.3g}x, the geometric mean over {count} matching entries", line)
+        self.assertNotIn("Warning", line)
+
+    def test_best_entry_per_backend_by_particle_updates(self):
+        for backend, title in (("vulkan", "Vulkan"), ("opengl", "OpenGL")):
+            runs = [b for b in self.doc["benchmarks"] if b["run_name"].startswith(backend + "/")]
+            valid = {}
+            for b in runs:
+                if b.get("error_occurred"):
+                    valid[b["run_name"]] = None
+                elif valid.get(b["run_name"], 0) is not None and b.get("aggregate_name") in (None, "median"):
+                    if b.get("aggregate_name") == "median" or b["run_name"] not in valid:
+                        valid[b["run_name"]] = b["particle_updates_per_s"]
+            best = max((n for n, v in valid.items() if v), key=lambda n: valid[n])
+            line = self.summary_line(self.md["same"], f"- best {title} (most particle updates/s): ")
+            self.assertIn(f"`{best.split('/', 1)[1]}`", line)
+
+    def test_mixed_clock_ratios_are_marked_and_warned(self):
+        self.assertNotIn("†", self.md["same"])
+        t = [x for x in tables(self.md["mixed"]) if x[0].startswith("Table I")][0]
+        ratios = column(t, "Vulkan/OpenGL (compute)")
+        marked = [r for r, v in ratios.items() if v != "—"]
+        self.assertTrue(marked)
+        for r in marked:
+            self.assertTrue(ratios[r].endswith(" †"), f"row {r}: {ratios[r]}")
+        self.assertIn("† the two entries were timed by different clocks", self.md["mixed"])
+        count, _ = self.expected()
+        line = self.summary_line(self.md["mixed"], "- **Vulkan/OpenGL**: steps/s ratio ")
+        self.assertIn(f"**Warning**: {count} of the {count} compare different clocks (Vulkan gpu_timestamp, "
+                      "OpenGL wall)", line)
+
+
 class RealReport(unittest.TestCase):
     """The report of a file sph-bench wrote: every valid timing appears where it belongs."""
 
@@ -308,6 +391,7 @@ if __name__ == "__main__":
     if ARGS.data:
         suites.append(unittest.defaultTestLoader.loadTestsFromTestCase(FixtureReport))
         suites.append(unittest.defaultTestLoader.loadTestsFromTestCase(AsRunReport))
+        suites.append(unittest.defaultTestLoader.loadTestsFromTestCase(SummaryAndClocks))
     if ARGS.real:
         suites.append(unittest.defaultTestLoader.loadTestsFromTestCase(RealReport))
     if not suites:

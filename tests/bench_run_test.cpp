@@ -108,7 +108,10 @@ void expect_valid_entry(const json& b, const std::string& backend) {
     EXPECT_NEAR(b.at("frames_per_s").get<double>(), steps_per_s, 1e-9 * steps_per_s);
   }
   const std::string label = b.at("label");
-  EXPECT_TRUE(std::regex_match(label, std::regex("timing:(gpu_timestamps|wall_clock_fallback|cpu_wall) "
+  // The clock follows from the timing source: GPU timestamps, or a wall clock (llvmpipe's fallback,
+  // the CPU reference).
+  EXPECT_TRUE(std::regex_match(label, std::regex("(timing:gpu_timestamps clock:gpu_timestamp|"
+                                                 "timing:(wall_clock_fallback|cpu_wall) clock:wall) "
                                                  "neighbour:(brute|brute_tiled|grid)")))
       << label;
 }
@@ -155,7 +158,7 @@ TEST(BenchDriver, CpuResultsHaveOurNamesCountersAndContext) {
         continue;
       }
       expect_valid_entry(b, "cpu");
-      EXPECT_EQ(b.at("label"), "timing:cpu_wall neighbour:brute");
+      EXPECT_EQ(b.at("label"), "timing:cpu_wall clock:wall neighbour:brute");
     }
     EXPECT_EQ(aggregates, (std::set<std::string>{"mean", "median", "stddev", "cv"}));
     // The CPU reference cannot draw: frame mode is an error entry and the sweep went on.

@@ -168,7 +168,7 @@ TEST_F(BenchRunner, CountersFollowExactlyFromTheDeviceTimes) {
   EXPECT_EQ(counter(compute, "batch_steps"), 32.0);
   EXPECT_EQ(compute.iterations % 32, 0);
   EXPECT_GE(compute.iterations * kStepSeconds, 0.05) << "at least --benchmark_min_time of device time";
-  EXPECT_EQ(compute.report_label, "timing:gpu_timestamps neighbour:brute");
+  EXPECT_EQ(compute.report_label, "timing:gpu_timestamps clock:gpu_timestamp neighbour:brute");
   EXPECT_EQ(compute.counters.count("frames_per_s"), 0u);
 
   const auto& frame = c.find("fake/dam_break/brute/n:200/wg:128/mode:frame");
@@ -207,7 +207,7 @@ TEST_F(BenchRunner, RefusalsBlowUpsAndMessagesAreErrorEntriesAndTheSweepGoesOn) 
   EXPECT_TRUE(unstable.error_occurred);
   EXPECT_EQ(unstable.error_message.rfind("unstable: particle 0 has a non-finite position", 0), 0u)
       << unstable.error_message;
-  EXPECT_EQ(unstable.report_label, "timing:gpu_timestamps neighbour:brute stable:0 blow_up:non_finite");
+  EXPECT_EQ(unstable.report_label, "timing:gpu_timestamps clock:gpu_timestamp neighbour:brute stable:0 blow_up:non_finite");
   const auto& noisy = c.find("fake/dam_break/brute/n:400/wg:64/mode:compute");
   EXPECT_TRUE(noisy.error_occurred);
   EXPECT_NE(noisy.error_message.find("validation/debug message(s), first: fake validation: a planted message"),
@@ -234,13 +234,13 @@ TEST_F(BenchRunner, ParticlesThatStartedOutsideMakeALabelledTimingWithTheirNonFi
   ASSERT_FALSE(meant.error_occurred) << meant.error_message;
   EXPECT_EQ(counter(meant, "started_outside"), 0.0);
   EXPECT_EQ(counter(meant, "non_finite"), 0.0);
-  EXPECT_EQ(meant.report_label, "timing:gpu_timestamps neighbour:brute");
+  EXPECT_EQ(meant.report_label, "timing:gpu_timestamps clock:gpu_timestamp neighbour:brute");
   const auto& as_run = c.find("fake/dam_break/brute/n:20500/wg:128/mode:compute/layout:authors");
   ASSERT_FALSE(as_run.error_occurred) << as_run.error_message;
   EXPECT_EQ(counter(as_run, "started_outside"), 400.0);
   EXPECT_EQ(counter(as_run, "non_finite"), 400.0);
   EXPECT_DOUBLE_EQ(counter(as_run, "steps_per_s"), 1.0 / kStepSeconds);
-  EXPECT_EQ(as_run.report_label, "timing:gpu_timestamps neighbour:brute started_outside:400 non_finite:400");
+  EXPECT_EQ(as_run.report_label, "timing:gpu_timestamps clock:gpu_timestamp neighbour:brute started_outside:400 non_finite:400");
   const auto& inside_nan = c.find("fake/dam_break/brute/n:20600/wg:128/mode:compute/layout:authors");
   EXPECT_TRUE(inside_nan.error_occurred);
   EXPECT_EQ(inside_nan.error_message.rfind("unstable: particle 5 has a non-finite position", 0), 0u)
@@ -269,7 +269,7 @@ TEST_F(BenchRunner, VariantsLoadTheirTuningAndProfilesBecomeCountersOutsideTheTi
   EXPECT_TRUE(log_.tunings[2].empty());
   EXPECT_DOUBLE_EQ(counter(base, "gpu_ms_per_step"), kStepSeconds * 1e3);
   EXPECT_DOUBLE_EQ(counter(fast, "gpu_ms_per_step"), kStepSeconds * 0.5e3);
-  EXPECT_EQ(fast.report_label, "timing:gpu_timestamps neighbour:brute fake_speed:fast");
+  EXPECT_EQ(fast.report_label, "timing:gpu_timestamps clock:gpu_timestamp neighbour:brute fake_speed:fast");
   // The profile's counters are ms per step; the timing itself is step()'s alone.
   EXPECT_DOUBLE_EQ(counter(base, "pass_ms/density_pressure"), 0.25);
   EXPECT_DOUBLE_EQ(counter(base, "pass_ms/force"), 0.5);
