@@ -195,8 +195,11 @@ else()
 endif()
 sph_hardening_test(metrics_grid_bounded_by_n 0 "checks +non-finite 0, outside box 0"
   -- ${memory_limited} ${sph} ${run_tiny} --set h=1e-5)
+# Without neighbours the particles fall freely, and how many steps the sweep runs depends on the
+# machine's speed (after ~380 steps the fall outruns the detector's bound in units of this h):
+# no gravity keeps the run stable at any speed.
 sph_hardening_test(metrics_grid_huge_box 0 "cpu/dam_break/brute/n:100/wg:128/mode:compute +[0-9.]+ us .*stable=1"
-  -- ${memory_limited} ${bench} --backends cpu ${tiny_bench} --counts 100 --set h=1e-5)
+  -- ${memory_limited} ${bench} --backends cpu ${tiny_bench} --counts 100 --set h=1e-5 --set gravity=0)
 set_tests_properties(cli.hardening.metrics_grid_bounded_by_n cli.hardening.metrics_grid_huge_box PROPERTIES TIMEOUT 60)
 # An allocation that fails is "out of host memory" (exit 1), not an internal error.
 if(NOT SPH_SANITIZE)
