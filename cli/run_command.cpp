@@ -133,11 +133,13 @@ class RunCommand : public Subcommand {
     if (profile) print_profile(summary, *profile);
     std::fprintf(summary, "density   mean dev %.3f %%, max dev %.3f %% (rho0 %.6g)\n", final_metrics.density_dev_mean_pct,
                  final_metrics.density_dev_max_pct, p.rest_density);
-    // The paper's 3D kernel constants are not normalised in 2D: a lattice sums to about 12.5 rho0,
-    // so a deviation of a thousand per cent and more is that model's state, not a failure.
+    // The paper's 3D kernel constants are not normalised in 2D: the initial lattice already sums to
+    // about 12.5 rho0 and the fluid settles denser still, so deviations of thousands of per cent are
+    // that model's state, not a failure.
     if (p.kernels == KernelNormalization::mueller_3d && p.dimension == 2)
-      std::fprintf(summary, "          expected for this model: its 3D kernel constants in 2D put the fluid at about "
-                            "12.5 rho0, a compressed gas (README, \"paper\"); the checks below judge stability\n");
+      std::fprintf(summary, "          expected for this model: its 3D kernel constants in 2D make even the initial "
+                            "lattice about 12.5 rho0 and it settles as a compressed gas (README, \"paper\"); the "
+                            "checks below judge stability\n");
     std::fprintf(summary, "energy    kinetic %.6g, potential %.6g, internal %.6g, total %.6g (initial %.6g)\n",
                  final_metrics.kinetic_energy, final_metrics.potential_energy, final_metrics.internal_energy,
                  final_metrics.total_energy, initial.total_energy);

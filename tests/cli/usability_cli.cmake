@@ -38,9 +38,13 @@ add_test(NAME cli.usability.bench_set_neighbour_is_sweep_axis COMMAND ${SPH_EXPE
 
 # The paper preset's density deviation is explained where it is printed.
 add_test(NAME cli.usability.paper_density_explained COMMAND ${SPH_EXPECT} 0
-  "expected for this model: its 3D kernel constants in 2D put the fluid at about 12.5 rho0"
+  "expected for this model: its 3D kernel constants in 2D make even the initial lattice about 12.5 rho0"
   -- ${u_sph} run --backend cpu --preset paper -n 500 --steps 5)
 
+# ... and only there: the physical preset's kernels are normalised, its deviation is small.
+add_test(NAME cli.usability.physical_density_not_explained COMMAND sh -c
+  "out=$(\"$0\" run --backend cpu --preset physical -n 500 --steps 5) && echo \"$out\" | grep -q '^density' && ! echo \"$out\" | grep -q 'expected for this model'"
+  ${u_sph})
 add_test(NAME cli.usability.run_progress COMMAND ${u_cli}/progress.sh ${u_sph})
 set_tests_properties(cli.usability.run_progress PROPERTIES SKIP_RETURN_CODE 77)
 add_test(NAME cli.usability.scripts_without_matplotlib
