@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# progress.sh SPH: `sph run`'s progress on stderr.
+# progress.sh SPH [STEPS]: `sph run`'s progress on stderr, for a brute-force CPU run of N = 2000 and
+# STEPS steps (default 150; fewer under the sanitizers, which are slower).
 #   1. stderr not a terminal, no --progress: no progress line, the summary as always;
 #   2. --progress, stderr a file: lines "sph run: step K of N (P %), R steps/s, ETA M:SS", K rising,
 #      at most one a second (lines <= elapsed seconds + 1), at least one in a run of 2 s or more;
@@ -8,16 +9,17 @@
 # Exits 77 (skipped) where the machine runs the case in under 2 s and the "at least one" is moot.
 set -u
 sph=$1
-run=("$sph" run --backend cpu --scene dam_break -n 2000 --steps 150)
+steps=${2:-150}
+run=("$sph" run --backend cpu --scene dam_break -n 2000 --steps "$steps")
 out=$(mktemp); err=$(mktemp)
 trap 'rm -f "$out" "$err"' EXIT
 status=0
 fail() { echo "FAIL: $*"; status=1; }
-line_re='^sph run: step [0-9]+ of 150 \([0-9.]+ %\), [0-9.e+]+ steps/s, ETA [0-9]+:[0-9][0-9]$'
+line_re='^sph run: step [0-9]+ of '"$steps"' \([0-9.]+ %\), [0-9.e+]+ steps/s, ETA [0-9]+:[0-9][0-9]$'
 
 "${run[@]}" >"$out" 2>"$err" || fail "plain run exited $?"
 grep -q "sph run: step" "$err" && fail "progress printed although stderr is not a terminal: $(head -2 "$err")"
-grep -qE "^steps +150 in" "$out" || fail "no summary on stdout"
+grep -qE "^steps +$steps in" "$out" || fail "no summary on stdout"
 
 start=$(date +%s.%N)
 "${run[@]}" --progress >"$out" 2>"$err" || fail "--progress run exited $?"
@@ -25,10 +27,10 @@ elapsed=$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN { printf "%.2f", b - a 
 lines=$(grep -c "sph run: step" "$err")
 bad=$(grep "sph run: step" "$err" | grep -vcE "$line_re")
 [ "$bad" -eq 0 ] || fail "$bad malformed progress lines: $(grep "sph run" "$err" | head -3)"
-steps=$(grep -oE "step [0-9]+ of" "$err" | grep -oE "[0-9]+" | tr '\n' ' ')
-prev=0; for k in $steps; do [ "$k" -gt "$prev" ] || fail "steps not rising: $steps"; prev=$k; done
+seen=$(grep -oE "step [0-9]+ of" "$err" | grep -oE "[0-9]+" | tr '\n' ' ')
+prev=0; for k in $seen; do [ "$k" -gt "$prev" ] || fail "steps not rising: $seen"; prev=$k; done
 awk -v l="$lines" -v e="$elapsed" 'BEGIN { exit !(l <= e + 1) }' || fail "$lines lines in $elapsed s: more than one a second"
-grep -qE "^steps +150 in" "$out" || fail "no summary on stdout with --progress"
+grep -qE "^steps +$steps in" "$out" || fail "no summary on stdout with --progress"
 short=$(awk -v e="$elapsed" 'BEGIN { print (e < 2) ? 1 : 0 }')
 if [ "$short" -eq 0 ] && [ "$lines" -lt 1 ]; then fail "no progress line in a run of $elapsed s"; fi
 
@@ -37,7 +39,7 @@ if [ "$short" -eq 0 ]; then
   grep -q $'\rsph run: step' "$out" || fail "no progress line rewritten in place on a terminal"
   grep -q $'\r\033\[K' "$out" || fail "the progress line is not cleared at the end"
 fi
-grep -qE "steps +150 in" "$out" || fail "no summary under a terminal"
+grep -qE "steps +$steps in" "$out" || fail "no summary under a terminal"
 
 [ $status -ne 0 ] && { echo "--- stderr of the --progress run"; cat "$err"; exit 1; }
 [ "$short" -eq 1 ] && { echo "the run took $elapsed s (< 2 s): progress lines not required, skipped"; exit 77; }

@@ -45,7 +45,12 @@ add_test(NAME cli.usability.paper_density_explained COMMAND ${SPH_EXPECT} 0
 add_test(NAME cli.usability.physical_density_not_explained COMMAND sh -c
   "out=$(\"$0\" run --backend cpu --preset physical -n 500 --steps 5) && echo \"$out\" | grep -q '^density' && ! echo \"$out\" | grep -q 'expected for this model'"
   ${u_sph})
-add_test(NAME cli.usability.run_progress COMMAND ${u_cli}/progress.sh ${u_sph})
+if(SPH_SANITIZE)
+  set(u_progress_steps 40)  # a few times slower: about as long as the release build's 150
+else()
+  set(u_progress_steps 150)
+endif()
+add_test(NAME cli.usability.run_progress COMMAND ${u_cli}/progress.sh ${u_sph} ${u_progress_steps})
 set_tests_properties(cli.usability.run_progress PROPERTIES SKIP_RETURN_CODE 77)
 add_test(NAME cli.usability.scripts_without_matplotlib
   COMMAND ${u_cli}/python_without_module.sh ${PROJECT_SOURCE_DIR}/scripts ${u_fixture})
