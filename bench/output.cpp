@@ -1,6 +1,7 @@
 #include "bench/output.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cerrno>
 #include <csignal>
 #include <cstdlib>
@@ -253,7 +254,15 @@ bool NameReporter::ReportContext(const Context& context) {
 void NameReporter::ReportRuns(const std::vector<Run>& runs) {
   if (runs.empty()) return;
   std::vector<Run> renamed = runs;
-  for (auto& r : renamed) r.run_name.time_type.clear();
+  for (auto& r : renamed) {
+    r.run_name.time_type.clear();
+    // Google Benchmark's coefficient of variation divides the standard deviation by the mean,
+    // so a counter that is 0 in every repetition (non_finite, started_outside) gets 0/0, which
+    // its JSON writer prints as a bare NaN and no JSON reader accepts. No variation is a cv of 0.
+    if (r.run_type == Run::RT_Aggregate && r.aggregate_name == "cv")
+      for (auto& [key, counter] : r.counters)
+        if (!std::isfinite(counter.value)) counter.value = 0.0;
+  }
   const std::string name = renamed.front().run_name.str();
   // A case skipped after Ctrl-C never ran: no entry (with interleaved repetitions, an entry
   // that lost some of its repetitions to the interruption goes too, aggregates and all; it is

@@ -500,8 +500,8 @@ TEST(NeighborGridMemory, DeviceBytesAreExactForTheGridBuffers) {
     const auto N = static_cast<std::uint64_t>(n);
     // position, velocity, force, sorted position and velocity (vec4); density, pressure,
     // particle_id, sorted_id (float/uint); sorted_key (deterministic, else one word); cell_rank
-    // (uvec2); the UBO.
-    const std::uint64_t expected = 5 * 16 * N + 4 * 4 * N + (deterministic ? 4 * N : 4) + 8 * N + 4 * scan +
+    // (uvec2); the density gradient (delta-SPH off: one word); the UBO.
+    const std::uint64_t expected = 5 * 16 * N + 4 * 4 * N + (deterministic ? 4 * N : 4) + 8 * N + 4 * scan + 4 +
                                    sizeof(kernels::Params);
     EXPECT_EQ(program.device_bytes(), expected) << (deterministic ? "deterministic" : "");
     std::uint64_t sum = sizeof(kernels::Params);
@@ -510,10 +510,11 @@ TEST(NeighborGridMemory, DeviceBytesAreExactForTheGridBuffers) {
     // Staging: position, velocity, density, pressure and the permutation, up and back.
     EXPECT_EQ(program.staging_bytes(), 2 * (16 + 16 + 4 + 4 + 4) * N + sizeof(kernels::Params));
   }
-  // The brute modes carry no grid: one word for each unused grid buffer.
+  // The brute modes carry no grid: one word for each unused grid buffer, and one for the density
+  // gradient (delta-SPH off).
   const Scene s = scene("dam_break", Preset::paper, 5000, {{"neighbor", "brute_tiled"}});
   const kernels::Program brute(s.config, fake_device(0, false));
-  EXPECT_EQ(brute.device_bytes(), (16 + 16 + 16 + 4 + 4) * 5000u + 7 * 4 + sizeof(kernels::Params));
+  EXPECT_EQ(brute.device_bytes(), (16 + 16 + 16 + 4 + 4) * 5000u + 8 * 4 + sizeof(kernels::Params));
 }
 
 TEST(NeighborGridMemory, SixteenMillionParticlesFitAnH100AndDispatch) {
