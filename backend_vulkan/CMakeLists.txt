@@ -2,6 +2,7 @@
 # every executable through sph_all_backends, so its static registrar runs.
 add_library(sph_backend_vulkan STATIC
   check.cpp
+  device.cpp
   instance.cpp
   vulkan_backend.cpp
   vulkan_renderer.cpp

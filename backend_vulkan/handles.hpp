@@ -52,23 +52,24 @@ using Pipeline = DeviceObject<VkPipeline, vkDestroyPipeline>;
 using CommandPool = DeviceObject<VkCommandPool, vkDestroyCommandPool>;
 using Fence = DeviceObject<VkFence, vkDestroyFence>;
 using QueryPool = DeviceObject<VkQueryPool, vkDestroyQueryPool>;
+using Semaphore = DeviceObject<VkSemaphore, vkDestroySemaphore>;
 
 // The logical device; destroyed after everything created from it (declare it first).
-class Device {
+class LogicalDevice {
  public:
-  Device() = default;
-  explicit Device(VkDevice device) : device_(device) {}
-  Device(Device&& other) noexcept : device_(std::exchange(other.device_, VK_NULL_HANDLE)) {}
-  Device& operator=(Device&& other) noexcept {
+  LogicalDevice() = default;
+  explicit LogicalDevice(VkDevice device) : device_(device) {}
+  LogicalDevice(LogicalDevice&& other) noexcept : device_(std::exchange(other.device_, VK_NULL_HANDLE)) {}
+  LogicalDevice& operator=(LogicalDevice&& other) noexcept {
     if (this != &other) {
       reset();
       device_ = std::exchange(other.device_, VK_NULL_HANDLE);
     }
     return *this;
   }
-  Device(const Device&) = delete;
-  Device& operator=(const Device&) = delete;
-  ~Device() { reset(); }
+  LogicalDevice(const LogicalDevice&) = delete;
+  LogicalDevice& operator=(const LogicalDevice&) = delete;
+  ~LogicalDevice() { reset(); }
   void reset() {
     if (device_ != VK_NULL_HANDLE) vkDestroyDevice(device_, nullptr);
     device_ = VK_NULL_HANDLE;

@@ -47,6 +47,12 @@ struct PresentTiming {
   bool recreated = false;    // the swapchain was rebuilt for this frame (resize, out of date)
 };
 
+class Device;    // device.hpp: the logical device, its queue and the helpers around it
+class Renderer;  // vulkan_renderer.hpp
+class Window;    // vulkan_window.hpp
+struct DrawInputs;
+struct MemoryWish;
+
 class VulkanBackend final : public Backend {
  public:
   // Creates the instance (validation per options), picks the device and creates the compute
@@ -58,7 +64,7 @@ class VulkanBackend final : public Backend {
   VulkanBackend(const BackendOptions& options, WindowSurface window);
   ~VulkanBackend() override;
 
-  const DeviceInfo& device() const override { return info_; }
+  const DeviceInfo& device() const override;
   using Backend::load;
   void load(const SimConfig& config, const ParticleState& initial, const Tuning& tuning) override;
   BatchTiming step(int k) override;
@@ -70,104 +76,65 @@ class VulkanBackend final : public Backend {
   std::vector<ModuleDigest> module_digests() const override;
   std::uint64_t corrupted_guard_bytes() override;
 
-  // Drawing (backend_vulkan/vulkan_renderer.cpp): a graphics pipeline on the compute queue that
+  // Drawing (the Renderer, vulkan_renderer.*): a graphics pipeline on the compute queue that
   // reads the simulation's buffers as vertex buffers, into an offscreen RGBA8 image.
   bool can_draw() const override;
   BatchTiming frames(int k, const DrawSettings& draw) override;
   void draw(const DrawSettings& draw) override;
   Image read_image() override;
 
-  // The viewer (backend_vulkan/vulkan_window.cpp; needs the WindowSurface constructor): `steps`
+  // The viewer (the Window, vulkan_window.*; needs the WindowSurface constructor): `steps`
   // steps, then one draw of the particles into the next swapchain image, presented. Frames are
   // pipelined (two in flight); DrawSettings' size is ignored: the window's is used.
   PresentTiming present(int steps, const DrawSettings& draw);
   std::string present_mode() const;  // "IMMEDIATE", "MAILBOX", "FIFO" (empty before present)
-  // Test-only: the next present() also copies the swapchain image it presents (after the blit,
-  // before presentation) to the host; presented_image_for_test() returns it as RGBA, rows top
-  // to bottom, once that frame has finished. Needs a surface that allows TRANSFER_SRC.
-  void capture_next_present_for_test();
-  Image presented_image_for_test();
 
   // Whether batches are timed by GPU timestamps (the queue's timestampValidBits is non-zero).
-  bool has_timestamps() const { return timestamp_valid_bits_ != 0; }
+  bool has_timestamps() const;
   // Distinct step command buffers recorded since load (tests check that batches reuse them).
   int recorded_step_buffers() const;
 
-  // Test-only planted misuse: sets the particle count the kernels see (the parameter block's n)
-  // without changing the buffers, like the paper's missing `i < N` guard; kernels then write past
-  // the arrays' ends, into the guard regions.
-  void override_kernel_particle_count_for_test(std::uint32_t n);
-  // Test-only, before load: behave as if maxComputeWorkGroupCount[0] were `groups`, so that the
-  // 2D grid of groups that very large N needs runs at a small N.
-  void pretend_max_workgroup_count_for_test(std::uint32_t groups) { info_.limits.max_workgroup_count[0] = groups; }
-  // Test-only, before load: behave as if the queue had no timestamps (the wall-clock fallback).
-  void pretend_no_timestamps_for_test() { timestamp_valid_bits_ = 0; }
-  // Test-only planted misuse: record draws without the compute -> vertex-input barrier and its
-  // write-after-read counterpart, so that a test proves synchronization validation sees them.
-  void skip_draw_barriers_for_test() { skip_draw_barriers_ = true; }
-  // Test-only: the next batch is never submitted, so its fence never signals, and the wait for it
-  // gives up after `timeout_s` instead of the hang timeout: the hung-device path, on a healthy one.
-  void hang_next_batch_for_test(double timeout_s) { hang_timeout_for_test_ = timeout_s; }
-
  private:
-  struct Loaded;
-  struct Graphics;  // vulkan_renderer.hpp
-  struct Window;    // vulkan_window.cpp
+  // Planted faults and pretended limits for the tests (tests/vulkan_test_peer.hpp).
+  friend class VulkanBackendTestPeer;
 
+  struct Loaded;
   struct PassCommands;
+
+  // The phases of load(), in order, each filling in its part of `L`.
+  void create_buffers(Loaded& L, const MemoryWish& particle_memory);  // storage (+ guards), params, readback
+  void create_descriptors(Loaded& L);  // the one descriptor set and the pipeline layout
+  void create_pipelines(Loaded& L, bool global_barrier);  // modules, one pipeline per pass, barriers
+  void upload(Loaded& L, const ParticleState& initial);  // the initial state, guards and parameter block
+  void record_readback(Loaded& L);   // state buffers and guard regions into host memory, recorded once
+  void create_timestamps(Loaded& L);  // the query pool and the command buffers around each batch
+
   // Records `steps` steps (every pass and its barrier) into `cb`, which is recording.
   void record_steps(VkCommandBuffer cb, int steps) const;
   static void record_pass(VkCommandBuffer cb, const PassCommands& pc);  // the dispatch or fill alone
   void record_barrier(VkCommandBuffer cb, const PassCommands& pc) const;  // the barrier after it
   // Submits `body` as one batch of `k` steps between the timestamps and waits for it.
   BatchTiming run_batch(const std::vector<VkCommandBuffer>& body, int k, const std::string& what);
+  VkCommandBuffer step_commands(int steps);
+  void check_usable(const char* call) const;  // loaded and not lost
   // The storage buffer the program calls `name` (kernels::StorageBuffer::name), for drawing.
   VkBuffer storage_buffer(std::string_view name) const;
-  std::uint32_t loaded_particles() const;
-  std::vector<float> loaded_box_outline() const;  // draw::box_outline_vertices of the loaded box
-  Graphics& graphics();         // created on first use
+  VkBuffer parameter_block() const;  // the uniform buffer of kernels::Params
+  DrawInputs draw_inputs(const DrawSettings& settings) const;  // what the renderer reads
+  Renderer& renderer();         // created on first use
   void forget_draw_commands();  // command buffers that name the previous load's buffers
-  // The logical device, its queue, command pool and fence, on the chosen queue family.
-  void create_device(bool robust_buffer_access);
-  // The window's surface, made right after the instance (vulkan_window.cpp).
-  void create_window(WindowSurface window);
-  bool can_present(VkPhysicalDevice device, std::uint32_t queue_family) const;
-
-  // One-time submission (upload, readback) that waits for completion.
-  template <class Record>
-  void submit_and_wait(Record&& record, const char* what, double timeout_s = 0.0);  // 0: the hang timeout
-  // Resets the fence and submits `buffers` as one batch that signals it.
-  void submit(const std::vector<VkCommandBuffer>& buffers, const std::string& what);
-  void wait(VkFence fence, double timeout_s, const std::string& what);
-  VkCommandBuffer step_commands(int steps);
-  void name(VkObjectType type, std::uint64_t handle, const std::string& name) const;
 
   BackendOptions options_;
   std::unique_ptr<Instance> instance_;
-  VkPhysicalDevice physical_ = VK_NULL_HANDLE;
-  DeviceInfo info_;
-  VkPhysicalDeviceMemoryProperties memory_{};
-  std::uint64_t non_coherent_atom_ = 1;
-  std::uint32_t queue_family_ = 0;
-  std::uint32_t timestamp_valid_bits_ = 0;
-  double timestamp_period_ns_ = 1.0;
-  Device device_;
-  VkQueue queue_ = VK_NULL_HANDLE;
-  CommandPool pool_;
-  Fence fence_;
+  std::unique_ptr<Device> device_;  // after the instance, before everything made from it
   std::unique_ptr<Loaded> loaded_;
-  // Drawing state: after the objects it uses (pool, fence), so destroyed before them.
-  bool graphics_queue_ = false;          // the queue family also does graphics
-  VkPhysicalDeviceFeatures enabled_features_{};
-  VkPhysicalDeviceLimits limits_{};
-  bool skip_draw_barriers_ = false;
-  std::unique_ptr<Graphics> graphics_;
+  // Drawing state: after the objects it uses, so destroyed before them. The window is made
+  // before the device (its surface decides the queue) but belongs to it: destroyed first.
+  bool skip_draw_barriers_ = false;  // a planted misuse (tests): draws record no barriers
+  std::unique_ptr<Renderer> renderer_;
   std::unique_ptr<Window> window_;
-  double hang_timeout_for_test_ = 0.0;  // hang_next_batch_for_test
   double seconds_per_step_ = 0.0;  // from the last batch: sizes the hang timeout of the next
   int loaded_dimension_ = 2;
-  bool lost_ = false;              // a batch timed out or the device was lost
-  bool robust_buffer_access_ = false;  // the device's robustBufferAccess (vk_robust)
 };
 
 }  // namespace sph::vulkan

@@ -1,8 +1,6 @@
 #include "backend_vulkan/vulkan_renderer.hpp"
 
 #include <algorithm>
-#include <bit>
-#include <chrono>
 #include <cstring>
 
 #include "backend_vulkan/check.hpp"
@@ -14,50 +12,8 @@ namespace sph::vulkan {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
-
-std::uint64_t handle_of(const void* h) { return reinterpret_cast<std::uint64_t>(h); }
-
-CommandBuffer allocate_commands(VkDevice device, VkCommandPool pool) {
-  VkCommandBufferAllocateInfo info{};
-  info.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO;
-  info.commandPool = pool;
-  info.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-  info.commandBufferCount = 1;
-  VkCommandBuffer cb = VK_NULL_HANDLE;
-  check(vkAllocateCommandBuffers(device, &info, &cb), "vkAllocateCommandBuffers", "for drawing");
-  return CommandBuffer(device, pool, cb);
-}
-
-void begin_commands(VkCommandBuffer cb, VkCommandBufferUsageFlags flags) {
-  VkCommandBufferBeginInfo info{};
-  info.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;
-  info.flags = flags;
-  check(vkBeginCommandBuffer(cb, &info), "vkBeginCommandBuffer", "for drawing");
-}
-
-VkBufferMemoryBarrier buffer_barrier(VkBuffer buffer, VkAccessFlags src, VkAccessFlags dst) {
-  VkBufferMemoryBarrier b{};
-  b.sType = VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER;
-  b.srcAccessMask = src;
-  b.dstAccessMask = dst;
-  b.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-  b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-  b.buffer = buffer;
-  b.size = VK_WHOLE_SIZE;
-  return b;
-}
-
-VkShaderModule make_module(VkDevice device, std::span<const std::uint32_t> words, const char* what) {
-  VkShaderModuleCreateInfo info{};
-  info.sType = VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO;
-  info.codeSize = words.size_bytes();
-  info.pCode = words.data();
-  VkShaderModule m = VK_NULL_HANDLE;
-  check(vkCreateShaderModule(device, &info, nullptr, &m), "vkCreateShaderModule", what);
-  return m;
-}
+// A single draw or read-back that does not finish in this long means a hung device.
+constexpr double kDrawTimeoutSeconds = 60.0;
 
 // The settings a recorded frame bakes into its commands (the rest lives in the uniform block).
 bool same_commands(const DrawSettings& a, const DrawSettings& b) {
@@ -67,63 +23,13 @@ bool same_commands(const DrawSettings& a, const DrawSettings& b) {
 
 }  // namespace
 
-std::uint32_t find_memory_type(const VkPhysicalDeviceMemoryProperties& m, std::uint32_t allowed,
-                               VkMemoryPropertyFlags required, VkMemoryPropertyFlags preferred,
-                               VkMemoryPropertyFlags avoided, const char* purpose) {
-  int best_score = -1000;
-  std::uint32_t best = UINT32_MAX;
-  for (std::uint32_t t = 0; t < m.memoryTypeCount; ++t) {
-    const VkMemoryPropertyFlags f = m.memoryTypes[t].propertyFlags;
-    if (!(allowed & (1u << t)) || (f & required) != required) continue;
-    const int score = 2 * std::popcount(f & preferred) - std::popcount(f & avoided);
-    if (score > best_score) best_score = score, best = t;
-  }
-  if (best == UINT32_MAX) throw Unsupported(cat("this Vulkan device offers no ", purpose, " memory type"));
-  return best;
-}
-
-HostBuffer create_host_buffer(VkDevice device, const VkPhysicalDeviceMemoryProperties& memory, VkDeviceSize size,
-                              VkBufferUsageFlags usage, bool cached, const std::string& what) {
-  HostBuffer b;
-  b.size = size;
-  VkBufferCreateInfo info{};
-  info.sType = VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO;
-  info.size = size;
-  info.usage = usage;
-  info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-  VkBuffer raw = VK_NULL_HANDLE;
-  check(vkCreateBuffer(device, &info, nullptr, &raw), "vkCreateBuffer", cat("creating the ", what));
-  b.buffer = Buffer(device, raw);
-  VkMemoryRequirements req;
-  vkGetBufferMemoryRequirements(device, raw, &req);
-  const VkMemoryPropertyFlags preferred =
-      VK_MEMORY_PROPERTY_HOST_COHERENT_BIT | (cached ? VK_MEMORY_PROPERTY_HOST_CACHED_BIT : 0);
-  const std::uint32_t type =
-      find_memory_type(memory, req.memoryTypeBits, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT, preferred, 0, "host-visible");
-  VkMemoryAllocateInfo alloc{};
-  alloc.sType = VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO;
-  alloc.allocationSize = req.size;
-  alloc.memoryTypeIndex = type;
-  VkDeviceMemory mem = VK_NULL_HANDLE;
-  check(vkAllocateMemory(device, &alloc, nullptr, &mem), "vkAllocateMemory",
-        cat("allocating ", req.size, " bytes of host-visible memory for the ", what));
-  b.memory = Memory(device, mem);
-  check(vkBindBufferMemory(device, raw, mem, 0), "vkBindBufferMemory", what);
-  b.coherent = (memory.memoryTypes[type].propertyFlags & VK_MEMORY_PROPERTY_HOST_COHERENT_BIT) != 0;
-  void* p = nullptr;
-  check(vkMapMemory(device, mem, 0, VK_WHOLE_SIZE, 0, &p), "vkMapMemory", what);
-  b.mapped = static_cast<std::byte*>(p);
-  return b;
-}
-
-VulkanBackend::Graphics::Graphics(VulkanBackend& b) : backend(b), device(b.device_.get()) {
-  const VkPhysicalDeviceLimits& limits = b.limits_;
-  max_point_size = b.enabled_features_.largePoints ? limits.pointSizeRange[1] : 1.0f;
+Renderer::Renderer(Device& d) : device(d) {
+  max_point_size = d.features().largePoints ? d.limits().pointSizeRange[1] : 1.0f;
 
   // A depth format every implementation has for depth attachments (one of the two is required).
   for (VkFormat f : {VK_FORMAT_D32_SFLOAT, VK_FORMAT_X8_D24_UNORM_PACK32, VK_FORMAT_D24_UNORM_S8_UINT}) {
     VkFormatProperties props;
-    vkGetPhysicalDeviceFormatProperties(b.physical_, f, &props);
+    vkGetPhysicalDeviceFormatProperties(d.physical(), f, &props);
     if (props.optimalTilingFeatures & VK_FORMAT_FEATURE_DEPTH_STENCIL_ATTACHMENT_BIT) {
       depth_format = f;
       break;
@@ -186,9 +92,9 @@ VulkanBackend::Graphics::Graphics(VulkanBackend& b) : backend(b), device(b.devic
   rp.dependencyCount = 2;
   rp.pDependencies = dependencies;
   VkRenderPass pass = VK_NULL_HANDLE;
-  check(vkCreateRenderPass(device, &rp, nullptr, &pass), "vkCreateRenderPass", "the particle draw");
-  render_pass = RenderPass(device, pass);
-  b.name(VK_OBJECT_TYPE_RENDER_PASS, handle_of(pass), "particles");
+  check(vkCreateRenderPass(device.get(), &rp, nullptr, &pass), "vkCreateRenderPass", "the particle draw");
+  render_pass = RenderPass(device.get(), pass);
+  device.name(VK_OBJECT_TYPE_RENDER_PASS, pass, "particles");
 
   // The draw's own descriptor set: its parameter block, read by the vertex shader.
   const VkDescriptorSetLayoutBinding binding{draw::kDrawParamsBinding, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1,
@@ -198,16 +104,16 @@ VulkanBackend::Graphics::Graphics(VulkanBackend& b) : backend(b), device(b.devic
   layout_info.bindingCount = 1;
   layout_info.pBindings = &binding;
   VkDescriptorSetLayout set_layout_raw = VK_NULL_HANDLE;
-  check(vkCreateDescriptorSetLayout(device, &layout_info, nullptr, &set_layout_raw), "vkCreateDescriptorSetLayout",
+  check(vkCreateDescriptorSetLayout(device.get(), &layout_info, nullptr, &set_layout_raw), "vkCreateDescriptorSetLayout",
         "the particle draw");
-  set_layout = DescriptorSetLayout(device, set_layout_raw);
+  set_layout = DescriptorSetLayout(device.get(), set_layout_raw);
   VkPipelineLayoutCreateInfo pl{};
   pl.sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO;
   pl.setLayoutCount = 1;
   pl.pSetLayouts = &set_layout_raw;
   VkPipelineLayout pl_raw = VK_NULL_HANDLE;
-  check(vkCreatePipelineLayout(device, &pl, nullptr, &pl_raw), "vkCreatePipelineLayout", "the particle draw");
-  pipeline_layout = PipelineLayout(device, pl_raw);
+  check(vkCreatePipelineLayout(device.get(), &pl, nullptr, &pl_raw), "vkCreatePipelineLayout", "the particle draw");
+  pipeline_layout = PipelineLayout(device.get(), pl_raw);
 
   const VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, static_cast<std::uint32_t>(kUniformSlots)};
   VkDescriptorPoolCreateInfo pool_info{};
@@ -216,18 +122,18 @@ VulkanBackend::Graphics::Graphics(VulkanBackend& b) : backend(b), device(b.devic
   pool_info.poolSizeCount = 1;
   pool_info.pPoolSizes = &size;
   VkDescriptorPool pool_raw = VK_NULL_HANDLE;
-  check(vkCreateDescriptorPool(device, &pool_info, nullptr, &pool_raw), "vkCreateDescriptorPool", "the particle draw");
-  descriptor_pool = DescriptorPool(device, pool_raw);
+  check(vkCreateDescriptorPool(device.get(), &pool_info, nullptr, &pool_raw), "vkCreateDescriptorPool", "the particle draw");
+  descriptor_pool = DescriptorPool(device.get(), pool_raw);
   for (std::size_t s = 0; s < kUniformSlots; ++s) {
-    uniforms[s] = create_host_buffer(device, b.memory_, sizeof(draw::DrawParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
-                                     false, "draw parameter block");
-    b.name(VK_OBJECT_TYPE_BUFFER, handle_of(uniforms[s].buffer.get()), cat("draw params ", s));
+    uniforms[s] = d.create_buffer(sizeof(draw::DrawParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, kUploadMemory,
+                                  "draw parameter block");
+    device.name(VK_OBJECT_TYPE_BUFFER, uniforms[s].buffer.get(), cat("draw params ", s));
     VkDescriptorSetAllocateInfo set_info{};
     set_info.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO;
     set_info.descriptorPool = pool_raw;
     set_info.descriptorSetCount = 1;
     set_info.pSetLayouts = &set_layout_raw;
-    check(vkAllocateDescriptorSets(device, &set_info, &sets[s]), "vkAllocateDescriptorSets", "the particle draw");
+    check(vkAllocateDescriptorSets(device.get(), &set_info, &sets[s]), "vkAllocateDescriptorSets", "the particle draw");
     const VkDescriptorBufferInfo buffer_info{uniforms[s].buffer.get(), 0, sizeof(draw::DrawParams)};
     VkWriteDescriptorSet w{};
     w.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
@@ -236,30 +142,30 @@ VulkanBackend::Graphics::Graphics(VulkanBackend& b) : backend(b), device(b.devic
     w.descriptorCount = 1;
     w.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
     w.pBufferInfo = &buffer_info;
-    vkUpdateDescriptorSets(device, 1, &w, 0, nullptr);
+    vkUpdateDescriptorSets(device.get(), 1, &w, 0, nullptr);
   }
 
-  vertex_module = ShaderModule(device, make_module(device, draw::vertex_spirv(), "particles.vert"));
-  fragment_module = ShaderModule(device, make_module(device, draw::fragment_spirv(), "particles.frag"));
-  b.name(VK_OBJECT_TYPE_SHADER_MODULE, handle_of(vertex_module.get()), "particles.vert");
-  b.name(VK_OBJECT_TYPE_SHADER_MODULE, handle_of(fragment_module.get()), "particles.frag");
+  vertex_module = d.create_shader_module(draw::vertex_spirv(), "particles.vert");
+  fragment_module = d.create_shader_module(draw::fragment_spirv(), "particles.frag");
+  device.name(VK_OBJECT_TYPE_SHADER_MODULE, vertex_module.get(), "particles.vert");
+  device.name(VK_OBJECT_TYPE_SHADER_MODULE, fragment_module.get(), "particles.frag");
 }
 
-void VulkanBackend::Graphics::check_settings(const DrawSettings& s) const {
-  draw::check_settings(s, std::min(backend.limits_.maxFramebufferWidth, backend.limits_.maxFramebufferHeight),
+void Renderer::check_settings(const DrawSettings& s) const {
+  draw::check_settings(s, std::min(device.limits().maxFramebufferWidth, device.limits().maxFramebufferHeight),
                        max_point_size);
 }
 
-VkPipeline VulkanBackend::Graphics::pipeline(ColorField field, bool round_points) {
+VkPipeline Renderer::pipeline(ColorField field, bool round_points) {
   Pipeline& slot = pipelines.at(static_cast<std::size_t>(field)).at(round_points ? 1 : 0);
   if (!slot)
-    slot = Pipeline(device, create_pipeline(static_cast<std::uint32_t>(field), round_points, false,
+    slot = Pipeline(device.get(), create_pipeline(static_cast<std::uint32_t>(field), round_points, false,
                                             cat("particles coloured by ", to_string(field),
                                                 round_points ? ", round" : "")));
   return slot.get();
 }
 
-VkPipeline VulkanBackend::Graphics::create_pipeline(std::uint32_t field_value, bool round_points, bool outline,
+VkPipeline Renderer::create_pipeline(std::uint32_t field_value, bool round_points, bool outline,
                                                      const std::string& what) {
   const VkBool32 round_value = round_points ? VK_TRUE : VK_FALSE;
   const VkSpecializationMapEntry field_entry{draw::kSpecField, 0, 4};
@@ -351,12 +257,12 @@ VkPipeline VulkanBackend::Graphics::create_pipeline(std::uint32_t field_value, b
   info.renderPass = render_pass.get();
   info.subpass = 0;
   VkPipeline p = VK_NULL_HANDLE;
-  check(vkCreateGraphicsPipelines(device, VK_NULL_HANDLE, 1, &info, nullptr, &p), "vkCreateGraphicsPipelines", what);
-  backend.name(VK_OBJECT_TYPE_PIPELINE, handle_of(p), what);
+  check(vkCreateGraphicsPipelines(device.get(), VK_NULL_HANDLE, 1, &info, nullptr, &p), "vkCreateGraphicsPipelines", what);
+  device.name(VK_OBJECT_TYPE_PIPELINE, p, what);
   return p;
 }
 
-AttachmentImage VulkanBackend::Graphics::create_attachment(std::uint32_t width, std::uint32_t height, VkFormat format,
+AttachmentImage Renderer::create_attachment(std::uint32_t width, std::uint32_t height, VkFormat format,
                                                            VkImageUsageFlags usage, VkImageAspectFlags aspect,
                                                            const std::string& what) {
   AttachmentImage a;
@@ -373,21 +279,13 @@ AttachmentImage VulkanBackend::Graphics::create_attachment(std::uint32_t width, 
   info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
   info.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
   VkImage image = VK_NULL_HANDLE;
-  check(vkCreateImage(device, &info, nullptr, &image), "vkCreateImage", cat("the ", width, " x ", height, " ", what));
-  a.image = ImageHandle(device, image);
-  backend.name(VK_OBJECT_TYPE_IMAGE, handle_of(image), what);
+  check(vkCreateImage(device.get(), &info, nullptr, &image), "vkCreateImage", cat("the ", width, " x ", height, " ", what));
+  a.image = ImageHandle(device.get(), image);
+  device.name(VK_OBJECT_TYPE_IMAGE, image, what);
   VkMemoryRequirements req;
-  vkGetImageMemoryRequirements(device, image, &req);
-  VkMemoryAllocateInfo alloc{};
-  alloc.sType = VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO;
-  alloc.allocationSize = req.size;
-  alloc.memoryTypeIndex = find_memory_type(backend.memory_, req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, 0,
-                                           VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT, "device-local image");
-  VkDeviceMemory mem = VK_NULL_HANDLE;
-  check(vkAllocateMemory(device, &alloc, nullptr, &mem), "vkAllocateMemory",
-        cat("allocating ", req.size, " bytes for the ", what));
-  a.memory = Memory(device, mem);
-  check(vkBindImageMemory(device, image, mem, 0), "vkBindImageMemory", what);
+  vkGetImageMemoryRequirements(device.get(), image, &req);
+  a.memory = device.allocate_memory(req, kDeviceMemory, what);
+  check(vkBindImageMemory(device.get(), image, a.memory.get(), 0), "vkBindImageMemory", what);
   VkImageViewCreateInfo view{};
   view.sType = VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO;
   view.image = image;
@@ -395,12 +293,12 @@ AttachmentImage VulkanBackend::Graphics::create_attachment(std::uint32_t width, 
   view.format = format;
   view.subresourceRange = {aspect, 0, 1, 0, 1};
   VkImageView v = VK_NULL_HANDLE;
-  check(vkCreateImageView(device, &view, nullptr, &v), "vkCreateImageView", what);
-  a.view = ImageView(device, v);
+  check(vkCreateImageView(device.get(), &view, nullptr, &v), "vkCreateImageView", what);
+  a.view = ImageView(device.get(), v);
   return a;
 }
 
-void VulkanBackend::Graphics::ensure_target(RenderTarget& t, std::uint32_t width, std::uint32_t height,
+void Renderer::ensure_target(RenderTarget& t, std::uint32_t width, std::uint32_t height,
                                             const std::string& what) {
   if (t && t.width == width && t.height == height) return;
   if (&t == &offscreen) frame_buffers_.clear();  // they name the framebuffer about to go
@@ -420,30 +318,27 @@ void VulkanBackend::Graphics::ensure_target(RenderTarget& t, std::uint32_t width
   info.height = height;
   info.layers = 1;
   VkFramebuffer fb = VK_NULL_HANDLE;
-  check(vkCreateFramebuffer(device, &info, nullptr, &fb), "vkCreateFramebuffer", what);
-  t.framebuffer = Framebuffer(device, fb);
+  check(vkCreateFramebuffer(device.get(), &info, nullptr, &fb), "vkCreateFramebuffer", what);
+  t.framebuffer = Framebuffer(device.get(), fb);
   t.width = width;
   t.height = height;
 }
 
-void VulkanBackend::Graphics::write_uniforms(std::size_t slot, const DrawSettings& s) {
+void Renderer::write_uniforms(std::size_t slot, const DrawSettings& s) {
   const draw::DrawParams params = draw::make_params(s, draw::ClipConvention::vulkan);
-  HostBuffer& u = uniforms.at(slot);
+  AllocatedBuffer& u = uniforms.at(slot);
   std::memcpy(u.mapped, &params, sizeof(params));
-  if (!u.coherent) {
-    VkMappedMemoryRange range{VK_STRUCTURE_TYPE_MAPPED_MEMORY_RANGE, nullptr, u.memory.get(), 0, VK_WHOLE_SIZE};
-    check(vkFlushMappedMemoryRanges(device, 1, &range), "vkFlushMappedMemoryRanges", "the draw parameters");
-  }
+  device.flush(u, "the draw parameters");
 }
 
-void VulkanBackend::Graphics::record_draw(VkCommandBuffer cb, const RenderTarget& target, std::size_t slot,
-                                          const DrawSettings& s) {
-  const VkBuffer position = backend.storage_buffer(draw::kPositionBuffer);
-  const VkBuffer field = backend.storage_buffer(draw::field_source(s.field).buffer);
-  const std::uint32_t n = backend.loaded_particles();
+void Renderer::record_draw(VkCommandBuffer cb, const RenderTarget& target, std::size_t slot,
+                           const DrawSettings& s, const DrawInputs& in) {
+  const VkBuffer position = in.position;
+  const VkBuffer field = in.field;
+  const std::uint32_t n = in.particles;
 
   // Compute (or the upload's transfer) wrote what the vertex input now reads (RAW).
-  if (!backend.options_.skip_barriers && !backend.skip_draw_barriers_) {
+  if (in.barriers) {
     std::vector<VkBufferMemoryBarrier> reads = {
         buffer_barrier(position, VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT,
                        VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT)};
@@ -475,17 +370,13 @@ void VulkanBackend::Graphics::record_draw(VkCommandBuffer cb, const RenderTarget
   if (s.box_outline) {
     // First, so that particles at the same depth (2D) cover it.
     if (!outline_pipeline)
-      outline_pipeline = Pipeline(device, create_pipeline(draw::kFieldVertexColor, false, true, "box outline"));
+      outline_pipeline = Pipeline(device.get(), create_pipeline(draw::kFieldVertexColor, false, true, "box outline"));
     if (!outline_buffer.buffer) {
-      const std::vector<float> vertices = backend.loaded_box_outline();
-      outline_buffer = create_host_buffer(device, backend.memory_, vertices.size() * sizeof(float),
-                                   VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, false, "box outline vertices");
+      const std::vector<float>& vertices = in.box_outline;
+      outline_buffer = device.create_buffer(vertices.size() * sizeof(float), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
+                                            kUploadMemory, "box outline vertices");
       std::memcpy(outline_buffer.mapped, vertices.data(), vertices.size() * sizeof(float));
-      if (!outline_buffer.coherent) {
-        VkMappedMemoryRange range{VK_STRUCTURE_TYPE_MAPPED_MEMORY_RANGE, nullptr, outline_buffer.memory.get(), 0,
-                                  VK_WHOLE_SIZE};
-        check(vkFlushMappedMemoryRanges(device, 1, &range), "vkFlushMappedMemoryRanges", "the box outline");
-      }
+      device.flush(outline_buffer, "the box outline");
       outline_vertices = static_cast<std::uint32_t>(vertices.size() * sizeof(float) / draw::kOutlineStride);
     }
     vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, outline_pipeline.get());
@@ -503,13 +394,14 @@ void VulkanBackend::Graphics::record_draw(VkCommandBuffer cb, const RenderTarget
 
   // The next step's compute passes (and clears) overwrite what the vertex input read (WAR): an
   // execution dependency is all a write-after-read needs.
-  if (!backend.options_.skip_barriers && !backend.skip_draw_barriers_)
+  if (in.barriers)
     vkCmdPipelineBarrier(cb, VK_PIPELINE_STAGE_VERTEX_INPUT_BIT,
                          VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, nullptr, 0,
                          nullptr, 0, nullptr);
 }
 
-VkCommandBuffer VulkanBackend::Graphics::frame_commands(const DrawSettings& s, int frames) {
+VkCommandBuffer Renderer::frame_commands(const DrawSettings& s, int frames, const DrawInputs& in,
+                                         const std::function<void(VkCommandBuffer)>& record_step) {
   if (!frame_buffers_.empty() && !same_commands(s, frame_settings_)) frame_buffers_.clear();
   for (auto it = frame_buffers_.begin(); it != frame_buffers_.end(); ++it)
     if (it->first == frames) {
@@ -519,99 +411,37 @@ VkCommandBuffer VulkanBackend::Graphics::frame_commands(const DrawSettings& s, i
   constexpr std::size_t kCachedBuffers = 4;  // a benchmark's warm-up and timed batch, the remainder
   if (frame_buffers_.size() >= kCachedBuffers) frame_buffers_.erase(frame_buffers_.begin());
   ensure_target(offscreen, s.width, s.height, "offscreen frame");
-  CommandBuffer buffer = allocate_commands(device, backend.pool_.get());
+  CommandBuffer buffer = device.allocate_commands(VK_NULL_HANDLE, "for drawing");
   VkCommandBuffer cb = buffer.get();
   // Simultaneous use: a batch of more frames lists this buffer several times in one submission.
-  begin_commands(cb, VK_COMMAND_BUFFER_USAGE_SIMULTANEOUS_USE_BIT);
+  begin_commands(cb, VK_COMMAND_BUFFER_USAGE_SIMULTANEOUS_USE_BIT, "for drawing");
   for (int f = 0; f < frames; ++f) {
-    backend.record_steps(cb, 1);
-    record_draw(cb, offscreen, 0, s);
+    record_step(cb);
+    record_draw(cb, offscreen, 0, s, in);
   }
-  check(vkEndCommandBuffer(cb), "vkEndCommandBuffer", cat("recording ", frames, " frames"));
+  end_commands(cb, cat("recording ", frames, " frames"));
   frame_settings_ = s;
   frame_buffers_.emplace_back(frames, std::move(buffer));
   return cb;
 }
 
-void VulkanBackend::Graphics::submit_once(const std::function<void(VkCommandBuffer)>& record, const std::string& what) {
-  CommandBuffer cb = allocate_commands(device, backend.pool_.get());
-  begin_commands(cb.get(), VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT);
-  record(cb.get());
-  check(vkEndCommandBuffer(cb.get()), "vkEndCommandBuffer", what);
-  backend.submit({cb.get()}, what);
-  backend.wait(backend.fence_.get(), 60.0, what);
+void Renderer::draw(const DrawSettings& s, const DrawInputs& in) {
+  ensure_target(offscreen, s.width, s.height, "offscreen frame");
+  write_uniforms(0, s);
+  drawn = false;
+  device.submit_and_wait([&](VkCommandBuffer cb) { record_draw(cb, offscreen, 0, s, in); }, "drawing the particles",
+                         kDrawTimeoutSeconds);
+  drawn = true;
 }
 
-VulkanBackend::Graphics& VulkanBackend::graphics() {
-  if (!graphics_) graphics_ = std::make_unique<Graphics>(*this);
-  return *graphics_;
-}
-
-void VulkanBackend::forget_draw_commands() {
-  if (graphics_) graphics_->forget_commands();
-}
-
-bool VulkanBackend::can_draw() const { return graphics_queue_; }
-
-namespace {
-
-void require_drawing(bool graphics_queue, bool loaded, bool lost, const std::string& device) {
-  if (!graphics_queue)
-    throw Unsupported(cat("the Vulkan device ", device, " has no queue that both computes and draws"));
-  if (!loaded) throw Error("vulkan backend: draw before load");
-  if (lost) throw Error("vulkan backend: the device was lost or hung; create a new backend");
-}
-
-}  // namespace
-
-BatchTiming VulkanBackend::frames(int k, const DrawSettings& s) {
-  require_drawing(graphics_queue_, loaded_ != nullptr, lost_, info_.device);
-  if (k < 0) throw InvalidInput(cat("frame count must not be negative (got ", k, ")"));
-  Graphics& g = graphics();
-  g.check_settings(s);
-  BatchTiming t;
-  t.steps = k;
-  t.source = timestamp_valid_bits_ ? TimingSource::gpu_timestamps : TimingSource::wall_clock;
-  if (k == 0) return t;
-
-  const auto start = Clock::now();
-  g.write_uniforms(0, s);
-  std::vector<VkCommandBuffer> list;
-  const int full = k / kMaxStepsPerCommandBuffer, rest = k % kMaxStepsPerCommandBuffer;
-  if (full > 0)
-    list.insert(list.end(), static_cast<std::size_t>(full), g.frame_commands(s, kMaxStepsPerCommandBuffer));
-  if (rest > 0) list.push_back(g.frame_commands(s, rest));
-  const double recording = seconds_since(start);
-  g.drawn = false;  // until the batch has finished
-  t = run_batch(list, k, cat(k, " frames"));
-  g.drawn = true;
-  t.cpu_seconds += recording;
-  t.wall_seconds += recording;
-  return t;
-}
-
-void VulkanBackend::draw(const DrawSettings& s) {
-  require_drawing(graphics_queue_, loaded_ != nullptr, lost_, info_.device);
-  Graphics& g = graphics();
-  g.check_settings(s);
-  g.ensure_target(g.offscreen, s.width, s.height, "offscreen frame");
-  g.write_uniforms(0, s);
-  g.drawn = false;
-  g.submit_once([&](VkCommandBuffer cb) { g.record_draw(cb, g.offscreen, 0, s); }, "drawing the particles");
-  g.drawn = true;
-}
-
-Image VulkanBackend::read_image() {
-  if (!graphics_ || !graphics_->drawn) throw Error("vulkan backend: read_image before any frame was drawn");
-  if (lost_) throw Error("vulkan backend: the device was lost or hung; create a new backend");
-  Graphics& g = *graphics_;
-  const RenderTarget& t = g.offscreen;
+Image Renderer::read_image() {
+  if (!drawn) throw Error("vulkan backend: read_image before any frame was drawn");
+  const RenderTarget& t = offscreen;
   const VkDeviceSize bytes = VkDeviceSize{t.width} * t.height * 4;
-  if (g.image_readback.size < bytes)
-    g.image_readback = create_host_buffer(device_.get(), memory_, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true,
-                                          "image readback buffer");
-  const VkBuffer readback = g.image_readback.buffer.get();
-  g.submit_once(
+  if (image_readback.size < bytes)
+    image_readback = device.create_buffer(bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, kReadbackMemory, "image readback");
+  const VkBuffer readback = image_readback.buffer.get();
+  device.submit_and_wait(
       [&](VkCommandBuffer cb) {
         // The render pass left the image in TRANSFER_SRC_OPTIMAL, its writes made visible to
         // transfer reads by its external dependency.
@@ -624,19 +454,14 @@ Image VulkanBackend::read_image() {
         vkCmdPipelineBarrier(cb, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 0, nullptr, 1, &to_host,
                              0, nullptr);
       },
-      "reading the frame back");
-  if (!g.image_readback.coherent) {
-    VkMappedMemoryRange range{VK_STRUCTURE_TYPE_MAPPED_MEMORY_RANGE, nullptr, g.image_readback.memory.get(), 0,
-                              VK_WHOLE_SIZE};
-    check(vkInvalidateMappedMemoryRanges(device_.get(), 1, &range), "vkInvalidateMappedMemoryRanges",
-          "reading the frame back");
-  }
+      "reading the frame back", kDrawTimeoutSeconds);
+  device.invalidate(image_readback, "reading the frame back");
   Image image;
   image.width = t.width;
   image.height = t.height;
   // Framebuffer row 0 is the top row (y = -1 in Vulkan's clip space, +1 in DrawSettings').
   image.rgba.resize(bytes);
-  std::memcpy(image.rgba.data(), g.image_readback.mapped, bytes);
+  std::memcpy(image.rgba.data(), image_readback.mapped, bytes);
   return image;
 }
 

@@ -14,8 +14,9 @@
 
 #include <vulkan/vulkan.h>
 
+#include "backend_vulkan/device.hpp"
 #include "backend_vulkan/handles.hpp"
-#include "backend_vulkan/vulkan_backend.hpp"
+#include "core/backend.hpp"
 #include "shaders/draw/draw_shaders.hpp"
 
 namespace sph::vulkan {
@@ -24,7 +25,6 @@ using RenderPass = DeviceObject<VkRenderPass, vkDestroyRenderPass>;
 using Framebuffer = DeviceObject<VkFramebuffer, vkDestroyFramebuffer>;
 using ImageHandle = DeviceObject<VkImage, vkDestroyImage>;
 using ImageView = DeviceObject<VkImageView, vkDestroyImageView>;
-using Semaphore = DeviceObject<VkSemaphore, vkDestroySemaphore>;
 
 // The offscreen image the particles are drawn into: RGBA8 (rows top to bottom, as read_image
 // returns them) with a depth buffer for the 3D views.
@@ -44,22 +44,23 @@ struct RenderTarget {
   explicit operator bool() const { return static_cast<bool>(framebuffer); }
 };
 
-// A host-visible buffer, mapped for its lifetime.
-struct HostBuffer {
-  Buffer buffer;
-  Memory memory;
-  VkDeviceSize size = 0;
-  std::byte* mapped = nullptr;
-  bool coherent = true;
-};
-
 // Uniform slots: 0 for frames() and draw(), the others for the viewer's frames in flight (a slot
 // is written by the host only once the frame that last read it has finished).
 inline constexpr std::size_t kFramesInFlight = 2;
 inline constexpr std::size_t kUniformSlots = 1 + kFramesInFlight;
 
-struct VulkanBackend::Graphics {
-  explicit Graphics(VulkanBackend& backend);
+// What a draw reads from the simulation: the loaded program's buffers (the backend fills it in).
+struct DrawInputs {
+  VkBuffer position = VK_NULL_HANDLE;  // draw::kPositionBuffer
+  VkBuffer field = VK_NULL_HANDLE;     // the buffer draw::field_source names for the colouring field
+  std::uint32_t particles = 0;
+  std::vector<float> box_outline;      // draw::box_outline_vertices of the loaded box (with box_outline)
+  bool barriers = true;                // false: a planted misuse, the draw records none of its barriers
+};
+
+class Renderer {
+ public:
+  explicit Renderer(Device& device);
 
   // Throws InvalidInput / Unsupported for settings this device cannot draw.
   void check_settings(const DrawSettings& settings) const;
@@ -70,21 +71,24 @@ struct VulkanBackend::Graphics {
   // Records the draw of the current state into `target`: the barrier that makes the compute
   // passes' writes visible to vertex input, the render pass, and the barrier that keeps the next
   // compute pass from overwriting what the draw still reads.
-  void record_draw(VkCommandBuffer cb, const RenderTarget& target, std::size_t slot, const DrawSettings& settings);
-  // A cached command buffer of `frames` frames (each one step + one draw into `offscreen`, at
-  // most kMaxStepsPerCommandBuffer), recorded again when a setting it bakes in changes. Frames
-  // follow each other inside one buffer, so synchronization validation checks the hazards
-  // between one frame's draw and the next frame's compute passes at record time.
-  VkCommandBuffer frame_commands(const DrawSettings& settings, int frames);
+  void record_draw(VkCommandBuffer cb, const RenderTarget& target, std::size_t slot, const DrawSettings& settings,
+                   const DrawInputs& inputs);
+  // A cached command buffer of `frames` frames (each `record_step` + one draw into `offscreen`,
+  // at most kMaxStepsPerCommandBuffer), recorded again when a setting it bakes in changes.
+  // Frames follow each other inside one buffer, so synchronization validation checks the
+  // hazards between one frame's draw and the next frame's compute passes at record time.
+  VkCommandBuffer frame_commands(const DrawSettings& settings, int frames, const DrawInputs& inputs,
+                                 const std::function<void(VkCommandBuffer)>& record_step);
   void forget_commands() {
     frame_buffers_.clear();
-    outline_buffer = HostBuffer{};  // the next load may have another box
+    outline_buffer = AllocatedBuffer{};  // the next load may have another box
   }
-  // A one-time command buffer on the backend's queue, submitted and waited for.
-  void submit_once(const std::function<void(VkCommandBuffer)>& record, const std::string& what);
+  // One draw of the current state into `offscreen`, submitted and waited for.
+  void draw(const DrawSettings& settings, const DrawInputs& inputs);
+  // The offscreen image as RGBA, rows top to bottom (needs a drawn frame).
+  Image read_image();
 
-  VulkanBackend& backend;
-  VkDevice device;
+  Device& device;
   VkFormat depth_format = VK_FORMAT_UNDEFINED;
   float max_point_size = 1.0f;
   RenderPass render_pass;
@@ -94,12 +98,12 @@ struct VulkanBackend::Graphics {
   ShaderModule vertex_module, fragment_module;
   std::array<std::array<Pipeline, 2>, 4> pipelines;  // by ColorField, by round_points
   Pipeline outline_pipeline;                          // the box's edges: lines coloured per vertex
-  HostBuffer outline_buffer;                                 // their vertices (draw::box_outline_vertices)
+  AllocatedBuffer outline_buffer;                     // their vertices (draw::box_outline_vertices)
   std::uint32_t outline_vertices = 0;
-  std::array<HostBuffer, kUniformSlots> uniforms;
+  std::array<AllocatedBuffer, kUniformSlots> uniforms;
   std::array<VkDescriptorSet, kUniformSlots> sets{};  // freed with the pool
   RenderTarget offscreen;
-  HostBuffer image_readback;
+  AllocatedBuffer image_readback;
   bool drawn = false;  // offscreen holds a frame (read_image)
 
  private:
@@ -111,12 +115,5 @@ struct VulkanBackend::Graphics {
   std::vector<std::pair<int, CommandBuffer>> frame_buffers_;  // by frame count, most recently used last
   DrawSettings frame_settings_;  // what frame_buffers_ were recorded for
 };
-
-// Memory for buffers and images (the backend's own allocation rules, here for the renderer).
-std::uint32_t find_memory_type(const VkPhysicalDeviceMemoryProperties& memory, std::uint32_t allowed,
-                               VkMemoryPropertyFlags required, VkMemoryPropertyFlags preferred,
-                               VkMemoryPropertyFlags avoided, const char* purpose);
-HostBuffer create_host_buffer(VkDevice device, const VkPhysicalDeviceMemoryProperties& memory, VkDeviceSize size,
-                              VkBufferUsageFlags usage, bool cached, const std::string& what);
 
 }  // namespace sph::vulkan

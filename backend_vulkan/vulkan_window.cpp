@@ -31,14 +31,6 @@ std::string_view present_mode_name(VkPresentModeKHR m) {
   }
 }
 
-VkSemaphore make_semaphore(VkDevice device) {
-  VkSemaphoreCreateInfo info{};
-  info.sType = VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO;
-  VkSemaphore s = VK_NULL_HANDLE;
-  check(vkCreateSemaphore(device, &info, nullptr, &s), "vkCreateSemaphore", "for the viewer");
-  return s;
-}
-
 VkImageMemoryBarrier image_barrier(VkImage image, VkAccessFlags src, VkAccessFlags dst, VkImageLayout from,
                                    VkImageLayout to) {
   VkImageMemoryBarrier b{};
@@ -56,65 +48,44 @@ VkImageMemoryBarrier image_barrier(VkImage image, VkAccessFlags src, VkAccessFla
 
 }  // namespace
 
-void VulkanBackend::create_window(WindowSurface spec) {
-  window_ = std::make_unique<Window>();
-  VkSurfaceKHR surface = spec.create_surface(instance_->get());
-  if (surface == VK_NULL_HANDLE) throw Error("the window system returned no Vulkan surface");
-  window_->surface.instance = instance_->get();
-  window_->surface.surface = surface;
-  window_->spec = std::move(spec);
+Window::Window(VkInstance instance, WindowSurface window_spec) {
+  VkSurfaceKHR made = window_spec.create_surface(instance);
+  if (made == VK_NULL_HANDLE) throw Error("the window system returned no Vulkan surface");
+  surface.instance = instance;
+  surface.surface = made;
+  spec = std::move(window_spec);
 }
 
-bool VulkanBackend::can_present(VkPhysicalDevice device, std::uint32_t family) const {
-  VkBool32 supported = VK_FALSE;
-  check(vkGetPhysicalDeviceSurfaceSupportKHR(device, family, window_->surface.surface, &supported),
-        "vkGetPhysicalDeviceSurfaceSupportKHR");
-  return supported == VK_TRUE;
-}
-
-void VulkanBackend::capture_next_present_for_test() {
-  if (!window_) throw Error("vulkan backend: capture needs a backend made with a WindowSurface");
-  window_->capture_requested = true;
-}
-
-Image VulkanBackend::presented_image_for_test() {
-  if (!window_ || window_->captured_fence == VK_NULL_HANDLE) {
-    if (window_ && window_->swapchain && !window_->can_capture)
-      throw Unsupported("this surface's images cannot be copied (no TRANSFER_SRC usage)");
+Image Window::captured_image(Device& device) {
+  if (captured_fence == VK_NULL_HANDLE) {
+    if (swapchain && !can_capture) throw Unsupported("this surface's images cannot be copied (no TRANSFER_SRC usage)");
     throw Error("vulkan backend: no presented frame was captured");
   }
-  Window& w = *window_;
-  VkFence fence = w.captured_fence;
-  check(vkWaitForFences(device_.get(), 1, &fence, VK_TRUE, kFrameTimeoutNs), "vkWaitForFences",
+  VkFence fence = captured_fence;
+  check(vkWaitForFences(device.get(), 1, &fence, VK_TRUE, kFrameTimeoutNs), "vkWaitForFences",
         "waiting for the captured frame");
-  if (!w.capture.coherent) {
-    VkMappedMemoryRange range{VK_STRUCTURE_TYPE_MAPPED_MEMORY_RANGE, nullptr, w.capture.memory.get(), 0, VK_WHOLE_SIZE};
-    check(vkInvalidateMappedMemoryRanges(device_.get(), 1, &range), "vkInvalidateMappedMemoryRanges", "the capture");
-  }
+  device.invalidate(capture, "the capture");
   Image image;
-  image.width = w.captured_extent.width;
-  image.height = w.captured_extent.height;
+  image.width = captured_extent.width;
+  image.height = captured_extent.height;
   image.rgba.resize(std::size_t{image.width} * image.height * 4);
-  std::memcpy(image.rgba.data(), w.capture.mapped, image.rgba.size());
-  const bool bgra = w.format == VK_FORMAT_B8G8R8A8_UNORM || w.format == VK_FORMAT_B8G8R8A8_SRGB;
+  std::memcpy(image.rgba.data(), capture.mapped, image.rgba.size());
+  const bool bgra = format == VK_FORMAT_B8G8R8A8_UNORM || format == VK_FORMAT_B8G8R8A8_SRGB;
   if (bgra)
     for (std::size_t p = 0; p < image.rgba.size(); p += 4) std::swap(image.rgba[p], image.rgba[p + 2]);
-  w.captured_fence = VK_NULL_HANDLE;
+  captured_fence = VK_NULL_HANDLE;
   return image;
 }
 
-std::string VulkanBackend::present_mode() const {
-  return window_ && window_->swapchain ? std::string(present_mode_name(window_->mode)) : std::string();
+std::string Window::present_mode() const {
+  return swapchain ? std::string(present_mode_name(mode)) : std::string();
 }
 
-PresentTiming VulkanBackend::present(int steps, const DrawSettings& settings) {
-  if (!window_) throw Error("vulkan backend: present() needs a backend made with a WindowSurface");
-  if (!loaded_) throw Error("vulkan backend: present before load");
-  if (lost_) throw Error("vulkan backend: the device was lost or hung; create a new backend");
-  if (steps < 0) throw InvalidInput(cat("step count must not be negative (got ", steps, ")"));
-  Window& w = *window_;
-  Graphics& g = graphics();
-  const VkDevice dev = device_.get();
+PresentTiming Window::present(Device& device, Renderer& g, int steps, const DrawSettings& settings,
+                              const DrawInputs& inputs, const std::function<void(VkCommandBuffer, int)>& record_steps) {
+  Window& w = *this;
+  const VkDevice dev = device.get();
+  const VkPhysicalDevice physical = device.physical();
   PresentTiming timing;
   const auto start = Clock::now();
 
@@ -126,28 +97,11 @@ PresentTiming VulkanBackend::present(int steps, const DrawSettings& settings) {
   g.check_settings(s);
 
   if (!w.pool) {
-    VkCommandPoolCreateInfo pool_info{};
-    pool_info.sType = VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO;
-    pool_info.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
-    pool_info.queueFamilyIndex = queue_family_;
-    VkCommandPool pool = VK_NULL_HANDLE;
-    check(vkCreateCommandPool(dev, &pool_info, nullptr, &pool), "vkCreateCommandPool", "for the viewer");
-    w.pool = CommandPool(dev, pool);
+    w.pool = device.create_command_pool(VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT, "for the viewer");
     for (auto& slot : w.slots) {
-      VkCommandBufferAllocateInfo info{};
-      info.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO;
-      info.commandPool = pool;
-      info.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-      info.commandBufferCount = 1;
-      VkCommandBuffer cb = VK_NULL_HANDLE;
-      check(vkAllocateCommandBuffers(dev, &info, &cb), "vkAllocateCommandBuffers", "for the viewer");
-      slot.commands = CommandBuffer(dev, pool, cb);
-      VkFenceCreateInfo fence_info{};
-      fence_info.sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO;
-      VkFence fence = VK_NULL_HANDLE;
-      check(vkCreateFence(dev, &fence_info, nullptr, &fence), "vkCreateFence", "for the viewer");
-      slot.done = Fence(dev, fence);
-      slot.image_available = Semaphore(dev, make_semaphore(dev));
+      slot.commands = device.allocate_commands(w.pool.get(), "for the viewer");
+      slot.done = device.create_fence("for the viewer");
+      slot.image_available = device.create_semaphore("for the viewer");
     }
   }
 
@@ -155,7 +109,7 @@ PresentTiming VulkanBackend::present(int steps, const DrawSettings& settings) {
   if (slot.in_flight) {
     VkFence fence = slot.done.get();
     const VkResult r = vkWaitForFences(dev, 1, &fence, VK_TRUE, kFrameTimeoutNs);
-    if (r == VK_TIMEOUT || r == VK_ERROR_DEVICE_LOST) lost_ = true;
+    if (r == VK_TIMEOUT || r == VK_ERROR_DEVICE_LOST) device.mark_lost();
     if (r == VK_TIMEOUT) throw Error("vulkan backend: a viewer frame did not finish within 60 s; the device looks hung");
     check(r, "vkWaitForFences", "waiting for a viewer frame");
     slot.in_flight = false;
@@ -165,23 +119,23 @@ PresentTiming VulkanBackend::present(int steps, const DrawSettings& settings) {
     check(vkDeviceWaitIdle(dev), "vkDeviceWaitIdle", "rebuilding the swapchain");
     for (auto& other : w.slots) other.in_flight = false;
     VkSurfaceCapabilitiesKHR caps;
-    check(vkGetPhysicalDeviceSurfaceCapabilitiesKHR(physical_, w.surface.surface, &caps),
+    check(vkGetPhysicalDeviceSurfaceCapabilitiesKHR(physical, w.surface.surface, &caps),
           "vkGetPhysicalDeviceSurfaceCapabilitiesKHR");
     if (!(caps.supportedUsageFlags & VK_IMAGE_USAGE_TRANSFER_DST_BIT))
       throw Unsupported("this window's surface cannot be a transfer destination (the viewer blits into it)");
-    VkExtent2D extent = caps.currentExtent;
-    if (extent.width == UINT32_MAX) {
-      extent.width = std::clamp(size.width, caps.minImageExtent.width, caps.maxImageExtent.width);
-      extent.height = std::clamp(size.height, caps.minImageExtent.height, caps.maxImageExtent.height);
+    VkExtent2D chosen = caps.currentExtent;
+    if (chosen.width == UINT32_MAX) {
+      chosen.width = std::clamp(size.width, caps.minImageExtent.width, caps.maxImageExtent.width);
+      chosen.height = std::clamp(size.height, caps.minImageExtent.height, caps.maxImageExtent.height);
     }
     if (!w.swapchain) {
       // The surface's format: plain 8-bit UNORM (not sRGB) so the window shows the same bytes as
       // read_image; the blit swaps channels where the order differs.
       std::uint32_t count = 0;
-      check(vkGetPhysicalDeviceSurfaceFormatsKHR(physical_, w.surface.surface, &count, nullptr),
+      check(vkGetPhysicalDeviceSurfaceFormatsKHR(physical, w.surface.surface, &count, nullptr),
             "vkGetPhysicalDeviceSurfaceFormatsKHR");
       std::vector<VkSurfaceFormatKHR> formats(count);
-      check(vkGetPhysicalDeviceSurfaceFormatsKHR(physical_, w.surface.surface, &count, formats.data()),
+      check(vkGetPhysicalDeviceSurfaceFormatsKHR(physical, w.surface.surface, &count, formats.data()),
             "vkGetPhysicalDeviceSurfaceFormatsKHR");
       if (formats.empty()) throw Unsupported("this window's surface offers no format");
       w.format = formats.front().format;
@@ -191,14 +145,14 @@ PresentTiming VulkanBackend::present(int steps, const DrawSettings& settings) {
           break;
         }
       VkFormatProperties props;
-      vkGetPhysicalDeviceFormatProperties(physical_, w.format, &props);
+      vkGetPhysicalDeviceFormatProperties(physical, w.format, &props);
       if (!(props.optimalTilingFeatures & VK_FORMAT_FEATURE_BLIT_DST_BIT))
         throw Unsupported(cat("this window's surface format (", static_cast<int>(w.format), ") is not a blit target"));
       std::uint32_t mode_count = 0;
-      check(vkGetPhysicalDeviceSurfacePresentModesKHR(physical_, w.surface.surface, &mode_count, nullptr),
+      check(vkGetPhysicalDeviceSurfacePresentModesKHR(physical, w.surface.surface, &mode_count, nullptr),
             "vkGetPhysicalDeviceSurfacePresentModesKHR");
       std::vector<VkPresentModeKHR> modes(mode_count);
-      check(vkGetPhysicalDeviceSurfacePresentModesKHR(physical_, w.surface.surface, &mode_count, modes.data()),
+      check(vkGetPhysicalDeviceSurfacePresentModesKHR(physical, w.surface.surface, &mode_count, modes.data()),
             "vkGetPhysicalDeviceSurfacePresentModesKHR");
       // Without vsync the paper's way: IMMEDIATE, else MAILBOX; FIFO is always there.
       w.mode = VK_PRESENT_MODE_FIFO_KHR;
@@ -225,7 +179,7 @@ PresentTiming VulkanBackend::present(int steps, const DrawSettings& settings) {
     info.minImageCount = image_count;
     info.imageFormat = w.format;
     info.imageColorSpace = VK_COLOR_SPACE_SRGB_NONLINEAR_KHR;
-    info.imageExtent = extent;
+    info.imageExtent = chosen;
     info.imageArrayLayers = 1;
     // TRANSFER_SRC only so that a test can read what was presented (never used otherwise).
     w.can_capture = (caps.supportedUsageFlags & VK_IMAGE_USAGE_TRANSFER_SRC_BIT) != 0;
@@ -236,19 +190,19 @@ PresentTiming VulkanBackend::present(int steps, const DrawSettings& settings) {
     info.presentMode = w.mode;
     info.clipped = VK_TRUE;
     info.oldSwapchain = w.swapchain.get();
-    VkSwapchainKHR swapchain = VK_NULL_HANDLE;
-    check(vkCreateSwapchainKHR(dev, &info, nullptr, &swapchain), "vkCreateSwapchainKHR",
-          cat(extent.width, " x ", extent.height, " ", present_mode_name(w.mode)));
-    w.swapchain = Swapchain(dev, swapchain);  // the old one goes now (the device is idle)
+    VkSwapchainKHR made = VK_NULL_HANDLE;
+    check(vkCreateSwapchainKHR(dev, &info, nullptr, &made), "vkCreateSwapchainKHR",
+          cat(chosen.width, " x ", chosen.height, " ", present_mode_name(w.mode)));
+    w.swapchain = Swapchain(dev, made);  // the old one goes now (the device is idle)
     std::uint32_t count = 0;
-    check(vkGetSwapchainImagesKHR(dev, swapchain, &count, nullptr), "vkGetSwapchainImagesKHR");
+    check(vkGetSwapchainImagesKHR(dev, made, &count, nullptr), "vkGetSwapchainImagesKHR");
     w.images.resize(count);
-    check(vkGetSwapchainImagesKHR(dev, swapchain, &count, w.images.data()), "vkGetSwapchainImagesKHR");
+    check(vkGetSwapchainImagesKHR(dev, made, &count, w.images.data()), "vkGetSwapchainImagesKHR");
     w.render_finished.clear();
-    for (std::uint32_t i = 0; i < count; ++i) w.render_finished.emplace_back(dev, make_semaphore(dev));
-    w.extent = extent;
+    for (std::uint32_t i = 0; i < count; ++i) w.render_finished.push_back(device.create_semaphore("for the viewer"));
+    w.extent = chosen;
     w.stale = false;
-    g.ensure_target(w.target, extent.width, extent.height, "window frame");
+    g.ensure_target(w.target, chosen.width, chosen.height, "window frame");
     timing.recreated = true;
   };
 
@@ -275,12 +229,9 @@ PresentTiming VulkanBackend::present(int steps, const DrawSettings& settings) {
   s.height = w.extent.height;
   VkCommandBuffer cb = slot.commands.get();
   check(vkResetCommandBuffer(cb, 0), "vkResetCommandBuffer", "a viewer frame");
-  VkCommandBufferBeginInfo begin{};
-  begin.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;
-  begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-  check(vkBeginCommandBuffer(cb, &begin), "vkBeginCommandBuffer", "a viewer frame");
+  begin_commands(cb, VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT, "a viewer frame");
   if (steps > 0) record_steps(cb, steps);
-  g.record_draw(cb, w.target, 1 + w.next, s);
+  g.record_draw(cb, w.target, 1 + w.next, s, inputs);
   // The acquired image: its layout changes after the acquire semaphore's wait (at TRANSFER),
   // then the render pass's output is blitted in, then it goes to the presentation engine.
   const VkImage image = w.images[index];
@@ -296,11 +247,11 @@ PresentTiming VulkanBackend::present(int steps, const DrawSettings& settings) {
   vkCmdBlitImage(cb, w.target.color.image.get(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, image,
                  VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &blit, VK_FILTER_NEAREST);
   VkImageLayout layout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
-  const bool capture = w.capture_requested && w.can_capture;
-  if (capture) {
+  const bool capturing = w.capture_requested && w.can_capture;
+  if (capturing) {
     const VkDeviceSize bytes = VkDeviceSize{w.extent.width} * w.extent.height * 4;
     if (w.capture.size < bytes)
-      w.capture = create_host_buffer(dev, memory_, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true, "presented image");
+      w.capture = device.create_buffer(bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, kReadbackMemory, "presented image");
     const VkImageMemoryBarrier to_source =
         image_barrier(image, VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_TRANSFER_READ_BIT,
                       VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
@@ -310,13 +261,8 @@ PresentTiming VulkanBackend::present(int steps, const DrawSettings& settings) {
     region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
     region.imageExtent = {w.extent.width, w.extent.height, 1};
     vkCmdCopyImageToBuffer(cb, image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, w.capture.buffer.get(), 1, &region);
-    VkBufferMemoryBarrier to_host{};
-    to_host.sType = VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER;
-    to_host.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
-    to_host.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
-    to_host.srcQueueFamilyIndex = to_host.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    to_host.buffer = w.capture.buffer.get();
-    to_host.size = VK_WHOLE_SIZE;
+    const VkBufferMemoryBarrier to_host =
+        buffer_barrier(w.capture.buffer.get(), VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_HOST_READ_BIT);
     vkCmdPipelineBarrier(cb, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 0, nullptr, 1, &to_host, 0,
                          nullptr);
     layout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
@@ -325,11 +271,11 @@ PresentTiming VulkanBackend::present(int steps, const DrawSettings& settings) {
     w.capture_requested = false;
   }
   const VkImageMemoryBarrier to_present =
-      image_barrier(image, capture ? VK_ACCESS_TRANSFER_READ_BIT : VK_ACCESS_TRANSFER_WRITE_BIT, 0, layout,
+      image_barrier(image, capturing ? VK_ACCESS_TRANSFER_READ_BIT : VK_ACCESS_TRANSFER_WRITE_BIT, 0, layout,
                     VK_IMAGE_LAYOUT_PRESENT_SRC_KHR);
   vkCmdPipelineBarrier(cb, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, 0, 0, nullptr, 0,
                        nullptr, 1, &to_present);
-  check(vkEndCommandBuffer(cb), "vkEndCommandBuffer", "a viewer frame");
+  end_commands(cb, "a viewer frame");
 
   const VkSemaphore wait_semaphore = slot.image_available.get();
   const VkPipelineStageFlags wait_stage = VK_PIPELINE_STAGE_TRANSFER_BIT;
@@ -345,8 +291,8 @@ PresentTiming VulkanBackend::present(int steps, const DrawSettings& settings) {
   submit_info.pSignalSemaphores = &signal_semaphore;
   VkFence fence = slot.done.get();
   check(vkResetFences(dev, 1, &fence), "vkResetFences", "a viewer frame");
-  const VkResult submitted = vkQueueSubmit(queue_, 1, &submit_info, fence);
-  if (submitted == VK_ERROR_DEVICE_LOST) lost_ = true;
+  const VkResult submitted = vkQueueSubmit(device.queue(), 1, &submit_info, fence);
+  if (submitted == VK_ERROR_DEVICE_LOST) device.mark_lost();
   check(submitted, "vkQueueSubmit", "a viewer frame");
   slot.in_flight = true;
 
@@ -355,10 +301,10 @@ PresentTiming VulkanBackend::present(int steps, const DrawSettings& settings) {
   present_info.waitSemaphoreCount = 1;
   present_info.pWaitSemaphores = &signal_semaphore;
   present_info.swapchainCount = 1;
-  VkSwapchainKHR swapchain = w.swapchain.get();
-  present_info.pSwapchains = &swapchain;
+  VkSwapchainKHR presented_to = w.swapchain.get();
+  present_info.pSwapchains = &presented_to;
   present_info.pImageIndices = &index;
-  const VkResult presented = vkQueuePresentKHR(queue_, &present_info);
+  const VkResult presented = vkQueuePresentKHR(device.queue(), &present_info);
   if (presented == VK_ERROR_OUT_OF_DATE_KHR || presented == VK_SUBOPTIMAL_KHR)
     w.stale = true;
   else

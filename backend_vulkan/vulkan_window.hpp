@@ -2,10 +2,14 @@
 // The viewer's window state (private to backend_vulkan; see vulkan_window.cpp): the surface, the
 // swapchain and the frames in flight.
 #include <array>
+#include <functional>
+#include <string>
 #include <vector>
 
 #include <vulkan/vulkan.h>
 
+#include "backend_vulkan/device.hpp"
+#include "backend_vulkan/vulkan_backend.hpp"
 #include "backend_vulkan/vulkan_renderer.hpp"
 
 namespace sph::vulkan {
@@ -25,7 +29,27 @@ struct Surface {
   }
 };
 
-struct VulkanBackend::Window {
+class Window {
+ public:
+  // Makes the window's surface on `instance` (right after the instance: the device's queue must
+  // present to it).
+  Window(VkInstance instance, WindowSurface spec);
+
+  VkSurfaceKHR surface_handle() const { return surface.surface; }
+  // `steps` steps (recorded by `record_steps`), then one draw of `inputs` into the next swapchain
+  // image, presented; pipelined, kFramesInFlight frames in flight. DrawSettings' size is
+  // ignored: the window's is used.
+  PresentTiming present(Device& device, Renderer& renderer, int steps, const DrawSettings& settings,
+                        const DrawInputs& inputs, const std::function<void(VkCommandBuffer, int)>& record_steps);
+  std::string present_mode() const;  // "IMMEDIATE", "MAILBOX", "FIFO" (empty before present)
+  // The next present() also copies the swapchain image it presents (after the blit, before
+  // presentation) to the host; captured_image() returns it as RGBA, rows top to bottom, once
+  // that frame has finished. Needs a surface that allows TRANSFER_SRC (tests read what the
+  // window showed).
+  void request_capture() { capture_requested = true; }
+  Image captured_image(Device& device);
+
+ private:
   Surface surface;  // first: destroyed last
   WindowSurface spec;
   // Everything below belongs to the device.
@@ -46,10 +70,10 @@ struct VulkanBackend::Window {
   };
   std::array<Slot, kFramesInFlight> slots;
   std::size_t next = 0;
-  // capture_next_present_for_test
+  // request_capture
   bool capture_requested = false;
   bool can_capture = false;  // the surface allows TRANSFER_SRC
-  HostBuffer capture;
+  AllocatedBuffer capture;
   VkExtent2D captured_extent{0, 0};
   VkFence captured_fence = VK_NULL_HANDLE;  // the frame that copied it
 };

@@ -9,6 +9,7 @@
 
 #include "backend_opengl/opengl_backend.hpp"
 #include "backend_vulkan/vulkan_backend.hpp"
+#include "tests/vulkan_test_peer.hpp"
 #include "core/error.hpp"
 #include "tests/support.hpp"
 
@@ -34,7 +35,7 @@ TEST_F(HardeningTimeout, AVulkanBatchThatNeverCompletesTimesOutWithAClearError) 
   const Scene s = scene("dam_break", Preset::paper, 500);
   backend.load(s.config, s.initial);
   (void)backend.step(2);  // healthy before
-  backend.hang_next_batch_for_test(0.2);
+  vulkan::VulkanBackendTestPeer(backend).hang_next_batch(0.2);
   const auto start = std::chrono::steady_clock::now();
   const std::string message = error_of([&] { (void)backend.step(2); });
   const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -18,6 +18,7 @@
 #include <gtest/gtest.h>
 
 #include "backend_vulkan/vulkan_backend.hpp"
+#include "tests/vulkan_test_peer.hpp"
 #include "core/cell_list.hpp"
 #include "core/error.hpp"
 #include "core/metrics.hpp"
@@ -449,7 +450,7 @@ TEST(NeighborGridVulkan, TwoDimensionalGridOfGroupsGivesTheSameState) {
   row.load(s.config, s.initial);
   row.step(20);
   vulkan::VulkanBackend grid(strict_options());
-  grid.pretend_max_workgroup_count_for_test(2);  // 3 scan blocks and 47 particle groups: all 2D
+  vulkan::VulkanBackendTestPeer(grid).pretend_max_workgroup_count(2);  // 3 scan blocks and 47 particle groups: all 2D
   grid.load(s.config, s.initial);
   grid.step(20);
   EXPECT_TRUE(bitwise_equal(row.read_state(), grid.read_state()));

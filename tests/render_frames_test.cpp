@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include "backend_vulkan/vulkan_backend.hpp"
+#include "tests/vulkan_test_peer.hpp"
 #include "core/error.hpp"
 #include "core/view.hpp"
 #include "tests/render_support.hpp"
@@ -207,7 +208,7 @@ class RenderVulkanSyncTest : public StrictBackendTest {};
 TEST_F(RenderVulkanSyncTest, ADrawWithoutItsBarriersIsReported) {
   if (!backend_available("vulkan")) GTEST_SKIP() << "no Vulkan device";
   vulkan::VulkanBackend backend(strict_options());
-  backend.skip_draw_barriers_for_test();
+  vulkan::VulkanBackendTestPeer(backend).skip_draw_barriers();
   const Scene s = scene("dam_break", Preset::paper, 256);
   backend.load(s.config, s.initial);
   DrawSettings d;

@@ -16,6 +16,7 @@
 #include "backend_opengl/gl_context.hpp"
 #include "backend_opengl/opengl_backend.hpp"
 #include "backend_vulkan/vulkan_backend.hpp"
+#include "tests/vulkan_test_peer.hpp"
 #include "core/error.hpp"
 #include "tests/render_support.hpp"
 
@@ -93,10 +94,10 @@ TEST_F(RenderWindowTest, VulkanSwapchainShowsTheExpectedFrame) {
     }
     const std::string mode = backend.present_mode();
     EXPECT_TRUE(mode == "IMMEDIATE" || mode == "MAILBOX") << "vsync is off by default, got " << mode;
-    backend.capture_next_present_for_test();
+    vulkan::VulkanBackendTestPeer(backend).capture_next_present();
     backend.present(0, s);
     try {
-      expect_window_shows(backend.presented_image_for_test(), s, sc, "vulkan swapchain");
+      expect_window_shows(vulkan::VulkanBackendTestPeer(backend).presented_image(), s, sc, "vulkan swapchain");
     } catch (const Unsupported& e) {
       ADD_FAILURE() << e.what();
     }

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "backend_vulkan/vulkan_backend.hpp"
+#include "tests/vulkan_test_peer.hpp"
 #include "core/error.hpp"
 #include "core/metrics.hpp"
 #include "shaders/kernels.hpp"
@@ -162,7 +163,7 @@ TEST_F(VulkanBackendTest, BatchesAreTimedByGpuTimestamps) {
 // Without usable timestamps a batch is timed by the wall clock around submit + finish, and says so.
 TEST_F(VulkanBackendTest, WallClockFallbackIsLabelled) {
   auto backend = make();
-  backend->pretend_no_timestamps_for_test();
+  vulkan::VulkanBackendTestPeer(*backend).pretend_no_timestamps();
   const Scene s = scene("dam_break", Preset::paper, 500);
   backend->load(s.config, s.initial);
   const BatchTiming t = backend->step(5);
@@ -181,7 +182,7 @@ TEST_F(VulkanBackendTest, TwoDimensionalGridOfGroupsGivesTheSameState) {
     row->load(s.config, s.initial);
     row->step(10);
     auto grid = make();
-    grid->pretend_max_workgroup_count_for_test(8);
+    vulkan::VulkanBackendTestPeer(*grid).pretend_max_workgroup_count(8);
     grid->load(s.config, s.initial);
     grid->step(10);
     EXPECT_TRUE(same_state(row->read_state(), grid->read_state())) << mode;
@@ -245,7 +246,7 @@ TEST_F(VulkanBackendTest, WritesPastTheEndAreCaughtByTheGuardRegions) {
   backend->load(s.config, s.initial);
   backend->step(1);
   EXPECT_EQ(backend->corrupted_guard_bytes(), 0u);
-  backend->override_kernel_particle_count_for_test(1999 + 4);
+  vulkan::VulkanBackendTestPeer(*backend).override_kernel_particle_count(1999 + 4);
   backend->step(1);
   // Four extra particles write 4 x 16 bytes past position, velocity and force and 4 x 4 past
   // density and pressure; at least the w components (0.0) differ from the pattern.
