@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # progress.sh SPH [STEPS]: `sph run`'s progress on stderr, for a brute-force CPU run of N = 2000 and
-# STEPS steps (default 150; fewer under the sanitizers, which are slower).
+# at least STEPS steps (default 150; fewer under the sanitizers, which are slower), more where the
+# machine runs them in under three seconds.
 #   1. stderr not a terminal, no --progress: no progress line, the summary as always;
 #   2. --progress, stderr a file: lines "sph run: step K of N (P %), R steps/s, ETA M:SS", K rising,
 #      at most one a second (lines <= elapsed seconds + 1), at least one in a run of 2 s or more;
@@ -10,9 +11,18 @@
 set -u
 sph=$1
 steps=${2:-150}
-run=("$sph" run --backend cpu --scene dam_break -n 2000 --steps "$steps")
 out=$(mktemp); err=$(mktemp)
 trap 'rm -f "$out" "$err"' EXIT
+# At least three seconds' worth of steps on this machine (measured by a 20-step run), so that a
+# fast machine still shows progress lines and the test does not skip.
+"$sph" run --backend cpu --scene dam_break -n 2000 --steps 20 >"$out" 2>/dev/null
+rate=$(grep -oE '[0-9.]+ steps/s' "$out" | head -1 | grep -oE '^[0-9.]+')
+if [ -n "$rate" ]; then
+  want=$(awk -v r="$rate" 'BEGIN { printf "%d", r * 3 + 1 }')
+  [ "$want" -gt "$steps" ] && steps=$want
+  [ "$steps" -gt 20000 ] && steps=20000
+fi
+run=("$sph" run --backend cpu --scene dam_break -n 2000 --steps "$steps")
 status=0
 fail() { echo "FAIL: $*"; status=1; }
 line_re='^sph run: step [0-9]+ of '"$steps"' \([0-9.]+ %\), [0-9.e+]+ steps/s, ETA [0-9]+:[0-9][0-9]$'
