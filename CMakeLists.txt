@@ -46,7 +46,7 @@ enable_testing()
 add_subdirectory(core)
 include(shaders/spirv.cmake)  # sph_embed_spirv(): GLSL -> validated, embedded SPIR-V
 add_subdirectory(shaders)
-add_subdirectory(shaders/draw)  # the particle draw (issue 8): its own list, beside the kernels
+add_subdirectory(shaders/draw)  # the particle draw: its own list, beside the kernels
 add_subdirectory(backend_vulkan)
 add_subdirectory(backend_opengl)
 

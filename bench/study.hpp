@@ -18,7 +18,7 @@ enum class Mode { compute, frame };
 std::string_view to_string(Mode);
 Mode parse_mode(std::string_view);  // throws InvalidInput
 
-// The paper's studies (Gunadi & Yugopuspito; numbers in ../shared/reference and scripts/report.py).
+// The paper's studies (Gunadi & Yugopuspito; their numbers in scripts/report.py).
 inline constexpr std::int64_t kPaperCounts[] = {5000, 10000, 20000, 30000, 40000, 50000, 60000};
 inline constexpr std::int64_t kPaperWorkgroups[] = {16, 32, 64, 128, 256, 512, 1024};
 inline constexpr std::int64_t kPaperWorkgroup = 128;       // Table I

@@ -3,8 +3,8 @@ add_library(sph_cli_options STATIC options.cpp simulation_options.cpp)
 target_link_libraries(sph_cli_options PUBLIC sph_core CLI11::CLI11 PRIVATE sph_warnings)
 
 add_executable(sph main.cpp commands.cpp run_command.cpp progress.cpp
-  draw_options.cpp png.cpp render_command.cpp view_command.cpp  # view, render (issue 8)
-  validate_command.cpp)  # validate (issue 7)
+  draw_options.cpp png.cpp render_command.cpp view_command.cpp  # view, render
+  validate_command.cpp)  # validate
 target_link_libraries(sph PRIVATE sph_cli_options sph_all_backends sph_studies sph_omp_defaults sph_warnings)
 # stb_image_write's implementation compiles in png.cpp; as a system header it is exempt from -Werror.
 target_include_directories(sph SYSTEM PRIVATE ${STB_INCLUDE_DIR})

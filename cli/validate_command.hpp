@@ -1,5 +1,5 @@
 #pragma once
-// `sph validate`: the accuracy and stability studies of core/studies (issue 7), each writing a
+// `sph validate`: the accuracy and stability studies of core/studies, each writing a
 // JSON file into --out (schemas in core/studies/README.md); scripts/validate_plots.py draws them.
 #include <memory>
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Performance smoke test (issue 9): one short sph-bench sweep, then verdicts on ratios measured in
+# Performance smoke test: one short sph-bench sweep, then verdicts on ratios measured in
 # that same run, so a slow or busy machine does not fail it by itself:
 #   1. every entry ran without an error and the JSON has sph-bench's schema;
 #   2. the grid neighbour search is faster than brute force by --grid-factor at --particles N;

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The validation studies of issue 7 (`sph validate`) at one of two sizes, then the plots.
+# The validation studies (`sph validate`) at one of two sizes, then the plots.
 #
 #   scripts/validate.sh [--profile small|gpu] [--out DIR] [--sph PATH] [STUDY ...]
 #

@@ -164,7 +164,7 @@ TEST(CoreHydrostaticColumn, SettlesWithinOnePercentOfRestDensity) {
   }
 }
 
-// The physical preset before issue 7, kept as an option: the paper's pressure force
+// The physical preset's earlier pressure form, kept as an option: the paper's pressure force
 // -sum_j m (p_i + p_j) / (2 rho_j) grad W_ij with the spiky gradient and clamped walls. In the
 // bulk sum_j (m / rho_j) grad W_ij vanishes, so the force is -(1/2) sum_j (m / rho_j) p_j grad W_ij:
 // half the SPH pressure gradient. That gradient sum itself returns M times the continuum

@@ -155,8 +155,8 @@ SceneSpec three_particles() {
   return s;
 }
 
-// Algorithm 1 written out for three particles from the paper's formulas (see
-// ../shared/reference/original-implementation.md), pair by pair.
+// Algorithm 1 written out for three particles from the paper's formulas (the README's
+// `paper` preset), pair by pair.
 struct HandComputation {
   SimParams p;
   glm::dvec3 x[3], v[3];

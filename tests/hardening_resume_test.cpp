@@ -1,4 +1,4 @@
-// Results are never lost (issue 9): a sweep killed half way keeps its finished entries in
+// Results are never lost: a sweep killed half way keeps its finished entries in
 // NAME.partial and `--resume` runs only the rest, giving the same results file as an uninterrupted
 // run; Ctrl-C finishes the benchmark that runs, keeps what is done and exits 130; after success no
 // partial or temporary file is left. The real sph-bench binary runs on the CPU reference.

@@ -1,4 +1,4 @@
-// A step that never completes (issue 9): the wait for its fence gives up with a clear error instead
+// A step that never completes: the wait for its fence gives up with a clear error instead
 // of hanging the run, on both GPU-API backends. A test-only hook makes the next batch one that never
 // completes (Vulkan: its fence is reset and never submitted, so vkWaitForFences really times out;
 // OpenGL: the waits see no fence or milestone signalled) with a short timeout instead of a minute.

@@ -1,4 +1,4 @@
-// The blow-up detector's rules (core/metrics.hpp) as issue 7 left them, against runs and states
+// The blow-up detector's rules (core/metrics.hpp), against runs and states
 // whose verdict is known independently:
 //   - the paper's own Table I run at N = 20000 moves particles up to 0.98 h per step while the
 //     energy falls: bounded, a warning, not a blow-up;

@@ -1,4 +1,4 @@
-// The physical preset's pressure force (issue 7) against independent expectations: the Wendland
+// The physical preset's pressure force against independent expectations: the Wendland
 // C2 gradient constant integrates back to a normalised kernel in 2D and 3D; its discrete first
 // moment on the h = 2 dx lattice (what sets the hydrostatic slope); the symmetric form is exact
 // for a linear pressure field on a lattice while the paper's mean form gives half of it; and the

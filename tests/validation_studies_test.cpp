@@ -1,4 +1,4 @@
-// The validation studies of issue 7 at low resolution (core/studies), with bounds that a broken
+// The validation studies at low resolution (core/studies), with bounds that a broken
 // solver fails:
 //   - Martin & Moyce on the CPU reference at N = 400: the front against the experiment (RMS and
 //     every point), monotone, starting at the column's edge; the GPU backends' fronts follow the
@@ -120,7 +120,7 @@ TEST(ValidationHydrostatic, Column2DMeetsTheGoals) {
 }
 
 // The same measure fails the paper's pressure force with the spiky gradient and clamped walls
-// (the physical preset before issue 7): pressure about 2.5 times the hydrostatic once settled.
+// (the physical preset's earlier pressure form): pressure about 2.5 times the hydrostatic once settled.
 TEST(ValidationHydrostatic, PapersPressureFormFailsTheProfileGoal) {
   const HydrostaticResult r = hydrostatic("hydrostatic", 800, 1.0, 1.5,
                                           {{"pressure_form", "paper_mean"}, {"pressure_kernel", "spiky"},

@@ -1,4 +1,4 @@
-# The validation studies behind `sph validate` (issue 7): backend-neutral, built on the Backend
+# The validation studies behind `sph validate`: backend-neutral, built on the Backend
 # interface, the CPU reference and the metrics; the CLI and the tests link it.
 # The experimental series of data/ are embedded (experiment.cpp parses them like any --experiment
 # file), so the built-in ones are the shipped files themselves.

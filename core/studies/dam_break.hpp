@@ -2,7 +2,7 @@
 // Study 2: the dam break against Martin & Moyce (1952). A column a wide and 2a high collapses
 // along the floor; its surge front Z (from the left wall) is recorded against time,
 // non-dimensionally Z/a against T = t sqrt(2 g / a), and compared with the experiment's points
-// up to T = 3.5 (../shared/reference/validation.md).
+// up to T = 3.5.
 #include <cstdint>
 #include <functional>
 #include <string>

@@ -1,7 +1,7 @@
 #pragma once
 // Study 3: a column at rest under gravity (scenes `hydrostatic`, `hydrostatic_3d`). After it has
 // settled: mean and max density deviation over the interior, and the pressure profile against
-// p = rho0 g (H - y) as RMS(p_sim - p_exact) / (rho0 g H) (../shared/reference/validation.md).
+// p = rho0 g (H - y) as RMS(p_sim - p_exact) / (rho0 g H).
 #include <cstdint>
 #include <string>
 #include <vector>

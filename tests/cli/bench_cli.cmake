@@ -1,4 +1,4 @@
-# sph-bench (issue 5): its flags and bad input, its results file, and the report tool.
+# sph-bench: its flags and bad input, its results file, and the report tool.
 # The bench_*_test.cpp cases in sph-tests check the study planner directly and run the real
 # sph-bench binary, so sph-tests links the driver library and knows where the binary is.
 target_link_libraries(sph-tests PRIVATE sph_bench_driver)

@@ -1,4 +1,4 @@
-# Command-line behaviour of `sph` that the foundation guarantees (issue 2).
+# Command-line behaviour of `sph` that the foundation guarantees.
 # sph_cli_test is shared: the backends' CLI files (included after this one) use it too.
 function(sph_cli_test name code regex)
   add_test(NAME cli.${name} COMMAND ${SPH_EXPECT} ${code} ${regex} ${ARGN})

@@ -1,4 +1,4 @@
-# Bad input across the three commands (issue 9): `sph run`, `sph-bench` and `sph validate` each
+# Bad input across the three commands: `sph run`, `sph-bench` and `sph validate` each
 # answer with one line on stderr, the README's exit code (2: invalid request, 1: runtime failure)
 # and no file left behind. Cases the other tests/cli files already check are not repeated here:
 # core_cli.cmake (sph run: unknown backend/scene/preset, N = 0/negative/non-numeric/over the limit,
