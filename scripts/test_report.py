@@ -342,6 +342,78 @@ class SummaryAndClocks(unittest.TestCase):
                       "OpenGL wall)", line)
 
 
+class NoiseAndDuplicates(unittest.TestCase):
+    """Entries whose repetitions spread more than the threshold are listed, with their range as
+    the JSON has it; a case that two input files hold is named in a warning and in the report."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.mkdtemp(prefix="sph-report-noise-")
+        src = os.path.join(ARGS.data, "bench_fixture_gpu_compute.json")
+        doc = json.load(open(src))
+        cls.noisy = "vulkan/dam_break/brute/n:5000/wg:128/mode:compute"
+        reps = [b for b in doc["benchmarks"] if b["run_name"] == cls.noisy and b.get("run_type") == "iteration"]
+        assert len(reps) == 2
+        reps[1]["steps_per_s"] = reps[0]["steps_per_s"] * 1.5  # 50 % apart
+        cls.path = os.path.join(cls.tmp, "noisy.json")
+        with open(cls.path, "w") as f:
+            json.dump(doc, f)
+        # Every entry's spread in the file, computed here: the expected list at a 20 % threshold.
+        by_name = {}
+        for b in doc["benchmarks"]:
+            if b.get("run_type") == "iteration" and not b.get("error_occurred"):
+                by_name.setdefault(b["run_name"], []).append(b["steps_per_s"])
+        cls.expected = sorted(n for n, v in by_name.items() if len(v) > 1 and max(v) > 1.2 * min(v))
+        cls.copy = os.path.join(cls.tmp, "copy.json")
+        shutil.copy(src, cls.copy)
+        cls.runs = {}
+        for key, files in (("noisy", [cls.path]), ("twice", [src, cls.copy])):
+            out = os.path.join(cls.tmp, key)
+            r = run_report(files, out)
+            assert r.returncode == 0, r.stderr
+            with open(os.path.join(out, "report.md"), encoding="utf-8") as f:
+                cls.runs[key] = (r.stderr, f.read())
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp, ignore_errors=True)
+
+    def listed(self, md, heading):
+        lines, inside = [], False
+        for line in md.splitlines():
+            if line.startswith("#### "):
+                inside = line.startswith(heading)
+            elif inside and line.startswith("- `"):
+                lines.append(line.split("`")[1])
+        return lines
+
+    def test_noisy_entries_are_the_ones_spread_beyond_the_threshold(self):
+        _, md = self.runs["noisy"]
+        self.assertIn(self.noisy, self.expected)
+        self.assertEqual(sorted(self.listed(md, "#### Noisy entries")), self.expected)
+        line = [l for l in md.splitlines() if l.startswith(f"- `{self.noisy}`")][0]
+        self.assertIn("50 % apart", line)
+
+    def test_a_case_in_two_files_is_warned_about_and_listed(self):
+        stderr, md = self.runs["twice"]
+        doc = json.load(open(self.copy))
+        names = sorted({b["run_name"] for b in doc["benchmarks"]})
+        self.assertEqual(sorted(self.listed(md, "#### Entries in more than one file")), names)
+        self.assertEqual(stderr.count("report.py: warning: "), len(names))
+        self.assertIn("copy.json", stderr)
+        # The same entries in both copies do not make them noisy: only the fixture's own spreads
+        # (computed here) may be listed.
+        self.assertEqual(sorted(set(self.listed(md, "#### Noisy entries"))), self.fixture_noisy())
+
+    def fixture_noisy(self):
+        doc = json.load(open(os.path.join(ARGS.data, "bench_fixture_gpu_compute.json")))
+        by_name = {}
+        for b in doc["benchmarks"]:
+            if b.get("run_type") == "iteration" and not b.get("error_occurred"):
+                by_name.setdefault(b["run_name"], []).append(b["steps_per_s"])
+        return sorted(n for n, v in by_name.items() if len(v) > 1 and max(v) > 1.2 * min(v))
+
+
 class RealReport(unittest.TestCase):
     """The report of a file sph-bench wrote: every valid timing appears where it belongs."""
 
@@ -392,6 +464,7 @@ if __name__ == "__main__":
         suites.append(unittest.defaultTestLoader.loadTestsFromTestCase(FixtureReport))
         suites.append(unittest.defaultTestLoader.loadTestsFromTestCase(AsRunReport))
         suites.append(unittest.defaultTestLoader.loadTestsFromTestCase(SummaryAndClocks))
+        suites.append(unittest.defaultTestLoader.loadTestsFromTestCase(NoiseAndDuplicates))
     if ARGS.real:
         suites.append(unittest.defaultTestLoader.loadTestsFromTestCase(RealReport))
     if not suites:
