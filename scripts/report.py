@@ -230,10 +230,6 @@ class Group:
         text = " / ".join(names)
         return f"{SOFTWARE}: {text}" if self.software else text
 
-    def short_title(self):
-        text = self.title()
-        return text if len(text) <= 48 else text[:45] + "..."
-
     def backends(self):
         return sorted(self.devices, key=backend_rank)
 
@@ -769,8 +765,30 @@ def series_style(gi, backend, mode):
                 linestyle="-" if mode == "compute" else "--", markersize=5, linewidth=1.4)
 
 
-def series_label(g, backend, mode, extra=""):
-    return f"{title(backend)} {mode}{extra} — {g.short_title()}"
+def series_label(g, backend, mode, extra="", several=True):
+    """The legend entry; the device is named here only when the plot shows several groups (with
+    one, the title names it once, in full)."""
+    return f"{title(backend)} {mode}{extra}" + (f" — {g.title()}" if several else "")
+
+
+def device_caption(groups):
+    """The device(s) for a plot's title: the one group's full name, or nothing (the legend names them)."""
+    return f"\n{groups[0].title()}" if len(groups) == 1 else ""
+
+
+def finish_axes(ax, title_text, log_x=False, log_y=False):
+    """Title, grid, legend outside the data (right of the axes), log axes labelled at 1, 2 and 5
+    of each decade so that a sweep over one or two decades still has readable ticks."""
+    import matplotlib.ticker as ticker
+    ax.set_title(title_text, fontsize=10)
+    ax.grid(True, which="both", alpha=0.3)
+    for axis, on in ((ax.xaxis, log_x), (ax.yaxis, log_y)):
+        if on:
+            axis.set_major_locator(ticker.LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+            axis.set_major_formatter(ticker.FuncFormatter(lambda v, _: f"{v:,.6g}"))
+            axis.set_minor_formatter(ticker.NullFormatter())
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
 
 
 def save(fig, path):
@@ -779,7 +797,7 @@ def save(fig, path):
 
 def plot_particles(plt, groups, path):
     fig, ax = plt.subplots(figsize=(8, 5.5))
-    any_data = False
+    measured = []
     for gi, g, b, mode in plot_series(groups):
         for scene, neighbour in studies(g):
             pts = points(g, scene, neighbour)
@@ -791,20 +809,23 @@ def plot_particles(plt, groups, path):
                     xs.append(n)
                     ys.append(v["steps_per_s"])
             if xs:
-                any_data = True
+                measured += xs
                 extra = "" if len(studies(g)) == 1 else f", {neighbour}"
-                ax.plot(xs, ys, label=series_label(g, b, mode, extra + f", wg {wg}"), **series_style(gi, b, mode))
+                ax.plot(xs, ys, label=series_label(g, b, mode, extra + f", wg {wg}", len(groups) > 1),
+                        **series_style(gi, b, mode))
+    # The paper's points only over the range measured here.
+    paper = [n for n in PAPER_TABLE_I if measured and min(measured) <= n <= max(measured)]
     for i, api in enumerate(("Vulkan", "OpenGL")):
-        ax.plot(list(PAPER_TABLE_I), [v[i] for v in PAPER_TABLE_I.values()], color="black",
-                marker="o" if i == 0 else "s", markerfacecolor="none", linestyle=":", linewidth=1,
-                label=f"paper, GTX 1070, {api} (fps)")
+        if paper:
+            ax.plot(paper, [PAPER_TABLE_I[n][i] for n in paper], color="black",
+                    marker="o" if i == 0 else "s", markerfacecolor="none", linestyle=":", linewidth=1,
+                    label=f"paper, GTX 1070, {api} (frames/s)")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("particles")
-    ax.set_ylabel("steps per second (frame mode: frames per second)")
-    ax.set_title("Steps per second against particle count" + ("" if any_data else " (no sweep measured)"))
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7, loc="best")
+    ax.set_ylabel("steps per second (frame mode: a step and its draw)")
+    finish_axes(ax, "Steps per second against particle count" + ("" if measured else " (no sweep measured)")
+                + device_caption(groups), log_x=True, log_y=True)
     save(fig, path)
     plt.close(fig)
 
@@ -826,20 +847,20 @@ def plot_workgroups(plt, groups, path):
                 if len(xs) >= 2:  # a single size is no sweep (frame mode at wg 128 only, say)
                     ys_all += ys
                     ticks.update(xs)
-                    ax.plot(xs, ys, label=series_label(g, b, mode, f", N {n:,}"), **series_style(gi, b, mode))
+                    ax.plot(xs, ys, label=series_label(g, b, mode, f", N {n:,}", len(groups) > 1),
+                            **series_style(gi, b, mode))
     ax.plot(list(PAPER_FIG_1), list(PAPER_FIG_1.values()), color="black", marker="s", markerfacecolor="none",
-            linestyle=":", linewidth=1, label=f"paper, GTX 1070, OpenGL, N {PAPER_FIG_1_PARTICLES:,} (fps)")
+            linestyle=":", linewidth=1, label=f"paper, GTX 1070, OpenGL, N {PAPER_FIG_1_PARTICLES:,} (frames/s)")
     ax.set_xscale("log", base=2)
     ax.set_xticks(sorted(ticks))
     ax.set_xticklabels([str(t) for t in sorted(ticks)])
     ax.minorticks_off()
-    if max(ys_all) / max(min(ys_all), 1e-12) > 30:  # devices orders of magnitude apart
+    log_y = max(ys_all) / max(min(ys_all), 1e-12) > 30  # devices orders of magnitude apart
+    if log_y:
         ax.set_yscale("log")
     ax.set_xlabel("work-group size")
-    ax.set_ylabel("steps per second (frame mode: frames per second)")
-    ax.set_title("Steps per second against work-group size (Fig. 1)")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7, loc="best")
+    ax.set_ylabel("steps per second (frame mode: a step and its draw)")
+    finish_axes(ax, "Steps per second against work-group size (Fig. 1)" + device_caption(groups), log_y=log_y)
     save(fig, path)
     plt.close(fig)
 
@@ -857,14 +878,12 @@ def plot_cpu_overhead(plt, groups, path):
                     xs.append(n)
                     ys.append(max(v["cpu_us_per_step"], 1e-3))
             if xs:
-                ax.plot(xs, ys, label=series_label(g, b, mode), **series_style(gi, b, mode))
+                ax.plot(xs, ys, label=series_label(g, b, mode, "", len(groups) > 1), **series_style(gi, b, mode))
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("particles")
-    ax.set_ylabel("CPU µs per step (recording and submission)")
-    ax.set_title("CPU overhead per step by backend")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7, loc="best")
+    ax.set_ylabel("host CPU µs per step (recording and submission)")
+    finish_axes(ax, "CPU overhead per step by backend" + device_caption(groups), log_x=True, log_y=True)
     save(fig, path)
     plt.close(fig)
 
