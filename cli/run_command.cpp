@@ -1,6 +1,8 @@
 // sph run: one simulation, a summary on stdout, optional JSON, CSV and VTK outputs.
 #include <cstdio>
+#include <filesystem>
 #include <memory>
+#include <numeric>
 #include <optional>
 #include <iostream>
 
@@ -49,6 +51,10 @@ class RunCommand : public Subcommand {
     sub->add_option("--json", json_path_, "write the summary as JSON");
     sub->add_option("--dump", csv_path_, "write the final particles as CSV");
     sub->add_option("--vtk", vtk_path_, "write the final particles as legacy VTK (ParaView)");
+    sub->add_option("--series", series_dir_,
+                    "a time series in this folder (created if missing): particles_<step>.csv and .vtp every "
+                    "--dump-every steps from step 0, and particles.pvd, which ParaView opens as one animation");
+    sub->add_option("--dump-every", dump_every_text_, "steps between the files of --series (default: 100)");
     sub->add_option("--profile", profile_,
                     "passes: run the steps with a device timestamp around every pass and print each pass's time "
                     "per step and the idle gap (perturbs the timing a little); none (default)")
@@ -64,6 +70,14 @@ class RunCommand : public Subcommand {
     if (steps <= 0) throw InvalidInput(cat("step count must be positive (got ", steps_text_, ")"));
     std::int64_t every = check_text_.empty() ? steps : parse_count(check_text_, "--check-every");
     if (every <= 0) throw InvalidInput(cat("--check-every must be positive (got ", check_text_, ")"));
+    if (!dump_every_text_.empty() && series_dir_.empty()) throw InvalidInput("--dump-every needs --series DIR");
+    const std::int64_t dump_every = dump_every_text_.empty() ? 100 : parse_count(dump_every_text_, "--dump-every");
+    if (dump_every <= 0) throw InvalidInput(cat("--dump-every must be positive (got ", dump_every_text_, ")"));
+    // The series is written where the state is read back: the checks then come at least as
+    // often as the files, at every multiple of both cadences.
+    if (!series_dir_.empty()) every = std::gcd(every, dump_every);
+    if (!series_dir_.empty() && is_standard_output(series_dir_))
+      throw InvalidInput("--series is a folder, not stdout ('-')");
     // Outputs are checked before anything runs; one of them may be stdout ("-"), and then the
     // summary goes to stderr so that stdout carries that output alone.
     int to_stdout = 0;
@@ -91,6 +105,18 @@ class RunCommand : public Subcommand {
     detector.check(0, scene.initial, &initial);
     ParticleState state = scene.initial;
     Metrics final_metrics = initial;
+    std::vector<std::pair<double, std::string>> series;
+    const auto write_series = [&](std::int64_t step, const ParticleState& st) {
+      char stem_text[40];
+      std::snprintf(stem_text, sizeof stem_text, "particles_%09lld", static_cast<long long>(step));
+      const std::string stem = stem_text;
+      const std::filesystem::path dir(series_dir_);
+      write_csv(dir / (stem + ".csv"), st);
+      write_vtp(dir / (stem + ".vtp"), st);
+      series.emplace_back(static_cast<double>(step) * scene.config.params().dt, stem + ".vtp");
+      write_pvd(dir / "particles.pvd", series);  // rewritten each time: a stopped run leaves a valid index
+    };
+    if (!series_dir_.empty()) write_series(0, scene.initial);
     // Progress splits the run into batches of about a quarter second (a batch boundary costs a
     // wait for the device, microseconds against a quarter second); without it one batch does.
     const bool terminal = isatty(STDERR_FILENO) == 1;
@@ -105,6 +131,7 @@ class RunCommand : public Subcommand {
         *backend, steps, every,
         [&](std::int64_t done) {
           state = backend->read_state();
+          if (!series_dir_.empty() && (done % dump_every == 0 || done == steps)) write_series(done, state);
           final_metrics = compute_metrics(scene.config, state);
           return detector.check(done, state, &final_metrics);
         },
@@ -190,6 +217,7 @@ class RunCommand : public Subcommand {
   std::string profile_ = "none";
   bool progress_ = false;
   std::string json_path_, csv_path_, vtk_path_;
+  std::string series_dir_, dump_every_text_;
 };
 
 class ScenesCommand : public Subcommand {

@@ -385,6 +385,40 @@ void write_vtk(const fs::path& path, const ParticleState& s) {
   });
 }
 
+void write_vtp(const fs::path& path, const ParticleState& s) {
+  write_atomically(path, [&](std::ostream& out) {
+    out.precision(9);
+    const std::size_t n = s.size();
+    out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+        << "<PolyData>\n<Piece NumberOfPoints=\"" << n << "\" NumberOfVerts=\"" << n
+        << "\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n";
+    out << "<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+    for (const auto& x : s.position) out << x.x << ' ' << x.y << ' ' << x.z << '\n';
+    out << "</DataArray>\n</Points>\n<Verts>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
+    for (std::size_t i = 0; i < n; ++i) out << i << '\n';
+    out << "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
+    for (std::size_t i = 1; i <= n; ++i) out << i << '\n';
+    out << "</DataArray>\n</Verts>\n<PointData Scalars=\"density\" Vectors=\"velocity\">\n";
+    out << "<DataArray type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+    for (const auto& v : s.velocity) out << v.x << ' ' << v.y << ' ' << v.z << '\n';
+    out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"density\" format=\"ascii\">\n";
+    for (double d : s.density) out << d << '\n';
+    out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"pressure\" format=\"ascii\">\n";
+    for (double p : s.pressure) out << p << '\n';
+    out << "</DataArray>\n</PointData>\n</Piece>\n</PolyData>\n</VTKFile>\n";
+  });
+}
+
+void write_pvd(const fs::path& path, const std::vector<std::pair<double, std::string>>& entries) {
+  write_atomically(path, [&](std::ostream& out) {
+    out.precision(12);
+    out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n";
+    for (const auto& [t, file] : entries)
+      out << "<DataSet timestep=\"" << t << "\" part=\"0\" file=\"" << file << "\"/>\n";
+    out << "</Collection>\n</VTKFile>\n";
+  });
+}
+
 nlohmann::json to_json(const SimParams& p) {
   auto vec = [&](const glm::dvec3& v) {
     nlohmann::json a = nlohmann::json::array();

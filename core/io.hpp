@@ -14,6 +14,7 @@
 #include <iosfwd>
 #include <memory>
 #include <string>
+#include <vector>
 #include <string_view>
 
 #include <nlohmann/json_fwd.hpp>
@@ -89,6 +90,12 @@ void finish_standard_output();
 void write_csv(const std::filesystem::path& path, const ParticleState& state);
 // Legacy VTK polydata (ParaView): points with velocity, density and pressure.
 void write_vtk(const std::filesystem::path& path, const ParticleState& state);
+// The same particles as VTK XML PolyData (.vtp, ASCII): the format a ParaView collection
+// (.pvd) can list, which legacy .vtk is not.
+void write_vtp(const std::filesystem::path& path, const ParticleState& state);
+// A ParaView collection (.pvd): one DataSet per (time, file), the files named relative to it, so
+// that ParaView opens the series as one animation.
+void write_pvd(const std::filesystem::path& path, const std::vector<std::pair<double, std::string>>& entries);
 
 nlohmann::json to_json(const SimParams& p);
 nlohmann::json to_json(const Metrics& m);

@@ -55,3 +55,10 @@ set_tests_properties(cli.usability.run_progress PROPERTIES SKIP_RETURN_CODE 77)
 add_test(NAME cli.usability.scripts_without_matplotlib
   COMMAND ${u_cli}/python_without_module.sh ${PROJECT_SOURCE_DIR}/scripts ${u_fixture})
 add_test(NAME cli.usability.bench_summary_line COMMAND ${u_cli}/summary.sh ${u_bench})
+
+# A time series for ParaView: CSV and VTK XML files every K steps and a .pvd collection.
+add_test(NAME cli.usability.run_series COMMAND ${u_cli}/series.sh ${u_sph})
+add_test(NAME cli.usability.series_dump_every_needs_series COMMAND ${SPH_EXPECT} 2 "--dump-every needs --series DIR"
+  -- ${u_sph} run --backend cpu -n 100 --steps 5 --dump-every 2)
+add_test(NAME cli.usability.series_dump_every_positive COMMAND ${SPH_EXPECT} 2 "--dump-every"
+  -- ${u_sph} run --backend cpu -n 100 --steps 5 --series ${CMAKE_CURRENT_BINARY_DIR}/never_written --dump-every 0)
