@@ -23,7 +23,6 @@ where the python3 first on PATH lacks it, one line says how to get it.
 """
 
 import argparse
-import json
 import math
 import os
 import statistics
@@ -33,6 +32,7 @@ from collections import OrderedDict
 sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
 import needs  # noqa: E402
 import outputs  # noqa: E402
+from pass_report import ReportError, load as load_benchmark_json  # noqa: E402  (one reader of results files)
 
 # The paper: S. I. Gunadi and P. Yugopuspito, "Real-Time GPU-based SPH Fluid Simulation Using
 # Vulkan and OpenGL Compute Shaders", Universitas Pelita Harapan. Measured on a GTX 1070 with an
@@ -77,10 +77,6 @@ BACKEND_TITLE = {"vulkan": "Vulkan", "opengl": "OpenGL", "cpu": "CPU reference"}
 BACKEND_COLOR = {"vulkan": "tab:red", "opengl": "tab:blue", "cpu": "tab:green"}
 GROUP_MARKERS = ["o", "s", "^", "D", "v", "P"]
 SOFTWARE = "CPU (software driver)"
-
-
-class ReportError(Exception):
-    """A result file that cannot be read: one line for the user."""
 
 
 def title(backend):
@@ -159,15 +155,7 @@ class Case:
 
 
 def load_results(path):
-    try:
-        with open(path, encoding="utf-8") as f:
-            doc = json.load(f)
-    except OSError as e:
-        raise ReportError(f"cannot read '{path}': {e.strerror}")
-    except json.JSONDecodeError as e:
-        raise ReportError(f"'{path}' is not JSON ({e.msg} at line {e.lineno})")
-    if not isinstance(doc, dict) or not isinstance(doc.get("benchmarks"), list):
-        raise ReportError(f"'{path}' is not a Google Benchmark JSON file (no \"benchmarks\" list)")
+    doc = load_benchmark_json(path)
     context = doc.get("context", {})
     cases = OrderedDict()
     skipped = 0
