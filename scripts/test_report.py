@@ -342,6 +342,15 @@ class SummaryAndClocks(unittest.TestCase):
                       "OpenGL wall)", line)
 
 
+def noisy_names(doc, threshold=0.2):
+    """The entries whose valid repetitions' steps/s lie more than `threshold` apart, from the JSON."""
+    by_name = {}
+    for b in doc["benchmarks"]:
+        if b.get("run_type") == "iteration" and not b.get("error_occurred"):
+            by_name.setdefault(b["run_name"], []).append(b["steps_per_s"])
+    return sorted(n for n, v in by_name.items() if len(v) > 1 and max(v) > (1 + threshold) * min(v))
+
+
 class NoiseAndDuplicates(unittest.TestCase):
     """Entries whose repetitions spread more than the threshold are listed, with their range as
     the JSON has it; a case that two input files hold is named in a warning and in the report."""
@@ -358,12 +367,7 @@ class NoiseAndDuplicates(unittest.TestCase):
         cls.path = os.path.join(cls.tmp, "noisy.json")
         with open(cls.path, "w") as f:
             json.dump(doc, f)
-        # Every entry's spread in the file, computed here: the expected list at a 20 % threshold.
-        by_name = {}
-        for b in doc["benchmarks"]:
-            if b.get("run_type") == "iteration" and not b.get("error_occurred"):
-                by_name.setdefault(b["run_name"], []).append(b["steps_per_s"])
-        cls.expected = sorted(n for n, v in by_name.items() if len(v) > 1 and max(v) > 1.2 * min(v))
+        cls.expected = noisy_names(doc)
         cls.copy = os.path.join(cls.tmp, "copy.json")
         shutil.copy(src, cls.copy)
         cls.runs = {}
@@ -403,15 +407,8 @@ class NoiseAndDuplicates(unittest.TestCase):
         self.assertIn("copy.json", stderr)
         # The same entries in both copies do not make them noisy: only the fixture's own spreads
         # (computed here) may be listed.
-        self.assertEqual(sorted(set(self.listed(md, "#### Noisy entries"))), self.fixture_noisy())
-
-    def fixture_noisy(self):
-        doc = json.load(open(os.path.join(ARGS.data, "bench_fixture_gpu_compute.json")))
-        by_name = {}
-        for b in doc["benchmarks"]:
-            if b.get("run_type") == "iteration" and not b.get("error_occurred"):
-                by_name.setdefault(b["run_name"], []).append(b["steps_per_s"])
-        return sorted(n for n, v in by_name.items() if len(v) > 1 and max(v) > 1.2 * min(v))
+        fixture = json.load(open(os.path.join(ARGS.data, "bench_fixture_gpu_compute.json")))
+        self.assertEqual(sorted(set(self.listed(md, "#### Noisy entries"))), noisy_names(fixture))
 
 
 class RealReport(unittest.TestCase):
