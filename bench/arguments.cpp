@@ -4,11 +4,10 @@
 #include <cctype>
 #include <cmath>
 
-#include "cli/options.hpp"
-
 #include "core/error.hpp"
 #include "core/format.hpp"
 #include "core/json_input.hpp"
+#include "core/parse.hpp"
 
 namespace sph::bench {
 
@@ -44,7 +43,7 @@ void check_number(const std::string& arg, const std::string& flag, double lo, do
   const std::string value = arg.substr(flag.size() + 1);
   double v = 0.0;
   try {
-    v = cli::parse_decimal(value, flag);
+    v = parse_decimal(value, flag);
   } catch (const InvalidInput&) {
     throw InvalidInput(cat(flag, ": '", text_excerpt(value), "' is not a number"));
   }

@@ -18,10 +18,10 @@
 #include "bench/runner.hpp"
 #include "bench/study.hpp"
 #include "bench/summary.hpp"
-#include "cli/options.hpp"
 #include "core/error.hpp"
 #include "core/format.hpp"
 #include "core/io.hpp"
+#include "core/parse.hpp"
 
 namespace {
 
@@ -124,7 +124,8 @@ void add_flags(CLI::App& app, Flags& f) {
                "Vulkan validation layer with synchronization validation, GL KHR_debug; any message "
                "turns that entry into an error (timings are not representative then)");
   app.add_option("--batch-ms", f.batch_ms, "a timed batch lasts at least this long on the device (default 20)")
-      ->check(cli::decimal(0.001, 60000.0));
+      ->check(CLI::Validator([](std::string& text) { return decimal_error(text, 0.001, 60000.0); },
+                             decimal_range(0.001, 60000.0)));
   app.add_flag("--calibration", f.calibration,
                std::string("first run ") + kCalibrationName +
                    ": a fixed CPU workload whose steps/s normalises software-driver (CPU) numbers");

@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <regex.h>
 
-#include "cli/options.hpp"
 #include "core/error.hpp"
 #include "core/format.hpp"
+#include "core/parse.hpp"
 
 namespace sph::bench {
 
@@ -37,7 +37,7 @@ std::vector<T> unique_in_order(const std::vector<T>& values) {
 std::vector<std::string> parse_name_list(const std::string& text, const std::string& what) {
   if (text.empty()) throw InvalidInput(cat(what, ": empty list"));
   std::vector<std::string> out;
-  for (const auto& item : cli::split(text, ',')) {
+  for (const auto& item : split(text, ',')) {
     if (item.empty()) throw InvalidInput(cat(what, ": empty entry in '", text, "'"));
     out.push_back(item);
   }
@@ -45,7 +45,7 @@ std::vector<std::string> parse_name_list(const std::string& text, const std::str
 }
 
 std::vector<std::int64_t> positive_counts(const std::string& text, const std::string& what) {
-  auto values = cli::parse_count_list(text, what);
+  auto values = parse_count_list(text, what);
   for (auto v : values)
     if (v <= 0) throw InvalidInput(cat(what, " must be positive (got ", v, ")"));
   return unique_in_order(values);
@@ -135,7 +135,7 @@ std::vector<VariantSetting> parse_variant(const std::string& text,
                                           const std::map<std::string, std::vector<TuningKey>>& tuning) {
   if (text.empty()) throw InvalidInput("--variant: empty (give key=value[,key=value...])");
   std::vector<VariantSetting> out;
-  for (const auto& item : cli::split(text, ',')) {
+  for (const auto& item : split(text, ',')) {
     const auto eq = item.find('=');
     if (eq == std::string::npos || eq == 0 || eq + 1 == item.size())
       throw InvalidInput(cat("--variant '", text, "': '", item, "' is not key=value"));

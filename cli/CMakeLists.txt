@@ -1,11 +1,11 @@
-# cli: the `sph` command (run, scenes, devices, ...) and option parsing shared with sph-bench.
-add_library(sph_cli_options STATIC options.cpp simulation_options.cpp)
-target_link_libraries(sph_cli_options PUBLIC sph_core CLI11::CLI11 PRIVATE sph_warnings)
-
-add_executable(sph main.cpp commands.cpp run_command.cpp progress.cpp
-  draw_options.cpp png.cpp render_command.cpp view_command.cpp  # view, render
-  validate_command.cpp)  # validate
-target_link_libraries(sph PRIVATE sph_cli_options sph_all_backends sph_studies sph_omp_defaults sph_warnings)
+# cli: the `sph` command, one file per subcommand (run, scenes, devices, view, render, validate)
+# and the option helpers they share. Like bench/, it stands on core, the backend registry and the
+# studies; no backend is named here.
+add_executable(sph main.cpp commands.cpp options.cpp simulation_options.cpp
+  run_command.cpp progress.cpp
+  draw_options.cpp png.cpp render_command.cpp view_command.cpp
+  validate_command.cpp)
+target_link_libraries(sph PRIVATE CLI11::CLI11 sph_all_backends sph_studies sph_omp_defaults sph_warnings)
 # stb_image_write's implementation compiles in png.cpp; as a system header it is exempt from -Werror.
 target_include_directories(sph SYSTEM PRIVATE ${STB_INCLUDE_DIR})
 find_package(ZLIB REQUIRED)  # PNG deflate at the best level (png.cpp)

@@ -7,6 +7,7 @@
 #include "core/error.hpp"
 #include "core/format.hpp"
 #include "core/metrics.hpp"
+#include "core/parse.hpp"
 
 namespace sph::cli {
 

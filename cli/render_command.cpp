@@ -25,6 +25,7 @@
 #include "core/format.hpp"
 #include "core/io.hpp"
 #include "core/metrics.hpp"
+#include "core/parse.hpp"
 
 extern char** environ;
 

@@ -12,11 +12,11 @@
 
 #include "cli/progress.hpp"
 #include "cli/simulation_options.hpp"
-#include "cli/options.hpp"
 #include "core/error.hpp"
 #include "core/format.hpp"
 #include "core/io.hpp"
 #include "core/metrics.hpp"
+#include "core/parse.hpp"
 #include "core/profiled_backend.hpp"
 #include "core/stepping.hpp"
 

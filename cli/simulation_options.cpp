@@ -2,10 +2,10 @@
 
 #include <iostream>
 
-#include "cli/options.hpp"
 #include "core/error.hpp"
 #include "core/format.hpp"
 #include "core/json_input.hpp"
+#include "core/parse.hpp"
 
 namespace sph::cli {
 

@@ -18,6 +18,7 @@
 #include "core/error.hpp"
 #include "core/format.hpp"
 #include "core/io.hpp"
+#include "core/parse.hpp"
 #include "core/studies/agreement.hpp"
 #include "core/studies/cost.hpp"
 #include "core/profiled_backend.hpp"
