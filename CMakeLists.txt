@@ -59,6 +59,7 @@ foreach(backend IN ITEMS sph_backend_vulkan sph_backend_opengl)
     target_link_libraries(sph_all_backends INTERFACE "$<LINK_LIBRARY:WHOLE_ARCHIVE,${backend}>")
   endif()
 endforeach()
+add_subdirectory(studies)  # the validation studies (sph validate): a library on core, beside bench
 add_subdirectory(cli)
 add_subdirectory(bench)
 add_subdirectory(tests)

@@ -19,13 +19,13 @@
 #include "core/format.hpp"
 #include "core/io.hpp"
 #include "core/parse.hpp"
-#include "core/studies/agreement.hpp"
-#include "core/studies/cost.hpp"
+#include "studies/agreement.hpp"
+#include "studies/cost.hpp"
 #include "core/profiled_backend.hpp"
-#include "core/studies/dam_break.hpp"
-#include "core/studies/hydrostatic.hpp"
-#include "core/studies/stability.hpp"
-#include "core/studies/wall_pressure.hpp"
+#include "studies/dam_break.hpp"
+#include "studies/hydrostatic.hpp"
+#include "studies/stability.hpp"
+#include "studies/wall_pressure.hpp"
 
 namespace sph::cli {
 
@@ -191,7 +191,7 @@ struct DamBreakOptions {
     app.add_option("--t-sample", t_sample, "sampling interval in T")->capture_default_str()->check(decimal(0.0, kMaxT));
     app.add_option("--experiment", experiment,
                    "experimental series, a CSV file with a header naming source, normalisation and quantity surge_front "
-                   "(default: Martin & Moyce 1952, core/studies/data/martin_moyce_1952.csv)");
+                   "(default: Martin & Moyce 1952, studies/data/martin_moyce_1952.csv)");
     app.add_option("--tank-length", tank_length,
                    "tank length in column widths a (default 0: 1.1 x the experiment's largest Z/a, rounded up; 16 for Martin & Moyce)")
         ->capture_default_str()
@@ -236,7 +236,7 @@ struct WallPressureOptions {
     app.add_option("--t-check", t_check, "blow-up detector interval in T")->capture_default_str()->check(decimal(0.0, kMaxT));
     app.add_option("--experiment", experiment,
                    "experimental series, a CSV file with a header naming source, normalisation and quantity wall_pressure "
-                   "(default: Buchner 2002, P1, core/studies/data/buchner_2002_p1.csv)");
+                   "(default: Buchner 2002, P1, studies/data/buchner_2002_p1.csv)");
   }
   WallPressureSettings settings(const Overrides& extra) const {
     WallPressureSettings s;
@@ -390,7 +390,7 @@ struct StressOptions {
   std::string long_particles = "2000";
   void add_to(CLI::App& app) {
     app.add_option("-b,--backend,--backends", backends, "backends (comma list; those without a device are skipped)")->capture_default_str();
-    app.add_option("--cases", cases, "case names (default: all; see core/studies/README.md)");
+    app.add_option("--cases", cases, "case names (default: all; see studies/README.md)");
     app.add_option("--long-steps", long_steps, "steps of the long paper run")->capture_default_str();
     app.add_option("--long-particles", long_particles, "particles of the long paper run")->capture_default_str();
   }
@@ -495,7 +495,7 @@ void run_stress(const Common& c, const StressOptions& o, BackendPool& pool) {
 class ValidateCommand : public Subcommand {
  public:
   CLI::App* setup(CLI::App& app) override {
-    CLI::App* sub = app.add_subcommand("validate", "Accuracy and stability studies, JSON results (see core/studies/README.md)");
+    CLI::App* sub = app.add_subcommand("validate", "Accuracy and stability studies, JSON results (see studies/README.md)");
     sub->require_subcommand(1);
     auto study = [&](const char* name, const char* help) {
       CLI::App* s = sub->add_subcommand(name, help);

@@ -34,4 +34,3 @@ target_link_libraries(sph_core PUBLIC glm::glm nlohmann_json::nlohmann_json Open
 # OMP_WAIT_POLICY is set (omp_defaults.cpp says why it must be an executable's object).
 add_library(sph_omp_defaults OBJECT omp_defaults.cpp)
 target_link_libraries(sph_omp_defaults PRIVATE sph_warnings)
-add_subdirectory(studies)  # the validation studies

@@ -130,7 +130,7 @@ SimParams make_params(Preset preset, const PresetInputs& in, const Overrides& o,
     p.rest_density = 1000.0;
     p.gravity = {0.0, -9.81, 0.0};
     // Mirror walls (no slip), the symmetric pressure force and the Wendland gradient: a resting
-    // column then carries rho0 g (H - y) within the validation goal (core/studies/README.md);
+    // column then carries rho0 g (H - y) within the validation goal (studies/README.md);
     // with the paper's form, spiky gradient and clamped walls it carried about 2.5 times that.
     // No slip because the dam-break front then approaches Martin & Moyce's as the resolution
     // grows (RMS 13.0 % at N = 400 to 1.8 % at 20000, 99.5th-percentile front), while under free
@@ -182,7 +182,7 @@ SimParams make_params(Preset preset, const PresetInputs& in, const Overrides& o,
     // The lattice at rest density: its density sum is rho0 exactly. With m = rho0 dx^dim it
     // would be rho0 times the lattice's kernel sum (1.0146 in 2D, 1.0098 in 3D at h = 2 dx), a
     // fluid compressed from the start to a pressure of 0.0146 c_s^2 rho0 = 2.9 rho0 g H: the
-    // dam break's column burst outwards at release and its front ran ahead (core/studies/README).
+    // dam break's column burst outwards at release and its front ran ahead (studies/README).
     p.mass = p.rest_density * std::pow(dx, in.dimension) / lattice_kernel_sum(p, dx);
     const double c = number(o, "sound_speed_factor").value_or(10.0) * v_max;
     p.stiffness = c * c;

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Plots and a summary table from `sph validate` results (core/studies/README.md has the schemas).
+"""Plots and a summary table from `sph validate` results (studies/README.md has the schemas).
 
 usage: /usr/bin/python3 scripts/validate_plots.py DIR [--out OUTDIR]
 

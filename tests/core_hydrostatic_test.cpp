@@ -147,7 +147,7 @@ std::vector<Sample> settle(const Overrides& extra, double alpha) {
 // gradient carry p = rho0 g (H - y). The slope is 1.05-1.07 rho0 g, not 1: the Wendland gradient's
 // discrete first moment on the settled (no longer square) lattice is about 0.95 of the
 // continuum's, so equilibrium needs a steeper pressure (0.976 on the initial lattice, see
-// tests/validation_pressure_test.cpp); core/studies/README.md has the goal's measurement.
+// tests/validation_pressure_test.cpp); studies/README.md has the goal's measurement.
 // It settles at alpha = 1 (no-slip walls, the default, measured 1.060 rho0 g and 3.6 % in all
 // three windows). Free-slip walls damp the column's breathing only through the viscosity: there
 // single snapshots 0.25 s apart swing 0.94-1.34 rho0 g (profile error 0.7-28 %) with what is

@@ -24,7 +24,7 @@
 #include "core/reference_solver.hpp"
 #include "core/metrics.hpp"
 #include "core/profiled_backend.hpp"
-#include "core/studies/cost.hpp"
+#include "studies/cost.hpp"
 #include "shaders/kernels.hpp"
 #include "tests/support.hpp"
 

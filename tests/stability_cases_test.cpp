@@ -1,4 +1,4 @@
-// Stress cases on every backend (core/studies/stability.cpp, stress_cases): coincident
+// Stress cases on every backend (studies/stability.cpp, stress_cases): coincident
 // particles (a pair on one lattice site, clusters of 64 at one point) and particles exactly on
 // the walls and in the corners (8 coincident in each, moving into the walls), under both presets.
 // The kernels' rule for r = 0 is a zero pair pressure force (a particle on a mirror wall is
@@ -9,7 +9,7 @@
 
 #include <gtest/gtest.h>
 
-#include "core/studies/stability.hpp"
+#include "studies/stability.hpp"
 #include "tests/support.hpp"
 
 namespace sph {

@@ -14,7 +14,7 @@
 
 #include "core/metrics.hpp"
 #include "core/reference_solver.hpp"
-#include "core/studies/run.hpp"
+#include "studies/run.hpp"
 #include "tests/support.hpp"
 
 namespace sph {

@@ -19,10 +19,10 @@
 
 #include "core/error.hpp"
 #include "core/reference_solver.hpp"
-#include "core/studies/dam_break.hpp"
-#include "core/studies/experiment.hpp"
-#include "core/studies/hydrostatic.hpp"
-#include "core/studies/wall_pressure.hpp"
+#include "studies/dam_break.hpp"
+#include "studies/experiment.hpp"
+#include "studies/hydrostatic.hpp"
+#include "studies/wall_pressure.hpp"
 #include "tests/support.hpp"
 
 namespace sph {

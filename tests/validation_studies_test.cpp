@@ -1,4 +1,4 @@
-// The validation studies at low resolution (core/studies), with bounds that a broken
+// The validation studies at low resolution (studies/), with bounds that a broken
 // solver fails:
 //   - Martin & Moyce on the CPU reference at N = 400: the front against the experiment (RMS and
 //     every point), monotone, starting at the column's edge; the GPU backends' fronts follow the
@@ -14,9 +14,9 @@
 
 #include <gtest/gtest.h>
 
-#include "core/studies/cost.hpp"
-#include "core/studies/dam_break.hpp"
-#include "core/studies/hydrostatic.hpp"
+#include "studies/cost.hpp"
+#include "studies/dam_break.hpp"
+#include "studies/hydrostatic.hpp"
 #include "tests/support.hpp"
 
 namespace sph {
@@ -39,7 +39,7 @@ TEST(ValidationDamBreak, MartinMoyceFrontAtLowResolution) {
   ASSERT_TRUE(r.verdict.stable) << r.verdict.message;
   ASSERT_EQ(r.error_neighbors.points, 5);  // T = 0.832 ... 3.345
   // Measured 10.9 % / 12.4 % (behind, most at T = 3.3: the coarse lattice's viscosity; see
-  // core/studies/README.md). A solver without
+  // studies/README.md). A solver without
   // the pressure force, with the wrong gravity or time scale, misses the points by far more.
   EXPECT_LT(r.error_neighbors.rms, 0.15);
   EXPECT_LT(r.error_percentile.rms, 0.15);

@@ -34,7 +34,7 @@ set_tests_properties(cli.validate.agreement cli.validate.dam_break cli.validate.
 # An experiment from a file: the shipped Martin & Moyce series read from its CSV.
 sph_validate_test(dam_break_experiment_file 0 "cpu default N = 200: front error RMS [0-9.]+ %"
   -- ${sph} validate dam-break -n 200 --t-end 0.9 --t-sample 0.1 --set neighbor=grid --no-energy-budget
-     --experiment ${PROJECT_SOURCE_DIR}/core/studies/data/martin_moyce_1952.csv --out ${validate_out}/experiment)
+     --experiment ${PROJECT_SOURCE_DIR}/studies/data/martin_moyce_1952.csv --out ${validate_out}/experiment)
 add_test(NAME cli.validate.plots
   COMMAND ${SPH_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/test_validate_plots.py ${validate_out})
 set_tests_properties(cli.validate.plots PROPERTIES FIXTURES_REQUIRED validate_results)
@@ -64,7 +64,7 @@ sph_validate_test(missing_experiment 2 "cannot read the experiment file '/nonexi
   -- ${sph} validate dam-break --experiment /nonexistent/x.csv --out ${validate_out}/bad)
 sph_validate_test(wrong_experiment 2 "is a 'wall_pressure' series. this study compares 'surge_front'"
   --no-file ${validate_out}/bad/dam_break.json
-  -- ${sph} validate dam-break --experiment ${PROJECT_SOURCE_DIR}/core/studies/data/buchner_2002_p1.csv --out ${validate_out}/bad)
+  -- ${sph} validate dam-break --experiment ${PROJECT_SOURCE_DIR}/studies/data/buchner_2002_p1.csv --out ${validate_out}/bad)
 sph_validate_test(bad_resolution 2 "--resolutions: H / dx must be at least 2"
   --no-file ${validate_out}/bad/wall_pressure.json
   -- ${sph} validate wall-pressure --resolutions 1 --out ${validate_out}/bad)

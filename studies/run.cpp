@@ -1,4 +1,4 @@
-#include "core/studies/run.hpp"
+#include "studies/run.hpp"
 
 #include <algorithm>
 #include <chrono>

@@ -1,4 +1,4 @@
-#include "core/studies/experiment.hpp"
+#include "studies/experiment.hpp"
 
 #include <cmath>
 #include <cstdlib>
@@ -91,12 +91,12 @@ ExperimentSeries load_experiment(const std::string& path, std::string_view quant
 
 const ExperimentSeries& martin_moyce_series() {
   static const ExperimentSeries s =
-      parse_experiment(embedded::martin_moyce_1952, "built-in core/studies/data/martin_moyce_1952.csv");
+      parse_experiment(embedded::martin_moyce_1952, "built-in studies/data/martin_moyce_1952.csv");
   return s;
 }
 
 const ExperimentSeries& buchner_p1_series() {
-  static const ExperimentSeries s = parse_experiment(embedded::buchner_2002_p1, "built-in core/studies/data/buchner_2002_p1.csv");
+  static const ExperimentSeries s = parse_experiment(embedded::buchner_2002_p1, "built-in studies/data/buchner_2002_p1.csv");
   return s;
 }
 

@@ -1,4 +1,4 @@
-#include "core/studies/hydrostatic.hpp"
+#include "studies/hydrostatic.hpp"
 
 #include <algorithm>
 #include <cmath>

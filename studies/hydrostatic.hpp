@@ -8,7 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/studies/run.hpp"
+#include "studies/run.hpp"
 
 namespace sph::studies {
 

@@ -1,4 +1,4 @@
-#include "core/studies/stability.hpp"
+#include "studies/stability.hpp"
 
 #include <algorithm>
 #include <cmath>

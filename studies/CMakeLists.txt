@@ -15,7 +15,7 @@ add_custom_command(OUTPUT ${embedded_experiments}
   COMMAND ${CMAKE_COMMAND} "-DFILES=${experiment_files}" -DOUTPUT=${embedded_experiments}
           -DNAMESPACE=sph::studies::embedded -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
   DEPENDS ${experiment_sources} ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
-  COMMENT "Embedding the experimental series (core/studies/data)"
+  COMMENT "Embedding the experimental series (studies/data)"
   VERBATIM)
 
 add_library(sph_studies STATIC

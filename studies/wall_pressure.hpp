@@ -12,8 +12,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/studies/experiment.hpp"
-#include "core/studies/run.hpp"
+#include "studies/experiment.hpp"
+#include "studies/run.hpp"
 
 namespace sph::studies {
 

@@ -14,8 +14,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/studies/dam_break.hpp"
-#include "core/studies/run.hpp"
+#include "studies/dam_break.hpp"
+#include "studies/run.hpp"
 
 namespace sph::studies {
 

@@ -1,4 +1,4 @@
-#include "core/studies/agreement.hpp"
+#include "studies/agreement.hpp"
 
 #include <algorithm>
 #include <cmath>

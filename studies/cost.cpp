@@ -1,4 +1,4 @@
-#include "core/studies/cost.hpp"
+#include "studies/cost.hpp"
 
 #include <algorithm>
 #include <cmath>

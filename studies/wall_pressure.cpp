@@ -1,4 +1,4 @@
-#include "core/studies/wall_pressure.hpp"
+#include "studies/wall_pressure.hpp"
 
 #include <algorithm>
 #include <cmath>

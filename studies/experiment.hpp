@@ -1,6 +1,6 @@
 #pragma once
 // Experimental series as data: a CSV file whose header names its source and normalisation, read
-// the same way whether it is one of the series shipped in core/studies/data/ (embedded in the
+// the same way whether it is one of the series shipped in studies/data/ (embedded in the
 // binaries) or a file given with --experiment.
 //
 //   # source: who measured it, where it was published, how it was digitised
@@ -21,7 +21,7 @@
 namespace sph::studies {
 
 struct ExperimentSeries {
-  std::string origin;  // "built-in core/studies/data/<file>" or the path it was read from
+  std::string origin;  // "built-in studies/data/<file>" or the path it was read from
   std::map<std::string, std::string> header;  // source, normalisation, quantity, ...
   std::vector<std::string> columns;           // the two column names
   std::vector<double> T, value;

@@ -10,8 +10,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/studies/experiment.hpp"
-#include "core/studies/run.hpp"
+#include "studies/experiment.hpp"
+#include "studies/run.hpp"
 
 namespace sph::studies {
 
@@ -20,7 +20,7 @@ struct ExperimentPoint {
   double Z;  // front / a
 };
 // Martin & Moyce (1952), Fig. 3, the series for a = 2.25 in (n^2 = 2): 15 points, T = 0.832 ...
-// 9.237, from the shipped file core/studies/data/martin_moyce_1952.csv (martin_moyce_series()).
+// 9.237, from the shipped file studies/data/martin_moyce_1952.csv (martin_moyce_series()).
 const std::vector<ExperimentPoint>& martin_moyce_experiment();
 // A surge-front series (quantity surge_front) as points.
 std::vector<ExperimentPoint> front_points(const ExperimentSeries& series);
@@ -157,7 +157,7 @@ struct DamBreakStudy {
 // study stopped before its end.
 DamBreakStudy run_dam_break_study(const DamBreakSettings& settings, BackendPool& pool, Progress& progress,
                                   const std::function<void(const DamBreakStudy&)>& keep = {});
-// The study's results file (schema in core/studies/README.md).
+// The study's results file (schema in studies/README.md).
 nlohmann::json to_json(const DamBreakStudy& study);
 
 }  // namespace sph::studies

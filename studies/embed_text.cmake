@@ -1,7 +1,7 @@
 # Writes OUTPUT, a C++ source defining `extern const char <symbol>[]` in namespace NAMESPACE for
 # every symbol=file of FILES (a list), each file's text verbatim in a raw string literal, so that
-# the binaries carry the experimental series shipped in core/studies/data/ and run anywhere.
-set(text "// Generated from the files named below by core/studies/embed_text.cmake; do not edit.\nnamespace ${NAMESPACE} {\n")
+# the binaries carry the experimental series shipped in studies/data/ and run anywhere.
+set(text "// Generated from the files named below by studies/embed_text.cmake; do not edit.\nnamespace ${NAMESPACE} {\n")
 foreach(entry IN LISTS FILES)
   string(REPLACE "=" ";" parts "${entry}")
   list(GET parts 0 symbol)

@@ -1,4 +1,4 @@
-#include "core/studies/dam_break.hpp"
+#include "studies/dam_break.hpp"
 
 #include <algorithm>
 #include <cmath>
