@@ -14,50 +14,9 @@
 #include "core/error.hpp"
 #include "core/format.hpp"
 #include "core/io.hpp"
-#include "core/reference_solver.hpp"
 #include "core/scene.hpp"
 
 namespace sph::bench {
-
-std::string clock_text(double seconds) {
-  const auto s = static_cast<long long>(std::llround(std::max(0.0, seconds)));
-  char buf[32];
-  if (s >= 3600)
-    std::snprintf(buf, sizeof buf, "%lld:%02lld:%02lld", s / 3600, s / 60 % 60, s % 60);
-  else
-    std::snprintf(buf, sizeof buf, "%lld:%02lld", s / 60, s % 60);
-  return buf;
-}
-
-Progress::Progress(std::size_t total, std::ostream& out) : total_(total), out_(out) {}
-
-double Progress::elapsed_seconds() const {
-  return start_ ? std::chrono::duration<double>(std::chrono::steady_clock::now() - *start_).count() : 0.0;
-}
-
-void Progress::begin(const std::string& name) {
-  if (!start_) start_ = std::chrono::steady_clock::now();
-  const double elapsed = elapsed_seconds();
-  const std::size_t done = started_++;
-  // The mean time of the cases done so far, times the cases left: crude, but honest about
-  // being an estimate, and right for sweeps whose cases are bounded by --benchmark_min_time.
-  std::string estimate = done == 0 ? "estimate after the first case"
-                                   : "~" + clock_text(elapsed / static_cast<double>(done) *
-                                                      static_cast<double>(total_ - done)) + " left";
-  out_ << "sph-bench: [" << started_ << '/' << total_ << "] " << name << "  (elapsed " << clock_text(elapsed)
-       << ", " << estimate << ")\n";
-  out_.flush();
-}
-
-void MessageLog::add(const std::string& message) {
-  std::lock_guard lock(mutex_);
-  messages_.push_back(message);
-}
-
-std::vector<std::string> MessageLog::take() {
-  std::lock_guard lock(mutex_);
-  return std::exchange(messages_, {});
-}
 
 // Everything a case keeps between Google Benchmark's invocations of it.
 struct StudyRunner::CaseState {
@@ -73,28 +32,18 @@ struct StudyRunner::CaseState {
   bool warned = false;            // the scene's warnings printed
 };
 
-BackendMaker registry_backends(const BackendOptions& options) {
-  return [options](const std::string& name) { return BackendRegistry::instance().create(name, options); };
-}
-
 StudyRunner::StudyRunner(Study study, const BackendMaker& make, RunSettings settings, std::ostream& progress)
     : study_(std::move(study)), settings_(settings), cases_(study_.cases.size()),
-      progress_(study_.cases.size() + (settings.calibration ? 1 : 0), progress), progress_stream_(progress) {
-  set_message_sink([this, &progress](const std::string& message) {
-    messages_.add(message);
-    progress << "sph-bench: backend message: " << message << '\n';
-  });
-  try {
-    for (const auto& name : study_.backends) slots_[name].backend = make(name);
-  } catch (...) {
-    set_message_sink({});
-    throw;
-  }
+      progress_(progress, "sph-bench", study_.cases.size() + (settings.calibration ? 1 : 0)),
+      progress_stream_(progress),
+      messages_([&progress](const std::string& message) {
+        progress << "sph-bench: backend message: " << message << '\n';
+      }) {
+  for (const auto& name : study_.backends) slots_[name].backend = make(name);
 }
 
 StudyRunner::~StudyRunner() {
-  slots_.clear();  // messages from tearing the devices down still count as this run's
-  set_message_sink({});
+  slots_.clear();  // messages from tearing the devices down still count as this run's (messages_ goes after)
 }
 
 std::size_t StudyRunner::close() {
@@ -301,7 +250,7 @@ void StudyRunner::run_calibration(benchmark::State& state) {
   // swing a parallel run's speed by several times.
   const unsigned copies = calibration_copies();
   if (calibration_backends_.empty())
-    for (unsigned i = 0; i < copies; ++i) calibration_backends_.push_back(std::make_unique<CpuBackend>());
+    for (unsigned i = 0; i < copies; ++i) calibration_backends_.push_back(BackendRegistry::instance().create("cpu"));
   // The same work every time: the initial state, reloaded (untimed), then batches of a fixed
   // size; brute force costs the same per step whatever the particles do.
   static const Scene scene = build_scene(find_builtin_scene("dam_break"), Preset::paper, 1000, {{"neighbor", "brute"}});

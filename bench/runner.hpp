@@ -20,11 +20,9 @@
 #include "bench/study.hpp"
 #include "core/backend.hpp"
 #include "core/metrics.hpp"
+#include "core/run_support.hpp"
 
 namespace sph::bench {
-
-// 1:05 or 1:02:03.
-std::string clock_text(double seconds);
 
 struct RunSettings {
   double batch_target_seconds = 0.020;  // a timed batch lasts at least this long on the device
@@ -51,40 +49,12 @@ inline unsigned calibration_copies() {
   return n == 0 ? 1u : (n > 256 ? 256u : n);
 }
 
-// Progress of a long sweep on stderr: what runs, i of n, elapsed, estimated remaining.
-class Progress {
- public:
-  Progress(std::size_t total, std::ostream& out);
-  void begin(const std::string& name);  // once per case, when it first runs
-  std::size_t started() const { return started_; }
-  double elapsed_seconds() const;
-
- private:
-  std::size_t total_;
-  std::size_t started_ = 0;
-  std::ostream& out_;
-  std::optional<std::chrono::steady_clock::time_point> start_;
-};
-
-// Backend validation/debug messages arrive here; any message during a case fails that case.
-class MessageLog {
- public:
-  void add(const std::string& message);
-  std::vector<std::string> take();
-
- private:
-  std::mutex mutex_;
-  std::vector<std::string> messages_;
-};
-
-// Makes the backend of a name (the registry's factories; a test passes its own).
-using BackendMaker = std::function<std::unique_ptr<Backend>(const std::string& name)>;
-BackendMaker registry_backends(const BackendOptions& options);
-
 class StudyRunner {
  public:
   // Creates every backend the study uses (throws sph::Error when one cannot start) and collects
-  // backend validation/debug messages (printed on `progress` too) for its lifetime.
+  // backend validation/debug messages (printed on `progress` too) for its lifetime: any message
+  // during a case fails that case. Progress lines (what runs, i of n, elapsed, estimated
+  // remaining) go to `progress`.
   StudyRunner(Study study, const BackendMaker& make, RunSettings settings, std::ostream& progress);
   ~StudyRunner();
   StudyRunner(const StudyRunner&) = delete;
@@ -136,7 +106,7 @@ class StudyRunner {
   Progress progress_;
   std::ostream& progress_stream_;
   std::set<std::string> warned_no_profile_;  // backends whose profile was unavailable (said once)
-  MessageLog messages_;
+  MessageCollector messages_;  // after the slots: the backends go first (the destructor clears them)
   std::size_t error_entries_ = 0;
   std::size_t failed_entries_ = 0;
   std::size_t outside_messages_ = 0;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/run_support.hpp"
+
 namespace sph::cli {
 
 namespace {
@@ -12,15 +14,6 @@ constexpr double kBatchSeconds = 0.25;   // the batch length aimed at
 
 double seconds_between(ProgressLine::Clock::time_point a, ProgressLine::Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
-}
-
-// 75 s -> "1:15", 4000 s -> "1:06:40".
-void print_clock(std::FILE* out, double seconds) {
-  const auto s = static_cast<long long>(std::llround(std::max(0.0, seconds)));
-  if (s >= 3600)
-    std::fprintf(out, "%lld:%02lld:%02lld", s / 3600, s / 60 % 60, s % 60);
-  else
-    std::fprintf(out, "%lld:%02lld", s / 60, s % 60);
 }
 
 }  // namespace
@@ -49,7 +42,7 @@ void ProgressLine::update(std::int64_t done) {
   std::fprintf(out_, "%ssph run: step %lld of %lld (%.1f %%), %.4g steps/s, ETA ", terminal_ ? "\r" : "",
                static_cast<long long>(done), static_cast<long long>(total_),
                100.0 * static_cast<double>(done) / static_cast<double>(total_), rate);
-  print_clock(out_, rate > 0.0 ? static_cast<double>(total_ - done) / rate : 0.0);
+  std::fputs(clock_text(rate > 0.0 ? static_cast<double>(total_ - done) / rate : 0.0).c_str(), out_);
   std::fputs(terminal_ ? "\033[K" : "\n", out_);
   std::fflush(out_);
   ++lines_;

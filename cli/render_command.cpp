@@ -128,8 +128,7 @@ class RenderCommand : public Subcommand {
     const int digits = std::max(6, static_cast<int>(std::to_string(steps).size()));
     BlowUpDetector detector(scene.config, scene.started_outside);
     int written = 0;
-    double device_seconds = 0.0;
-    TimingSource source = TimingSource::cpu;
+    BatchTiming total{0, 0.0, 0.0, 0.0, TimingSource::cpu};
     bool stable = true;
     std::int64_t steps_done = 0;
     for (std::int64_t done = 0;;) {
@@ -151,13 +150,11 @@ class RenderCommand : public Subcommand {
       }
       if (done >= steps) break;
       const int k = static_cast<int>(std::min(every, steps - done));
-      const BatchTiming t = backend->step(k);
-      device_seconds += t.device_seconds;
-      source = t.source;
+      accumulate(total, backend->step(k));
       done += k;
     }
     std::printf("done      %d frames; %lld steps in %.4g s (%s)%s\n", written, static_cast<long long>(steps_done),
-                device_seconds, std::string(to_string(source)).c_str(),
+                total.device_seconds, std::string(to_string(total.source)).c_str(),
                 stable ? "" : ("; UNSTABLE: " + detector.verdict().message).c_str());
     backend.reset();  // torn down before the messages are counted: its messages count too
     messages.check();

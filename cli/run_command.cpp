@@ -1,4 +1,5 @@
-// sph run: one simulation, a summary on stdout, optional JSON, CSV and VTK outputs.
+// sph run: one simulation (a SimulationRun, studies/run.hpp), a summary on stdout, optional JSON,
+// CSV and VTK outputs.
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -18,7 +19,7 @@
 #include "core/metrics.hpp"
 #include "core/parse.hpp"
 #include "core/profiled_backend.hpp"
-#include "core/stepping.hpp"
+#include "studies/run.hpp"
 
 namespace sph::cli {
 
@@ -86,7 +87,7 @@ class RunCommand : public Subcommand {
     if (to_stdout > 1) throw InvalidInput("only one of --json, --dump and --vtk can be stdout ('-')");
     std::FILE* const summary = to_stdout > 0 ? stderr : stdout;
 
-    const Scene scene = sim_.build();
+    Scene built = sim_.build();
     const Tuning tuning = sim_.tuning_map();
     const bool profiling = profile_ == "passes";
     ValidationCounter messages(sim_.validate, "sph run: ");
@@ -97,13 +98,15 @@ class RunCommand : public Subcommand {
       profiled = wrapper.get();
       backend = std::move(wrapper);
     }
-    backend->load(scene.config, scene.initial, tuning);
+    // Loads the scene and checks its initial state. The checks run at the default detector limits.
+    studies::SimulationRun run(*backend, std::move(built), {}, tuning);
+    const Scene& scene = run.scene();
     const SimParams& p = scene.config.params();
+    // The metrics of the state checked last (the run keeps none for a state with non-finite
+    // values, whose counts the summary still prints).
+    const auto checked_metrics = [&] { return run.metrics() ? *run.metrics() : compute_metrics(scene.config, run.state()); };
 
-    const Metrics initial = compute_metrics(scene.config, scene.initial);
-    BlowUpDetector detector(scene.config, scene.started_outside);
-    detector.check(0, scene.initial, &initial);
-    ParticleState state = scene.initial;
+    const Metrics initial = checked_metrics();
     Metrics final_metrics = initial;
     std::vector<std::pair<double, std::string>> series;
     const auto write_series = [&](std::int64_t step, const ParticleState& st) {
@@ -127,17 +130,17 @@ class RunCommand : public Subcommand {
       observer.batch_limit = [&] { return progress->batch_limit(); };
       observer.after_batch = [&](std::int64_t done) { progress->update(done); };
     }
-    const BatchTiming total = run_steps(
-        *backend, steps, every,
-        [&](std::int64_t done) {
-          state = backend->read_state();
-          if (!series_dir_.empty() && (done % dump_every == 0 || done == steps)) write_series(done, state);
-          final_metrics = compute_metrics(scene.config, state);
-          return detector.check(done, state, &final_metrics);
-        },
-        progress ? &observer : nullptr);
+    // Between checks one batch does, as large as Backend::step takes (the studies' runs batch
+    // finer, for their samples).
+    run.set_batching(kMaxBatchSteps, progress ? &observer : nullptr);
+    run.run_to(steps, every, [&](std::int64_t done) {
+      if (!series_dir_.empty() && (done % dump_every == 0 || done == steps)) write_series(done, run.state());
+      final_metrics = checked_metrics();
+    });
     if (progress) progress->finish();
-    const StabilityVerdict& verdict = detector.verdict();
+    const BatchTiming& total = run.timing();
+    const ParticleState& state = run.state();
+    const StabilityVerdict& verdict = run.verdict();
     const DeviceInfo dev = backend->device();
     const NeighborMode active_mode = backend->active_neighbor_mode();
     const std::optional<PassProfile> profile =

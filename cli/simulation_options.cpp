@@ -77,23 +77,11 @@ std::unique_ptr<Backend> SimulationOptions::make_backend() const {
   return BackendRegistry::instance().create(backend, backend_options());
 }
 
-ValidationCounter::ValidationCounter(bool active, std::string prefix) : active_(active), prefix_(std::move(prefix)) {
-  if (!active_) return;
-  set_message_sink([this](const std::string& m) {
-    std::lock_guard lock(mutex_);
-    ++count_;
-    std::cerr << prefix_ << "backend message: " << m << '\n';
-  });
+ValidationCounter::ValidationCounter(bool active, std::string prefix) : prefix_(std::move(prefix)) {
+  if (active) messages_.emplace([this](const std::string& m) { std::cerr << prefix_ << "backend message: " << m << '\n'; });
 }
 
-ValidationCounter::~ValidationCounter() {
-  if (active_) set_message_sink({});
-}
-
-std::size_t ValidationCounter::count() {
-  std::lock_guard lock(mutex_);
-  return count_;
-}
+std::size_t ValidationCounter::count() { return messages_ ? messages_->count() : 0; }
 
 void ValidationCounter::check() {
   const std::size_t n = count();

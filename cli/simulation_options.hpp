@@ -3,7 +3,6 @@
 // backend and device, which scene, preset, count and overrides.
 #include <cstddef>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -11,6 +10,7 @@
 #include <CLI/CLI.hpp>
 
 #include "core/backend.hpp"
+#include "core/run_support.hpp"
 #include "core/scene.hpp"
 
 namespace sph::cli {
@@ -41,17 +41,12 @@ struct SimulationOptions {
 class ValidationCounter {
  public:
   ValidationCounter(bool active, std::string prefix);
-  ~ValidationCounter();
-  ValidationCounter(const ValidationCounter&) = delete;
-  ValidationCounter& operator=(const ValidationCounter&) = delete;
   std::size_t count();
   void check();
 
  private:
-  bool active_;
   std::string prefix_;
-  std::mutex mutex_;
-  std::size_t count_ = 0;
+  std::optional<MessageCollector> messages_;  // set while active
 };
 
 // Subcommands implement this and are listed in commands.cpp.

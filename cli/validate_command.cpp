@@ -417,14 +417,14 @@ struct StressOptions {
 void run_agreement(const Common& c, const AgreementOptions& o, BackendPool& pool) {
   const auto settings = o.settings(c.extra());
   c.prepare("agreement.json");
-  Progress progress(std::cerr, "agreement");
+  Progress progress(std::cerr, "sph validate agreement");
   write(c, "agreement.json", to_json(run_agreement_study(settings, pool, progress)), pool);
 }
 
 void run_dam_break(const Common& c, const DamBreakOptions& o, BackendPool& pool) {
   const auto settings = o.settings(c.extra());
   c.prepare("dam_break.json");
-  Progress progress(std::cerr, "dam-break");
+  Progress progress(std::cerr, "sph validate dam-break");
   // Rewritten (atomically) after every run with "complete": false, as the cost study's file, so
   // that a study stopped by a time limit keeps the runs it finished.
   const auto keep = [&](const DamBreakStudy& so_far) {
@@ -438,7 +438,7 @@ void run_dam_break(const Common& c, const DamBreakOptions& o, BackendPool& pool)
 void run_wall_pressure(const Common& c, const WallPressureOptions& o, BackendPool& pool) {
   const auto settings = o.settings(c.extra());
   c.prepare("wall_pressure.json");
-  Progress progress(std::cerr, "wall-pressure");
+  Progress progress(std::cerr, "sph validate wall-pressure");
   const auto keep = [&](const WallPressureStudy& so_far) {
     nlohmann::json j = to_json(so_far);
     j["provenance"] = provenance(pool, command_line());
@@ -450,14 +450,14 @@ void run_wall_pressure(const Common& c, const WallPressureOptions& o, BackendPoo
 void run_hydrostatic(const Common& c, const HydrostaticOptions& o, BackendPool& pool) {
   const auto settings = o.settings(c.extra());
   c.prepare("hydrostatic.json");
-  Progress progress(std::cerr, "hydrostatic");
+  Progress progress(std::cerr, "sph validate hydrostatic");
   write(c, "hydrostatic.json", to_json(run_hydrostatic_study(settings, pool, progress)), pool);
 }
 
 void run_cost(const Common& c, const CostOptions& o, BackendPool& pool) {
   const auto settings = o.settings(c.extra());
   c.prepare("cost.json");
-  Progress progress(std::cerr, "cost");
+  Progress progress(std::cerr, "sph validate cost");
   // cost.json is rewritten (atomically) after every point with "complete": false, so a study
   // stopped by a time limit or a crash keeps what it measured; the last write says true.
   const auto keep = [&](const CostStudy& so_far) {
@@ -471,7 +471,7 @@ void run_cost(const Common& c, const CostOptions& o, BackendPool& pool) {
 void run_stability(const Common& c, const StabilityOptions& o, BackendPool& pool) {
   const auto all = o.settings(c.extra());
   c.prepare("stability_map.json");
-  Progress progress(std::cerr, "stability");
+  Progress progress(std::cerr, "sph validate stability");
   nlohmann::json maps = nlohmann::json::array();
   for (const auto& s : all) {
     const StabilityMap map = run_stability_map(s, pool, progress);
@@ -485,7 +485,7 @@ void run_stability(const Common& c, const StabilityOptions& o, BackendPool& pool
 void run_stress(const Common& c, const StressOptions& o, BackendPool& pool) {
   const auto cases = o.selected();
   c.prepare("stress.json");
-  Progress progress(std::cerr, "stress");
+  Progress progress(std::cerr, "sph validate stress");
   nlohmann::json j = to_json(run_stress_study(backend_names(o.backends, "--backend"), cases, pool, progress));
   j["study"] = "stress";
   j["schema"] = 1;

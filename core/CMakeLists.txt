@@ -21,6 +21,7 @@ add_library(sph_core STATIC
   presets.cpp
   profiled_backend.cpp
   reference_solver.cpp
+  run_support.cpp
   scene.cpp
   stepping.cpp
   sim_config.cpp

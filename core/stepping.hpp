@@ -19,10 +19,12 @@ struct StepObserver {
   std::function<void(std::int64_t done)> after_batch;
 };
 
-// Runs `steps` steps, calling `check(done)` (done: the steps so far) after every `check_every`
-// steps and after the last; stops early when check returns false. Returns the batches' timings
-// summed. Throws InvalidInput for a count below 1.
+// Runs `steps` steps in batches of at most `max_batch` (and of the observer's limit), calling
+// `check(done)` (done: the steps so far) after every `check_every` steps and after the last;
+// stops early when check returns false. Returns the batches' timings summed. Throws
+// InvalidInput for a count below 1. SimulationRun (studies/run.hpp) runs a simulation on it.
 BatchTiming run_steps(Backend& backend, std::int64_t steps, std::int64_t check_every,
-                      const std::function<bool(std::int64_t done)>& check, const StepObserver* observer = nullptr);
+                      const std::function<bool(std::int64_t done)>& check, const StepObserver* observer = nullptr,
+                      int max_batch = kMaxBatchSteps);
 
 }  // namespace sph

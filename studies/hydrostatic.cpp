@@ -118,17 +118,11 @@ HydrostaticResult run_hydrostatic(Backend& backend, const SceneSpec& spec, std::
   r.hold_time = settings.hold_time > 0.0 ? settings.hold_time : 2.0 * period;
 
   BatchTiming total{0, 0.0, 0.0, 0.0, TimingSource::cpu};
-  auto add = [&](const SimulationRun& run) {
-    total.steps += run.timing().steps;
-    total.device_seconds += run.timing().device_seconds;
-    total.wall_seconds += run.timing().wall_seconds;
-    total.source = run.timing().source;
-  };
   ParticleState settled;
   {
     SimulationRun run(backend, settling);
     run.advance_to(run.step_at(r.settle_time));
-    add(run);
+    accumulate(total, run.timing());
     r.verdict = run.verdict();
     settled = run.state();
   }
@@ -152,7 +146,7 @@ HydrostaticResult run_hydrostatic(Backend& backend, const SceneSpec& spec, std::
         mean.density[i] += s.density[i] / double{kHoldSamples};
       }
     }
-    add(run);
+    accumulate(total, run.timing());
     r.verdict = run.verdict();
     if (r.verdict.stable) {
       measure_hydrostatic(scene, mean, r);

@@ -10,10 +10,6 @@
 
 namespace sph::studies {
 
-BackendMaker registry_backends(const BackendOptions& options) {
-  return [options](const std::string& name) { return BackendRegistry::instance().create(name, options); };
-}
-
 Backend& BackendPool::get(const std::string& name) {
   auto it = backends_.find(name);
   if (it == backends_.end()) it = backends_.emplace(name, make_(name)).first;
@@ -72,11 +68,16 @@ Variant parse_variant(const std::string& text) {
 
 nlohmann::json to_json(const Variant& v) { return {{"label", v.label}, {"overrides", nlohmann::json(v.overrides)}}; }
 
-SimulationRun::SimulationRun(Backend& backend, const Scene& scene, DetectorLimits limits)
-    : backend_(backend), scene_(scene), dt_(scene.config->dt), state_(scene.initial),
-      detector_(scene.config, scene.started_outside, limits) {
-  backend_.load(scene_.config, scene_.initial);
+SimulationRun::SimulationRun(Backend& backend, Scene scene, DetectorLimits limits, const Tuning& tuning)
+    : backend_(backend), scene_(std::move(scene)), dt_(scene_.config->dt), state_(scene_.initial),
+      detector_(scene_.config, scene_.started_outside, limits) {
+  backend_.load(scene_.config, scene_.initial, tuning);
   check_state();
+}
+
+void SimulationRun::set_batching(int max_batch, const StepObserver* observer) {
+  max_batch_ = max_batch;
+  observer_ = observer;
 }
 
 bool SimulationRun::check_state() {
@@ -97,21 +98,32 @@ std::int64_t SimulationRun::step_at(double t) const {
 }
 
 bool SimulationRun::advance_to(std::int64_t step, bool check) {
+  return step_until(step, step - steps_, check, {});
+}
+
+bool SimulationRun::run_to(std::int64_t last, std::int64_t check_every,
+                           const std::function<void(std::int64_t)>& after_check) {
+  if (check_every <= 0) throw InvalidInput(cat("the check interval must be positive (got ", check_every, ")"));
+  return step_until(last, check_every, true, after_check);
+}
+
+bool SimulationRun::step_until(std::int64_t last, std::int64_t check_every, bool check,
+                               const std::function<void(std::int64_t)>& after_check) {
   if (!stable()) return false;
-  if (step <= steps_) return true;
-  while (steps_ < step) {
-    const int k = static_cast<int>(std::min<std::int64_t>(kMaxBatch, step - steps_));
-    const BatchTiming t = backend_.step(k);
-    timing_.steps += t.steps;
-    timing_.device_seconds += t.device_seconds;
-    timing_.cpu_seconds += t.cpu_seconds;
-    timing_.wall_seconds += t.wall_seconds;
-    timing_.source = t.source;
-    steps_ += k;
-  }
-  state_ = backend_.read_state();
-  metrics_valid_ = false;
-  return check ? check_state() : true;
+  if (last <= steps_) return true;
+  const std::int64_t start = steps_;
+  accumulate(timing_, run_steps(
+                          backend_, last - start, check_every,
+                          [&](std::int64_t done) {
+                            steps_ = start + done;
+                            state_ = backend_.read_state();
+                            metrics_valid_ = false;
+                            const bool stable_now = check ? check_state() : true;
+                            if (after_check) after_check(steps_);
+                            return stable_now;
+                          },
+                          observer_, max_batch_));
+  return stable();
 }
 
 double SimulationRun::simulated_per_device_second() const {
@@ -163,7 +175,5 @@ nlohmann::json provenance(const BackendPool& pool, const std::string& command) {
           {"command", command},
           {"devices", pool.devices()}};
 }
-
-void Progress::line(const std::string& text) { out_ << "sph validate " << study_ << ": " << text << std::endl; }
 
 }  // namespace sph::studies

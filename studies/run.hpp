@@ -16,16 +16,13 @@
 
 #include "core/backend.hpp"
 #include "core/metrics.hpp"
+#include "core/run_support.hpp"
 #include "core/scene.hpp"
+#include "core/stepping.hpp"
 
 namespace sph::studies {
 
 inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-// Makes the backend of a name: the registry with the command line's options in `sph validate`,
-// strict options (validation on) in the tests.
-using BackendMaker = std::function<std::unique_ptr<Backend>(const std::string& name)>;
-BackendMaker registry_backends(const BackendOptions& options);
 
 // One backend per name for the life of a study: creating a Vulkan instance or an EGL display
 // costs more than many of the runs, and load() may be called again with another configuration.
@@ -51,17 +48,30 @@ struct Variant {
 Variant parse_variant(const std::string& text);
 nlohmann::json to_json(const Variant& v);
 
-// One simulation on one backend. Loading is untimed; steps run in batches between samples and
-// only their device time counts (BatchTiming::device_seconds), so the rate below is the
-// simulation's own, without the read-backs and metrics of the samples.
+// One simulation on one backend: every study's runs and `sph run`. Loading is untimed; steps
+// run in batches between samples (run_steps, core/stepping.hpp) and only their device time
+// counts (BatchTiming::device_seconds), so the rate below is the simulation's own, without the
+// read-backs and metrics of the samples.
 class SimulationRun {
  public:
-  SimulationRun(Backend& backend, const Scene& scene, DetectorLimits limits = {});
+  // Loads `scene` with `tuning` into `backend` and checks the initial state (step 0).
+  SimulationRun(Backend& backend, Scene scene, DetectorLimits limits = {}, const Tuning& tuning = {});
 
-  // Steps until `step` (batches of at most kMaxBatch), reads the state back and checks it
-  // (`check` false: reads it back only, for frequent samples between checks).
+  // How later steps are batched: at most `max_batch` steps a batch (default kMaxBatch) and at
+  // most what `observer` allows, which sees every batch (StepObserver: progress output; its
+  // `done` counts the steps of the current advance_to or run_to call). The observer must
+  // outlive the calls.
+  void set_batching(int max_batch, const StepObserver* observer = nullptr);
+
+  // Steps until `step`, reads the state back and checks it (`check` false: reads it back only,
+  // for frequent samples between checks).
   // Returns false once the detector has judged the run unstable; no step is taken after that.
   bool advance_to(std::int64_t step, bool check = true);
+  // Steps until `last`, reading the state back and checking it every `check_every` steps and at
+  // `last` (64-bit counts: see run_steps), `after_check(step)` after each check; stops at the
+  // first check that finds the run unstable (after its after_check). Returns stable(). Throws
+  // InvalidInput for an interval below 1.
+  bool run_to(std::int64_t last, std::int64_t check_every, const std::function<void(std::int64_t step)>& after_check);
   // The step at which simulated time reaches `t` (rounded up).
   std::int64_t step_at(double t) const;
 
@@ -83,6 +93,8 @@ class SimulationRun {
 
  private:
   Backend& backend_;
+  int max_batch_ = kMaxBatch;
+  const StepObserver* observer_ = nullptr;
   Scene scene_;
   double dt_;
   std::int64_t steps_ = 0;
@@ -92,6 +104,8 @@ class SimulationRun {
   Metrics metrics_;
   bool metrics_valid_ = false;
   bool check_state();
+  bool step_until(std::int64_t last, std::int64_t check_every, bool check,
+                  const std::function<void(std::int64_t step)>& after_check);
 };
 
 // How a figure (an error) changes with the resolution: for points of spacing dx (any order; sorted
@@ -109,19 +123,9 @@ nlohmann::json convergence_json(std::vector<ConvergencePoint> points);
 // Provenance every results file carries: build, devices, the command line.
 nlohmann::json provenance(const BackendPool& pool, const std::string& command);
 
-// The progress of a study, one line per run on `out` (stderr in the CLI, a null stream in tests).
-class Progress {
- public:
-  Progress(std::ostream& out, std::string study) : out_(out), study_(std::move(study)) {}
-  void line(const std::string& text);
-
- private:
-  std::ostream& out_;
-  std::string study_;
-};
-
 // The backends of `names` that start here, in order; each that does not (no device, no
-// GL_ARB_gl_spirv, ...) is reported in `skipped` and on `progress` rather than being fatal, since
+// GL_ARB_gl_spirv, ...) is reported in `skipped` and on `progress` (a study's progress: a line
+// per run, "sph validate <study>: ...") rather than being fatal, since
 // CI machines may lack one API. Throws Unsupported (naming every reason) when none of them starts.
 std::vector<std::string> start_backends(const std::vector<std::string>& names, BackendPool& pool, Progress& progress,
                                         std::vector<std::string>& skipped);

@@ -269,7 +269,7 @@ TEST_F(StrictBackendTest, ProfiledBackendKeepsTheSumOfItsBatchesAndTheCostStudyR
   c.default_cfl = 0.5;
   c.default_particles = 200;
   std::ostringstream quiet;
-  studies::Progress progress(quiet, "cost");
+  Progress progress(quiet, "sph validate cost");
   const studies::CostStudy study = studies::run_cost_study(c, pool, progress);
   ASSERT_EQ(study.points.size(), 1u);
   const nlohmann::json& passes = study.points[0].passes;

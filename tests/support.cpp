@@ -30,20 +30,6 @@ BackendOptions strict_options() {
   return o;
 }
 
-MessageCollector::MessageCollector() {
-  set_message_sink([this](const std::string& m) {
-    std::lock_guard lock(mutex_);
-    messages_.push_back(m);
-  });
-}
-
-MessageCollector::~MessageCollector() { set_message_sink({}); }
-
-std::vector<std::string> MessageCollector::take() {
-  std::lock_guard lock(mutex_);
-  return std::exchange(messages_, {});
-}
-
 void StrictBackendTest::TearDown() {
   for (const auto& m : messages_.take()) ADD_FAILURE() << "backend message: " << m;
 }

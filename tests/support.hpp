@@ -2,13 +2,13 @@
 // Helpers shared by the tests: which backends exist here, options that turn validation on, and a
 // fixture that fails a test on any validation or debug message.
 #include <memory>
-#include <mutex>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "core/backend.hpp"
+#include "core/run_support.hpp"
 #include "core/scene.hpp"
 
 namespace sph::test {
@@ -22,19 +22,8 @@ bool backend_available(const std::string& name);
 // Options every test uses: validation layer with synchronization validation, KHR_debug.
 BackendOptions strict_options();
 
-// Collects backend messages for the life of the object; the fixture below fails on any.
-class MessageCollector {
- public:
-  MessageCollector();
-  ~MessageCollector();
-  std::vector<std::string> take();
-
- private:
-  std::mutex mutex_;
-  std::vector<std::string> messages_;
-};
-
-// Base fixture: any validation/debug message during the test is a failure.
+// Base fixture: any validation/debug message during the test (MessageCollector,
+// core/run_support.hpp) is a failure.
 class StrictBackendTest : public ::testing::Test {
  protected:
   void TearDown() override;

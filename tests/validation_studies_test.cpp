@@ -169,7 +169,7 @@ TEST(ValidationCost, ParetoFrontByHand) {
 // call's Pareto marks those of its points alone. A tiny sweep on the CPU reference.
 TEST(ValidationCost, EveryPointIsHandedOnAsItComes) {
   BackendPool pool(registry_backends({}));
-  Progress progress(std::cerr, "cost");
+  Progress progress(std::cerr, "sph validate cost");
   CostSettings s;
   s.backends = {"cpu"};
   s.neighbours = {"grid"};
