@@ -2,7 +2,7 @@
 # and the option helpers they share. Like bench/, it stands on core, the backend registry and the
 # studies; no backend is named here.
 add_executable(sph main.cpp commands.cpp options.cpp simulation_options.cpp
-  run_command.cpp progress.cpp
+  run_command.cpp progress.cpp scenes_command.cpp devices_command.cpp
   draw_options.cpp png.cpp render_command.cpp view_command.cpp
   validate_command.cpp)
 target_link_libraries(sph PRIVATE CLI11::CLI11 sph_all_backends sph_studies sph_omp_defaults sph_warnings)

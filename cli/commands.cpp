@@ -1,9 +1,5 @@
 #include "cli/commands.hpp"
 
-#include "cli/render_commands.hpp"
-#include "cli/simulation_options.hpp"
-#include "cli/validate_command.hpp"
-
 namespace sph::cli {
 
 struct Commands::Impl {

@@ -19,7 +19,7 @@
 #include "cli/draw_options.hpp"
 #include "cli/options.hpp"
 #include "cli/png.hpp"
-#include "cli/render_commands.hpp"
+#include "cli/commands.hpp"
 #include "cli/simulation_options.hpp"
 #include "core/error.hpp"
 #include "core/format.hpp"
@@ -31,6 +31,9 @@ extern char** environ;
 
 namespace sph::cli {
 
+namespace {
+
+// An executable on PATH, or empty.
 std::filesystem::path find_on_path(const std::string& program) {
   const char* path = std::getenv("PATH");
   if (path == nullptr) return {};
@@ -41,8 +44,6 @@ std::filesystem::path find_on_path(const std::string& program) {
   }
   return {};
 }
-
-namespace {
 
 int run_process(const std::vector<std::string>& args) {
   std::vector<char*> argv;

@@ -11,6 +11,7 @@
 
 #include <unistd.h>
 
+#include "cli/commands.hpp"
 #include "cli/progress.hpp"
 #include "cli/simulation_options.hpp"
 #include "core/error.hpp"
@@ -223,77 +224,8 @@ class RunCommand : public Subcommand {
   std::string series_dir_, dump_every_text_;
 };
 
-class ScenesCommand : public Subcommand {
- public:
-  CLI::App* setup(CLI::App& app) override {
-    CLI::App* sub = app.add_subcommand("scenes", "List built-in scenes, presets and override keys");
-    sub->add_option("--json", json_scene_, "print this built-in scene as a JSON scene file");
-    return sub;
-  }
-  int run() override {
-    if (!json_scene_.empty()) {
-      std::cout << scene_to_json(find_builtin_scene(json_scene_)).dump(2) << '\n';
-      return 0;
-    }
-    std::cout << "Scenes (use a name, or a path to a .json scene file):\n";
-    for (const auto& s : builtin_scenes()) {
-      std::printf("  %-16s %dD, default N %lld: %s\n", s.name.c_str(), s.dimension,
-                  static_cast<long long>(s.default_particles), s.description.c_str());
-      for (Preset preset : {Preset::paper, Preset::physical}) {
-        if (preset == Preset::paper && s.dimension == 3) continue;
-        const Scene sc = build_scene(s, preset, std::nullopt);
-        const SimParams& p = sc.config.params();
-        std::printf("      %-8s spacing %.4g h %.4g mass %.4g rho0 %g k %.4g mu %.4g g %.6g dt %.4g walls %s\n",
-                    std::string(to_string(preset)).c_str(), sc.spacing, p.h, p.mass, p.rest_density, p.stiffness,
-                    p.viscosity, -p.gravity.y, p.dt, std::string(to_string(p.wall_model)).c_str());
-      }
-    }
-    std::cout << "\nPresets: paper (the paper's kernels and constants, 2D; --set layout=authors for its programs' own start), "
-                 "physical (SI, normalised kernels, CFL dt)\n";
-    std::cout << "\nOverride keys (--set key=value, or \"overrides\" in a scene file):\n";
-    for (const auto& k : override_keys()) std::printf("  %-20s %s\n", k.name.c_str(), k.help.c_str());
-    return 0;
-  }
-
- private:
-  std::string json_scene_;
-};
-
-class DevicesCommand : public Subcommand {
- public:
-  CLI::App* setup(CLI::App& app) override {
-    CLI::App* sub = app.add_subcommand("devices", "List every backend's devices with API and driver versions");
-    sub->add_option("--json", json_path_, "also write the list as JSON");
-    return sub;
-  }
-  int run() override {
-    nlohmann::json all = nlohmann::json::array();
-    for (const auto& f : BackendRegistry::instance().all()) {
-      try {
-        const auto devices = f.enumerate();
-        if (devices.empty()) std::printf("%-7s no device\n", f.name.c_str());
-        int index = 0;
-        for (const auto& d : devices) {
-          std::printf("%-7s [%d] %s | %s %s | driver %s%s\n", f.name.c_str(), index++, d.device.c_str(),
-                      d.api.c_str(), d.api_version.c_str(), d.driver.c_str(), d.software ? " | software" : "");
-          all.push_back(to_json(d));
-        }
-      } catch (const std::exception& e) {
-        std::printf("%-7s unavailable: %s\n", f.name.c_str(), e.what());
-      }
-    }
-    if (!json_path_.empty()) write_json_atomically(json_path_, all);
-    return 0;
-  }
-
- private:
-  std::string json_path_;
-};
-
 }  // namespace
 
 std::unique_ptr<Subcommand> make_run_command() { return std::make_unique<RunCommand>(); }
-std::unique_ptr<Subcommand> make_scenes_command() { return std::make_unique<ScenesCommand>(); }
-std::unique_ptr<Subcommand> make_devices_command() { return std::make_unique<DevicesCommand>(); }
 
 }  // namespace sph::cli

@@ -49,16 +49,4 @@ class ValidationCounter {
   std::optional<MessageCollector> messages_;  // set while active
 };
 
-// Subcommands implement this and are listed in commands.cpp.
-class Subcommand {
- public:
-  virtual ~Subcommand() = default;
-  virtual CLI::App* setup(CLI::App& app) = 0;
-  virtual int run() = 0;
-};
-
-std::unique_ptr<Subcommand> make_run_command();
-std::unique_ptr<Subcommand> make_scenes_command();
-std::unique_ptr<Subcommand> make_devices_command();
-
 }  // namespace sph::cli

@@ -1,6 +1,7 @@
 // sph validate <study>: agreement, dam-break, hydrostatic, cost, stability, stress, wall-pressure. Every study takes its backend(s), sizes and step counts on the command line, so the same
-// command runs small on the CPU and software drivers (CI) and at full size on a GPU.
-#include "cli/validate_command.hpp"
+// command runs small on the CPU and software drivers (CI) and at full size on a GPU. The studies
+// are studies/ (JSON schemas in studies/README.md); scripts/validate_plots.py draws their results.
+#include "cli/commands.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -18,7 +18,7 @@
 #include "backend_opengl/opengl_backend.hpp"
 #include "backend_vulkan/vulkan_backend.hpp"
 #include "cli/draw_options.hpp"
-#include "cli/render_commands.hpp"
+#include "cli/commands.hpp"
 #include "cli/simulation_options.hpp"
 #include "core/error.hpp"
 #include "core/format.hpp"
