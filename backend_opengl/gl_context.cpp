@@ -7,8 +7,6 @@
 #define EGL_NO_X11  // the headless path must not see X11's headers or macros
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
-#define GLFW_INCLUDE_NONE  // GL comes from GLEW (gl.hpp), not from GLFW
-#include <GLFW/glfw3.h>
 
 #include "core/error.hpp"
 #include "core/format.hpp"
@@ -185,68 +183,10 @@ void EglContext::make_current() {
     throw Error(cat(egl_failure("eglMakeCurrent"), " (OpenGL context on the EGL ", platform_, ")"));
 }
 
-// ---- GLFW -------------------------------------------------------------------------------
+// ---- GLFW window (window/) ------------------------------------------------------------
 
-namespace {
+GlfwContext::GlfwContext(const WindowSettings& settings) : window_(window::Api::opengl, settings) {}
 
-std::mutex glfw_mutex;
-int glfw_users = 0;
-thread_local std::string glfw_last_error;
-
-void glfw_acquire() {
-  std::lock_guard lock(glfw_mutex);
-  if (glfw_users == 0) {
-    glfwSetErrorCallback([](int code, const char* description) {
-      glfw_last_error = cat(description ? description : "?", " (GLFW error 0x", std::hex, code, ")");
-    });
-    if (!glfwInit())
-      throw Unsupported(cat("glfwInit failed: ", glfw_last_error.empty() ? "no reason given" : glfw_last_error,
-                            "; a window needs a display (the headless EGL path does not)"));
-  }
-  ++glfw_users;
-}
-
-void glfw_release() {
-  std::lock_guard lock(glfw_mutex);
-  if (--glfw_users == 0) glfwTerminate();
-}
-
-}  // namespace
-
-GlfwContext::GlfwContext(const WindowSettings& s) {
-  glfw_acquire();
-  std::string failures;
-  for (const int version_minor : {6, 5}) {
-    glfwDefaultWindowHints();
-    glfwWindowHint(GLFW_CLIENT_API, GLFW_OPENGL_API);
-    glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 4);
-    glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, version_minor);
-    glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
-    glfwWindowHint(GLFW_OPENGL_DEBUG_CONTEXT, s.debug ? GLFW_TRUE : GLFW_FALSE);
-    glfwWindowHint(GLFW_VISIBLE, s.visible ? GLFW_TRUE : GLFW_FALSE);
-    glfw_last_error.clear();
-    window_ = glfwCreateWindow(s.width, s.height, s.title.c_str(), nullptr, nullptr);
-    if (window_ != nullptr) {
-      platform_ = cat("GLFW ", glfwGetVersionString(), " window (OpenGL 4.", version_minor, " requested)");
-      break;
-    }
-    failures += cat(failures.empty() ? "" : "; ", "4.", version_minor, ": ", glfw_last_error);
-  }
-  if (window_ == nullptr) {
-    glfw_release();
-    throw Unsupported(cat("glfwCreateWindow found no OpenGL 4.6 or 4.5 core context (", failures, ")"));
-  }
-  glfwMakeContextCurrent(window_);
-}
-
-GlfwContext::~GlfwContext() {
-  if (glfwGetCurrentContext() == window_) glfwMakeContextCurrent(nullptr);
-  glfwDestroyWindow(window_);
-  glfw_release();
-}
-
-void GlfwContext::make_current() {
-  if (glfwGetCurrentContext() != window_) glfwMakeContextCurrent(window_);
-}
+void GlfwContext::make_current() { window_.make_current(); }
 
 }  // namespace sph::gl

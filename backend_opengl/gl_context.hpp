@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-struct GLFWwindow;
+#include "window/window.hpp"
 
 namespace sph::gl {
 
@@ -58,26 +58,20 @@ class EglContext final : public Context {
   bool software_device_ = false;
 };
 
-struct WindowSettings {
-  int width = 1000, height = 1000;
-  std::string title = "sph-bench";
-  bool visible = true;
-  bool debug = false;  // a debug context (KHR_debug messages in full)
-};
+using WindowSettings = window::Settings;
 
-// A GLFW window with a core-profile 4.6 (else 4.5) context, current after construction. The
-// viewer drives the window (events, swap) through window(); the backend only computes and draws.
+// The context of a GLFW window (window/: core profile, 4.6 else 4.5), current after
+// construction. The viewer drives the window (events, swap) through window(); the backend only
+// computes and draws.
 class GlfwContext final : public Context {
  public:
   explicit GlfwContext(const WindowSettings& settings);
-  ~GlfwContext() override;
   void make_current() override;
-  std::string platform() const override { return platform_; }
-  GLFWwindow* window() const { return window_; }
+  std::string platform() const override { return window_.platform(); }
+  window::Window& window() { return window_; }
 
  private:
-  GLFWwindow* window_ = nullptr;
-  std::string platform_;
+  window::Window window_;
 };
 
 }  // namespace sph::gl

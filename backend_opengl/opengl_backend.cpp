@@ -10,6 +10,7 @@
 #include "backend_opengl/gl_error.hpp"
 #include "backend_opengl/gl_loader.hpp"
 #include "backend_opengl/gl_program.hpp"
+#include "backend_opengl/gl_view.hpp"
 #include "core/error.hpp"
 #include "core/format.hpp"
 
@@ -552,7 +553,7 @@ const BackendRegistrar registrar{BackendFactory{
     "opengl", "OpenGL 4.5+ compute shaders from SPIR-V (GL_ARB_gl_spirv), headless through EGL",
     [](const BackendOptions& o) -> std::unique_ptr<Backend> { return std::make_unique<OpenGLBackend>(o); },
     [] { return enumerate_opengl_devices(); },
-    opengl_tuning_keys()}};
+    opengl_tuning_keys(), gl::open_view}};
 }  // namespace
 
 }  // namespace sph

@@ -2,6 +2,7 @@
 // object's constructor runs in every executable.
 #include "backend_vulkan/instance.hpp"
 #include "backend_vulkan/vulkan_backend.hpp"
+#include "backend_vulkan/vulkan_view.hpp"
 
 namespace sph::vulkan {
 namespace {
@@ -16,7 +17,7 @@ std::vector<DeviceInfo> enumerate_devices() {
 const BackendRegistrar registrar{BackendFactory{
     "vulkan", "Vulkan compute, headless (the shared SPIR-V kernels)",
     [](const BackendOptions& options) -> std::unique_ptr<Backend> { return std::make_unique<VulkanBackend>(options); },
-    enumerate_devices, vulkan_tuning_keys()}};
+    enumerate_devices, vulkan_tuning_keys(), open_view}};
 
 }  // namespace
 }  // namespace sph::vulkan

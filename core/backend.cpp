@@ -157,6 +157,7 @@ BackendRegistry& BackendRegistry::instance() {
           return cpu;
         },
         [] { return std::vector<DeviceInfo>{CpuBackend().device()}; },
+        {},
         {}});
     return r;
   }();

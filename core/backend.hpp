@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/live_view.hpp"
 #include "core/particle_state.hpp"
 #include "core/sim_config.hpp"
 
@@ -192,6 +193,9 @@ struct BackendFactory {
   std::function<std::vector<DeviceInfo>()> enumerate;
   // The tuning keys its load accepts (none: every tuning is refused).
   std::vector<TuningKey> tuning;
+  // A window showing this backend's simulation (`sph view`), the backend made with the options;
+  // throws Unsupported where no window opens (no display). Empty: this backend draws no window.
+  std::function<std::unique_ptr<LiveView>(const BackendOptions&, const ViewSettings&)> open_view;
 };
 
 class BackendRegistry {

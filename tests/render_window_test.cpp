@@ -116,7 +116,7 @@ TEST_F(RenderWindowTest, OpenGLWindowShowsTheExpectedFrame) {
   w.height = kHeight;
   w.debug = true;
   auto context = std::make_unique<gl::GlfwContext>(w);
-  GLFWwindow* window = context->window();
+  GLFWwindow* window = context->window().handle();
   OpenGLBackend backend(std::move(context), strict_options());
   const Scene sc = window_state();
   backend.load(sc.config, sc.initial);
