@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "cli/frame_overlay.hpp"
 #include "cli/options.hpp"
 #include "core/error.hpp"
 #include "core/format.hpp"
@@ -52,7 +53,8 @@ std::optional<std::array<float, 2>> parse_range(const std::string& text) {
 
 }  // namespace
 
-void DrawOptions::add_to(CLI::App& app) {
+void DrawOptions::add_to(CLI::App& app, bool frames) {
+  frames_ = frames;
   app.add_option("--color,--colour", color, "colour the particles by none | speed | density | pressure")
       ->capture_default_str();
   app.add_option("--range", range,
@@ -64,8 +66,14 @@ void DrawOptions::add_to(CLI::App& app) {
   app.add_option("--background", background, "background grey level or r,g,b in [0, 1]")->capture_default_str();
   app.add_option("--camera", camera, "auto | ortho (the box seen flat, filling the frame) | orbit (3D)")
       ->capture_default_str();
-  app.add_option("--outline", outline, "draw the box's edges: auto (with the orbit camera) | on | off")
+  app.add_option("--outline", outline,
+                 "draw the box's edges: auto (on; a flat view then keeps a 2 % margin) | on | off (the paper's "
+                 "frame: the box filling it)")
       ->capture_default_str();
+  if (frames)
+    app.add_option("--color-bar,--colour-bar", color_bar,
+                   "on (a colour bar with the range's ends when particles are coloured by a field) | off")
+        ->capture_default_str();
   app.add_option("--yaw", orbit.yaw_deg, "orbit camera: degrees about the vertical axis")
       ->capture_default_str()
       ->check(decimal(-36000.0, 36000.0));
@@ -86,6 +94,8 @@ void DrawOptions::validate() const {
     throw InvalidInput(cat("--point-size must be positive (got ", point_size, ")"));
   if (outline != "auto" && outline != "on" && outline != "off")
     throw InvalidInput(cat("--outline takes auto, on or off (got '", outline, "')"));
+  if (color_bar != "on" && color_bar != "off")
+    throw InvalidInput(cat("--color-bar takes on or off (got '", color_bar, "')"));
   if (camera != "auto" && camera != "ortho" && camera != "orbit")
     throw InvalidInput(cat("unknown camera '", camera, "' (known: auto, ortho, orbit)"));
   if (!std::isfinite(orbit.yaw_deg) || !std::isfinite(orbit.pitch_deg) || !(orbit.distance > 1.0))
@@ -109,14 +119,22 @@ DrawSettings DrawOptions::settings(const Scene& scene, const ParticleState& stat
   const auto bg = parse_background(background);
   std::copy(bg.begin(), bg.end(), s.background);
   s.field = f;
-  s.box_outline = outline == "on" || (outline == "auto" && orbit_camera(scene));
+  s.box_outline = outline != "off";
   const auto given = f == field() ? parse_range(range) : std::nullopt;
   const auto r = given ? *given : default_field_range(f, scene.config.params(), scene.fluid_height, state);
   s.range[0] = r[0];
   s.range[1] = r[1];
-  set_view_projection(s, orbit_camera(scene) ? orbit_view(scene.config->box, orbit, w, h)
-                                             : ortho_box_view(scene.config->box, w, h));
+  const bool orbit_view_used = orbit_camera(scene);
+  const Insets in = frame_insets(s, color_bar_drawn(s), s.box_outline && !orbit_view_used);
+  const std::uint32_t iw = inner_width(w, in), ih = inner_height(h, in);
+  set_view_projection(s, into_region(orbit_view_used ? orbit_view(scene.config->box, orbit, iw, ih)
+                                                     : ortho_box_view(scene.config->box, iw, ih),
+                                     in, w, h));
   return s;
+}
+
+bool DrawOptions::color_bar_drawn(const DrawSettings& s) const {
+  return frames_ && color_bar == "on" && s.field != ColorField::none;
 }
 
 ParticleState with_density_and_pressure(const Scene& scene) {

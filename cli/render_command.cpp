@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "cli/draw_options.hpp"
+#include "cli/frame_overlay.hpp"
 #include "cli/options.hpp"
 #include "cli/png.hpp"
 #include "cli/render_commands.hpp"
@@ -63,7 +64,7 @@ class RenderCommand : public Subcommand {
         "render", "Run a simulation headless and write the particles as PNG frames every K steps (no window)");
     sim_.backend = "vulkan";
     sim_.add_to(*sub);
-    draw_.add_to(*sub);
+    draw_.add_to(*sub, /*frames=*/true);
     sub->add_option("--frames", dir_, "directory for the PNG frames (created if missing)")->required();
     sub->add_option("--every", every_text_, "a frame every K steps (default 100); the initial state is frame 0");
     sub->add_option("--steps", steps_text_, "steps to run (default 1000)");
@@ -119,9 +120,10 @@ class RenderCommand : public Subcommand {
     backend->load(scene.config, initial);
     const ColorField field = draw_.field();
     const DrawSettings settings = draw_.settings(scene, initial, draw_.width(), draw_.height(), field);
-    std::printf("frames    %u x %u, %s, points %.3g px%s, %s camera, every %lld steps to %s\n", settings.width,
+    std::printf("frames    %u x %u, %s, points %.3g px%s, %s camera%s%s, every %lld steps to %s\n", settings.width,
                 settings.height, DrawOptions::describe(settings).c_str(), static_cast<double>(settings.point_size),
                 settings.round_points ? " (round)" : "", draw_.orbit_camera(scene) ? "orbit" : "ortho",
+                settings.box_outline ? ", box outlined" : "", draw_.color_bar_drawn(settings) ? ", colour bar" : "",
                 static_cast<long long>(every), dir_.c_str());
 
     const int digits = std::max(6, static_cast<int>(std::to_string(steps).size()));
@@ -137,7 +139,9 @@ class RenderCommand : public Subcommand {
       std::string number = std::to_string(done);
       number.insert(0, static_cast<std::size_t>(std::max(0, digits - static_cast<int>(number.size()))), '0');
       const std::filesystem::path file = std::filesystem::path(dir_) / (prefix_ + "step_" + number + ".png");
-      write_png(file, backend->read_image());
+      Image image = backend->read_image();
+      if (draw_.color_bar_drawn(settings)) draw_color_bar(image, settings);
+      write_png(file, image);
       ++written;
       std::printf("frame     step %lld (t = %.6g s) -> %s\n", static_cast<long long>(done),
                   static_cast<double>(done) * scene.config->dt, file.c_str());

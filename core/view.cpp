@@ -31,6 +31,30 @@ glm::mat4 ortho_box_view(const Box& box, std::uint32_t width, std::uint32_t heig
   return glm::mat4(m);
 }
 
+std::uint32_t inner_width(std::uint32_t width, const Insets& in) {
+  const std::uint64_t taken = std::uint64_t{in.left} + in.right;
+  return taken + 1 >= width ? 1u : static_cast<std::uint32_t>(width - taken);
+}
+
+std::uint32_t inner_height(std::uint32_t height, const Insets& in) {
+  const std::uint64_t taken = std::uint64_t{in.top} + in.bottom;
+  return taken + 1 >= height ? 1u : static_cast<std::uint32_t>(height - taken);
+}
+
+glm::mat4 into_region(const glm::mat4& m, const Insets& in, std::uint32_t width, std::uint32_t height) {
+  const double w = std::max(width, 1u), h = std::max(height, 1u);
+  const double iw = inner_width(width, in), ih = inner_height(height, in);
+  // The region's centre in clip coordinates (y up) and its size relative to the frame; the shift
+  // multiplies clip w, so after the divide it is a plain shift of the image.
+  const double cx = (2.0 * in.left + iw) / w - 1.0, cy = 1.0 - (2.0 * in.top + ih) / h;
+  glm::dmat4 region(1.0);
+  region[0][0] = iw / w;
+  region[1][1] = ih / h;
+  region[3][0] = cx;
+  region[3][1] = cy;
+  return glm::mat4(region * glm::dmat4(m));
+}
+
 glm::mat4 orbit_view(const Box& box, const OrbitCamera& cam, std::uint32_t width, std::uint32_t height) {
   const glm::dvec3 centre = (box.min + box.max) * 0.5;
   const double radius = glm::length(box.max - box.min) * 0.5;

@@ -33,6 +33,18 @@ struct OrbitCamera {
 };
 glm::mat4 orbit_view(const Box& box, const OrbitCamera& camera, std::uint32_t width, std::uint32_t height);
 
+// Pixels kept free at a frame's edges (the colour bar, a margin that keeps the box's outline in view).
+struct Insets {
+  std::uint32_t left = 0, top = 0, right = 0, bottom = 0;
+};
+// The frame less its insets (at least one pixel each way).
+std::uint32_t inner_width(std::uint32_t width, const Insets& insets);
+std::uint32_t inner_height(std::uint32_t height, const Insets& insets);
+// A camera made for the inner_width x inner_height region, moved into that region of the whole
+// width x height frame (a clip-space scale and shift; exact for perspective cameras too).
+glm::mat4 into_region(const glm::mat4& clip_from_world, const Insets& insets, std::uint32_t width,
+                      std::uint32_t height);
+
 void set_view_projection(DrawSettings& settings, const glm::mat4& clip_from_world);
 glm::mat4 view_projection(const DrawSettings& settings);
 

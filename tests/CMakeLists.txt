@@ -2,7 +2,7 @@
 # plus command-line tests (tests/cli/*.cmake). New test files are picked up by the globs.
 file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(sph-tests main.cpp support.cpp ${test_sources})
-target_link_libraries(sph-tests PRIVATE sph_all_backends sph_kernels sph_studies GTest::gtest sph_omp_defaults sph_warnings)
+target_link_libraries(sph-tests PRIVATE sph_all_backends sph_kernels sph_studies sph_frame_overlay GTest::gtest sph_omp_defaults sph_warnings)
 target_compile_definitions(sph-tests PRIVATE SPH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 include(GoogleTest)

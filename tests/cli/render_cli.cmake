@@ -11,19 +11,20 @@ set(SPH_EXPECT_ALL ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_csv.sh)  # exit 0 and e
 # points nowhere (the headless path never opens X).
 add_test(NAME cli.render_vulkan_paper_frames COMMAND ${SPH_CHECK_FRAMES}
   --dir ${render_out}/vulkan --count 3 --size 1000x1000
-  --expect "frames +1000 x 1000, uniform colour, points 5 px, ortho camera"
+  --expect "frames +1000 x 1000, uniform colour, points 5 px, ortho camera, box outlined, every"
   --expect "frame +step 20 .*vk_step_000020\\.png" --expect "done +3 frames; 20 steps"
   -- ${sph_exe} render --backend vulkan --validate --scene cube_drop --particles 500 --steps 20 --every 10
      --frames ${render_out}/vulkan --prefix vk_)
 add_test(NAME cli.render_opengl_headless_ignores_display COMMAND ${SPH_CHECK_FRAMES}
   --dir ${render_out}/opengl --count 3 --size 1000x1000
+  --expect "frames +1000 x 1000, speed over \\[0, [0-9.]+\\], points 5 px, ortho camera, every"
   -- env DISPLAY=:4321 WAYLAND_DISPLAY=none ${sph_exe} render --backend opengl --validate --scene dam_break
-     --particles 500 --steps 20 --every 10 --frames ${render_out}/opengl)
+     --particles 500 --steps 20 --every 10 --frames ${render_out}/opengl --color speed --outline off --color-bar off)
 # 3D: an orbit view coloured by pressure (its default range stated), round points, another size;
 # steps that are not a multiple of --every end with a frame at the last step.
 add_test(NAME cli.render_3d_orbit_coloured COMMAND ${SPH_CHECK_FRAMES}
   --dir ${render_out}/orbit --count 3 --size 320x240
-  --expect "frames +320 x 240, pressure over \\[[-0-9.e+]+, [-0-9.e+]+\\], points 4 px \\(round\\), orbit camera"
+  --expect "frames +320 x 240, pressure over \\[[-0-9.e+]+, [-0-9.e+]+\\], points 4 px \\(round\\), orbit camera, box outlined, colour bar,"
   --expect "frame +step 7 "
   -- ${sph_exe} render --backend vulkan --validate --scene dam_break_3d --preset physical --particles 400
      --steps 7 --every 5 --color pressure --round --point-size 4 --size 320x240 --frames ${render_out}/orbit)
