@@ -1,7 +1,7 @@
 #pragma once
-// What every validation study is built from: backends made once per study and reused, and one
-// simulation on one backend advanced to sample points, its device time summed and every sample
-// judged by the blow-up detector.
+// What every validation study (and `sph run`) is built from: backends made once per study and
+// reused, and one simulation on one backend advanced to sample points, its device time summed
+// and every sample judged by the blow-up detector.
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -80,7 +80,8 @@ class SimulationRun {
   const ParticleState& state() const { return state_; }
   const BatchTiming& timing() const { return timing_; }
   const StabilityVerdict& verdict() const { return detector_.verdict(); }
-  // The metrics of the last state the detector checked (null after an unchecked advance_to).
+  // The metrics of the last state the detector checked (null after an unchecked advance_to, and
+  // for a state with non-finite values, which has none that mean anything).
   const Metrics* metrics() const { return metrics_valid_ ? &metrics_ : nullptr; }
   bool stable() const { return detector_.verdict().stable; }
   const Scene& scene() const { return scene_; }
