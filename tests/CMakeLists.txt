@@ -6,7 +6,38 @@ target_link_libraries(sph-tests PRIVATE sph_all_backends sph_kernels sph_studies
 target_compile_definitions(sph-tests PRIVATE SPH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 include(GoogleTest)
-gtest_discover_tests(sph-tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
+# Labels, so that a build can leave a group out (`ctest -LE ...`); every group runs in the release
+# build, and CI's AddressSanitizer stage (.ci/run) leaves out these, which add run time there and
+# no code that a shorter case does not also run under the sanitizers:
+#   long: a case repeated at a larger N or over more steps, or on the second API or the 3D scene
+#         where the first API or the 2D scene runs the same host code (gtest filter patterns);
+#   python: the Python scripts' own tests (no C++ to sanitize);
+#   timing: checks of measured speed (meaningless under a sanitizer's slowdown);
+#   large_memory: the N = 9e6 device-memory refusals (the same refusal code runs at small N).
+set(SPH_LONG_TESTS
+  "*NeighborGrid.TileSplitFollowsTheUnsplitLoopThroughARun/*"
+  "*NeighborGrid.TileSplitGivesTheReferenceDensitiesAndForces/opengl"
+  "*NeighborGrid.EveryModeGivesTheReferenceDensitiesAndForcesOnBoundaryStates/opengl"
+  "*NeighborGrid.DeterministicGridIsBitwiseReproducible/*"
+  "*DeltaSphApi.EveryModeFollowsTheReferenceAndTheFlagShows/*_3D"
+  "*FeatureFlags.EveryCombinationFollowsTheReferenceAndEveryFlagMatters/*_3D"
+  "*Gate.FollowsTheReferenceAndPassesFluidOnlyBelowItsEdge/vulkan"
+  "*Gate.FollowsTheReferenceAndPassesFluidOnlyBelowItsEdge/opengl"
+  "*CrossBackendTest.VulkanAndOpenGLAgreeAfter100Steps/*"
+  "*CorePaperStability.StableWithTheBlowUpDetector/*_30000"
+  "*CorePaperStability.StableWithTheBlowUpDetector/*_40000"
+  "*CorePaperStability.StableWithTheBlowUpDetector/*_50000"
+  "*CorePaperStability.StableWithTheBlowUpDetector/*_60000"
+  "*BackendAgreement.GuardRegionsUntouchedWhenNIsNotAMultipleOfTheWorkgroupSize/opengl"
+  "*BackendAgreement.TiledNeighbourSearchMatchesReference/opengl"
+  "StabilityDetector.PapersOwnTimeStepAtTwentyThousandIsBoundedNotABlowUp"
+  "ValidationHydrostatic.Column3DMeetsTheGoals"
+  "ValidationWallPressure.TheFrontArrivesOnTimeAndDeltaSphIsQuieter"
+  "ValidationHydrostatic.RingingFromRestDensityAndFromTheHydrostaticStart")
+list(JOIN SPH_LONG_TESTS ":" long_filter)
+gtest_discover_tests(sph-tests TEST_FILTER "-${long_filter}" DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
+gtest_discover_tests(sph-tests TEST_FILTER "${long_filter}" DISCOVERY_TIMEOUT 120
+                     PROPERTIES TIMEOUT 600 LABELS long)
 
 # Command-line tests: tests/cli/expect.sh runs a command and checks its exit code and output.
 set(SPH_EXPECT ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh)
@@ -14,3 +45,10 @@ file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cmake)
 foreach(file IN LISTS cli_tests)
   include(${file})
 endforeach()
+set_tests_properties(cli.core.run_paper_dam_break_dump_csv PROPERTIES LABELS long)
+set_tests_properties(report.fixture report.end_to_end.report report.scaling report.passes cli.validate.plots
+                     PROPERTIES LABELS python)
+set_tests_properties(cli.hardening.perf_smoke_fails_on_a_ratio cli.hardening.perf_smoke_needs_a_baseline
+                     PROPERTIES LABELS timing)
+set_tests_properties(cli.hardening.run_beyond_device_memory cli.hardening.bench_beyond_device_memory
+                     cli.hardening.validate_beyond_device_memory PROPERTIES LABELS large_memory)
