@@ -47,6 +47,7 @@ add_subdirectory(core)
 include(shaders/spirv.cmake)  # sph_embed_spirv(): GLSL -> validated, embedded SPIR-V
 add_subdirectory(shaders)
 add_subdirectory(shaders/draw)  # the particle draw: its own list, beside the kernels
+add_subdirectory(window)  # the viewer's GLFW window, below the backends
 add_subdirectory(backend_vulkan)
 add_subdirectory(backend_opengl)
 
@@ -59,6 +60,7 @@ foreach(backend IN ITEMS sph_backend_vulkan sph_backend_opengl)
     target_link_libraries(sph_all_backends INTERFACE "$<LINK_LIBRARY:WHOLE_ARCHIVE,${backend}>")
   endif()
 endforeach()
+add_subdirectory(studies)  # the validation studies (sph validate): a library on core, beside bench
 add_subdirectory(cli)
 add_subdirectory(bench)
 add_subdirectory(tests)

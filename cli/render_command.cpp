@@ -16,21 +16,25 @@
 #include <mutex>
 #include <vector>
 
+#include "cli/commands.hpp"
 #include "cli/draw_options.hpp"
 #include "cli/frame_overlay.hpp"
 #include "cli/options.hpp"
 #include "cli/png.hpp"
-#include "cli/render_commands.hpp"
 #include "cli/simulation_options.hpp"
 #include "core/error.hpp"
 #include "core/format.hpp"
 #include "core/io.hpp"
 #include "core/metrics.hpp"
+#include "core/parse.hpp"
 
 extern char** environ;
 
 namespace sph::cli {
 
+namespace {
+
+// An executable on PATH, or empty.
 std::filesystem::path find_on_path(const std::string& program) {
   const char* path = std::getenv("PATH");
   if (path == nullptr) return {};
@@ -41,8 +45,6 @@ std::filesystem::path find_on_path(const std::string& program) {
   }
   return {};
 }
-
-namespace {
 
 int run_process(const std::vector<std::string>& args) {
   std::vector<char*> argv;
@@ -129,8 +131,7 @@ class RenderCommand : public Subcommand {
     const int digits = std::max(6, static_cast<int>(std::to_string(steps).size()));
     BlowUpDetector detector(scene.config, scene.started_outside);
     int written = 0;
-    double device_seconds = 0.0;
-    TimingSource source = TimingSource::cpu;
+    BatchTiming total{0, 0.0, 0.0, 0.0, TimingSource::cpu};
     bool stable = true;
     std::int64_t steps_done = 0;
     for (std::int64_t done = 0;;) {
@@ -154,13 +155,11 @@ class RenderCommand : public Subcommand {
       }
       if (done >= steps) break;
       const int k = static_cast<int>(std::min(every, steps - done));
-      const BatchTiming t = backend->step(k);
-      device_seconds += t.device_seconds;
-      source = t.source;
+      accumulate(total, backend->step(k));
       done += k;
     }
     std::printf("done      %d frames; %lld steps in %.4g s (%s)%s\n", written, static_cast<long long>(steps_done),
-                device_seconds, std::string(to_string(source)).c_str(),
+                total.device_seconds, std::string(to_string(total.source)).c_str(),
                 stable ? "" : ("; UNSTABLE: " + detector.verdict().message).c_str());
     backend.reset();  // torn down before the messages are counted: its messages count too
     messages.check();

@@ -1,6 +1,7 @@
 // sph validate <study>: agreement, dam-break, hydrostatic, cost, stability, stress, wall-pressure. Every study takes its backend(s), sizes and step counts on the command line, so the same
-// command runs small on the CPU and software drivers (CI) and at full size on a GPU.
-#include "cli/validate_command.hpp"
+// command runs small on the CPU and software drivers (CI) and at full size on a GPU. The studies
+// are studies/ (JSON schemas in studies/README.md); scripts/validate_plots.py draws their results.
+#include "cli/commands.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -18,13 +19,14 @@
 #include "core/error.hpp"
 #include "core/format.hpp"
 #include "core/io.hpp"
-#include "core/studies/agreement.hpp"
-#include "core/studies/cost.hpp"
+#include "core/parse.hpp"
+#include "studies/agreement.hpp"
+#include "studies/cost.hpp"
 #include "core/profiled_backend.hpp"
-#include "core/studies/dam_break.hpp"
-#include "core/studies/hydrostatic.hpp"
-#include "core/studies/stability.hpp"
-#include "core/studies/wall_pressure.hpp"
+#include "studies/dam_break.hpp"
+#include "studies/hydrostatic.hpp"
+#include "studies/stability.hpp"
+#include "studies/wall_pressure.hpp"
 
 namespace sph::cli {
 
@@ -190,7 +192,7 @@ struct DamBreakOptions {
     app.add_option("--t-sample", t_sample, "sampling interval in T")->capture_default_str()->check(decimal(0.0, kMaxT));
     app.add_option("--experiment", experiment,
                    "experimental series, a CSV file with a header naming source, normalisation and quantity surge_front "
-                   "(default: Martin & Moyce 1952, core/studies/data/martin_moyce_1952.csv)");
+                   "(default: Martin & Moyce 1952, studies/data/martin_moyce_1952.csv)");
     app.add_option("--tank-length", tank_length,
                    "tank length in column widths a (default 0: 1.1 x the experiment's largest Z/a, rounded up; 16 for Martin & Moyce)")
         ->capture_default_str()
@@ -235,7 +237,7 @@ struct WallPressureOptions {
     app.add_option("--t-check", t_check, "blow-up detector interval in T")->capture_default_str()->check(decimal(0.0, kMaxT));
     app.add_option("--experiment", experiment,
                    "experimental series, a CSV file with a header naming source, normalisation and quantity wall_pressure "
-                   "(default: Buchner 2002, P1, core/studies/data/buchner_2002_p1.csv)");
+                   "(default: Buchner 2002, P1, studies/data/buchner_2002_p1.csv)");
   }
   WallPressureSettings settings(const Overrides& extra) const {
     WallPressureSettings s;
@@ -389,7 +391,7 @@ struct StressOptions {
   std::string long_particles = "2000";
   void add_to(CLI::App& app) {
     app.add_option("-b,--backend,--backends", backends, "backends (comma list; those without a device are skipped)")->capture_default_str();
-    app.add_option("--cases", cases, "case names (default: all; see core/studies/README.md)");
+    app.add_option("--cases", cases, "case names (default: all; see studies/README.md)");
     app.add_option("--long-steps", long_steps, "steps of the long paper run")->capture_default_str();
     app.add_option("--long-particles", long_particles, "particles of the long paper run")->capture_default_str();
   }
@@ -416,14 +418,14 @@ struct StressOptions {
 void run_agreement(const Common& c, const AgreementOptions& o, BackendPool& pool) {
   const auto settings = o.settings(c.extra());
   c.prepare("agreement.json");
-  Progress progress(std::cerr, "agreement");
+  Progress progress(std::cerr, "sph validate agreement");
   write(c, "agreement.json", to_json(run_agreement_study(settings, pool, progress)), pool);
 }
 
 void run_dam_break(const Common& c, const DamBreakOptions& o, BackendPool& pool) {
   const auto settings = o.settings(c.extra());
   c.prepare("dam_break.json");
-  Progress progress(std::cerr, "dam-break");
+  Progress progress(std::cerr, "sph validate dam-break");
   // Rewritten (atomically) after every run with "complete": false, as the cost study's file, so
   // that a study stopped by a time limit keeps the runs it finished.
   const auto keep = [&](const DamBreakStudy& so_far) {
@@ -437,7 +439,7 @@ void run_dam_break(const Common& c, const DamBreakOptions& o, BackendPool& pool)
 void run_wall_pressure(const Common& c, const WallPressureOptions& o, BackendPool& pool) {
   const auto settings = o.settings(c.extra());
   c.prepare("wall_pressure.json");
-  Progress progress(std::cerr, "wall-pressure");
+  Progress progress(std::cerr, "sph validate wall-pressure");
   const auto keep = [&](const WallPressureStudy& so_far) {
     nlohmann::json j = to_json(so_far);
     j["provenance"] = provenance(pool, command_line());
@@ -449,14 +451,14 @@ void run_wall_pressure(const Common& c, const WallPressureOptions& o, BackendPoo
 void run_hydrostatic(const Common& c, const HydrostaticOptions& o, BackendPool& pool) {
   const auto settings = o.settings(c.extra());
   c.prepare("hydrostatic.json");
-  Progress progress(std::cerr, "hydrostatic");
+  Progress progress(std::cerr, "sph validate hydrostatic");
   write(c, "hydrostatic.json", to_json(run_hydrostatic_study(settings, pool, progress)), pool);
 }
 
 void run_cost(const Common& c, const CostOptions& o, BackendPool& pool) {
   const auto settings = o.settings(c.extra());
   c.prepare("cost.json");
-  Progress progress(std::cerr, "cost");
+  Progress progress(std::cerr, "sph validate cost");
   // cost.json is rewritten (atomically) after every point with "complete": false, so a study
   // stopped by a time limit or a crash keeps what it measured; the last write says true.
   const auto keep = [&](const CostStudy& so_far) {
@@ -470,7 +472,7 @@ void run_cost(const Common& c, const CostOptions& o, BackendPool& pool) {
 void run_stability(const Common& c, const StabilityOptions& o, BackendPool& pool) {
   const auto all = o.settings(c.extra());
   c.prepare("stability_map.json");
-  Progress progress(std::cerr, "stability");
+  Progress progress(std::cerr, "sph validate stability");
   nlohmann::json maps = nlohmann::json::array();
   for (const auto& s : all) {
     const StabilityMap map = run_stability_map(s, pool, progress);
@@ -484,7 +486,7 @@ void run_stability(const Common& c, const StabilityOptions& o, BackendPool& pool
 void run_stress(const Common& c, const StressOptions& o, BackendPool& pool) {
   const auto cases = o.selected();
   c.prepare("stress.json");
-  Progress progress(std::cerr, "stress");
+  Progress progress(std::cerr, "sph validate stress");
   nlohmann::json j = to_json(run_stress_study(backend_names(o.backends, "--backend"), cases, pool, progress));
   j["study"] = "stress";
   j["schema"] = 1;
@@ -494,7 +496,7 @@ void run_stress(const Common& c, const StressOptions& o, BackendPool& pool) {
 class ValidateCommand : public Subcommand {
  public:
   CLI::App* setup(CLI::App& app) override {
-    CLI::App* sub = app.add_subcommand("validate", "Accuracy and stability studies, JSON results (see core/studies/README.md)");
+    CLI::App* sub = app.add_subcommand("validate", "Accuracy and stability studies, JSON results (see studies/README.md)");
     sub->require_subcommand(1);
     auto study = [&](const char* name, const char* help) {
       CLI::App* s = sub->add_subcommand(name, help);

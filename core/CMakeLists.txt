@@ -17,9 +17,11 @@ add_library(sph_core STATIC
   io.cpp
   json_input.cpp
   metrics.cpp
+  parse.cpp
   presets.cpp
   profiled_backend.cpp
   reference_solver.cpp
+  run_support.cpp
   scene.cpp
   stepping.cpp
   sim_config.cpp
@@ -33,4 +35,3 @@ target_link_libraries(sph_core PUBLIC glm::glm nlohmann_json::nlohmann_json Open
 # OMP_WAIT_POLICY is set (omp_defaults.cpp says why it must be an executable's object).
 add_library(sph_omp_defaults OBJECT omp_defaults.cpp)
 target_link_libraries(sph_omp_defaults PRIVATE sph_warnings)
-add_subdirectory(studies)  # the validation studies

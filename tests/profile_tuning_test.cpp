@@ -24,7 +24,7 @@
 #include "core/reference_solver.hpp"
 #include "core/metrics.hpp"
 #include "core/profiled_backend.hpp"
-#include "core/studies/cost.hpp"
+#include "studies/cost.hpp"
 #include "shaders/kernels.hpp"
 #include "tests/support.hpp"
 
@@ -269,7 +269,7 @@ TEST_F(StrictBackendTest, ProfiledBackendKeepsTheSumOfItsBatchesAndTheCostStudyR
   c.default_cfl = 0.5;
   c.default_particles = 200;
   std::ostringstream quiet;
-  studies::Progress progress(quiet, "cost");
+  Progress progress(quiet, "sph validate cost");
   const studies::CostStudy study = studies::run_cost_study(c, pool, progress);
   ASSERT_EQ(study.points.size(), 1u);
   const nlohmann::json& passes = study.points[0].passes;
