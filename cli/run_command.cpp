@@ -159,7 +159,7 @@ class RunCommand : public Subcommand {
     if (!tuning.empty()) std::fprintf(summary, "tuning    %s\n", to_string(tuning).c_str());
     std::fprintf(summary, "steps     %lld in %.4f s (%s%s): %.2f steps/s, %.4g particle-updates/s, cpu %.2f us/step\n",
                  static_cast<long long>(total.steps), total.device_seconds, std::string(to_string(total.source)).c_str(),
-                 profiled ? ", profiled" : "", steps_per_s, steps_per_s * static_cast<double>(p.particles),
+                 profile ? ", profiled" : "", steps_per_s, steps_per_s * static_cast<double>(p.particles),
                  total.steps > 0 ? total.cpu_seconds / static_cast<double>(total.steps) * 1e6 : 0.0);
     if (profile) print_profile(summary, *profile);
     std::fprintf(summary, "density   mean dev %.3f %%, max dev %.3f %% (rho0 %.6g)\n", final_metrics.density_dev_mean_pct,

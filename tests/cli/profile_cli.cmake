@@ -27,6 +27,8 @@ sph_cli_test(profile.validate_cost_unknown_value 2 "--profile: kernels not in \\
 # timer), and llvmpipe saying why it has none.
 sph_cli_test(profile.run_cpu_table 0 "integrate +[0-9.]+ ms +[0-9.]+ %"
   -- ${profile_sph} run --backend cpu --particles 200 --steps 5 --profile passes)
+sph_cli_test(profile.run_steps_line_says_profiled 0 "steps +5 in [0-9.]+ s \\([^,)]+, profiled\\)"
+  -- ${profile_sph} run --backend cpu --particles 200 --steps 5 --profile passes)
 sph_cli_test(profile.run_vulkan_grid_table 0 "grid_count +[0-9.]+ ms +[0-9.]+ %"
   -- ${profile_sph} run --backend vulkan --preset physical --particles 400 --neighbour grid --steps 5 --profile passes)
 sph_cli_test(profile.run_opengl_unavailable 0 "passes    unavailable: the GL timer of llvmpipe.*does not time the device"
