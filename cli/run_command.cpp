@@ -109,18 +109,9 @@ class RunCommand : public Subcommand {
 
     const Metrics initial = checked_metrics();
     Metrics final_metrics = initial;
-    std::vector<std::pair<double, std::string>> series;
-    const auto write_series = [&](std::int64_t step, const ParticleState& st) {
-      char stem_text[40];
-      std::snprintf(stem_text, sizeof stem_text, "particles_%09lld", static_cast<long long>(step));
-      const std::string stem = stem_text;
-      const std::filesystem::path dir(series_dir_);
-      write_csv(dir / (stem + ".csv"), st);
-      write_vtp(dir / (stem + ".vtp"), st);
-      series.emplace_back(static_cast<double>(step) * scene.config.params().dt, stem + ".vtp");
-      write_pvd(dir / "particles.pvd", series);  // rewritten each time: a stopped run leaves a valid index
-    };
-    if (!series_dir_.empty()) write_series(0, scene.initial);
+    std::optional<SeriesWriter> series;
+    if (!series_dir_.empty()) series.emplace(series_dir_, p.dt);
+    if (series) series->write(0, scene.initial);
     // Progress splits the run into batches of about a quarter second (a batch boundary costs a
     // wait for the device, microseconds against a quarter second); without it one batch does.
     const bool terminal = isatty(STDERR_FILENO) == 1;
@@ -135,7 +126,7 @@ class RunCommand : public Subcommand {
     // finer, for their samples).
     run.set_batching(kMaxBatchSteps, progress ? &observer : nullptr);
     run.run_to(steps, every, [&](std::int64_t done) {
-      if (!series_dir_.empty() && (done % dump_every == 0 || done == steps)) write_series(done, run.state());
+      if (series && (done % dump_every == 0 || done == steps)) series->write(done, run.state());
       final_metrics = checked_metrics();
     });
     if (progress) progress->finish();

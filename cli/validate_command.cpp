@@ -175,6 +175,24 @@ std::vector<Variant> parse_variants(const std::vector<std::string>& texts) {
   return v;
 }
 
+// --series DIR [--series-every T]: the studies that follow a flow in time keep each run's states.
+void add_series_options(CLI::App& app, std::string& dir, double& every, const char* every_default) {
+  app.add_option("--series", dir,
+                 "keep each run's sampled states as a time series (CSV, .vtp, particles.pvd for ParaView) in "
+                 "DIR/<variant>_<resolution>/");
+  app.add_option("--series-every", every, cat("at least this many T between the states kept (default ", every_default, ")"))
+      ->check(decimal(0.0, kMaxT));
+}
+
+std::string checked_series_dir(const std::string& dir) {
+  if (dir.empty()) return dir;
+  if (is_standard_output(dir)) throw InvalidInput("--series is a folder, not stdout ('-')");
+  std::error_code ec;
+  if (std::filesystem::exists(dir, ec) && !std::filesystem::is_directory(dir, ec))
+    throw InvalidInput(cat("--series: ", dir, " exists and is not a folder"));
+  return dir;
+}
+
 struct DamBreakOptions {
   std::string backend = "cpu";
   std::string scene = "martin_moyce";
@@ -183,6 +201,8 @@ struct DamBreakOptions {
   double t_end = 3.5, t_sample = 0.05, tank_length = 0.0;
   std::string experiment;
   bool no_energy_budget = false;
+  std::string series;
+  double series_every = 0.0;
   void add_to(CLI::App& app) {
     app.add_option("-b,--backend", backend, "backend")->capture_default_str();
     app.add_option("-s,--scene", scene, "dam-break scene (its first block is the column)")->capture_default_str();
@@ -198,6 +218,7 @@ struct DamBreakOptions {
         ->capture_default_str()
         ->check(decimal(0.0, kMaxT));
     app.add_flag("--no-energy-budget", no_energy_budget, "energies only, without the works of the budget (saves CPU time per sample)");
+    add_series_options(app, series, series_every, "every sample");
   }
   DamBreakSettings settings(const Overrides& extra) const {
     DamBreakSettings s;
@@ -214,6 +235,8 @@ struct DamBreakOptions {
     if (tank_length < 0.0 || !std::isfinite(tank_length)) throw InvalidInput("--tank-length must not be negative");
     s.tank_length = tank_length;
     s.energy_budget = !no_energy_budget;
+    s.series_dir = checked_series_dir(series);
+    s.series_every = series_every;
     return s;
   }
 };
@@ -225,6 +248,8 @@ struct WallPressureOptions {
   std::vector<std::string> variants;
   double t_end = 7.3, t_sample = 0.01, t_check = 0.1;
   std::string experiment;
+  std::string series;
+  double series_every = 0.1;
   void add_to(CLI::App& app) {
     app.add_option("-b,--backend", backend, "backend")->capture_default_str();
     app.add_option("-s,--scene", scene, "scene file (default: the built-in tank, H = 0.6 m, column 2H x H, tank 5.366H)");
@@ -238,6 +263,7 @@ struct WallPressureOptions {
     app.add_option("--experiment", experiment,
                    "experimental series, a CSV file with a header naming source, normalisation and quantity wall_pressure "
                    "(default: Buchner 2002, P1, studies/data/buchner_2002_p1.csv)");
+    add_series_options(app, series, series_every, "0.1");
   }
   WallPressureSettings settings(const Overrides& extra) const {
     WallPressureSettings s;
@@ -255,6 +281,8 @@ struct WallPressureOptions {
     s.T_sample = t_sample;
     s.T_check = t_check;
     if (!experiment.empty()) s.experiment = load_experiment(experiment, "wall_pressure");
+    s.series_dir = checked_series_dir(series);
+    s.series_every = series_every;
     return s;
   }
 };

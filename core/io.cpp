@@ -519,4 +519,16 @@ std::string version_line(std::string_view program) {
   return cat(program, ' ', kVersion, " (commit ", kGitCommit, ", ", kBuildType, " build)");
 }
 
+SeriesWriter::SeriesWriter(std::filesystem::path dir, double dt) : dir_(std::move(dir)), dt_(dt) {}
+
+void SeriesWriter::write(std::int64_t step, const ParticleState& state) {
+  char stem_text[40];
+  std::snprintf(stem_text, sizeof stem_text, "particles_%09lld", static_cast<long long>(step));
+  const std::string stem = stem_text;
+  write_csv(dir_ / (stem + ".csv"), state);
+  write_vtp(dir_ / (stem + ".vtp"), state);
+  entries_.emplace_back(static_cast<double>(step) * dt_, stem + ".vtp");
+  write_pvd(dir_ / "particles.pvd", entries_);
+}
+
 }  // namespace sph

@@ -97,6 +97,22 @@ void write_vtp(const std::filesystem::path& path, const ParticleState& state);
 // that ParaView opens the series as one animation.
 void write_pvd(const std::filesystem::path& path, const std::vector<std::pair<double, std::string>>& entries);
 
+// A time series of states in one folder (created by the first write if missing, as every output's
+// folder is): particles_<step, 9 digits>.csv and .vtp per write, and particles.pvd listing the .vtp files by simulated time, rewritten after
+// each (a stopped run leaves a valid index). Every file is written atomically.
+class SeriesWriter {
+ public:
+  SeriesWriter(std::filesystem::path dir, double dt);
+  void write(std::int64_t step, const ParticleState& state);
+  const std::filesystem::path& dir() const { return dir_; }
+  std::size_t written() const { return entries_.size(); }
+
+ private:
+  std::filesystem::path dir_;
+  double dt_;
+  std::vector<std::pair<double, std::string>> entries_;
+};
+
 nlohmann::json to_json(const SimParams& p);
 nlohmann::json to_json(const Metrics& m);
 nlohmann::json to_json(const DeviceInfo& d);

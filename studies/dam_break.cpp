@@ -169,6 +169,7 @@ DamBreakRun run_dam_break(Backend& backend, const SceneSpec& spec, std::int64_t 
   const double t_scale = std::sqrt(2.0 * g / run.a);
 
   SimulationRun sim(backend, scene);
+  if (!sampling.series_dir.empty()) sim.keep_series(sampling.series_dir, sim.step_at(sampling.series_every / t_scale));
   run.energy.with_rates = sampling.energy && sampling.energy_rates;
   auto sample = [&] {
     const double T = sim.time() * t_scale;
@@ -239,8 +240,11 @@ DamBreakStudy run_dam_break_study(const DamBreakSettings& settings, BackendPool&
   sampling.experiment = &settings.experiment;
   sampling.energy = true;
   sampling.energy_rates = settings.energy_budget;
+  sampling.series_every = settings.series_every;
   for (const auto n : settings.particles)
     for (const auto& variant : settings.variants) {
+      if (!settings.series_dir.empty())
+        sampling.series_dir = (std::filesystem::path(settings.series_dir) / cat(variant.label, "_n", n)).string();
       DamBreakRun run = run_dam_break(backend, spec, n, variant, settings.extra, settings.T_end, settings.T_sample, -1,
                                       nullptr, sampling);
       progress.line(cat(settings.backend, " ", variant.label, " N = ", run.particles, ": front error RMS ",

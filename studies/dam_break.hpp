@@ -105,6 +105,10 @@ struct DamBreakSettings {
   // The energy's rates (ReferenceSolver::energy_rates on every sampled state, a few steps' worth
   // of CPU work each): the works of the budget. Off: the energies alone.
   bool energy_budget = true;
+  // Non-empty: each run's sampled states as a time series (CSV, .vtp, particles.pvd) in
+  // series_dir/<variant>_n<N>/, one at least every series_every (in T; 0: every sample).
+  std::string series_dir;
+  double series_every = 0.0;
 };
 
 // The tank length a study uses (see DamBreakSettings::tank_length), in column widths.
@@ -134,6 +138,8 @@ struct DamBreakSampling {
   const ExperimentSeries* experiment = nullptr;  // nullptr: Martin & Moyce
   bool energy = false;                           // the energies at every sample
   bool energy_rates = false;                     // and the works (DamBreakSettings::energy_budget)
+  std::string series_dir;                        // non-empty: the sampled states kept there (keep_series)
+  double series_every = 0.0;                     // at least this many T between kept states
 };
 
 // The column width a of a dam-break scene: the x extent of its first block.

@@ -92,6 +92,13 @@ bool SimulationRun::check_state() {
   return detector_.check(steps_, state_, &metrics_);
 }
 
+void SimulationRun::keep_series(const std::filesystem::path& dir, std::int64_t min_steps) {
+  series_.emplace(dir, dt_);
+  series_min_steps_ = std::max<std::int64_t>(min_steps, 1);
+  series_last_ = steps_;
+  series_->write(steps_, state_);
+}
+
 std::int64_t SimulationRun::step_at(double t) const {
   // The tolerance keeps t = k dt (up to rounding) at step k rather than k + 1.
   return static_cast<std::int64_t>(std::ceil(t / dt_ - 1e-9));
@@ -118,6 +125,10 @@ bool SimulationRun::step_until(std::int64_t last, std::int64_t check_every, bool
                             steps_ = start + done;
                             state_ = backend_.read_state();
                             metrics_valid_ = false;
+                            if (series_ && steps_ - series_last_ >= series_min_steps_) {
+                              series_->write(steps_, state_);
+                              series_last_ = steps_;
+                            }
                             const bool stable_now = check ? check_state() : true;
                             if (after_check) after_check(steps_);
                             return stable_now;

@@ -3,6 +3,7 @@
 // reused, and one simulation on one backend advanced to sample points, its device time summed
 // and every sample judged by the blow-up detector.
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <limits>
 #include <map>
@@ -15,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/backend.hpp"
+#include "core/io.hpp"
 #include "core/metrics.hpp"
 #include "core/run_support.hpp"
 #include "core/scene.hpp"
@@ -72,6 +74,10 @@ class SimulationRun {
   // first check that finds the run unstable (after its after_check). Returns stable(). Throws
   // InvalidInput for an interval below 1.
   bool run_to(std::int64_t last, std::int64_t check_every, const std::function<void(std::int64_t step)>& after_check);
+  // From now on the run's time series is kept in `dir` (SeriesWriter, core/io.hpp): the current
+  // state now and each state read back later, checked or not, that comes at least `min_steps`
+  // steps after the last one written.
+  void keep_series(const std::filesystem::path& dir, std::int64_t min_steps = 1);
   // The step at which simulated time reaches `t` (rounded up).
   std::int64_t step_at(double t) const;
 
@@ -104,6 +110,8 @@ class SimulationRun {
   BlowUpDetector detector_;
   Metrics metrics_;
   bool metrics_valid_ = false;
+  std::optional<SeriesWriter> series_;
+  std::int64_t series_min_steps_ = 1, series_last_ = 0;
   bool check_state();
   bool step_until(std::int64_t last, std::int64_t check_every, bool check,
                   const std::function<void(std::int64_t step)>& after_check);

@@ -187,6 +187,9 @@ WallPressureRun run_wall_pressure(Backend& backend, const SceneSpec& spec, doubl
   const double scale = p.rest_density * g * H;
 
   SimulationRun sim(backend, scene);
+  if (!settings.series_dir.empty())
+    sim.keep_series(std::filesystem::path(settings.series_dir) / cat(variant.label, "_r", resolution),
+                    sim.step_at(settings.series_every / t_scale));
   auto sample = [&] {
     run.T.push_back(sim.time() * t_scale);
     run.pressure.push_back(sensor_pressure(scene.config, sim.state()) / scale);

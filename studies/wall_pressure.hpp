@@ -80,6 +80,10 @@ struct WallPressureSettings {
   double T_sample = 0.01;  // the signal's sampling interval in T
   double T_check = 0.1;    // the blow-up detector's interval in T
   ExperimentSeries experiment = buchner_p1_series();
+  // Non-empty: each run's states as a time series (CSV, .vtp, particles.pvd) in
+  // series_dir/<variant>_r<H/dx>/, one at least every series_every (in T).
+  std::string series_dir;
+  double series_every = 0.1;
 };
 
 struct WallPressureRun {

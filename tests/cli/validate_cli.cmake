@@ -78,3 +78,11 @@ add_test(NAME cli.validate.script_keeps_going
   COMMAND bash -c "\"$0\" --sph /bin/false --out \"$1\" stress long-run; rc=$?; cat \"$1/validate_summary.txt\"; \
 [ $rc -eq 1 ] && grep -q '^stress rc=1 ' \"$1/validate_summary.txt\" && grep -q '^long-run rc=1 ' \"$1/validate_summary.txt\""
     ${PROJECT_SOURCE_DIR}/scripts/validate.sh ${validate_out}/script)
+
+# --series: the studies that follow a flow in time keep each run's sampled states for ParaView,
+# checked against the study's own samples (tests/cli/validate_series.sh); a folder only.
+add_test(NAME cli.validate.series COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/validate_series.sh ${sph} ${SPH_SYSTEM_PYTHON})
+sph_validate_test(series_not_stdout 2 "--series is a folder, not stdout"
+  -- ${sph} validate dam-break -n 200 --series - --out ${validate_out}/never)
+sph_validate_test(series_not_a_file 2 "--series: .*CMakeLists.txt exists and is not a folder"
+  -- ${sph} validate wall-pressure --resolutions 8 --series ${PROJECT_SOURCE_DIR}/CMakeLists.txt --out ${validate_out}/never)
