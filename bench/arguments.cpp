@@ -17,8 +17,8 @@ namespace {
 bool starts_with(const std::string& s, const std::string& prefix) { return s.rfind(prefix, 0) == 0; }
 
 // Google Benchmark's spelling of booleans.
-bool parse_bool(const std::string& flag, std::string value) {
-  std::transform(value.begin(), value.end(), value.begin(), [](unsigned char c) { return std::tolower(c); });
+bool parse_bool(const std::string& flag, const std::string& given) {
+  const std::string value = lower(given);
   if (value.empty() || value == "true" || value == "yes" || value == "1" || value == "t" || value == "y") return true;
   if (value == "false" || value == "no" || value == "0" || value == "f" || value == "n") return false;
   throw InvalidInput(cat(flag, ": '", value, "' is not true or false"));

@@ -300,8 +300,7 @@ std::string non_finite_hint(const std::string& text, std::size_t byte) {
   std::size_t begin = byte - 1, end = byte - 1;
   while (begin > 0 && alpha(begin - 1)) --begin;
   while (end < text.size() && alpha(end)) ++end;
-  std::string word = text.substr(begin, end - begin);
-  std::transform(word.begin(), word.end(), word.begin(), [](unsigned char c) { return std::tolower(c); });
+  const std::string word = lower(text.substr(begin, end - begin));
   if (word == "nan" || word == "inf" || word == "infinity")
     return " (JSON has no NaN or infinity: every value must be a finite number)";
   return "";
