@@ -1,8 +1,6 @@
 #include "backend_opengl/gl_device.hpp"
 
 #include <algorithm>
-#include <cctype>
-#include <cstdlib>
 #include <string_view>
 
 #include "backend_opengl/gl.hpp"
@@ -14,11 +12,6 @@
 namespace sph::gl {
 
 namespace {
-
-std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return s;
-}
 
 std::uint32_t get_uint(GLenum name) {
   GLint v = 0;
@@ -42,11 +35,6 @@ std::string driver_version(const std::string& gl_version) {
 }
 
 }  // namespace
-
-bool pretend_no_gl_spirv(const BackendOptions& options) {
-  const char* env = std::getenv("SPH_GL_PRETEND_NO_SPIRV");
-  return options.pretend_no_gl_spirv || (env != nullptr && std::string_view(env) == "1");
-}
 
 DeviceInfo describe_current_context(const std::string& platform, bool software_device) {
   DeviceInfo d;
@@ -75,10 +63,10 @@ DeviceInfo describe_current_context(const std::string& platform, bool software_d
   return d;
 }
 
-Features query_features(bool pretend_no_spirv) {
+Features query_features() {
   Features f;
   f.version = context_version();
-  f.gl_spirv = has_extension("GL_ARB_gl_spirv") && !pretend_no_spirv;
+  f.gl_spirv = has_extension("GL_ARB_gl_spirv");
   f.compute = has_extension("GL_ARB_compute_shader") || f.version >= 43;
   GLint bits = 0;
   glGetQueryiv(GL_TIMESTAMP, GL_QUERY_COUNTER_BITS, &bits);
@@ -90,11 +78,10 @@ Features query_features(bool pretend_no_spirv) {
   return f;
 }
 
-void require_features(const Features& f, const DeviceInfo& d, bool pretended) {
+void require_features(const Features& f, const DeviceInfo& d) {
   if (!f.gl_spirv)
     throw Unsupported(cat("OpenGL device '", d.device, "' (", d.api_version,
-                          ") lacks GL_ARB_gl_spirv, which the opengl backend needs to load its SPIR-V kernels",
-                          pretended ? " (simulated: SPH_GL_PRETEND_NO_SPIRV / pretend_no_gl_spirv)" : ""));
+                          ") lacks GL_ARB_gl_spirv, which the opengl backend needs to load its SPIR-V kernels"));
   if (!f.compute)
     throw Unsupported(cat("OpenGL device '", d.device, "' (", d.api_version,
                           ") has no compute shaders (GL_ARB_compute_shader)"));

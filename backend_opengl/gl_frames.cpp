@@ -32,7 +32,7 @@ void OpenGLBackend::issue_draw() {
   // attributes, which needs this bit (the paper's code issued GL_SHADER_STORAGE_BARRIER_BIT
   // here, which orders shader storage accesses only). A compute pass that writes what a draw
   // read needs no barrier in GL: write-after-read is ordered by the API.
-  if (!options_.skip_barriers) glMemoryBarrier(GL_VERTEX_ATTRIB_ARRAY_BARRIER_BIT);
+  glMemoryBarrier(GL_VERTEX_ATTRIB_ARRAY_BARRIER_BIT);
   renderer_->draw(static_cast<GLsizei>(program_->params().n));
 }
 
@@ -81,25 +81,6 @@ void OpenGLBackend::draw_to_window(int steps, const DrawSettings& settings, std:
   issue_draw();
   renderer_->blit_to_default_framebuffer();
   gl::check("a viewer frame (glDispatchCompute/glDrawArrays/glBlitNamedFramebuffer)");
-}
-
-Image OpenGLBackend::window_image_for_test(std::uint32_t width, std::uint32_t height) {
-  context_->make_current();
-  Image image;
-  image.width = width;
-  image.height = height;
-  const std::size_t row = std::size_t{width} * 4;
-  std::vector<std::uint8_t> bottom_up(row * height);
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
-  glReadBuffer(GL_BACK);
-  glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glReadPixels(0, 0, static_cast<GLsizei>(width), static_cast<GLsizei>(height), GL_RGBA, GL_UNSIGNED_BYTE,
-               bottom_up.data());
-  gl::check("glReadPixels (the window's back buffer)");
-  image.rgba.resize(bottom_up.size());
-  for (std::uint32_t y = 0; y < height; ++y)  // a window's rows start at its bottom
-    std::memcpy(image.rgba.data() + row * y, bottom_up.data() + row * (height - 1 - y), row);
-  return image;
 }
 
 }  // namespace sph

@@ -1,10 +1,10 @@
 #include "backend_opengl/opengl_backend.hpp"
 
 #include <algorithm>
-#include <cctype>
 #include <chrono>
-#include <thread>
 #include <cstring>
+#include <span>
+#include <thread>
 
 #include "backend_opengl/gl_debug.hpp"
 #include "backend_opengl/gl_error.hpp"
@@ -30,14 +30,14 @@ struct ProbedDevice {
   gl::Features features;
 };
 
-std::vector<ProbedDevice> probe_headless_devices(bool pretend_no_spirv, std::string& failures) {
+std::vector<ProbedDevice> probe_headless_devices(std::string& failures) {
   std::vector<ProbedDevice> out;
   for (const auto& display : gl::headless_displays()) {
     try {
       gl::EglContext context(display, false);
       gl::load_entry_points();
       out.push_back({display, gl::describe_current_context(context.platform(), context.software_device()),
-                     gl::query_features(pretend_no_spirv)});
+                     gl::query_features()});
     } catch (const Error& e) {
       failures += cat(failures.empty() ? "" : "; ", display.platform, ": ", e.what());
     }
@@ -47,43 +47,17 @@ std::vector<ProbedDevice> probe_headless_devices(bool pretend_no_spirv, std::str
   return out;
 }
 
-std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return s;
-}
-
 std::unique_ptr<gl::Context> headless_context(const BackendOptions& options) {
   std::string failures;
-  const auto devices = probe_headless_devices(gl::pretend_no_gl_spirv(options), failures);
+  const auto devices = probe_headless_devices(failures);
   if (devices.empty())
     throw Unsupported(cat("no OpenGL 4.5+ device could be opened headless through EGL (", failures, ")"));
-  const std::string& selector = options.device_selector;
-  const ProbedDevice* chosen = &devices.front();
-  if (!selector.empty()) {
-    chosen = nullptr;
-    const bool numeric = std::all_of(selector.begin(), selector.end(), [](unsigned char c) { return std::isdigit(c); });
-    if (numeric) {
-      const auto index = std::stoull(selector);
-      if (index < devices.size()) chosen = &devices[index];
-    } else {
-      for (const auto& d : devices)
-        if (lower(d.info.device).find(lower(selector)) != std::string::npos) {
-          chosen = &d;
-          break;
-        }
-    }
-    if (chosen == nullptr) {
-      std::string known;
-      for (std::size_t i = 0; i < devices.size(); ++i)
-        known += cat(i ? ", " : "", "[", i, "] ", devices[i].info.device);
-      throw InvalidInput(cat("no OpenGL device matches --device '", selector, "' (devices: ", known, ")"));
-    }
-  }
-  return std::make_unique<gl::EglContext>(chosen->display, options.debug_output);
+  // The list is hardware first (probe_headless_devices), so the best match is the first.
+  std::vector<DeviceCandidate> candidates;
+  for (const auto& d : devices) candidates.push_back({d.info.device, d.info.software ? 1 : 0, {}});
+  const ProbedDevice& chosen = devices[select_device("OpenGL", candidates, options.device_selector)];
+  return std::make_unique<gl::EglContext>(chosen.display, options.validate);
 }
-
-// Canary bytes after each storage buffer's data (BackendOptions::guard_bytes).
-std::uint8_t guard_pattern(std::size_t i) { return static_cast<std::uint8_t>(0xA5u ^ (i * 37u)); }
 
 // How long the device may go without completing a milestone of a batch before we call it hung.
 constexpr std::chrono::seconds kNoProgressTimeout{60};
@@ -94,15 +68,14 @@ constexpr int kMilestonesPerBatch = 8;
 OpenGLBackend::OpenGLBackend(const BackendOptions& options) : OpenGLBackend(headless_context(options), options) {}
 
 OpenGLBackend::OpenGLBackend(std::unique_ptr<gl::Context> context, const BackendOptions& options)
-    : context_(std::move(context)), options_(options) {
+    : context_(std::move(context)) {
   if (!context_) throw Error("OpenGLBackend needs a context");
   context_->make_current();
   gl::load_entry_points();
   info_ = gl::describe_current_context(context_->platform(), context_->software_device());
-  const bool pretended = gl::pretend_no_gl_spirv(options_);
-  features_ = gl::query_features(pretended);
-  gl::require_features(features_, info_, pretended);
-  if (options_.debug_output) gl::enable_debug_output();
+  features_ = gl::query_features();
+  gl::require_features(features_, info_);
+  if (options.validate) gl::enable_debug_output();
   if (gpu_timer_usable()) {
     GLuint queries[2] = {0, 0};
     glCreateQueries(GL_TIMESTAMP, 2, queries);
@@ -225,14 +198,14 @@ void OpenGLBackend::build_program(const SimConfig& config, const ParticleState& 
   }
 
   // Immutable storage in the program's layout, filled at creation: the packed state, zeros for
-  // the rest, and the canary pattern after each buffer's data when guard bytes are asked for.
+  // the rest, and the canary pattern after each buffer's data when a test asked for guard regions.
   const auto contents = program.upload_contents(initial);
-  const std::size_t guard = options_.guard_bytes;
+  const std::size_t guard = guard_bytes_;
   for (std::size_t b = 0; b < program.buffers().size(); ++b) {
     const auto& layout = program.buffers()[b];
     std::vector<std::byte> data(layout.bytes + guard, std::byte{0});
     if (!contents[b].empty()) std::memcpy(data.data(), contents[b].data(), std::min(contents[b].size(), data.size()));
-    for (std::size_t i = 0; i < guard; ++i) data[layout.bytes + i] = std::byte{guard_pattern(i)};
+    kernels::fill_guard(std::span(data).subspan(layout.bytes));
     buffers_.push_back({layout, create_storage(data.data(), data.size(), cat(layout.name, " buffer"))});
   }
   std::size_t state_bytes = 0;
@@ -258,7 +231,6 @@ void OpenGLBackend::build_program(const SimConfig& config, const ParticleState& 
       passes_[i].fill_bytes = static_cast<GLsizeiptr>(it->layout.bytes);  // the guard stays untouched
       continue;  // a clear is ordered before later commands; nothing to make visible
     }
-    if (options_.skip_barriers) continue;
     // Shader writes must be visible to the next pass: to its shader reads, or to a clear.
     const auto& next = passes[(i + 1) % passes.size()];
     passes_[i].barrier = GL_SHADER_STORAGE_BARRIER_BIT;
@@ -416,16 +388,17 @@ bool OpenGLBackend::gpu_timer_usable() const {
 }
 
 void OpenGLBackend::wait_for_batch(GLsync done, const std::vector<gl::Sync>& milestones, int k) {
-  const bool hang = hang_timeout_for_test_.count() > 0;
+  const bool hang = hang_next_batch_.count() > 0;
   const std::chrono::nanoseconds timeout =
-      hang ? std::chrono::nanoseconds(std::exchange(hang_timeout_for_test_, {})) : std::chrono::nanoseconds(kNoProgressTimeout);
+      hang ? std::exchange(hang_next_batch_, {}) : std::chrono::nanoseconds(kNoProgressTimeout);
   const auto slice = static_cast<GLuint64>(timeout.count());
   const auto timeout_text = cat(std::chrono::duration<double>(timeout).count(), " s");
   std::size_t completed = 0;
   for (;;) {
     GLenum r = glClientWaitSync(done, GL_SYNC_FLUSH_COMMANDS_BIT, slice);
     if (hang) {
-      // (The test hook: the real wait ran; what it saw is replaced by a device that finished nothing.)
+      // (A hang the tests planted: the real wait ran; what it saw is replaced by a device that
+      // finished nothing.)
       std::this_thread::sleep_for(timeout);
       r = GL_TIMEOUT_EXPIRED;
     }
@@ -487,17 +460,17 @@ ParticleState OpenGLBackend::read_state() {
 }
 
 std::uint64_t OpenGLBackend::corrupted_guard_bytes() {
-  const std::size_t guard = options_.guard_bytes;
+  const std::size_t guard = guard_bytes_;
   if (guard == 0 || !program_) return 0;
   context_->make_current();
   glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
   std::uint64_t corrupted = 0;
-  std::vector<std::uint8_t> bytes(guard);
+  std::vector<std::byte> bytes(guard);
   for (const auto& b : buffers_) {
     glGetNamedBufferSubData(b.buffer.get(), static_cast<GLintptr>(b.layout.bytes), static_cast<GLsizeiptr>(guard),
                             bytes.data());
     gl::check(cat("glGetNamedBufferSubData (guard bytes of the ", b.layout.name, " buffer)"));
-    for (std::size_t i = 0; i < guard; ++i) corrupted += bytes[i] != guard_pattern(i) ? 1 : 0;
+    corrupted += kernels::changed_guard_bytes(bytes);
   }
   return corrupted;
 }
@@ -506,40 +479,14 @@ NeighborMode OpenGLBackend::active_neighbor_mode() const {
   return program_ ? program_->neighbor_mode() : NeighborMode::brute;
 }
 
-void OpenGLBackend::plant_debug_message_for_test(const std::string& text) {
-  context_->make_current();
-  glDebugMessageInsert(GL_DEBUG_SOURCE_APPLICATION, GL_DEBUG_TYPE_ERROR, 0x5e4, GL_DEBUG_SEVERITY_HIGH,
-                       static_cast<GLsizei>(text.size()), text.c_str());
-  gl::check("glDebugMessageInsert");
-}
-
-void OpenGLBackend::plant_gl_error_for_test() {
-  context_->make_current();
-  GLint bindings = 0;
-  glGetIntegerv(GL_MAX_SHADER_STORAGE_BUFFER_BINDINGS, &bindings);
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, static_cast<GLuint>(bindings), 0);  // one past the last: GL_INVALID_VALUE
-  while (glGetError() != GL_NO_ERROR) {
-  }
-}
-
-void OpenGLBackend::corrupt_guard_for_test() {
-  if (options_.guard_bytes < 4 || buffers_.empty()) throw Error("corrupt_guard_for_test needs a load with guard_bytes >= 4");
-  context_->make_current();
-  const std::uint32_t zero = 0;
-  glClearNamedBufferSubData(buffers_.front().buffer.get(), GL_R32UI, static_cast<GLintptr>(buffers_.front().layout.bytes),
-                            4, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
-  gl::check("glClearNamedBufferSubData (corrupting a guard word on purpose)");
-}
-
 std::vector<DeviceInfo> enumerate_opengl_devices() {
   std::string failures;
-  const bool pretend = gl::pretend_no_gl_spirv(BackendOptions{});
-  auto devices = probe_headless_devices(pretend, failures);
+  auto devices = probe_headless_devices(failures);
   if (devices.empty()) throw Unsupported(cat("no OpenGL 4.5+ device through EGL (", failures, ")"));
   std::vector<DeviceInfo> out;
   for (auto& d : devices) {
     if (!d.features.gl_spirv)
-      d.info.api_version += pretend ? " [no GL_ARB_gl_spirv: simulated]" : " [no GL_ARB_gl_spirv: unusable]";
+      d.info.api_version += " [no GL_ARB_gl_spirv: unusable]";
     else if (!d.features.compute)
       d.info.api_version += " [no compute shaders: unusable]";
     out.push_back(std::move(d.info));

@@ -25,7 +25,7 @@ class OpenGLBackend final : public Backend {
   // the renderer, as `sph devices` lists them; default: the first, hardware before software).
   explicit OpenGLBackend(const BackendOptions& options);
   // Runs in the given context (a gl::GlfwContext for the viewer, say); the backend makes it
-  // current whenever it calls GL. With options.debug_output the context should be a debug one.
+  // current whenever it calls GL. With options.validate the context should be a debug one.
   OpenGLBackend(std::unique_ptr<gl::Context> context, const BackendOptions& options);
   ~OpenGLBackend() override;
 
@@ -39,7 +39,6 @@ class OpenGLBackend final : public Backend {
   ParticleState read_state() override;
   NeighborMode active_neighbor_mode() const override;
   std::vector<ModuleDigest> module_digests() const override { return digests_; }
-  std::uint64_t corrupted_guard_bytes() override;
 
   // Drawing (gl_renderer.cpp): the particles straight from the storage buffers, bound as vertex
   // buffers, into an offscreen RGBA8 framebuffer.
@@ -50,27 +49,14 @@ class OpenGLBackend final : public Backend {
   // The viewer (in a gl::GlfwContext): `steps` steps, then one draw into an offscreen target of
   // the given size, blitted to the context's default framebuffer. The caller swaps buffers.
   void draw_to_window(int steps, const DrawSettings& draw, std::uint32_t width, std::uint32_t height);
-  // Test-only: the window's back buffer after draw_to_window (before the swap), RGBA, rows top to
-  // bottom, so a test can check what the viewer shows.
-  Image window_image_for_test(std::uint32_t width, std::uint32_t height);
 
   gl::Context& context() { return *context_; }
   const gl::Features& features() const { return features_; }
 
-  // Test-only hooks that prove the KHR_debug path is live: a message inserted through
-  // glDebugMessageInsert (error type, high severity), and a deliberately invalid GL call whose
-  // error the driver itself reports.
-  void plant_debug_message_for_test(const std::string& text);
-  void plant_gl_error_for_test();
-  // Test-only: overwrites the first 4 guard bytes of the first storage buffer (needs guard_bytes
-  // >= 4), so a test can prove corrupted_guard_bytes() sees damage.
-  void corrupt_guard_for_test();
-  // Test-only: the next batch's waits see a device that completes nothing (the fence and the
-  // milestones stay unsignalled as far as the wait can tell), and the no-progress timeout is
-  // `timeout` instead of a minute: the hung-device path, on a healthy device.
-  void hang_next_batch_for_test(std::chrono::milliseconds timeout) { hang_timeout_for_test_ = timeout; }
-
  private:
+  // Planted faults, misuses and guard regions for the tests (tests/opengl_test_peer.hpp).
+  friend class OpenGLBackendTestPeer;
+
   // A pass as the step loop replays it.
   struct RecordedPass {
     kernels::PassKind kind = kernels::PassKind::dispatch;
@@ -110,10 +96,16 @@ class OpenGLBackend final : public Backend {
   bool gpu_timer_usable() const;
   // Waits for `done`; raises if the device stops completing milestones for a minute.
   void wait_for_batch(GLsync done, const std::vector<gl::Sync>& milestones, int k);
+  // Guard bytes (kernels::fill_guard) after the buffers' ends that changed since the load wrote
+  // them (0 without guard regions).
+  std::uint64_t corrupted_guard_bytes();
 
-  std::chrono::milliseconds hang_timeout_for_test_{0};  // hang_next_batch_for_test
   std::unique_ptr<gl::Context> context_;  // first member: destroyed after every GL object
-  BackendOptions options_;
+  // Set by the tests only (tests/opengl_test_peer.hpp): guard regions of this many bytes after
+  // every storage buffer (before a load), and a planted hang: the next batch's waits see a
+  // device that completes nothing and give up after this long instead of a minute.
+  std::uint32_t guard_bytes_ = 0;
+  std::chrono::nanoseconds hang_next_batch_{0};
   DeviceInfo info_;
   gl::Features features_;
 

@@ -1,7 +1,6 @@
 #include "backend_vulkan/instance.hpp"
 
 #include <algorithm>
-#include <cctype>
 #include <cstring>
 #include <utility>
 
@@ -58,12 +57,6 @@ std::string driver_version_fallback(const VkPhysicalDeviceProperties& p) {
   if (p.vendorID == 0x10DE)
     return cat("NVIDIA ", (v >> 22) & 0x3ff, '.', (v >> 14) & 0xff, '.', (v >> 6) & 0xff);
   return cat("vendor 0x", std::hex, p.vendorID, std::dec, " driver ", version_string(v));
-}
-
-std::string lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
 }
 
 }  // namespace
@@ -287,33 +280,10 @@ DeviceInfo describe_device(VkPhysicalDevice device, std::uint32_t instance_api_v
 std::size_t select_device(const std::vector<PhysicalDevice>& devices, std::string_view selector) {
   if (devices.empty())
     throw Unsupported("no Vulkan device: the Vulkan loader lists no physical device");
-  auto listing = [&] {
-    std::string s;
-    for (std::size_t i = 0; i < devices.size(); ++i)
-      s += cat(i ? ", " : "", '[', i, "] ", devices[i].info.device, " (", type_name(devices[i].type), ')');
-    return s;
-  };
-  auto better = [&](std::size_t a, std::size_t b) { return type_rank(devices[a].type) < type_rank(devices[b].type); };
-
-  if (!selector.empty() && std::all_of(selector.begin(), selector.end(), [](char c) { return c >= '0' && c <= '9'; })) {
-    std::size_t index = 0;
-    for (char c : selector) index = std::min<std::size_t>(index * 10 + static_cast<std::size_t>(c - '0'), 1u << 20);
-    if (index >= devices.size())
-      throw InvalidInput(cat("no Vulkan device matches --device '", selector, "': there is no device with that index; ",
-                             "this machine has ", listing()));
-    return index;
-  }
-  const std::string wanted = lower(selector);
-  std::size_t best = devices.size();
-  for (std::size_t i = 0; i < devices.size(); ++i) {
-    if (lower(devices[i].info.device).find(wanted) == std::string::npos) continue;
-    if (best == devices.size() || better(i, best)) best = i;
-  }
-  if (best == devices.size())
-    throw InvalidInput(cat("no Vulkan device matches --device '", selector,
-                           "' (an index or a name substring); this machine has ",
-                           listing()));
-  return best;
+  std::vector<DeviceCandidate> candidates;
+  for (const auto& d : devices)
+    candidates.push_back({d.info.device, type_rank(d.type), cat(d.info.device, " (", type_name(d.type), ')')});
+  return sph::select_device("Vulkan", candidates, selector);
 }
 
 }  // namespace sph::vulkan

@@ -56,9 +56,10 @@ class Instance {
 
 DeviceInfo describe_device(VkPhysicalDevice device, std::uint32_t instance_api_version);
 
-// The device to use: by index ("1") or case-insensitive name substring, or (empty selector) the
-// best by type: discrete, integrated, virtual, CPU, other; the loader's order breaks ties.
-// Throws InvalidInput listing the devices when nothing matches.
+// The device to use, by the rule every backend shares (sph::select_device): an index, a name
+// substring or (empty selector) the best, ranked by type: discrete, integrated, virtual, CPU,
+// other; the loader's order breaks ties. Throws InvalidInput listing the devices when nothing
+// matches.
 std::size_t select_device(const std::vector<PhysicalDevice>& devices, std::string_view selector);
 
 }  // namespace sph::vulkan

@@ -89,7 +89,7 @@ struct VulkanBackend::Loaded {
   Storage& storage_of(std::uint32_t binding);  // the buffer at a binding of the program
 };
 
-VulkanBackend::VulkanBackend(const BackendOptions& options, WindowSurface window) : options_(options) {
+VulkanBackend::VulkanBackend(const BackendOptions& options, WindowSurface window) {
   instance_ = std::make_unique<Instance>(options.validate, window.instance_extensions);
   if (window.create_surface) window_ = std::make_unique<Window>(instance_->get(), std::move(window));
   const std::vector<PhysicalDevice> devices = instance_->devices();
@@ -199,7 +199,7 @@ void VulkanBackend::create_buffers(Loaded& L, const MemoryWish& particle_memory)
   const DeviceInfo& info = device_->info();
   // Storage buffers, each followed by its guard region (bound with it, so a kernel writing past
   // N lands in the canaries).
-  const VkDeviceSize guard = words_of(options_.guard_bytes);
+  const VkDeviceSize guard = words_of(guard_bytes_);
   VkDeviceSize readback_bytes = 0;
   for (const kernels::StorageBuffer& spec : L.program.buffers()) {
     Loaded::Storage s;
@@ -386,7 +386,7 @@ void VulkanBackend::upload(Loaded& L, const ParticleState& initial) {
       dst += s.data_bytes;
       at += s.data_bytes;
     }
-    for (VkDeviceSize g = 0; g < s.guard_bytes; g += 4) std::memcpy(dst + g, &kGuardPattern, 4);
+    kernels::fill_guard({dst, static_cast<std::size_t>(s.guard_bytes)});
     at += s.guard_bytes;
   }
   std::memcpy(staging.mapped + at, &program.params(), sizeof(kernels::Params));
@@ -504,7 +504,7 @@ void VulkanBackend::record_pass(VkCommandBuffer cb, const PassCommands& pc) {
 }
 
 void VulkanBackend::record_barrier(VkCommandBuffer cb, const PassCommands& pc) const {
-  if (options_.skip_barriers) return;
+  if (skip_barriers_) return;
   if (pc.global)
     vkCmdPipelineBarrier(cb, pc.src_stage, pc.dst_stage, 0, 1, &*pc.global, 0, nullptr, 0, nullptr);
   else
@@ -675,15 +675,12 @@ ParticleState VulkanBackend::read_state() {
 }
 
 std::uint64_t VulkanBackend::corrupted_guard_bytes() {
-  if (!loaded_ || options_.guard_bytes == 0) return 0;
+  if (!loaded_ || guard_bytes_ == 0) return 0;
   (void)read_state();  // copies the guard regions too
   std::uint64_t changed = 0;
-  const auto* pattern = reinterpret_cast<const std::byte*>(&kGuardPattern);
-  for (const auto& s : loaded_->storage) {
-    const std::byte* guard = loaded_->readback.mapped + s.readback_guard;
-    for (VkDeviceSize i = 0; i < s.guard_bytes; ++i)
-      if (guard[i] != pattern[i % 4]) ++changed;
-  }
+  for (const auto& s : loaded_->storage)
+    changed += kernels::changed_guard_bytes(
+        {loaded_->readback.mapped + s.readback_guard, static_cast<std::size_t>(s.guard_bytes)});
   return changed;
 }
 
@@ -720,7 +717,7 @@ DrawInputs VulkanBackend::draw_inputs(const DrawSettings& s) const {
     const kernels::Params& p = loaded_->program.params();
     in.box_outline = draw::box_outline_vertices(p.box_min, p.box_max, loaded_dimension_);
   }
-  in.barriers = !options_.skip_barriers && !skip_draw_barriers_;
+  in.barriers = !skip_barriers_ && !skip_draw_barriers_;
   return in;
 }
 

@@ -27,10 +27,6 @@ inline constexpr int kProfileChunkSteps = 64;
 // The tuning keys VulkanBackend::load accepts (experiments that isolate where time goes).
 const std::vector<TuningKey>& vulkan_tuning_keys();
 
-// The 32-bit word repeated in guard regions (BackendOptions::guard_bytes): a NaN pattern no kernel
-// result reproduces, so any write into a guard changes at least one byte.
-inline constexpr std::uint32_t kGuardPattern = 0x7fa5a5a5u;
-
 // What a window system (the viewer's GLFW window) supplies so that the backend can present:
 // nothing here depends on GLFW, and a backend made without it stays headless.
 struct WindowSurface {
@@ -74,7 +70,6 @@ class VulkanBackend final : public Backend {
   ParticleState read_state() override;
   NeighborMode active_neighbor_mode() const override;
   std::vector<ModuleDigest> module_digests() const override;
-  std::uint64_t corrupted_guard_bytes() override;
 
   // Drawing (the Renderer, vulkan_renderer.*): a graphics pipeline on the compute queue that
   // reads the simulation's buffers as vertex buffers, into an offscreen RGBA8 image.
@@ -95,7 +90,7 @@ class VulkanBackend final : public Backend {
   int recorded_step_buffers() const;
 
  private:
-  // Planted faults and pretended limits for the tests (tests/vulkan_test_peer.hpp).
+  // Planted faults, guard regions and pretended limits for the tests (tests/vulkan_test_peer.hpp).
   friend class VulkanBackendTestPeer;
 
   struct Loaded;
@@ -120,17 +115,24 @@ class VulkanBackend final : public Backend {
   // The storage buffer the program calls `name` (kernels::StorageBuffer::name), for drawing.
   VkBuffer storage_buffer(std::string_view name) const;
   VkBuffer parameter_block() const;  // the uniform buffer of kernels::Params
+  // Guard bytes (kernels::fill_guard) after the buffers' ends that changed since the load wrote
+  // them (0 without guard regions).
+  std::uint64_t corrupted_guard_bytes();
   DrawInputs draw_inputs(const DrawSettings& settings) const;  // what the renderer reads
   Renderer& renderer();         // created on first use
   void forget_draw_commands();  // command buffers that name the previous load's buffers
 
-  BackendOptions options_;
   std::unique_ptr<Instance> instance_;
   std::unique_ptr<Device> device_;  // after the instance, before everything made from it
   std::unique_ptr<Loaded> loaded_;
   // Drawing state: after the objects it uses, so destroyed before them. The window is made
   // before the device (its surface decides the queue) but belongs to it: destroyed first.
-  bool skip_draw_barriers_ = false;  // a planted misuse (tests): draws record no barriers
+  // Set by the tests only (tests/vulkan_test_peer.hpp), before a load: guard regions of this
+  // many bytes after every storage buffer; planted misuses: no barriers after the passes and
+  // draws, or after the draws only.
+  std::uint32_t guard_bytes_ = 0;
+  bool skip_barriers_ = false;
+  bool skip_draw_barriers_ = false;
   std::unique_ptr<Renderer> renderer_;
   std::unique_ptr<Window> window_;
   double seconds_per_step_ = 0.0;  // from the last batch: sizes the hang timeout of the next

@@ -257,7 +257,6 @@ int run(int argc, char** argv) {
 
   BackendOptions options;
   options.validate = flags.validate;
-  options.debug_output = flags.validate;
   options.device_selector = flags.device;
   RunSettings settings;
   settings.batch_target_seconds = flags.batch_ms * 1e-3;

@@ -69,7 +69,6 @@ BackendOptions SimulationOptions::backend_options() const {
   BackendOptions b;
   b.validate = validate;
   b.device_selector = device;
-  b.debug_output = validate;
   return b;
 }
 

@@ -105,7 +105,6 @@ struct Common {
   BackendOptions backend_options() const {
     BackendOptions b;
     b.validate = validate;
-    b.debug_output = validate;
     b.device_selector = device;
     return b;
   }

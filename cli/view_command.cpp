@@ -172,7 +172,7 @@ class OpenGLView final : public View {
     w.width = width;
     w.height = height;
     w.title = title;
-    w.debug = options.debug_output;
+    w.debug = options.validate;
     auto context = std::make_unique<gl::GlfwContext>(w);
     window_ = context->window();
     glfwSwapInterval(vsync ? 1 : 0);  // the context is current after construction

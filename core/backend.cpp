@@ -146,14 +146,7 @@ BackendRegistry& BackendRegistry::instance() {
         [](const BackendOptions& options) -> std::unique_ptr<Backend> {
           auto cpu = std::make_unique<CpuBackend>();
           // One device, index 0; a selector that names no device is refused as by the GPU backends.
-          const std::string& selector = options.device_selector;
-          std::string name = cpu->device().device, wanted = selector;
-          for (auto* s : {&name, &wanted})
-            std::transform(s->begin(), s->end(), s->begin(), [](unsigned char c) { return std::tolower(c); });
-          if (!selector.empty() && selector != "0" && name.find(wanted) == std::string::npos)
-            throw InvalidInput(cat("no cpu device matches --device '", selector,
-                                   "' (an index or a name substring); the CPU reference has one: [0] ",
-                                   cpu->device().device));
+          (void)select_device("cpu", {{cpu->device().device, 0, {}}}, options.device_selector);
           return cpu;
         },
         [] { return std::vector<DeviceInfo>{CpuBackend().device()}; },
@@ -187,6 +180,35 @@ const BackendFactory& BackendRegistry::find(std::string_view name) const {
 std::unique_ptr<Backend> BackendRegistry::create(std::string_view name,
                                                  const BackendOptions& options) const {
   return find(name).create(options);
+}
+
+std::size_t select_device(std::string_view api, const std::vector<DeviceCandidate>& devices,
+                          std::string_view selector) {
+  if (devices.empty()) throw Unsupported(cat("no ", api, " device"));
+  auto listing = [&] {
+    std::string s;
+    for (std::size_t i = 0; i < devices.size(); ++i)
+      s += cat(i ? ", " : "", '[', i, "] ", devices[i].listed.empty() ? devices[i].name : devices[i].listed);
+    return s;
+  };
+  if (!selector.empty() && std::all_of(selector.begin(), selector.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+    std::size_t index = 0;  // saturating: a long run of digits is just a large index
+    for (char c : selector) index = std::min<std::size_t>(index * 10 + static_cast<std::size_t>(c - '0'), 1u << 20);
+    if (index >= devices.size())
+      throw InvalidInput(cat("no ", api, " device matches --device '", selector,
+                             "': there is no device with that index; this machine has ", listing()));
+    return index;
+  }
+  const std::string wanted = lower(selector);
+  std::size_t best = devices.size();
+  for (std::size_t i = 0; i < devices.size(); ++i) {
+    if (lower(devices[i].name).find(wanted) == std::string::npos) continue;
+    if (best == devices.size() || devices[i].rank < devices[best].rank) best = i;
+  }
+  if (best == devices.size())
+    throw InvalidInput(cat("no ", api, " device matches --device '", selector,
+                           "' (an index or a name substring); this machine has ", listing()));
+  return best;
 }
 
 namespace {

@@ -166,20 +166,32 @@ class Backend {
   virtual void draw(const DrawSettings& draw);
   // The last frame drawn (RGBA8, rows top to bottom).
   virtual Image read_image();
-  // With BackendOptions::guard_bytes: how many canary bytes after the buffers' ends differ from
-  // the pattern written at load (0 when intact or not supported).
-  virtual std::uint64_t corrupted_guard_bytes() { return 0; }
 };
 
+// What a user chooses about a backend (sph --validate / --device, sph-bench alike).
 struct BackendOptions {
-  bool validate = false;        // Vulkan: Khronos validation layer + synchronization validation
-  std::string device_selector;  // index or name substring; empty: best device
-  bool debug_output = false;    // OpenGL: KHR_debug callback
-  // Test-only paths, so tests can prove that their checks are live:
-  std::uint32_t guard_bytes = 0;     // canary region after every storage buffer (see corrupted_guard_bytes)
-  bool skip_barriers = false;        // plant a known misuse: no barriers between passes
-  bool pretend_no_gl_spirv = false;  // OpenGL: behave as if GL_ARB_gl_spirv were missing
+  // The API's own validation, any message reported through report_backend_message: Vulkan's
+  // Khronos validation layer with synchronization validation, OpenGL's KHR_debug output (a debug
+  // context, errors and undefined behaviour forwarded).
+  bool validate = false;
+  std::string device_selector;  // --device: see select_device; empty: the best device
 };
+
+// A device as the --device rule sees it: its name, how good a choice it is (lower is better:
+// Vulkan ranks discrete, integrated, virtual, CPU; OpenGL hardware before software) and how the
+// error message lists it.
+struct DeviceCandidate {
+  std::string name;
+  int rank = 0;
+  std::string listed;  // empty: the name
+};
+// The --device rule every backend follows. `selector` is an index into `devices` (the order
+// `sph devices` lists them in), or a case-insensitive substring of a device name, or empty (every
+// device matches); among several matches the best ranked wins, the earlier listed breaking ties.
+// Throws InvalidInput ("no <api> device matches --device ...", listing the devices) when nothing
+// matches, Unsupported when `devices` is empty.
+std::size_t select_device(std::string_view api, const std::vector<DeviceCandidate>& devices,
+                          std::string_view selector);
 
 // Receives validation/debug messages; installed by tests to fail on any message.
 using MessageSink = std::function<void(const std::string& message)>;

@@ -25,7 +25,6 @@ class ProfiledBackend final : public Backend {
   BatchTiming frames(int k, const DrawSettings& draw) override { return inner_->frames(k, draw); }
   void draw(const DrawSettings& draw) override { inner_->draw(draw); }
   Image read_image() override { return inner_->read_image(); }
-  std::uint64_t corrupted_guard_bytes() override { return inner_->corrupted_guard_bytes(); }
 
   // The passes of every batch since the last load (or take_profile()).
   const PassProfile& passes() const { return profile_; }

@@ -150,6 +150,15 @@ struct StorageBuffer {
   bool state;
 };
 
+// Guard regions: canary bytes after a storage buffer's data, bound with it, so that a kernel
+// writing past its buffer's end is caught. A backend adds them only when a test asks
+// (tests/*_test_peer.hpp). Byte i of a guard is byte i mod 4 of kGuardWord as stored in memory,
+// a float NaN pattern that no kernel result reproduces: any write into a guard changes a byte.
+inline constexpr std::uint32_t kGuardWord = 0x7fa5a5a5u;
+void fill_guard(std::span<std::byte> guard);
+// How many bytes of `guard` differ from the pattern fill_guard wrote.
+std::uint64_t changed_guard_bytes(std::span<const std::byte> guard);
+
 enum class PassKind { dispatch, fill_zero };
 
 struct Pass {

@@ -117,6 +117,24 @@ std::vector<SpecConstant> specialized_values(std::span<const std::uint32_t> modu
   return out;
 }
 
+namespace {
+std::byte guard_byte(std::size_t i) {
+  std::byte word[4];
+  std::memcpy(word, &kGuardWord, 4);
+  return word[i % 4];
+}
+}  // namespace
+
+void fill_guard(std::span<std::byte> guard) {
+  for (std::size_t i = 0; i < guard.size(); ++i) guard[i] = guard_byte(i);
+}
+
+std::uint64_t changed_guard_bytes(std::span<const std::byte> guard) {
+  std::uint64_t changed = 0;
+  for (std::size_t i = 0; i < guard.size(); ++i) changed += guard[i] != guard_byte(i) ? 1 : 0;
+  return changed;
+}
+
 std::string pass_name(const Pass& pass, const std::vector<StorageBuffer>& buffers) {
   if (pass.kind == PassKind::dispatch) return std::string(name(pass.kernel));
   for (const auto& b : buffers)

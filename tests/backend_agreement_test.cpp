@@ -186,15 +186,14 @@ TEST_P(BackendAgreement, EveryWorkgroupSizeGivesTheSameState) {
 // neither read nor write past N (the paper's code lacked this guard). Canaries after every buffer,
 // bound with it, must be untouched after 100 steps.
 TEST_P(BackendAgreement, GuardRegionsUntouchedWhenNIsNotAMultipleOfTheWorkgroupSize) {
-  BackendOptions options = strict_options();
-  options.guard_bytes = 256;
-  SPH_BACKEND_OR_SKIP(backend, &options);
+  SPH_BACKEND_OR_SKIP(backend);
+  plant_guards(*backend, 256);
   for (const auto& [mode, wg] : {std::pair<const char*, int>{"brute", 128}, {"brute_tiled", 256}}) {
     const Scene s = scene("dam_break", Preset::paper, 1999, {{"neighbor", mode}, {"workgroup_size", wg}});
     backend->load(s.config, s.initial);
-    EXPECT_EQ(backend->corrupted_guard_bytes(), 0u) << mode << ": canaries wrong right after load";
+    EXPECT_EQ(corrupted_guard_bytes(*backend), 0u) << mode << ": canaries wrong right after load";
     backend->step(100);
-    EXPECT_EQ(backend->corrupted_guard_bytes(), 0u) << mode << " wg " << wg;
+    EXPECT_EQ(corrupted_guard_bytes(*backend), 0u) << mode << " wg " << wg;
     const Metrics m = compute_metrics(s.config, backend->read_state());
     EXPECT_EQ(m.non_finite, 0) << mode;
   }

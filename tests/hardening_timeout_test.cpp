@@ -1,5 +1,5 @@
 // A step that never completes: the wait for its fence gives up with a clear error instead
-// of hanging the run, on both GPU-API backends. A test-only hook makes the next batch one that never
+// of hanging the run, on both GPU-API backends. A test peer's hook makes the next batch one that never
 // completes (Vulkan: its fence is reset and never submitted, so vkWaitForFences really times out;
 // OpenGL: the waits see no fence or milestone signalled) with a short timeout instead of a minute.
 #include <chrono>
@@ -9,9 +9,10 @@
 
 #include "backend_opengl/opengl_backend.hpp"
 #include "backend_vulkan/vulkan_backend.hpp"
-#include "tests/vulkan_test_peer.hpp"
 #include "core/error.hpp"
+#include "tests/opengl_test_peer.hpp"
 #include "tests/support.hpp"
+#include "tests/vulkan_test_peer.hpp"
 
 namespace sph::test {
 namespace {
@@ -55,7 +56,7 @@ TEST_F(HardeningTimeout, AnOpenGLBatchThatNeverCompletesTimesOutWithAClearError)
   const Scene s = scene("dam_break", Preset::paper, 500);
   backend.load(s.config, s.initial);
   (void)backend.step(2);
-  backend.hang_next_batch_for_test(std::chrono::milliseconds(200));
+  OpenGLBackendTestPeer(backend).hang_next_batch(std::chrono::milliseconds(200));
   const auto start = std::chrono::steady_clock::now();
   // 16 steps: milestones between them, none of which is seen to complete.
   const std::string message = error_of([&] { (void)backend.step(16); });

@@ -329,16 +329,15 @@ TEST_P(NeighborGrid, MultiLevelPrefixSumOverManyCells) {
 // N = 1999 is a multiple of no work-group size: the grid's passes (their own sizes too, the
 // prefix sum's) must write nothing past their buffers; canaries after each must survive.
 TEST_P(NeighborGrid, GuardRegionsUntouchedInGridMode) {
-  BackendOptions options = strict_options();
-  options.guard_bytes = 256;
-  SPH_BACKEND_OR_SKIP(backend, options);
+  SPH_BACKEND_OR_SKIP(backend);
+  plant_guards(*backend, 256);
   for (const bool deterministic : {false, true}) {
     const Scene s = scene("dam_break_3d", Preset::physical, 1999,
                           {{"neighbor", "grid"}, {"deterministic", deterministic}, {"workgroup_size", 64}});
     backend->load(s.config, s.initial);
-    EXPECT_EQ(backend->corrupted_guard_bytes(), 0u);
+    EXPECT_EQ(corrupted_guard_bytes(*backend), 0u);
     backend->step(30);
-    EXPECT_EQ(backend->corrupted_guard_bytes(), 0u) << (deterministic ? "deterministic" : "");
+    EXPECT_EQ(corrupted_guard_bytes(*backend), 0u) << (deterministic ? "deterministic" : "");
     EXPECT_EQ(compute_metrics(s.config, backend->read_state()).non_finite, 0);
   }
 }

@@ -1,18 +1,21 @@
-// OpenGL-specific behaviour: the missing-extension path, the timing label, limits, the KHR_debug
+// OpenGL-specific behaviour: the missing-extension message, the timing label, limits, the KHR_debug
 // path (proved live by planted messages), guard bytes, the modules handed to GL, the info log on a
-// bad module, and the GLFW window context (run under Xvfb by tests/cli/opengl_cli.cmake).
-#include <cstdlib>
+// bad module, and the GLFW window context (run under Xvfb by tests/cli/opengl_cli.cmake). A device
+// that really lacks GL_ARB_gl_spirv is the CLI tests' (tests/cli/opengl_cli.cmake: Mesa hides the
+// extension there, in a process of its own).
 #include <string>
 
 #include <gtest/gtest.h>
 
 #include "backend_opengl/gl_context.hpp"
 #include "backend_opengl/gl_debug.hpp"
+#include "backend_opengl/gl_device.hpp"
 #include "backend_opengl/gl_loader.hpp"
 #include "backend_opengl/gl_program.hpp"
 #include "backend_opengl/opengl_backend.hpp"
 #include "core/error.hpp"
 #include "shaders/kernels.hpp"
+#include "tests/opengl_test_peer.hpp"
 #include "tests/support.hpp"
 
 namespace sph::test {
@@ -39,16 +42,6 @@ std::string message_of(const std::function<void()>& f) {
   return "no exception";
 }
 
-// Sets an environment variable for the life of the object.
-class ScopedEnv {
- public:
-  ScopedEnv(const char* name, const char* value) : name_(name) { setenv(name, value, 1); }
-  ~ScopedEnv() { unsetenv(name_); }
-
- private:
-  const char* name_;
-};
-
 TEST(OpenGLDebugOutput, ErrorsFailAndPerformanceNotesDoNot) {
   EXPECT_TRUE(gl::forwarded(GL_DEBUG_TYPE_ERROR, GL_DEBUG_SEVERITY_LOW));
   EXPECT_TRUE(gl::forwarded(GL_DEBUG_TYPE_UNDEFINED_BEHAVIOR, GL_DEBUG_SEVERITY_NOTIFICATION));
@@ -61,18 +54,23 @@ TEST(OpenGLDebugOutput, ErrorsFailAndPerformanceNotesDoNot) {
   EXPECT_FALSE(gl::forwarded(GL_DEBUG_TYPE_OTHER, GL_DEBUG_SEVERITY_NOTIFICATION));
 }
 
-TEST_F(OpenGLBackendTest, MissingGlSpirvByOptionIsAClearError) {
-  BackendOptions o = strict_options();
-  o.pretend_no_gl_spirv = true;
-  const std::string m = message_of([&] { BackendRegistry::instance().create("opengl", o); });
-  EXPECT_NE(m.find("lacks GL_ARB_gl_spirv"), std::string::npos) << m;
-  EXPECT_NE(m.find("simulated"), std::string::npos) << m;
-}
-
-TEST_F(OpenGLBackendTest, MissingGlSpirvByEnvironmentIsAClearError) {
-  ScopedEnv env("SPH_GL_PRETEND_NO_SPIRV", "1");
-  const std::string m = message_of([&] { make(); });
-  EXPECT_NE(m.find("lacks GL_ARB_gl_spirv"), std::string::npos) << m;
+// What the backend's constructor checks of every context: a missing extension is Unsupported,
+// naming the device, its version and what it lacks.
+TEST(OpenGLFeatures, AMissingExtensionIsAClearError) {
+  DeviceInfo d;
+  d.device = "Some GPU";
+  d.api_version = "4.5 (Core Profile) Some driver";
+  gl::Features f;
+  f.compute = true;
+  EXPECT_EQ(message_of([&] { gl::require_features(f, d); }),
+            "OpenGL device 'Some GPU' (4.5 (Core Profile) Some driver) lacks GL_ARB_gl_spirv, which the opengl "
+            "backend needs to load its SPIR-V kernels");
+  f.gl_spirv = true;
+  f.compute = false;
+  EXPECT_EQ(message_of([&] { gl::require_features(f, d); }),
+            "OpenGL device 'Some GPU' (4.5 (Core Profile) Some driver) has no compute shaders (GL_ARB_compute_shader)");
+  f.compute = true;
+  EXPECT_EQ(message_of([&] { gl::require_features(f, d); }), "no exception");
 }
 
 TEST_F(OpenGLBackendTest, DeviceDescribesGlAndItsLimits) {
@@ -86,7 +84,7 @@ TEST_F(OpenGLBackendTest, DeviceDescribesGlAndItsLimits) {
   for (auto c : d.limits.max_workgroup_count) EXPECT_GE(c, 65535u);
   EXPECT_GE(d.limits.max_storage_buffer_bytes, 1u << 24);  // 16 MiB minimum
   EXPECT_GE(d.limits.max_shared_memory_bytes, 32768u);
-  EXPECT_TRUE(gl->features().debug_context) << "debug_output asked for a debug context";
+  EXPECT_TRUE(gl->features().debug_context) << "validate asked for a debug context";
   const auto listed = BackendRegistry::instance().find("opengl").enumerate();
   ASSERT_FALSE(listed.empty());
   EXPECT_EQ(listed.front().device, d.device);
@@ -128,7 +126,7 @@ TEST_F(OpenGLBackendTest, WorkgroupSizeOverTheLimitIsUnsupported) {
 
 TEST_F(OpenGLBackendTest, PlantedDebugMessageReachesTheCollector) {
   auto gl = make();
-  gl->plant_debug_message_for_test("planted on purpose");
+  OpenGLBackendTestPeer(*gl).plant_debug_message("planted on purpose");
   const auto got = messages_.take();
   ASSERT_EQ(got.size(), 1u);
   EXPECT_NE(got[0].find("planted on purpose"), std::string::npos) << got[0];
@@ -137,16 +135,16 @@ TEST_F(OpenGLBackendTest, PlantedDebugMessageReachesTheCollector) {
 
 TEST_F(OpenGLBackendTest, DriverErrorReachesTheCollector) {
   auto gl = make();
-  gl->plant_gl_error_for_test();
+  OpenGLBackendTestPeer(*gl).plant_gl_error();
   const auto got = messages_.take();
   ASSERT_FALSE(got.empty()) << "an invalid glBindBufferBase produced no KHR_debug message";
   EXPECT_NE(got[0].find("(error"), std::string::npos) << got[0];
 }
 
-TEST_F(OpenGLBackendTest, WithoutDebugOutputNothingIsForwarded) {
+TEST_F(OpenGLBackendTest, WithoutValidationNothingIsForwarded) {
   BackendOptions o;
   auto gl = make(o);
-  gl->plant_gl_error_for_test();
+  OpenGLBackendTestPeer(*gl).plant_gl_error();
   EXPECT_TRUE(messages_.take().empty());
 }
 
@@ -166,15 +164,15 @@ TEST_F(OpenGLBackendTest, ModulesHandedToGlAreTheEmbeddedOnes) {
 }
 
 TEST_F(OpenGLBackendTest, GuardBytesAreCountedWhenDamaged) {
-  BackendOptions o = strict_options();
-  o.guard_bytes = 64;
-  auto gl = make(o);
+  auto gl = make();
+  OpenGLBackendTestPeer peer(*gl);
+  peer.plant_guards(64);
   const Scene s = scene("dam_break", Preset::paper, 999);  // not a multiple of the work-group size
   gl->load(s.config, s.initial);
   gl->step(5);
-  EXPECT_EQ(gl->corrupted_guard_bytes(), 0u);
-  gl->corrupt_guard_for_test();
-  EXPECT_EQ(gl->corrupted_guard_bytes(), 4u);
+  EXPECT_EQ(peer.corrupted_guard_bytes(), 0u);
+  peer.corrupt_guard();
+  EXPECT_EQ(peer.corrupted_guard_bytes(), 4u);
 }
 
 TEST_F(OpenGLBackendTest, BadModuleFailsWithTheCallAndTheInfoLog) {

@@ -16,9 +16,10 @@
 #include "backend_opengl/gl_context.hpp"
 #include "backend_opengl/opengl_backend.hpp"
 #include "backend_vulkan/vulkan_backend.hpp"
-#include "tests/vulkan_test_peer.hpp"
 #include "core/error.hpp"
+#include "tests/opengl_test_peer.hpp"
 #include "tests/render_support.hpp"
+#include "tests/vulkan_test_peer.hpp"
 
 namespace sph::test {
 namespace {
@@ -126,7 +127,7 @@ TEST_F(RenderWindowTest, OpenGLWindowShowsTheExpectedFrame) {
   ASSERT_EQ(fw, static_cast<int>(kWidth));
   ASSERT_EQ(fh, static_cast<int>(kHeight));
   backend.draw_to_window(0, s, kWidth, kHeight);
-  expect_window_shows(backend.window_image_for_test(kWidth, kHeight), s, sc, "opengl window");
+  expect_window_shows(OpenGLBackendTestPeer(backend).window_image(kWidth, kHeight), s, sc, "opengl window");
   glfwSwapBuffers(window);
   backend.draw_to_window(5, s, kWidth, kHeight);
   glfwSwapBuffers(window);

@@ -1,5 +1,11 @@
 #include "tests/support.hpp"
 
+#include "backend_opengl/opengl_backend.hpp"
+#include "backend_vulkan/vulkan_backend.hpp"
+#include "core/error.hpp"
+#include "tests/opengl_test_peer.hpp"
+#include "tests/vulkan_test_peer.hpp"
+
 namespace sph::test {
 
 std::vector<std::string> all_backends() {
@@ -26,7 +32,6 @@ bool backend_available(const std::string& name) {
 BackendOptions strict_options() {
   BackendOptions o;
   o.validate = true;
-  o.debug_output = true;
   return o;
 }
 
@@ -51,6 +56,18 @@ void StrictBackendTest::TearDown() {
 std::unique_ptr<Backend> make_backend_or_skip(const std::string& name) {
   if (!backend_available(name)) return nullptr;
   return BackendRegistry::instance().create(name, strict_options());
+}
+
+void plant_guards(Backend& backend, std::uint32_t bytes) {
+  if (auto* vk = dynamic_cast<vulkan::VulkanBackend*>(&backend)) return vulkan::VulkanBackendTestPeer(*vk).plant_guards(bytes);
+  if (auto* gl = dynamic_cast<OpenGLBackend*>(&backend)) return OpenGLBackendTestPeer(*gl).plant_guards(bytes);
+  throw Error("plant_guards: the " + backend.device().api + " backend has no guard regions");
+}
+
+std::uint64_t corrupted_guard_bytes(Backend& backend) {
+  if (auto* vk = dynamic_cast<vulkan::VulkanBackend*>(&backend)) return vulkan::VulkanBackendTestPeer(*vk).corrupted_guard_bytes();
+  if (auto* gl = dynamic_cast<OpenGLBackend*>(&backend)) return OpenGLBackendTestPeer(*gl).corrupted_guard_bytes();
+  throw Error("corrupted_guard_bytes: the " + backend.device().api + " backend has no guard regions");
 }
 
 double float_rounded(double v) {

@@ -1,6 +1,7 @@
 #pragma once
 // Helpers shared by the tests: which backends exist here, options that turn validation on, and a
 // fixture that fails a test on any validation or debug message.
+#include <cstdint>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -43,6 +44,11 @@ class StrictBackendTest : public ::testing::Test {
 
 // Creates `name` with strict options, or skips the test when no device exists.
 std::unique_ptr<Backend> make_backend_or_skip(const std::string& name);
+
+// Guard regions after every storage buffer of a GPU-API backend (through its test peer, before
+// a load), and how many of their bytes a kernel changed since. Throws for any other backend.
+void plant_guards(Backend& backend, std::uint32_t bytes);
+std::uint64_t corrupted_guard_bytes(Backend& backend);
 
 // v rounded to float, through a volatile: GCC 12.2 at -O2/-O3 drops the round trip of
 // x = (double)(float)x from vectorised short loops (see as_float in core/scene.cpp).

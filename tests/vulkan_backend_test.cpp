@@ -49,9 +49,8 @@ TEST_F(VulkanBackendTest, ValidationLayerReportsNothingOnANormalRun) {
 // validation, and the message must fail a StrictBackendTest: proof that the clean runs above are
 // clean because the layer found nothing, not because it was not listening.
 TEST_F(VulkanBackendTest, MissingBarrierIsReportedAndFailsTheTest) {
-  BackendOptions options = strict_options();
-  options.skip_barriers = true;
-  auto backend = make(options);
+  auto backend = make();
+  vulkan::VulkanBackendTestPeer(*backend).skip_barriers();
   const Scene s = scene("dam_break", Preset::paper, 256);
   backend->load(s.config, s.initial);
   backend->step(2);
@@ -239,18 +238,18 @@ TEST_F(VulkanBackendTest, BatchSplittingAndCommandBufferReuseDoNotChangeTheResul
 // The guard check is live: kernels told that there are more particles than the buffers hold
 // (the paper's missing `i < N` guard, planted) write into the canaries, and they are counted.
 TEST_F(VulkanBackendTest, WritesPastTheEndAreCaughtByTheGuardRegions) {
-  BackendOptions options = strict_options();
-  options.guard_bytes = 256;
-  auto backend = make(options);
+  auto backend = make();
+  vulkan::VulkanBackendTestPeer peer(*backend);
+  peer.plant_guards(256);
   const Scene s = scene("dam_break", Preset::paper, 1999);  // 16 groups of 128: 49 idle threads
   backend->load(s.config, s.initial);
   backend->step(1);
-  EXPECT_EQ(backend->corrupted_guard_bytes(), 0u);
-  vulkan::VulkanBackendTestPeer(*backend).override_kernel_particle_count(1999 + 4);
+  EXPECT_EQ(peer.corrupted_guard_bytes(), 0u);
+  peer.override_kernel_particle_count(1999 + 4);
   backend->step(1);
   // Four extra particles write 4 x 16 bytes past position, velocity and force and 4 x 4 past
   // density and pressure; at least the w components (0.0) differ from the pattern.
-  EXPECT_GE(backend->corrupted_guard_bytes(), 3u * 4u * 4u);
+  EXPECT_GE(peer.corrupted_guard_bytes(), 3u * 4u * 4u);
 }
 
 TEST_F(VulkanBackendTest, StepBeforeLoadIsAClearError) {

@@ -1,6 +1,7 @@
 #pragma once
 // The tests' access to the Vulkan backend's insides (a friend of VulkanBackend and Device): planted
-// misuses, pretended limits and a planted hang, none of which the production classes offer.
+// misuses, guard regions, pretended limits and a planted hang, none of which the production
+// classes offer.
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -45,6 +46,14 @@ class VulkanBackendTestPeer {
   }
   // Before load: behave as if the queue had no timestamps (the wall-clock fallback).
   void pretend_no_timestamps() { backend_.device_->timestamp_valid_bits_ = 0; }
+  // Before load: guard regions of `bytes` (rounded up to whole words) after every storage buffer,
+  // bound with it and filled with kernels::kGuardWord; corrupted_guard_bytes() counts the bytes
+  // of them that changed since.
+  void plant_guards(std::uint32_t bytes) { backend_.guard_bytes_ = bytes; }
+  std::uint64_t corrupted_guard_bytes() { return backend_.corrupted_guard_bytes(); }
+  // A planted misuse: no barriers after the passes (nor the draws), so that a test proves
+  // synchronization validation sees the hazards.
+  void skip_barriers() { backend_.skip_barriers_ = true; }
   // A planted misuse: record draws without the compute -> vertex-input barrier and its
   // write-after-read counterpart, so that a test proves synchronization validation sees them.
   void skip_draw_barriers() { backend_.skip_draw_barriers_ = true; }

@@ -20,7 +20,7 @@ set(data ${CMAKE_CURRENT_SOURCE_DIR}/data)
 set(missing_box ${hardening_out}/missing_box_scene.json)
 file(WRITE ${missing_box} "{\"name\": \"no_box\", \"dimension\": 2, \"blocks\": [{\"min\": [-1, -1], \"max\": [0, 0]}]}\n")
 set(no_vulkan env VK_ICD_FILENAMES=/nonexistent/sph-no-icd.json VK_DRIVER_FILES=/nonexistent/sph-no-icd.json)
-set(no_spirv env SPH_GL_PRETEND_NO_SPIRV=1)
+set(no_spirv ${SPH_NO_GL_SPIRV})
 set(tiny_bench --sweep particles --mode compute --batch-ms 1 --benchmark_min_time=0.01)
 
 # --- sph run

@@ -7,8 +7,10 @@ sph_cli_test(opengl_run_validate 0 "checks .* stable"
 # The headless path never opens an X connection: a display that does not exist changes nothing.
 sph_cli_test(opengl_headless_ignores_display 0 "steps/s"
   -- env DISPLAY=:4321 WAYLAND_DISPLAY=none $<TARGET_FILE:sph> run --backend opengl --particles 200 --steps 5)
-sph_cli_test(opengl_pretend_no_spirv 1 "lacks GL_ARB_gl_spirv"
-  -- env SPH_GL_PRETEND_NO_SPIRV=1 $<TARGET_FILE:sph> run --backend opengl --particles 200 --steps 5)
+sph_cli_test(opengl_without_gl_spirv 1 "lacks GL_ARB_gl_spirv"
+  -- ${SPH_NO_GL_SPIRV} $<TARGET_FILE:sph> run --backend opengl --particles 200 --steps 5)
+sph_cli_test(opengl_without_gl_spirv_listed 0 "opengl +\\[0\\] .*\\[no GL_ARB_gl_spirv: unusable\\]"
+  -- ${SPH_NO_GL_SPIRV} $<TARGET_FILE:sph> devices)
 sph_cli_test(opengl_workgroup_over_limit 1 "work-group size 2048 exceeds this device's limit"
   -- $<TARGET_FILE:sph> run --backend opengl --particles 200 --steps 5 --wg 2048)
 sph_cli_test(opengl_device_by_index 0 "steps/s"
