@@ -17,6 +17,7 @@ add_library(sph_core STATIC
   io.cpp
   json_input.cpp
   metrics.cpp
+  overrides.cpp
   presets.cpp
   profiled_backend.cpp
   reference_solver.cpp

@@ -4,11 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include <nlohmann/json.hpp>
-
 #include "core/error.hpp"
-#include "core/format.hpp"
-#include "core/json_input.hpp"
 
 namespace sph {
 
@@ -16,55 +12,10 @@ namespace {
 
 constexpr double kStandardGravity = 9.80665;
 
-std::optional<double> number(const Overrides& o, std::string_view key) {
-  auto it = o.find(key);
-  if (it == o.end()) return std::nullopt;
-  if (!it->second.is_number())
-    throw InvalidInput(cat("override '", key, "' must be a number (got ", json_excerpt(it->second), ")"));
-  double v = it->second.get<double>();
-  if (!std::isfinite(v)) throw InvalidInput(cat("override '", key, "' must be finite"));
-  return v;
-}
-
-std::optional<std::string> name(const Overrides& o, std::string_view key) {
-  auto it = o.find(key);
-  if (it == o.end()) return std::nullopt;
-  if (!it->second.is_string())
-    throw InvalidInput(cat("override '", key, "' must be a name (got ", json_excerpt(it->second), ")"));
-  return it->second.get<std::string>();
-}
-
-std::optional<glm::dvec3> gravity_override(const Overrides& o, int dimension) {
-  auto it = o.find("gravity");
-  if (it == o.end()) return std::nullopt;
-  const auto& j = it->second;
-  // Checked here: a non-finite gravity would otherwise surface as a non-finite dt (it sets v_max).
-  auto component = [&](const nlohmann::json& c) {
-    if (!c.is_number() || !std::isfinite(c.get<double>()))
-      throw InvalidInput(cat("override 'gravity' must hold finite numbers (got ", json_excerpt(j), ")"));
-    return c.get<double>();
-  };
-  if (j.is_number()) return glm::dvec3(0.0, -component(j), 0.0);  // magnitude, downwards
-  if (!j.is_array() || static_cast<int>(j.size()) != dimension)
-    throw InvalidInput(cat("override 'gravity' must be a number (downwards) or ", dimension,
-                           " numbers (got ", json_excerpt(j), ")"));
-  glm::dvec3 g(0.0);
-  for (int a = 0; a < dimension; ++a) g[a] = component(j[static_cast<std::size_t>(a)]);
-  return g;
-}
-
 }  // namespace
 
-std::optional<bool> boolean_override(const Overrides& o, std::string_view key) {
-  auto it = o.find(key);
-  if (it == o.end()) return std::nullopt;
-  if (!it->second.is_boolean())
-    throw InvalidInput(cat("override '", key, "' must be true or false (got ", json_excerpt(it->second), ")"));
-  return it->second.get<bool>();
-}
-
-WallModel wall_model_for(Preset preset, const Overrides& o) {
-  if (auto v = name(o, "wall_model")) return parse_wall_model(*v);
+WallModel wall_model_for(Preset preset, const OverrideValues& o) {
+  if (o.wall_model) return *o.wall_model;
   return preset == Preset::paper ? WallModel::paper_one_wall : WallModel::mirror_no_slip;
 }
 
@@ -94,15 +45,15 @@ double lattice_kernel_sum(const SimParams& p, double dx) {
   return sum * std::pow(dx, p.dimension);
 }
 
-SimParams make_params(Preset preset, const PresetInputs& in, const Overrides& o,
+SimParams make_params(Preset preset, const PresetInputs& in, const OverrideValues& o,
                       DerivedQuantities* derived) {
   SimParams p;
   p.dimension = in.dimension;
   p.particles = in.particles;
   p.box = in.box;
   const double dx = in.spacing;
-  const double h_factor = number(o, "h_factor").value_or(2.0);
-  p.h = number(o, "h").value_or(h_factor * dx);
+  const double h_factor = o.h_factor.value_or(2.0);
+  p.h = o.h.value_or(h_factor * dx);
 
   double cfl = 0.25;
   if (preset == Preset::paper) {
@@ -144,34 +95,26 @@ SimParams make_params(Preset preset, const PresetInputs& in, const Overrides& o,
   }
 
   // Overrides of the base values.
-  if (auto v = number(o, "rest_density")) p.rest_density = *v;
-  if (auto g = gravity_override(o, in.dimension)) p.gravity = *g;
+  if (o.rest_density) p.rest_density = *o.rest_density;
+  if (o.gravity) p.gravity = *o.gravity;
   p.wall_model = wall_model_for(preset, o);
-  if (auto v = number(o, "wall_damping")) p.wall_damping = *v;
-  if (auto v = boolean_override(o, "clamp_pressure")) p.clamp_pressure = *v;
-  if (auto v = name(o, "kernels")) p.kernels = parse_kernel_normalization(*v);
-  if (auto v = name(o, "pressure_form")) p.pressure_form = parse_pressure_form(*v);
-  if (auto v = name(o, "pressure_kernel")) p.pressure_kernel = parse_pressure_kernel(*v);
-  if (auto v = name(o, "neighbor")) p.neighbor_mode = parse_neighbor_mode(*v);
-  if (auto v = number(o, "workgroup_size")) {
-    if (*v < 0 || *v != std::floor(*v) || *v > 65536)
-      throw InvalidInput(cat("work-group size must be a positive integer (got ", *v, ")"));
-    p.workgroup_size = static_cast<std::uint32_t>(*v);
-  }
-  if (auto v = boolean_override(o, "deterministic")) p.deterministic = *v;
-  if (auto v = number(o, "tile_split")) {
-    if (*v < 0 || *v != std::floor(*v) || *v > 64)
-      throw InvalidInput(cat("tile_split must be 0 (automatic) or a power of two up to 64 (got ", *v, ")"));
-    p.tile_split = static_cast<std::uint32_t>(*v);
-  }
-  if (auto v = number(o, "cfl")) cfl = *v;
-  if (auto v = number(o, "gate_speed")) p.gate_speed = *v;
-  if (auto v = number(o, "gate_x")) p.gate_x = *v;
+  if (o.wall_damping) p.wall_damping = *o.wall_damping;
+  if (o.clamp_pressure) p.clamp_pressure = *o.clamp_pressure;
+  if (o.kernels) p.kernels = *o.kernels;
+  if (o.pressure_form) p.pressure_form = *o.pressure_form;
+  if (o.pressure_kernel) p.pressure_kernel = *o.pressure_kernel;
+  if (o.neighbor) p.neighbor_mode = *o.neighbor;
+  if (o.workgroup_size) p.workgroup_size = *o.workgroup_size;
+  if (o.deterministic) p.deterministic = *o.deterministic;
+  if (o.tile_split) p.tile_split = *o.tile_split;
+  if (o.cfl) cfl = *o.cfl;
+  if (o.gate_speed) p.gate_speed = *o.gate_speed;
+  if (o.gate_x) p.gate_x = *o.gate_x;
   // delta-SPH acts on the continuity equation: a delta alone selects the continuity density; an
   // explicit density=summation with it is refused by SimConfig.
-  if (auto v = number(o, "delta")) p.delta = *v;
+  if (o.delta) p.delta = *o.delta;
   if (p.delta > 0.0) p.density_model = DensityModel::continuity;
-  if (auto v = name(o, "density")) p.density_model = parse_density_model(*v);
+  if (o.density) p.density_model = *o.density;
 
   // Derived values.
   const double g = glm::length(p.gravity);
@@ -184,20 +127,20 @@ SimParams make_params(Preset preset, const PresetInputs& in, const Overrides& o,
     // fluid compressed from the start to a pressure of 0.0146 c_s^2 rho0 = 2.9 rho0 g H: the
     // dam break's column burst outwards at release and its front ran ahead (core/studies/README).
     p.mass = p.rest_density * std::pow(dx, in.dimension) / lattice_kernel_sum(p, dx);
-    const double c = number(o, "sound_speed_factor").value_or(10.0) * v_max;
+    const double c = o.sound_speed_factor.value_or(10.0) * v_max;
     p.stiffness = c * c;
   }
-  if (auto v = number(o, "mass")) p.mass = *v;
-  if (auto v = number(o, "stiffness")) p.stiffness = *v;
+  if (o.mass) p.mass = *o.mass;
+  if (o.stiffness) p.stiffness = *o.stiffness;
   if (preset == Preset::physical) {
     // Artificial viscosity in the Monaghan sense: nu = alpha h c / (2 (dim + 2)).
-    const double alpha = number(o, "viscosity_alpha").value_or(0.05);
+    const double alpha = o.viscosity_alpha.value_or(0.05);
     p.viscosity = p.rest_density * alpha * p.h * std::sqrt(p.stiffness) / (2.0 * (in.dimension + 2));
   }
-  if (auto v = number(o, "viscosity")) p.viscosity = *v;
+  if (o.viscosity) p.viscosity = *o.viscosity;
   const double cfl_dt = cfl_time_step(p, v_max, cfl);
-  if (preset == Preset::physical || o.contains("cfl")) p.dt = cfl_dt;
-  if (auto v = number(o, "dt")) p.dt = *v;
+  if (preset == Preset::physical || o.cfl) p.dt = cfl_dt;
+  if (o.dt) p.dt = *o.dt;
 
   if (derived) *derived = {v_max, std::sqrt(p.stiffness), cfl_dt};
   return p;

@@ -25,15 +25,12 @@ struct DerivedQuantities {
 
 // Preset values, then the overrides, then whatever is derived from them (mass from spacing,
 // stiffness from the sound speed, dt from the CFL rule) unless that was itself overridden.
-SimParams make_params(Preset preset, const PresetInputs& in, const Overrides& overrides,
+SimParams make_params(Preset preset, const PresetInputs& in, const OverrideValues& overrides,
                       DerivedQuantities* derived = nullptr);
 
 // The wall model a preset and its overrides give (paper: paper_one_wall, physical:
 // mirror_no_slip); build_scene needs it before the particles are placed (see LatticeBlock).
-WallModel wall_model_for(Preset preset, const Overrides& overrides);
-
-// A true/false override, or nothing when absent; InvalidInput naming the key otherwise.
-std::optional<bool> boolean_override(const Overrides& overrides, std::string_view key);
+WallModel wall_model_for(Preset preset, const OverrideValues& overrides);
 
 // The density sum of the kernel over an infinite square (cubic) lattice of spacing dx, per unit
 // mass density: sum_j W(|x_j|) dx^dim for the configuration's h, dimension and normalisation.

@@ -216,11 +216,11 @@ glm::dvec3 authors_position(const AuthorsLattice& a, std::int64_t i) {
 
 // The paper scene `s` has the geometry of (any name: a scene file copied from a built-in one
 // counts), for the paper preset; InvalidInput otherwise.
-const AuthorsLattice& authors_lattice(const SceneSpec& s, Preset preset, const Overrides& overrides) {
+const AuthorsLattice& authors_lattice(const SceneSpec& s, Preset preset, const OverrideValues& overrides) {
   if (preset != Preset::paper)
     throw InvalidInput("layout=authors is the paper programs' own lattice, with their constants: it needs "
                        "--preset paper");
-  if (boolean_override(overrides, "hydrostatic_start").value_or(false))
+  if (overrides.hydrostatic_start.value_or(false))
     throw InvalidInput("layout=authors starts from the paper programs' positions; hydrostatic_start would move them");
   for (const auto& a : kAuthorsLattices) {
     const SceneSpec& paper = find_builtin_scene(a.scene);
@@ -307,16 +307,6 @@ std::string non_finite_hint(const std::string& text, std::size_t byte) {
 }
 
 }  // namespace
-
-std::string_view to_string(Layout l) { return l == Layout::scaled ? "scaled" : "authors"; }
-
-Layout layout_for(const Overrides& o) {
-  auto it = o.find("layout");
-  if (it == o.end()) return Layout::scaled;
-  if (it->second == "scaled") return Layout::scaled;
-  if (it->second == "authors") return Layout::authors;
-  throw InvalidInput(cat("override 'layout' must be scaled or authors (got ", it->second.dump(), ")"));
-}
 
 const std::vector<SceneSpec>& builtin_scenes() {
   static const std::vector<SceneSpec> scenes = make_builtin_scenes();
@@ -409,9 +399,7 @@ SceneSpec scene_from_json(const json& j) {
     if (!o.is_object()) field_error("overrides", "expected an object");
     for (const auto& [given, value] : o.items()) {
       const std::string key = canonical_override_key(given);
-      const auto& keys = override_keys();
-      if (std::none_of(keys.begin(), keys.end(), [&](const OverrideKey& k) { return k.name == key; }))
-        field_error("overrides." + given, "unknown parameter (see `sph scenes`)");
+      if (!find_override_key(key)) field_error("overrides." + given, "unknown parameter (see `sph scenes`)");
       if (value.is_number() && !std::isfinite(value.get<double>()))
         field_error("overrides." + given, "not finite");
       if (s.overrides.count(key))
@@ -479,71 +467,6 @@ SceneSpec load_scene(const std::string& name_or_path) {
   }
 }
 
-const std::vector<OverrideKey>& override_keys() {
-  static const std::vector<OverrideKey> keys = {
-      {"h_factor", "smoothing length over lattice spacing (default 2)"},
-      {"h", "smoothing length (overrides h_factor)"},
-      {"mass", "particle mass (default: paper 0.02 (dx/0.01)^3, physical rho0 dx^dim / the lattice's kernel sum)"},
-      {"rest_density", "rest density rho0 (default 1000)"},
-      {"stiffness", "k in p = k (rho - rho0) (physical default: c_s^2)"},
-      {"sound_speed_factor", "physical: c_s over v_max = sqrt(2 g H) (default 10)"},
-      {"viscosity", "mu (paper 3000; physical: from viscosity_alpha)"},
-      {"viscosity_alpha", "physical: mu = rho0 alpha h c_s / (2 (dim + 2)) (default 0.05)"},
-      {"gravity", "a magnitude (downwards) or a vector"},
-      {"dt", "time step (paper 1e-4; physical: from the CFL rule)"},
-      {"cfl", "lambda in dt = lambda h / (c_s + v_max) (default 0.25)"},
-      {"wall_model", "paper_one_wall (paper) | clamp_all | mirror_free_slip | mirror_no_slip (physical)"},
-      {"pressure_form", "paper_mean (paper) | symmetric (physical): the pressure force's discretisation"},
-      {"pressure_kernel", "spiky (paper) | wendland (physical): the kernel of the pressure gradient"},
-      {"wall_damping", "normal-velocity restitution at walls (paper 0.3, physical 0)"},
-      {"clamp_pressure", "true: p = max(p, 0)"},
-      {"kernels", "mueller_3d | dimension"},
-      {"neighbor", "brute | brute_tiled | grid | auto (also spelt neighbour, as --neighbour)"},
-      {"workgroup_size", "compute work-group size (default 128)"},
-      {"deterministic", "grid: stable order inside cells (bitwise reproducible)"},
-      {"tile_split", "brute_tiled: threads per particle, 1, 2, 4, ... 64 (0: automatic, 1 on software drivers)"},
-      {"gate_speed", "a gate holding the fluid left of gate_x, its lower edge lifted from the floor at this speed "
-                     "(0: no gate)"},
-      {"gate_x", "the gate's x (default: the first block's right face)"},
-      {"hydrostatic_start", "true: lattice rows compressed to the hydrostatic density under gravity (a column at rest "
-                            "in equilibrium from step 1)"},
-      {"density", "summation (default) | continuity: density summed from positions every step, or integrated in time "
-                  "(starting from rho0, or the hydrostatic density with hydrostatic_start)"},
-      {"delta", "delta-SPH density diffusion coefficient (0: off, the default; 0.1 usual; implies density=continuity)"},
-      {"layout", "scaled (default: the blocks hold N at the largest spacing that fits) | authors (paper preset, "
-                 "dam_break and cube_drop: the paper programs' spacing 0.01 filled row by row at any N, in float as "
-                 "they compute it; beyond N = 20000 rows lie outside the box, kept and reported)"},
-  };
-  return keys;
-}
-
-std::string canonical_override_key(std::string_view key) {
-  if (key == "neighbour") return "neighbor";
-  return std::string(key);
-}
-
-void parse_override(const std::string& assignment, Overrides& into) {
-  const auto eq = assignment.find('=');
-  if (eq == std::string::npos || eq == 0)
-    throw InvalidInput(cat("expected key=value, got '", text_excerpt(assignment), "'"));
-  const std::string key = canonical_override_key(assignment.substr(0, eq));
-  const std::string text = assignment.substr(eq + 1);
-  const auto& keys = override_keys();
-  if (std::none_of(keys.begin(), keys.end(), [&](const OverrideKey& k) { return k.name == key; }))
-    throw InvalidInput(cat("unknown parameter '", text_excerpt(key), "' (see `sph scenes` for the list)"));
-  json value;
-  try {
-    value = parse_json_text(text);
-  } catch (const JsonRuleError& e) {
-    throw InvalidInput(cat("parameter '", key, "': ", e.what()));
-  } catch (const json::exception&) {
-    value = text;  // a bare name such as clamp_all
-  }
-  if (value.is_number() && !std::isfinite(value.get<double>()))
-    throw InvalidInput(cat("parameter '", key, "' must be finite"));
-  into[key] = value;
-}
-
 double spacing_for(const SceneSpec& s, std::int64_t n) {
   if (s.blocks.empty()) throw InvalidInput(cat("scene '", s.name, "' has no lattice blocks"));
   double volume = 0.0;
@@ -565,28 +488,30 @@ double spacing_for(const SceneSpec& s, std::int64_t n) {
 }
 
 Scene build_scene(const SceneSpec& s, Preset preset, std::optional<std::int64_t> requested,
-                  const Overrides& extra) {
-  Overrides overrides = s.overrides;
-  for (const auto& [k, v] : extra) overrides[k] = v;
-
+                  const Overrides& extra, const RunChoices& choices) {
   const auto n_explicit = static_cast<std::int64_t>(s.particles.size());
   std::int64_t n = requested.value_or(s.default_particles);
-  if (n <= 0) throw InvalidInput(cat("particle count must be positive (got ", n, ")"));
+  check_particle_count(n);  // SimConfig's rule, before anything is allocated for n particles
   if (s.blocks.empty()) {
     if (requested && *requested != n_explicit)
       throw InvalidInput(cat("scene '", s.name, "' is a fixed list of ", n_explicit,
                              " particles; a particle count of ", *requested, " does not apply"));
     n = n_explicit;
   }
-  if (n <= 0) throw InvalidInput(cat("particle count must be positive (got ", n, ")"));
-  if (n > kMaxParticles)
-    throw InvalidInput(cat("particle count ", n, " exceeds the limit of ", kMaxParticles));
   const std::int64_t n_lattice = n - n_explicit;
   if (!s.blocks.empty() && n_lattice <= 0)
     throw InvalidInput(cat("scene '", s.name, "' has ", n_explicit,
                            " explicit particles; the particle count must exceed that"));
 
-  const Layout layout = layout_for(overrides);
+  // The scene's overrides, the user's over them, each read by its key's row; the program's own
+  // choices last.
+  Overrides given = s.overrides;
+  for (const auto& [k, v] : extra) given[k] = v;
+  OverrideValues overrides = read_overrides(given, s.dimension);
+  if (choices.neighbor) overrides.neighbor = choices.neighbor;
+  if (choices.workgroup_size) overrides.workgroup_size = choices.workgroup_size;
+
+  const Layout layout = overrides.layout.value_or(Layout::scaled);
   const AuthorsLattice* authors = layout == Layout::authors ? &authors_lattice(s, preset, overrides) : nullptr;
 
   double dx;
@@ -599,11 +524,8 @@ Scene build_scene(const SceneSpec& s, Preset preset, std::optional<std::int64_t>
                              dx, ", fewer than the ", n_lattice, " asked for"));
   } else if (!s.blocks.empty()) {
     dx = spacing_for(s, n_lattice);
-  } else if (overrides.contains("h")) {
-    const json& h = overrides.at("h");
-    if (!h.is_number() || !(h.get<double>() > 0.0) || !std::isfinite(h.get<double>()))
-      throw InvalidInput(cat("override 'h' must be a positive number (got ", json_excerpt(h), ")"));
-    dx = h.get<double>() / 2.0;
+  } else if (overrides.h) {
+    dx = *overrides.h / 2.0;  // positive: the key's row refuses anything else
   } else {
     throw InvalidInput(cat("scene '", s.name, "' lists particles but gives neither 'spacing' nor an 'h' override"));
   }
@@ -697,7 +619,7 @@ Scene build_scene(const SceneSpec& s, Preset preset, std::optional<std::int64_t>
   // The continuity density is state: it starts at rest density (the lattice's summed density
   // in the interior, where the summation model also starts), the free surface included.
   if (p.continuity()) std::fill(st.density.begin(), st.density.end(), p.rest_density);
-  if (boolean_override(overrides, "hydrostatic_start").value_or(false) && n_lattice > 0) {
+  if (overrides.hydrostatic_start.value_or(false) && n_lattice > 0) {
     const double g = -p.gravity.y;
     if (!(g > 0.0) || p.gravity.x != 0.0 || p.gravity.z != 0.0)
       throw InvalidInput("hydrostatic_start needs gravity straight down (along -y)");
@@ -716,7 +638,7 @@ Scene build_scene(const SceneSpec& s, Preset preset, std::optional<std::int64_t>
     }
   }
   // The gate stands against the column (the first block) unless placed elsewhere.
-  if (p.has_gate() && !overrides.contains("gate_x")) {
+  if (p.has_gate() && !overrides.gate_x) {
     if (s.blocks.empty()) throw InvalidInput(cat("scene '", s.name, "' has no block for the gate to hold; give gate_x"));
     p.gate_x = s.blocks.front().max.x;
   }

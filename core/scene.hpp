@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/overrides.hpp"
 #include "core/particle_state.hpp"
 #include "core/sim_config.hpp"
 
@@ -40,10 +41,6 @@ struct ExplicitParticle {
   bool operator==(const ExplicitParticle&) const = default;
 };
 
-// Named parameter overrides, applied after the preset. Keys and their meaning: see
-// override_keys(); values are numbers, booleans, names or (gravity) 2- or 3-vectors.
-using Overrides = std::map<std::string, nlohmann::json, std::less<>>;
-
 struct SceneSpec {
   std::string name;
   std::string description;
@@ -53,7 +50,7 @@ struct SceneSpec {
   std::optional<double> spacing;  // fixed lattice spacing; otherwise derived from N
   std::vector<LatticeBlock> blocks;
   std::vector<ExplicitParticle> particles;
-  Overrides overrides;
+  Overrides overrides;  // checked against override_keys() when read from a file
   bool operator==(const SceneSpec&) const;
 };
 
@@ -74,19 +71,6 @@ struct Scene {
   std::vector<std::string> warnings;
 };
 
-// How a scene's lattice blocks are filled with N particles (override `layout`):
-// - scaled (default): the blocks keep their region; the spacing is the largest at which they hold
-//   exactly N particles (spacing_for), so that every N is the same geometry;
-// - authors: the paper programs' own rule for the paper's two scenes (dam_break, cube_drop, by
-//   their geometry), paper preset only: the spacing fixed at 0.01, particle i in column
-//   i mod C of row i / C of their lattice, positions computed in float in their order, so that
-//   the initial state equals theirs bitwise at every N. Rows beyond the 20000 that fit the box
-//   lie outside it, as in their programs (Scene::started_outside, a warning).
-enum class Layout { scaled, authors };
-std::string_view to_string(Layout);
-// The layout the overrides name (scaled when absent); InvalidInput for anything else.
-Layout layout_for(const Overrides& overrides);
-
 const std::vector<SceneSpec>& builtin_scenes();
 const SceneSpec& find_builtin_scene(std::string_view name);  // throws InvalidInput
 
@@ -96,21 +80,11 @@ SceneSpec load_scene(const std::string& name_or_path);
 SceneSpec scene_from_json(const nlohmann::json& j);  // throws InvalidInput naming the field
 nlohmann::json scene_to_json(const SceneSpec& spec);
 
-struct OverrideKey {
-  std::string name;
-  std::string help;
-};
-const std::vector<OverrideKey>& override_keys();
-// The key as override_keys() spells it: "neighbour" (the documented spelling, as in --neighbour)
-// becomes "neighbor"; any other key is returned as given.
-std::string canonical_override_key(std::string_view key);
-// Parses "key=value" (value as JSON, or as a bare name) into the map; throws InvalidInput.
-void parse_override(const std::string& assignment, Overrides& into);
-
-// No particle count means the scene's default. Overrides given here apply after the scene's
-// own. Throws InvalidInput for anything that makes no valid simulation.
+// No particle count means the scene's default. Overrides given here (the user's --set keys)
+// apply after the scene's own, the program's choices after both. Throws InvalidInput for
+// anything that makes no valid simulation.
 Scene build_scene(const SceneSpec& spec, Preset preset, std::optional<std::int64_t> particles,
-                  const Overrides& extra = {});
+                  const Overrides& extra = {}, const RunChoices& choices = {});
 
 // The lattice spacing at which the scene's blocks hold at least `lattice_particles` particles.
 double spacing_for(const SceneSpec& spec, std::int64_t lattice_particles);

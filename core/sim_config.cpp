@@ -80,13 +80,15 @@ NeighborMode parse_neighbor_mode(std::string_view s) {
   return parse_enum("neighbour mode", s, kNeighborModes);
 }
 
+void check_particle_count(std::int64_t n) {
+  if (n <= 0) throw InvalidInput(cat("particle count must be positive (got ", n, ")"));
+  if (n > kMaxParticles) throw InvalidInput(cat("particle count ", n, " exceeds the limit of ", kMaxParticles));
+}
+
 SimConfig::SimConfig(const SimParams& p) : params_(p) {
   if (p.dimension != 2 && p.dimension != 3)
     throw InvalidInput(cat("dimension must be 2 or 3 (got ", p.dimension, ")"));
-  if (p.particles <= 0)
-    throw InvalidInput(cat("particle count must be positive (got ", p.particles, ")"));
-  if (p.particles > kMaxParticles)
-    throw InvalidInput(cat("particle count ", p.particles, " exceeds the limit of ", kMaxParticles));
+  check_particle_count(p.particles);
   require_positive(p.h, "smoothing length h");
   require_positive(p.mass, "particle mass");
   require_positive(p.rest_density, "rest density");

@@ -98,6 +98,9 @@ struct Box {
 // The largest particle count any configuration accepts; devices refuse smaller counts that do
 // not fit their memory (Backend::load).
 inline constexpr std::int64_t kMaxParticles = std::int64_t{1} << 27;
+// SimConfig's rule for the particle count (positive, at most kMaxParticles; InvalidInput),
+// which build_scene applies before it places any particle.
+void check_particle_count(std::int64_t particles);
 
 struct SimParams {
   int dimension = 2;
