@@ -118,9 +118,8 @@ std::vector<std::pair<std::string, std::string>> StudyRunner::context() const {
   std::string overrides;
   if (!study_.cases.empty())
     for (const auto& [key, value] : study_.cases.front().overrides)
-      if (key != "workgroup_size" && key != "neighbor")
-        overrides += (overrides.empty() ? "" : " ") + key + "=" +
-                     value.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+      overrides += (overrides.empty() ? "" : " ") + key + "=" +
+                   value.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   kv.emplace_back("overrides", overrides);
   std::string variants;
   for (const auto& v : study_.variants) {

@@ -18,7 +18,8 @@ Mode parse_mode(std::string_view s) {
 }
 
 std::string Case::name() const {
-  std::string out = cat(backend, '/', scene, '/', neighbour, "/n:", particles, "/wg:", workgroup, "/mode:", to_string(mode));
+  std::string out =
+      cat(backend, '/', scene, '/', to_string(neighbor), "/n:", particles, "/wg:", workgroup, "/mode:", to_string(mode));
   for (const auto& s : variant) out += cat('/', s.key, ':', s.value);
   return out;
 }
@@ -44,19 +45,17 @@ std::vector<std::string> parse_name_list(const std::string& text, const std::str
   return unique_in_order(out);
 }
 
-std::vector<std::int64_t> positive_counts(const std::string& text, const std::string& what) {
-  auto values = cli::parse_count_list(text, what);
-  for (auto v : values)
-    if (v <= 0) throw InvalidInput(cat(what, " must be positive (got ", v, ")"));
-  return unique_in_order(values);
+// Particle counts are checked where every count is (SimConfig's rule, when planning builds each
+// case's scene).
+std::vector<std::int64_t> particle_counts(const std::string& text) {
+  return unique_in_order(cli::parse_count_list(text, "particle count"));
 }
 
+// Each read by the workgroup_size --set key's parser and range.
 std::vector<std::int64_t> workgroup_sizes(const std::string& text) {
-  auto values = positive_counts(text, "work-group size");
-  for (auto v : values)
-    if (v > 65536)  // a device limit says more; this only keeps the number in range
-      throw InvalidInput(cat("work-group size ", v, " is out of range (at most 65536)"));
-  return values;
+  auto values = cli::parse_count_list(text, "work-group size");
+  for (auto v : values) (void)read_override("workgroup_size", v);
+  return unique_in_order(values);
 }
 
 std::vector<std::string> choose_backends(const StudyOptions& o, const std::vector<std::string>& registered,
@@ -103,11 +102,10 @@ Axes choose_axes(const StudyOptions& o) {
     return {kind, {{paper_counts, {kPaperWorkgroup}}, {{kPaperFigureParticles}, paper_wgs}}};
   }
   if (kind == "particles")
-    return {kind, {{o.counts ? positive_counts(*o.counts, "particle count") : paper_counts,
+    return {kind, {{o.counts ? particle_counts(*o.counts) : paper_counts,
                     o.workgroups ? workgroup_sizes(*o.workgroups) : std::vector<std::int64_t>{kPaperWorkgroup}}}};
   if (kind == "workgroup")
-    return {kind, {{o.counts ? positive_counts(*o.counts, "particle count")
-                             : std::vector<std::int64_t>{kPaperFigureParticles},
+    return {kind, {{o.counts ? particle_counts(*o.counts) : std::vector<std::int64_t>{kPaperFigureParticles},
                     o.workgroups ? workgroup_sizes(*o.workgroups) : paper_wgs}}};
   throw InvalidInput(cat("unknown sweep '", kind, "' (known: paper, particles, workgroup)"));
 }
@@ -183,16 +181,15 @@ Study plan_study(const StudyOptions& o, const std::vector<std::string>& register
   for (const auto& m : parse_name_list(o.modes.value_or("compute,frame"), "--mode"))
     modes.push_back(parse_mode(m));
 
-  // No --neighbour: the preset's own mode, resolved once so the name says what was asked for.
-  std::vector<std::string> neighbours;
+  // No --neighbour: the preset's own mode (or the scene's), resolved once so the name says what
+  // was asked for.
+  std::vector<NeighborMode> neighbours;
   if (!o.neighbours) {
     // Built at the sweep's first count: the scene's default count may not fit the scene at all.
     const std::int64_t first = axes.grids.front().first.front();
-    neighbours.push_back(std::string(to_string(
-        build_scene(study.scene, study.preset, first, user).config->neighbor_mode)));
+    neighbours.push_back(build_scene(study.scene, study.preset, first, user).config->neighbor_mode);
   } else {
-    for (const auto& n : parse_name_list(*o.neighbours, "--neighbour"))
-      neighbours.push_back(std::string(to_string(parse_neighbor_mode(n))));
+    for (const auto& n : parse_name_list(*o.neighbours, "--neighbour")) neighbours.push_back(parse_neighbor_mode(n));
     neighbours = unique_in_order(neighbours);
   }
 
@@ -223,7 +220,7 @@ Study plan_study(const StudyOptions& o, const std::vector<std::string>& register
   // temperature) affect both columns alike.
   // A point's variants run back to back too, so that each is compared with its own baseline.
   for (Mode mode : modes)
-    for (const auto& neighbour : neighbours)
+    for (const NeighborMode neighbour : neighbours)
       for (const auto& [n, wg] : points)
         for (const auto& variant : variants)
           for (const auto& backend : backends) {
@@ -231,7 +228,7 @@ Study plan_study(const StudyOptions& o, const std::vector<std::string>& register
             Case c;
             c.backend = backend;
             c.scene = study.scene.name;
-            c.neighbour = neighbour;
+            c.neighbor = neighbour;
             c.particles = n;
             c.workgroup = static_cast<std::uint32_t>(wg);
             c.mode = mode;
@@ -243,8 +240,6 @@ Study plan_study(const StudyOptions& o, const std::vector<std::string>& register
               else
                 parse_override(s.key + "=" + s.value, c.overrides);
             }
-            c.overrides["workgroup_size"] = wg;
-            if (o.neighbours) c.overrides["neighbor"] = neighbour;
             study.cases.push_back(std::move(c));
           }
 
@@ -257,7 +252,7 @@ Study plan_study(const StudyOptions& o, const std::vector<std::string>& register
 }
 
 Scene build_case_scene(const Study& study, const Case& c) {
-  return build_scene(study.scene, study.preset, c.particles, c.overrides);
+  return build_scene(study.scene, study.preset, c.particles, c.overrides, RunChoices{c.neighbor, c.workgroup});
 }
 
 std::vector<Case> filter_cases(const std::vector<Case>& cases, const std::string& filter) {

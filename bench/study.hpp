@@ -50,11 +50,11 @@ struct VariantSetting {
 struct Case {
   std::string backend;
   std::string scene;       // the scene's name (a file's "name" field for scene files)
-  std::string neighbour;   // as requested ("auto" stays "auto"; the label says what ran)
+  NeighborMode neighbor = NeighborMode::brute;  // as requested (automatic stays; the label says what ran)
   std::int64_t particles = 0;
   std::uint32_t workgroup = 0;
   Mode mode = Mode::compute;
-  Overrides overrides;     // the user's --set plus this case's neighbour and work-group size
+  Overrides overrides;     // the user's --set keys and this case's variant's (the sweep axes are above)
   Tuning tuning;           // the backend tuning keys of this case's variant (empty: the baseline)
   std::vector<VariantSetting> variant;  // this case's variant (empty: the baseline)
 

@@ -43,24 +43,23 @@ Tuning SimulationOptions::tuning_map() const {
   return t;
 }
 
+RunChoices SimulationOptions::choices() const {
+  RunChoices c;
+  if (!neighbor.empty()) c.neighbor = parse_neighbor_mode(neighbor);
+  if (!workgroup.empty())
+    c.workgroup_size = read_override("workgroup_size", parse_count(workgroup, "work-group size")).workgroup_size;
+  return c;
+}
+
 Scene SimulationOptions::build() const {
   const SceneSpec spec = load_scene(scene);
   const Preset p = parse_preset(preset);
   Overrides o;
   for (const auto& assignment : overrides) parse_override(assignment, o);
-  if (!neighbor.empty()) {
-    parse_neighbor_mode(neighbor);  // fails early with the list of modes
-    o["neighbor"] = neighbor;
-  }
-  if (!workgroup.empty()) {
-    const auto wg = parse_count(workgroup, "work-group size");
-    if (wg <= 0 || wg > 65536)
-      throw InvalidInput(cat("work-group size must be a positive integer (got ", workgroup, ")"));
-    o["workgroup_size"] = wg;
-  }
+  const RunChoices c = choices();
   std::optional<std::int64_t> n;
   if (!particles.empty()) n = parse_count(particles, "particle count");
-  Scene built = build_scene(spec, p, n, o);
+  Scene built = build_scene(spec, p, n, o, c);
   for (const auto& w : built.warnings) std::cerr << "sph: warning: " << w << '\n';
   return built;
 }

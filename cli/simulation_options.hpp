@@ -20,15 +20,17 @@ struct SimulationOptions {
   std::string scene = "dam_break";
   std::string preset = "paper";
   std::string particles;  // parsed by parse_count (accepts 2e4); empty: the scene's default
-  std::vector<std::string> overrides;  // key=value
-  std::string neighbor;                // empty: the preset's (brute)
-  std::string workgroup;               // empty: 128
+  std::vector<std::string> overrides;  // --set key=value: the JSON override map
+  std::string neighbor;                // --neighbour as typed; empty: the --set key's, else the preset's
+  std::string workgroup;               // --wg as typed; empty: the --set key's, else 128
   std::string device;
   bool validate = false;
   std::vector<std::string> tuning;     // --tune key=value: the backend's tuning keys
 
   void add_to(CLI::App& app, bool with_backend = true);
   Scene build() const;  // throws InvalidInput
+  // --neighbour and --wg, typed (each read by its --set key's parser and range).
+  RunChoices choices() const;
   // The --tune settings, checked against the backend's declared keys (InvalidInput).
   Tuning tuning_map() const;
   std::unique_ptr<Backend> make_backend() const;

@@ -43,8 +43,13 @@ TEST(BenchStudy, DefaultIsThePapersTwoStudiesOnEveryApiBackendInBothModes) {
                                     "/mode:" + mode));
     }
   for (const auto& c : s.cases) {
-    EXPECT_EQ(c.overrides.at("workgroup_size"), c.workgroup);
-    EXPECT_FALSE(c.overrides.count("neighbor")) << "no --neighbour: the preset's own mode";
+    EXPECT_TRUE(c.overrides.empty()) << "the sweep axes travel typed, not as --set keys";
+    EXPECT_EQ(c.neighbor, NeighborMode::brute) << "no --neighbour: the preset's own mode";
+  }
+  // The typed axes reach the configuration.
+  for (const auto& c : s.cases) {
+    if (c.particles != kPaperFigureParticles || c.backend != "vulkan" || c.mode != Mode::compute) continue;
+    EXPECT_EQ(build_case_scene(s, c).config->workgroup_size, c.workgroup) << c.name();
   }
 }
 

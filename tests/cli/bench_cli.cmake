@@ -31,7 +31,7 @@ sph_bench_test(bad_range_step 2 "is not a range"
   -- ${bench} --backends cpu --sweep particles --counts 1e3:1e4:*2)
 sph_bench_test(zero_count 2 "particle count must be positive \\(got 0\\)"
   -- ${bench} --backends cpu --sweep workgroup --particles 0)
-sph_bench_test(zero_workgroup 2 "work-group size must be positive"
+sph_bench_test(zero_workgroup 2 "work-group size must be a positive integer \\(got 0\\)"
   -- ${bench} --backends cpu --sweep workgroup --wg 0,64)
 sph_bench_test(counts_without_sweep 2 "add --sweep particles or --sweep workgroup"
   -- ${bench} --backends cpu --counts 1000)

@@ -80,7 +80,7 @@ sph_hardening_test(validate_count_not_numeric 2 "--particles: 'abc' is not a num
 sph_hardening_test(validate_count_over_limit 2 "particle count 1000000000 exceeds the limit"
   --no-file ${hardening_out}/v_huge
   -- ${sph} validate hydrostatic -n 1e9 -o ${hardening_out}/v_huge)
-sph_hardening_test(validate_workgroup_zero 2 "work-group size must be a power of two \\(got 0\\)"
+sph_hardening_test(validate_workgroup_zero 2 "work-group size must be a positive integer \\(got 0\\)"
   --no-file ${hardening_out}/v_wg0
   -- ${sph} validate agreement --backends cpu -n 100 --steps 1 --set workgroup_size=0 -o ${hardening_out}/v_wg0)
 sph_hardening_test(validate_workgroup_seven 2 "work-group size must be a power of two \\(got 7\\)"
