@@ -3,8 +3,11 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
+#include <set>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -243,6 +246,128 @@ TEST(CoreOverrideValidation, WrongTypesAndNonFiniteValuesAreRejectedNamingTheKey
   EXPECT_EQ(build("dt=2e-5").config->dt, static_cast<double>(2e-5f));
   EXPECT_EQ(build("gravity=[0,-1]").config->gravity, glm::dvec3(0, -1, 0));
   EXPECT_EQ(build("gravity=3").config->gravity, glm::dvec3(0, -3, 0));
+}
+
+// A range is its row's: the same sentence whichever way the value comes (--set, a scene file,
+// sph's --wg and sph-bench's --wg, which read_override serves).
+TEST(CoreOverrideValidation, RangesAreTheRowsWhateverTheSource) {
+  const SceneSpec& dam = find_builtin_scene("dam_break");
+  for (const json& zero : {json(0), json(0.0)})
+    expect_invalid([&] { build_scene(dam, Preset::paper, 500, {{"workgroup_size", zero}}); },
+                   "work-group size must be a positive integer (got 0)");
+  expect_invalid([&] { build_scene(dam, Preset::paper, 500, {{"workgroup_size", 70000}}); },
+                 "work-group size 70000 is out of range (at most 65536)");
+  expect_invalid([&] { read_override("workgroup_size", 0); }, "work-group size must be a positive integer (got 0)");
+  expect_invalid([&] { read_override("workgroup_size", 131072); }, "work-group size 131072 is out of range (at most 65536)");
+  EXPECT_EQ(read_override("workgroup_size", 65536).workgroup_size, 65536u);
+  expect_invalid([&] { build_scene(dam, Preset::paper, 500, {{"tile_split", 256}}); },
+                 "tile_split 256 is out of range (at most 64)");
+  expect_invalid([&] { build_scene(dam, Preset::paper, 500, {{"tile_split", -1}}); },
+                 "tile_split must be 0 (automatic) or a power of two up to 64 (got -1)");
+  // In range but not a power of two: SimConfig's rule, as for a SimParams made in code.
+  expect_invalid([&] { build_scene(dam, Preset::paper, 500, {{"tile_split", 3}}); },
+                 "tile_split must be 0 (automatic) or a power of two up to 64 (got 3)");
+  expect_invalid([&] { build_scene(dam, Preset::paper, 500, {{"layout", 3}}); },
+                 "override 'layout' must be scaled or authors (got 3)");
+  // Every key's value is read, whether or not the preset uses it.
+  expect_invalid([&] { build_scene(dam, Preset::paper, 500, {{"sound_speed_factor", "fast"}}); },
+                 "override 'sound_speed_factor' must be a number (got \"fast\")");
+  expect_invalid([&] { build_scene(dam, Preset::paper, 500, {{"colour", "red"}}); }, "unknown parameter 'colour'");
+}
+
+// The program's typed choices (sph's --neighbour and --wg, sph-bench's axes) win over the user's
+// --set keys, which win over the scene's overrides, which win over the preset.
+TEST(CoreOverrideValidation, RunChoicesComeLast) {
+  SceneSpec spec = find_builtin_scene("dam_break");
+  EXPECT_EQ(build_scene(spec, Preset::paper, 500).config->neighbor_mode, NeighborMode::brute);
+  spec.overrides = {{"neighbor", "grid"}, {"workgroup_size", 32}};
+  const Scene from_scene = build_scene(spec, Preset::paper, 500);
+  EXPECT_EQ(from_scene.config->neighbor_mode, NeighborMode::grid);
+  EXPECT_EQ(from_scene.config->workgroup_size, 32u);
+  const Scene from_set = build_scene(spec, Preset::paper, 500, {{"workgroup_size", 64}});
+  EXPECT_EQ(from_set.config->neighbor_mode, NeighborMode::grid);
+  EXPECT_EQ(from_set.config->workgroup_size, 64u);
+  const Scene chosen =
+      build_scene(spec, Preset::paper, 500, {{"workgroup_size", 64}}, RunChoices{NeighborMode::brute_tiled, 256});
+  EXPECT_EQ(chosen.config->neighbor_mode, NeighborMode::brute_tiled);
+  EXPECT_EQ(chosen.config->workgroup_size, 256u);
+  RunChoices wg_only;
+  wg_only.workgroup_size = 16;
+  const Scene half = build_scene(spec, Preset::paper, 500, {}, wg_only);
+  EXPECT_EQ(half.config->neighbor_mode, NeighborMode::grid) << "an unset choice leaves the overrides' value";
+  EXPECT_EQ(half.config->workgroup_size, 16u);
+  // Choices pass SimConfig like any value.
+  RunChoices seven;
+  seven.workgroup_size = 7;
+  expect_invalid([&] { build_scene(spec, Preset::paper, 500, {}, seven); }, "work-group size must be a power of two (got 7)");
+}
+
+// Every row of the table reaches the configuration: a valid value of each key changes what
+// build_scene makes, against the same scene built without it. A row added without a case here
+// fails the test.
+TEST(CoreOverrideValidation, EveryKeyReachesTheConfiguration) {
+  struct Case {
+    const char* assignment;
+    Preset preset;
+    const char* scene;
+    std::function<bool(const Scene& with, const Scene& without)> took_effect;
+  };
+  auto f = [](double v) { return static_cast<double>(static_cast<float>(v)); };
+  const Preset paper = Preset::paper, physical = Preset::physical;
+  const std::vector<Case> cases = {
+      {"h_factor=3", paper, "dam_break", [](const Scene& a, const Scene& b) { return std::abs(a.config->h / b.config->h - 1.5) < 1e-6; }},
+      {"h=0.05", paper, "dam_break", [&](const Scene& a, const Scene&) { return a.config->h == f(0.05); }},
+      {"mass=0.5", paper, "dam_break", [&](const Scene& a, const Scene&) { return a.config->mass == 0.5; }},
+      {"rest_density=900", physical, "dam_break", [](const Scene& a, const Scene&) { return a.config->rest_density == 900.0; }},
+      {"stiffness=123", paper, "dam_break", [](const Scene& a, const Scene&) { return a.config->stiffness == 123.0; }},
+      {"sound_speed_factor=20", physical, "dam_break",
+       [](const Scene& a, const Scene& b) { return std::abs(a.config->stiffness / b.config->stiffness - 4.0) < 1e-5; }},
+      {"viscosity=5", paper, "dam_break", [](const Scene& a, const Scene&) { return a.config->viscosity == 5.0; }},
+      {"viscosity_alpha=0.1", physical, "dam_break",
+       [](const Scene& a, const Scene& b) { return std::abs(a.config->viscosity / b.config->viscosity - 2.0) < 1e-5; }},
+      {"gravity=3", paper, "dam_break", [](const Scene& a, const Scene&) { return a.config->gravity == glm::dvec3(0, -3, 0); }},
+      {"dt=2e-5", paper, "dam_break", [&](const Scene& a, const Scene&) { return a.config->dt == f(2e-5); }},
+      {"cfl=0.05", physical, "dam_break", [](const Scene& a, const Scene& b) { return a.config->dt < b.config->dt; }},
+      {"wall_model=clamp_all", paper, "dam_break",
+       [](const Scene& a, const Scene&) { return a.config->wall_model == WallModel::clamp_all; }},
+      {"pressure_form=symmetric", paper, "dam_break",
+       [](const Scene& a, const Scene&) { return a.config->pressure_form == PressureForm::symmetric; }},
+      {"pressure_kernel=wendland", paper, "dam_break",
+       [](const Scene& a, const Scene&) { return a.config->pressure_kernel == PressureKernel::wendland; }},
+      {"wall_damping=0.5", paper, "dam_break", [](const Scene& a, const Scene&) { return a.config->wall_damping == 0.5; }},
+      {"clamp_pressure=false", paper, "dam_break", [](const Scene& a, const Scene&) { return !a.config->clamp_pressure; }},
+      {"kernels=dimension", paper, "dam_break",
+       [](const Scene& a, const Scene&) { return a.config->kernels == KernelNormalization::dimension; }},
+      {"neighbor=grid", paper, "dam_break", [](const Scene& a, const Scene&) { return a.config->neighbor_mode == NeighborMode::grid; }},
+      {"workgroup_size=64", paper, "dam_break", [](const Scene& a, const Scene&) { return a.config->workgroup_size == 64u; }},
+      {"deterministic=true", paper, "dam_break", [](const Scene& a, const Scene&) { return a.config->deterministic; }},
+      {"tile_split=4", paper, "dam_break", [](const Scene& a, const Scene&) { return a.config->tile_split == 4u; }},
+      {"gate_speed=2", physical, "martin_moyce",
+       [](const Scene& a, const Scene&) { return a.config->gate_speed == 2.0 && a.config->gate_x == 1.0; }},
+      {"gate_x=2", physical, "martin_moyce", [](const Scene& a, const Scene&) { return a.config->gate_x == 2.0; }},
+      {"hydrostatic_start=true", physical, "hydrostatic",
+       [](const Scene& a, const Scene& b) { return a.initial.position[0] != b.initial.position[0]; }},
+      {"density=continuity", physical, "dam_break",
+       [](const Scene& a, const Scene&) { return a.config->density_model == DensityModel::continuity; }},
+      {"delta=0.1", physical, "dam_break",
+       [&](const Scene& a, const Scene&) { return a.config->delta == f(0.1) && a.config->continuity(); }},
+      {"layout=authors", paper, "dam_break", [](const Scene& a, const Scene&) { return a.spacing == 0.01; }},
+  };
+  std::set<std::string> covered;
+  for (const auto& c : cases) {
+    Overrides o;
+    parse_override(c.assignment, o);
+    // gate_x needs a gate to move.
+    if (o.count("gate_x")) o["gate_speed"] = 1.0;
+    const SceneSpec& spec = find_builtin_scene(c.scene);
+    const Scene with = build_scene(spec, c.preset, 800, o);
+    const Scene without = build_scene(spec, c.preset, 800, o.count("gate_x") ? Overrides{{"gate_speed", 1.0}} : Overrides{});
+    EXPECT_TRUE(c.took_effect(with, without)) << c.assignment;
+    const std::string given(c.assignment);
+    covered.insert(canonical_override_key(given.substr(0, given.find('='))));
+  }
+  for (const auto& key : override_keys()) EXPECT_TRUE(covered.count(key.name)) << "no case for the key " << key.name;
+  EXPECT_EQ(covered.size(), override_keys().size());
 }
 
 // ---- scene JSON --------------------------------------------------------------------------
