@@ -220,7 +220,7 @@ Study plan_study(const StudyOptions& o, const std::vector<std::string>& register
   // temperature) affect both columns alike.
   // A point's variants run back to back too, so that each is compared with its own baseline.
   for (Mode mode : modes)
-    for (const NeighborMode neighbour : neighbours)
+    for (const NeighborMode neighbor : neighbours)
       for (const auto& [n, wg] : points)
         for (const auto& variant : variants)
           for (const auto& backend : backends) {
@@ -228,7 +228,7 @@ Study plan_study(const StudyOptions& o, const std::vector<std::string>& register
             Case c;
             c.backend = backend;
             c.scene = study.scene.name;
-            c.neighbor = neighbour;
+            c.neighbor = neighbor;
             c.particles = n;
             c.workgroup = static_cast<std::uint32_t>(wg);
             c.mode = mode;

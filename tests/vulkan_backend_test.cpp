@@ -73,12 +73,13 @@ TEST_F(VulkanBackendTest, MissingBarrierIsReportedAndFailsTheTest) {
 }
 
 TEST_F(VulkanBackendTest, WorkgroupSizesThatAreNotPowersOfTwoAreRejected) {
-  for (int wg : {0, 7}) {
+  for (const auto& [wg, why] : {std::pair<int, const char*>{0, "must be a positive integer (got 0)"},
+                                 {7, "must be a power of two (got 7)"}}) {
     try {
       (void)scene("dam_break", Preset::paper, 100, {{"workgroup_size", wg}});
       ADD_FAILURE() << "work-group size " << wg << " was accepted";
     } catch (const InvalidInput& e) {
-      EXPECT_NE(std::string(e.what()).find("power of two"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
     }
   }
 }
