@@ -15,7 +15,7 @@ class OpenGLView final : public LiveView {
     w.width = settings.width;
     w.height = settings.height;
     w.title = settings.title;
-    w.debug = options.debug_output;
+    w.debug = options.validate;
     auto context = std::make_unique<GlfwContext>(w);
     window_ = &context->window();
     window_->swap_interval(vsync_ ? 1 : 0);  // the context is current after construction

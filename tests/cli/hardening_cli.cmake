@@ -20,7 +20,7 @@ set(data ${CMAKE_CURRENT_SOURCE_DIR}/data)
 set(missing_box ${hardening_out}/missing_box_scene.json)
 file(WRITE ${missing_box} "{\"name\": \"no_box\", \"dimension\": 2, \"blocks\": [{\"min\": [-1, -1], \"max\": [0, 0]}]}\n")
 set(no_vulkan env VK_ICD_FILENAMES=/nonexistent/sph-no-icd.json VK_DRIVER_FILES=/nonexistent/sph-no-icd.json)
-set(no_spirv env SPH_GL_PRETEND_NO_SPIRV=1)
+set(no_spirv ${SPH_NO_GL_SPIRV})
 set(tiny_bench --sweep particles --mode compute --batch-ms 1 --benchmark_min_time=0.01)
 
 # --- sph run
@@ -80,7 +80,7 @@ sph_hardening_test(validate_count_not_numeric 2 "--particles: 'abc' is not a num
 sph_hardening_test(validate_count_over_limit 2 "particle count 1000000000 exceeds the limit"
   --no-file ${hardening_out}/v_huge
   -- ${sph} validate hydrostatic -n 1e9 -o ${hardening_out}/v_huge)
-sph_hardening_test(validate_workgroup_zero 2 "work-group size must be a power of two \\(got 0\\)"
+sph_hardening_test(validate_workgroup_zero 2 "work-group size must be a positive integer \\(got 0\\)"
   --no-file ${hardening_out}/v_wg0
   -- ${sph} validate agreement --backends cpu -n 100 --steps 1 --set workgroup_size=0 -o ${hardening_out}/v_wg0)
 sph_hardening_test(validate_workgroup_seven 2 "work-group size must be a power of two \\(got 7\\)"
