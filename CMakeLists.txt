@@ -44,9 +44,9 @@ endif()
 
 enable_testing()
 add_subdirectory(core)
-include(shaders/spirv.cmake)  # sph_embed_spirv(): GLSL -> validated, embedded SPIR-V
-add_subdirectory(shaders)
-add_subdirectory(shaders/draw)  # the particle draw: its own list, beside the kernels
+include(kernels/spirv.cmake)  # sph_embed_spirv(): GLSL -> validated, embedded SPIR-V
+add_subdirectory(kernels)
+add_subdirectory(kernels/draw)  # the particle draw: its own list, beside the kernels
 add_subdirectory(window)  # the viewer's GLFW window, below the backends
 add_subdirectory(backend_vulkan)
 add_subdirectory(backend_opengl)

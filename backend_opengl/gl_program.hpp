@@ -10,7 +10,7 @@
 
 #include "backend_opengl/gl_objects.hpp"
 #include "core/backend.hpp"
-#include "shaders/kernels.hpp"
+#include "kernels/kernels.hpp"
 
 namespace sph::gl {
 

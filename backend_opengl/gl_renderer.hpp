@@ -1,6 +1,6 @@
 #pragma once
 // The OpenGL particle renderer: one GL program per colouring field and point shape from the
-// shared draw SPIR-V (shaders/draw; glShaderBinary + glSpecializeShaderARB, as the kernels), a
+// shared draw SPIR-V (kernels/draw; glShaderBinary + glSpecializeShaderARB, as the kernels), a
 // vertex array whose buffers are the simulation's own storage buffers (no copy, no host round
 // trip), and an offscreen framebuffer (RGBA8 + depth renderbuffers) that read_image reads and
 // the viewer blits to its window.
@@ -10,7 +10,7 @@
 
 #include "backend_opengl/gl_objects.hpp"
 #include "core/backend.hpp"
-#include "shaders/draw/draw_shaders.hpp"
+#include "kernels/draw/draw_shaders.hpp"
 
 namespace sph::gl {
 

@@ -1,6 +1,6 @@
 #pragma once
 // The Backend on OpenGL 4.5+ with GL_ARB_gl_spirv: the same embedded SPIR-V modules and the same
-// program description (shaders/kernels.hpp) as Vulkan, one GL program per pass, immutable SSBOs,
+// program description (kernels/kernels.hpp) as Vulkan, one GL program per pass, immutable SSBOs,
 // storage barriers between passes, GL_TIMESTAMP queries around each batch (or a glFinish +
 // wall-clock fallback where the driver's timers do not time compute work, labelled as such).
 #include <chrono>
@@ -15,7 +15,7 @@
 #include "backend_opengl/gl_objects.hpp"
 #include "backend_opengl/gl_renderer.hpp"
 #include "core/backend.hpp"
-#include "shaders/kernels.hpp"
+#include "kernels/kernels.hpp"
 
 namespace sph {
 

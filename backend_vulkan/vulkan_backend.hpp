@@ -12,7 +12,7 @@
 #include "backend_vulkan/handles.hpp"
 #include "backend_vulkan/instance.hpp"
 #include "core/backend.hpp"
-#include "shaders/kernels.hpp"
+#include "kernels/kernels.hpp"
 
 namespace sph::vulkan {
 

@@ -1,6 +1,6 @@
 #pragma once
 // The Vulkan particle renderer (private to backend_vulkan): one graphics pipeline per colouring
-// field and point shape, specialised from the shared draw SPIR-V (shaders/draw), reading the
+// field and point shape, specialised from the shared draw SPIR-V (kernels/draw), reading the
 // simulation's storage buffers as vertex buffers; an offscreen colour + depth target; the
 // barriers between the compute passes and the draw. Frame mode, draw(), read_image() and the
 // viewer's swapchain frames all record through it.
@@ -17,7 +17,7 @@
 #include "backend_vulkan/device.hpp"
 #include "backend_vulkan/handles.hpp"
 #include "core/backend.hpp"
-#include "shaders/draw/draw_shaders.hpp"
+#include "kernels/draw/draw_shaders.hpp"
 
 namespace sph::vulkan {
 

@@ -2,7 +2,7 @@
 // A uniform grid of cells of size >= h over the box, built by counting sort (stable: particles
 // keep ascending index order inside a cell). Used by the CPU reference in grid mode, by metrics
 // that need neighbours, and by tests as the independent neighbour-set expectation. The GPU grid
-// (shaders/program.cpp) uses the same layout, so both sort particles into the same cells.
+// (kernels/program.cpp) uses the same layout, so both sort particles into the same cells.
 #include <array>
 #include <cstdint>
 #include <vector>

@@ -1,6 +1,6 @@
 #pragma once
 // Mirror (ghost) particles of the mirror wall models, for the CPU reference and the metrics; the
-// GPU kernels do the same in shaders/common.glsl (mirror_walls, mirror_image).
+// GPU kernels do the same in kernels/common.glsl (mirror_walls, mirror_image).
 //
 // A particle within h of a wall sees each neighbour j also at j's reflection across that wall,
 // and across both walls of a corner (in 3D all combinations: up to 7 images). Only neighbours

@@ -123,7 +123,7 @@ struct SimParams {
   std::uint32_t workgroup_size = 128;
   bool deterministic = false;  // grid: stable order inside a cell (bitwise reproducible runs)
   // brute_tiled: threads per particle, each summing 1/S of every tile (then a fixed-order
-  // reduction), so that small N still fills a large GPU; 0 = chosen per device (shaders/kernels.hpp).
+  // reduction), so that small N still fills a large GPU; 0 = chosen per device (kernels/kernels.hpp).
   std::uint32_t tile_split = 0;
   // A gate: a thin vertical plate at x = gate_x holding the fluid on its left (x <= gate_x), its
   // lower edge rising from the floor (box.min.y) at gate_speed from t = 0, as a dam-break

@@ -60,7 +60,7 @@ PixelPosition project_to_pixel(const glm::mat4& clip_from_world, const glm::dvec
 
 // The colour ramp of coloured fields (t in [0, 1], clamped): blue (low) through cyan, green and
 // orange to red (high), dark enough at every point to read on the paper's light grey. The same
-// stops are in shaders/draw/particles.vert.
+// stops are in kernels/draw/particles.vert.
 inline constexpr std::size_t kRampStops = 5;
 inline constexpr float kRamp[kRampStops][3] = {
     {0.19f, 0.25f, 0.72f}, {0.00f, 0.55f, 0.78f}, {0.20f, 0.62f, 0.25f}, {0.93f, 0.60f, 0.05f}, {0.80f, 0.08f, 0.08f}};

@@ -18,8 +18,10 @@ for t in glslangValidator spirv-opt spirv-dis; do command -v $t >/dev/null || { 
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 mkdir -p "$work/old" "$work/new"
-for f in $(git ls-tree --name-only "$rev" shaders/ | grep -E '\.(comp|glsl)$'); do git show "$rev:$f" > "$work/old/$(basename "$f")"; done
-cp shaders/*.comp shaders/*.glsl "$work/new/"
+# The kernels' folder was named shaders/ before the planner and its folder took one name.
+old_dir=kernels; git cat-file -e "$rev:kernels" 2>/dev/null || old_dir=shaders
+for f in $(git ls-tree --name-only "$rev" "$old_dir/" | grep -E '\.(comp|glsl)$'); do git show "$rev:$f" > "$work/old/$(basename "$f")"; done
+cp kernels/*.comp kernels/*.glsl "$work/new/"
 # id:value for: 0 wg, 1 DIM, 2 HAS_GRAVITY, 3 HAS_VISCOSITY, 4 CLAMP_PRESSURE, 5 WALL_MODEL,
 # 6 NEIGHBOR_MODE, 7 DETERMINISTIC, 12 PRESSURE_FORM, 13 PRESSURE_KERNEL, 14 TILE_SPLIT, 15 HAS_GATE,
 # 8-11 the scan's levels; constants added later (16 ...) are 0 = off.

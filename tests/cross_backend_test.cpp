@@ -14,7 +14,7 @@
 
 #include <gtest/gtest.h>
 
-#include "shaders/kernels.hpp"
+#include "kernels/kernels.hpp"
 #include "tests/support.hpp"
 
 namespace sph::test {

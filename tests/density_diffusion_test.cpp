@@ -22,7 +22,7 @@
 #include "core/metrics.hpp"
 #include "core/presets.hpp"
 #include "core/reference_solver.hpp"
-#include "shaders/kernels.hpp"
+#include "kernels/kernels.hpp"
 #include "tests/support.hpp"
 
 namespace sph::test {

@@ -23,7 +23,7 @@
 #include "core/error.hpp"
 #include "core/metrics.hpp"
 #include "core/reference_solver.hpp"
-#include "shaders/kernels.hpp"
+#include "kernels/kernels.hpp"
 #include "tests/support.hpp"
 
 namespace sph::test {

@@ -14,7 +14,7 @@
 #include "backend_opengl/gl_program.hpp"
 #include "backend_opengl/opengl_backend.hpp"
 #include "core/error.hpp"
-#include "shaders/kernels.hpp"
+#include "kernels/kernels.hpp"
 #include "tests/opengl_test_peer.hpp"
 #include "tests/support.hpp"
 

@@ -25,7 +25,7 @@
 #include "core/metrics.hpp"
 #include "core/profiled_backend.hpp"
 #include "studies/cost.hpp"
-#include "shaders/kernels.hpp"
+#include "kernels/kernels.hpp"
 #include "tests/support.hpp"
 
 namespace sph::test {

@@ -11,7 +11,7 @@
 
 #include "core/error.hpp"
 #include "core/view.hpp"
-#include "shaders/draw/draw_shaders.hpp"
+#include "kernels/draw/draw_shaders.hpp"
 #include "tests/render_support.hpp"
 
 namespace sph::test {

@@ -12,7 +12,7 @@
 #include "tests/vulkan_test_peer.hpp"
 #include "core/error.hpp"
 #include "core/metrics.hpp"
-#include "shaders/kernels.hpp"
+#include "kernels/kernels.hpp"
 #include "tests/support.hpp"
 
 namespace sph::test {

@@ -13,7 +13,7 @@
 #include "backend_vulkan/vulkan_backend.hpp"
 #include "backend_vulkan/vulkan_window.hpp"
 #include "core/error.hpp"
-#include "shaders/kernels.hpp"
+#include "kernels/kernels.hpp"
 
 namespace sph::vulkan {
 

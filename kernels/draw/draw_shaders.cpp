@@ -1,4 +1,4 @@
-#include "shaders/draw/draw_shaders.hpp"
+#include "kernels/draw/draw_shaders.hpp"
 
 #include <cmath>
 #include <cstring>

@@ -222,7 +222,7 @@ class Program {
 // per class separates them; the scenes that matter (dam breaks) put about the same number of
 // neighbours per particle in every preset.
 // Software (lavapipe/llvmpipe, 2 shared cores): measured with sph-bench, paper preset 2D dam
-// break, brute_tiled against grid at N = 16..4000 (shaders/README.md, "Choosing the mode"): the
+// break, brute_tiled against grid at N = 16..4000 (kernels/README.md, "Choosing the mode"): the
 // grid is faster from N ~ 128-256 on both APIs (below that both take under 2 ms a step and the
 // order flips with the machine's load); at 500 it is 4.6x faster.
 inline constexpr std::int64_t kSoftwareGridCrossover = 256;

@@ -1,4 +1,4 @@
-#include "shaders/kernels.hpp"
+#include "kernels/kernels.hpp"
 
 #include <algorithm>
 #include <cmath>

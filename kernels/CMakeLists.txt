@@ -1,4 +1,4 @@
-# shaders: GLSL kernels -> one SPIR-V 1.0 module each (glslang), validated by spirv-val for
+# kernels: GLSL kernels -> one SPIR-V 1.0 module each (glslang), validated by spirv-val for
 # Vulkan 1.0 AND OpenGL 4.5, embedded into sph_kernels together with the program description
 # (parameter block, specialization constants, buffers and passes) both backends execute.
 set(SPH_KERNELS density_pressure force integrate grid_count grid_scan grid_scan_add grid_scatter_keys grid_scatter

@@ -1,5 +1,5 @@
 #pragma once
-// The particle draw both GPU backends execute: the embedded SPIR-V of shaders/draw/particles.vert
+// The particle draw both GPU backends execute: the embedded SPIR-V of kernels/draw/particles.vert
 // and .frag, the C++ mirror of their parameter block, their specialization constants, and which
 // simulation buffer feeds which vertex attribute. The renderers (backend_vulkan/vulkan_renderer.*,
 // backend_opengl/gl_renderer.*) differ only in API calls.

@@ -3,8 +3,8 @@
 # it with spirv-val for Vulkan 1.0 AND OpenGL 4.5 (the build fails on either), and embeds every
 # module as `extern const std::uint32_t <symbol>[]` (+ `<symbol>_words`) in namespace <ns> of a
 # generated <name>.cpp, whose path goes to OUT_VAR: executables carry their shaders and run from
-# any directory or machine. Used for the compute kernels (shaders/) and the particle draw
-# (shaders/draw/).
+# any directory or machine. Used for the compute kernels (kernels/) and the particle draw
+# (kernels/draw/).
 set(SPH_EMBED_SPIRV_SCRIPT ${CMAKE_CURRENT_LIST_DIR}/embed_spirv.cmake)
 
 function(sph_embed_spirv out_var)
