@@ -33,25 +33,20 @@ class ReportError(Exception):
 
 
 def parse_name(name):
-    """backend/scene/neighbour/n:N/wg:W/mode:M[/key:value...] -> dict, or None."""
+    """backend/scene/neighbour/n:N/wg:W/mode:M[/key:value...] -> dict, or None for a name of
+    another form. The /key:value parts name a --variant ("variant": "key:value/...", "" for the
+    baseline)."""
     parts = name.split("/")
-    if parts and parts[-1] == "manual_time":
+    if parts and parts[-1] == "manual_time":  # Google Benchmark's suffix, if another tool kept it
         parts = parts[:-1]
-    if len(parts) < 6:
+    if len(parts) < 6 or any(not k or not v for k, _, v in (p.partition(":") for p in parts[6:])):
         return None
-    fields = {"backend": parts[0], "scene": parts[1], "neighbour": parts[2]}
-    for part, key in zip(parts[3:6], BASE_FIELDS):
+    fields = {"backend": parts[0], "scene": parts[1], "neighbour": parts[2], "variant": "/".join(parts[6:])}
+    for part, key in zip(parts[3:], BASE_FIELDS):
         k, sep, v = part.partition(":")
         if k != key or not sep or not v:
             return None
         fields[key] = v
-    variant = []
-    for part in parts[6:]:
-        k, sep, v = part.partition(":")
-        if not sep or not k or not v:
-            return None
-        variant.append(f"{k}={v}")
-    fields["variant"] = ",".join(variant)
     try:
         fields["n"] = int(fields["n"])
         fields["wg"] = int(fields["wg"])
@@ -124,7 +119,8 @@ def collect(docs):
 
 def column_title(column):
     backend, variant = column
-    return backend if not variant else f"{backend} {variant}"
+    # key:value/key:value in names, key=value,key=value in titles (as --variant is written)
+    return backend if not variant else f"{backend} {variant.replace(':', '=').replace('/', ',')}"
 
 
 def fmt(v, digits=4):

@@ -32,7 +32,7 @@ from collections import OrderedDict
 sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
 import needs  # noqa: E402
 import outputs  # noqa: E402
-from pass_report import ReportError, load as load_benchmark_json  # noqa: E402  (one reader of results files)
+from pass_report import ReportError, parse_name, load as load_benchmark_json  # noqa: E402  (one reader of results files and names)
 
 # The paper: S. I. Gunadi and P. Yugopuspito, "Real-Time GPU-based SPH Fluid Simulation Using
 # Vulkan and OpenGL Compute Shaders", Universitas Pelita Harapan. Measured on a GTX 1070 with an
@@ -89,29 +89,6 @@ def backend_rank(backend):
 
 # ---------------------------------------------------------------------------------------------
 # Reading results
-
-def parse_name(name):
-    """backend/scene/neighbour/n:N/wg:W/mode:M[/key:value...] -> dict, or None for a name of
-    another form. The /key:value parts name a --variant ("variant": "key:value/...", "" for the
-    baseline)."""
-    parts = name.split("/")
-    if parts and parts[-1] == "manual_time":  # Google Benchmark's suffix, if another tool kept it
-        parts = parts[:-1]
-    if len(parts) < 6 or any(not k or not v for k, _, v in (p.partition(":") for p in parts[6:])):
-        return None
-    fields = {"backend": parts[0], "scene": parts[1], "neighbour": parts[2], "variant": "/".join(parts[6:])}
-    for part, key in zip(parts[3:], ("n", "wg", "mode")):
-        k, sep, v = part.partition(":")
-        if k != key or not sep or not v:
-            return None
-        fields[key] = v
-    try:
-        fields["n"] = int(fields["n"])
-        fields["wg"] = int(fields["wg"])
-    except ValueError:
-        return None
-    return fields
-
 
 COUNTERS = ["steps_per_s", "frames_per_s", "gpu_ms_per_step", "cpu_us_per_step", "wall_ms_per_step",
             "particle_updates_per_s", "batch_steps", "non_finite", "started_outside"]
