@@ -79,10 +79,8 @@ class RenderCommand : public Subcommand {
   }
 
   int run() override {
-    const std::int64_t steps = parse_count(steps_text_, "step count");
-    if (steps <= 0) throw InvalidInput(cat("step count must be positive (got ", steps_text_, ")"));
-    const std::int64_t every = parse_count(every_text_, "--every");
-    if (every <= 0) throw InvalidInput(cat("--every must be positive (got ", every_text_, ")"));
+    const std::int64_t steps = parse_positive_count(steps_text_, "step count");
+    const std::int64_t every = parse_positive_count(every_text_, "--every");
     if (every > std::numeric_limits<int>::max()) throw InvalidInput("--every is too large");
     if (!(fps_ > 0.0) || !std::isfinite(fps_)) throw InvalidInput(cat("--fps must be positive (got ", fps_, ")"));
     if (prefix_.find('/') != std::string::npos) throw InvalidInput("--prefix must not contain '/'");

@@ -68,13 +68,10 @@ class RunCommand : public Subcommand {
   }
 
   int run() override {
-    const std::int64_t steps = parse_count(steps_text_, "step count");
-    if (steps <= 0) throw InvalidInput(cat("step count must be positive (got ", steps_text_, ")"));
-    std::int64_t every = check_text_.empty() ? steps : parse_count(check_text_, "--check-every");
-    if (every <= 0) throw InvalidInput(cat("--check-every must be positive (got ", check_text_, ")"));
+    const std::int64_t steps = parse_positive_count(steps_text_, "step count");
+    std::int64_t every = check_text_.empty() ? steps : parse_positive_count(check_text_, "--check-every");
     if (!dump_every_text_.empty() && series_dir_.empty()) throw InvalidInput("--dump-every needs --series DIR");
-    const std::int64_t dump_every = dump_every_text_.empty() ? 100 : parse_count(dump_every_text_, "--dump-every");
-    if (dump_every <= 0) throw InvalidInput(cat("--dump-every must be positive (got ", dump_every_text_, ")"));
+    const std::int64_t dump_every = dump_every_text_.empty() ? 100 : parse_positive_count(dump_every_text_, "--dump-every");
     // The series is written where the state is read back: the checks then come at least as
     // often as the files, at every multiple of both cadences.
     if (!series_dir_.empty()) every = std::gcd(every, dump_every);

@@ -56,13 +56,6 @@ void check_sampling(double t_end, double t_sample) {
     throw InvalidInput(cat("--t-end / --t-sample asks for ", t_end / t_sample, " samples, more than ", kMaxSamples));
 }
 
-std::vector<std::int64_t> positive_counts(const std::string& text, const std::string& what) {
-  auto v = parse_count_list(text, what);
-  for (const auto n : v)
-    if (n <= 0) throw InvalidInput(cat(what, " must be positive (got ", n, ")"));
-  return v;
-}
-
 std::vector<std::string> names(const std::string& text, const std::string& what) {
   std::vector<std::string> out = split(text, ',');
   for (const auto& n : out)
@@ -154,10 +147,10 @@ struct AgreementOptions {
         s.cases.push_back({parts[0], parse_preset(parts[1])});
       }
     }
-    const auto n = positive_counts(particles, "--particles");
+    const auto n = parse_positive_count_list(particles, "--particles");
     if (n.size() != 1) throw InvalidInput("--particles: the agreement study takes one count");
     s.particles = n.front();
-    s.checkpoints = positive_counts(steps, "--steps");
+    s.checkpoints = parse_positive_count_list(steps, "--steps");
     if (!neighbours.empty()) {
       s.neighbours = names(neighbours, "--neighbour");
       for (const auto& m : s.neighbours) parse_neighbor_mode(m);
@@ -224,7 +217,7 @@ struct DamBreakOptions {
     s.backend = backend;
     s.scene = scene;
     load_scene(scene);
-    s.particles = positive_counts(particles, "--particles");
+    s.particles = parse_positive_count_list(particles, "--particles");
     s.variants = parse_variants(variants);
     s.extra = extra;
     check_sampling(t_end, t_sample);
@@ -309,7 +302,7 @@ struct HydrostaticOptions {
     s.backend = backend;
     s.scenes = names(scenes, "--scenes");
     for (const auto& n : s.scenes) load_scene(n);
-    s.particles = positive_counts(particles, "--particles");
+    s.particles = parse_positive_count_list(particles, "--particles");
     if (!variant.empty()) s.variant = parse_variant(variant);
     s.extra = extra;
     if (!(settle_alpha > 0.0) || settle_time < 0.0 || hold_time < 0.0)
@@ -356,7 +349,7 @@ struct CostOptions {
     s.backends = backend_names(backends, "--backend");
     s.neighbours = names(neighbours, "--neighbour");
     for (const auto& m : s.neighbours) parse_neighbor_mode(m);
-    s.particles = positive_counts(particles, "--particles");
+    s.particles = parse_positive_count_list(particles, "--particles");
     s.cfls = parse_number_list(cfls, "--cfl");
     s.scene = scene;
     load_scene(scene);
@@ -368,7 +361,7 @@ struct CostOptions {
     s.T_end = t_end;
     s.T_sample = t_sample;
     s.T_agreement = t_agreement;
-    if (!default_particles.empty()) s.default_particles = positive_counts(default_particles, "--default-particles").front();
+    if (!default_particles.empty()) s.default_particles = parse_positive_count_list(default_particles, "--default-particles").front();
     return s;
   }
 };
@@ -397,10 +390,10 @@ struct StabilityOptions {
       StabilityMapSettings s;
       s.backend = backend;
       s.preset = parse_preset(name);
-      s.particles = positive_counts(particles, "--particles").front();
+      s.particles = parse_positive_count_list(particles, "--particles").front();
       s.dt_factors = parse_number_list(dt_factors, "--dt-factors");
       s.stiffness_factors = parse_number_list(stiffness_factors, "--stiffness-factors");
-      s.base_steps = positive_counts(base_steps, "--base-steps").front();
+      s.base_steps = parse_positive_count_list(base_steps, "--base-steps").front();
       if (checks <= 0 || bisections < 0) throw InvalidInput("--checks must be positive, --bisections not negative");
       s.checks = checks;
       s.bisections = bisections;
@@ -423,8 +416,8 @@ struct StressOptions {
     app.add_option("--long-particles", long_particles, "particles of the long paper run")->capture_default_str();
   }
   std::vector<StressCase> selected() const {
-    auto all = stress_cases(positive_counts(long_steps, "--long-steps").front(),
-                            positive_counts(long_particles, "--long-particles").front());
+    auto all = stress_cases(parse_positive_count_list(long_steps, "--long-steps").front(),
+                            parse_positive_count_list(long_particles, "--long-particles").front());
     if (cases.empty()) return all;
     std::vector<StressCase> out;
     for (const auto& name : names(cases, "--cases")) {

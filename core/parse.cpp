@@ -90,6 +90,19 @@ std::int64_t parse_count(const std::string& text, const std::string& what) {
   return static_cast<std::int64_t>(v);
 }
 
+std::int64_t parse_positive_count(const std::string& text, const std::string& what) {
+  const std::int64_t n = parse_count(text, what);
+  if (n <= 0) throw InvalidInput(cat(what, " must be positive (got ", text_excerpt(text), ")"));
+  return n;
+}
+
+std::vector<std::int64_t> parse_positive_count_list(const std::string& text, const std::string& what) {
+  auto v = parse_count_list(text, what);
+  for (const auto n : v)
+    if (n <= 0) throw InvalidInput(cat(what, " must be positive (got ", n, ")"));
+  return v;
+}
+
 std::vector<std::int64_t> parse_count_list(const std::string& text, const std::string& what) {
   std::vector<std::int64_t> out;
   if (text.empty()) throw InvalidInput(cat(what, ": empty list"));

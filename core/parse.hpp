@@ -18,6 +18,9 @@ std::int64_t parse_count(const std::string& text, const std::string& what);
 // "5000,10000,20000" or ranges "1e4:1e6:x2" (geometric) and "1000:5000:+1000" (arithmetic),
 // mixed by commas.
 std::vector<std::int64_t> parse_count_list(const std::string& text, const std::string& what);
+// The same, each count also > 0 ("what must be positive (got 0)").
+std::int64_t parse_positive_count(const std::string& text, const std::string& what);
+std::vector<std::int64_t> parse_positive_count_list(const std::string& text, const std::string& what);
 // The pieces between the separators ("a,,b" -> "a", "", "b"; "" -> one empty piece).
 std::vector<std::string> split(const std::string& text, char sep);
 

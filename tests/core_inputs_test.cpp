@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
+#include "core/parse.hpp"
 #include "core/scene.hpp"
 #include "core/sim_config.hpp"
 
@@ -55,6 +56,26 @@ SimParams valid_params() {
   p.box = {{-1, -1, 0}, {1, 1, 0}};
   p.wall_damping = 0.3;
   return p;
+}
+
+// Counts: the list syntax, and the positive forms the commands use for steps, cadences and N.
+TEST(CoreParse, CountsListsAndPositiveCounts) {
+  EXPECT_EQ(parse_count("2e4", "n"), 20000);
+  EXPECT_EQ(parse_count_list("1000:4000:x2,5000", "n"), (std::vector<std::int64_t>{1000, 2000, 4000, 5000}));
+  EXPECT_EQ(parse_positive_count("1.6e7", "n"), 16000000);
+  EXPECT_EQ(parse_positive_count_list("1,2", "n"), (std::vector<std::int64_t>{1, 2}));
+  const auto message = [](const std::function<void()>& f) {
+    try {
+      f();
+    } catch (const InvalidInput& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(message([] { parse_positive_count("0", "--every"); }), "--every must be positive (got 0)");
+  EXPECT_EQ(message([] { parse_positive_count("-3", "step count"); }), "step count must be positive (got -3)");
+  EXPECT_EQ(message([] { parse_positive_count_list("5,0,7", "--particles"); }), "--particles must be positive (got 0)");
+  EXPECT_NE(message([] { parse_positive_count("x", "--every"); }).find("is not a number"), std::string::npos);
 }
 
 TEST(CoreSimConfigValidation, AcceptsAValidConfiguration) { EXPECT_NO_THROW(SimConfig{valid_params()}); }
