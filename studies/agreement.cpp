@@ -47,9 +47,8 @@ AgreementStudy run_agreement_study(const AgreementSettings& settings, BackendPoo
     if (c.preset == Preset::paper && spec.dimension != 2) continue;
     // The reference: the CPU backend in double precision, its neighbour search by cells above a
     // few thousand particles (the same sums in another order: differences at double rounding).
-    Overrides ro = settings.extra;
-    ro["neighbor"] = "auto";
-    const Scene reference_scene = build_scene(spec, c.preset, settings.particles, ro);
+    const Scene reference_scene =
+        build_scene(spec, c.preset, settings.particles, settings.extra, RunChoices{NeighborMode::automatic, {}});
     std::vector<ParticleState> reference;
     {
       SimulationRun ref(pool.get("cpu"), reference_scene, DetectorLimits{});
@@ -70,9 +69,9 @@ AgreementStudy run_agreement_study(const AgreementSettings& settings, BackendPoo
     }
     for (const auto& name : backends)
       for (const auto& neighbour : settings.neighbours) {
-        Overrides o = settings.extra;
-        if (!neighbour.empty()) o["neighbor"] = neighbour;
-        const Scene scene = build_scene(spec, c.preset, settings.particles, o);
+        RunChoices choices;
+        if (!neighbour.empty()) choices.neighbor = parse_neighbor_mode(neighbour);
+        const Scene scene = build_scene(spec, c.preset, settings.particles, settings.extra, choices);
         SimulationRun run(pool.get(name), scene);
         const std::string active(to_string(run.backend().active_neighbor_mode()));
         for (std::size_t k = 0; k < reference.size(); ++k) {

@@ -74,9 +74,8 @@ CostStudy run_cost_study(const CostSettings& settings, BackendPool& pool, Progre
   for (const auto n : settings.particles) {
     // The reference trajectory at this resolution.
     Overrides ro = base;
-    ro["neighbor"] = "auto";
     ro["dt"] = exact_dt(spec, n, base, settings.reference_cfl, t_agree);
-    const Scene ref_scene = build_scene(spec, Preset::physical, n, ro);
+    const Scene ref_scene = build_scene(spec, Preset::physical, n, ro, RunChoices{NeighborMode::automatic, {}});
     ParticleState reference;
     {
       SimulationRun ref(pool.get("cpu"), ref_scene);
@@ -87,13 +86,12 @@ CostStudy run_cost_study(const CostSettings& settings, BackendPool& pool, Progre
     }
     auto run_point = [&](const std::string& name, const std::string& neighbour, double cfl) {
       Overrides o = base;
-      o["neighbor"] = neighbour;
       const double dt = exact_dt(spec, n, base, cfl, t_agree);
       o["dt"] = dt;
       const std::int64_t agree_step = std::llround(t_agree / dt);
       ParticleState captured;
       const DamBreakRun run = run_dam_break(pool.get(name), spec, n, Variant{settings.variant.label, o}, {},
-                                            settings.T_end, settings.T_sample, agree_step, &captured);
+                                            RunChoices{parse_neighbor_mode(neighbour), {}}, settings.T_end, settings.T_sample, agree_step, &captured);
       CostPoint p;
       p.backend = name;
       p.neighbour = neighbour;

@@ -145,13 +145,13 @@ double column_width(const SceneSpec& spec) {
 }
 
 DamBreakRun run_dam_break(Backend& backend, const SceneSpec& spec, std::int64_t particles, const Variant& variant,
-                          const Overrides& extra, double T_end, double T_sample, std::int64_t capture_step,
+                          const Overrides& extra, const RunChoices& choices, double T_end, double T_sample, std::int64_t capture_step,
                           ParticleState* captured, const DamBreakSampling& sampling) {
   if (spec.dimension != 2) throw InvalidInput(cat("the dam-break study is 2D; scene '", spec.name, "' is 3D"));
   if (!(T_sample > 0.0) || !(T_end > 0.0)) throw InvalidInput("the dam-break study needs T_end > 0 and T_sample > 0");
   Overrides o = variant.overrides;
   for (const auto& [k, v] : extra) o[k] = v;
-  const Scene scene = build_scene(spec, Preset::physical, particles, o);
+  const Scene scene = build_scene(spec, Preset::physical, particles, o, choices);
   const SimParams& p = scene.config.params();
   const double g = glm::length(p.gravity);
   if (!(g > 0.0)) throw InvalidInput("the dam-break study needs gravity (T = t sqrt(2 g / a))");
@@ -245,7 +245,7 @@ DamBreakStudy run_dam_break_study(const DamBreakSettings& settings, BackendPool&
     for (const auto& variant : settings.variants) {
       if (!settings.series_dir.empty())
         sampling.series_dir = (std::filesystem::path(settings.series_dir) / cat(variant.label, "_n", n)).string();
-      DamBreakRun run = run_dam_break(backend, spec, n, variant, settings.extra, settings.T_end, settings.T_sample, -1,
+      DamBreakRun run = run_dam_break(backend, spec, n, variant, settings.extra, {}, settings.T_end, settings.T_sample, -1,
                                       nullptr, sampling);
       progress.line(cat(settings.backend, " ", variant.label, " N = ", run.particles, ": front error RMS ",
                         run.error_neighbors.rms * 100.0, " % (neighbours), ", run.error_percentile.rms * 100.0,

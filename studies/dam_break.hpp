@@ -147,9 +147,10 @@ double column_width(const SceneSpec& spec);
 
 // One dam break sampled every T_sample up to T_end (an unstable run stops where it failed).
 // With `captured`, the state after `capture_step` steps is stored there too (the cost study's
-// agreement error); it stays empty when the run failed before.
+// agreement error); it stays empty when the run failed before. `extra` (the user's --set keys)
+// applies over the variant's keys; `choices` (a study's own neighbour mode) over both.
 DamBreakRun run_dam_break(Backend& backend, const SceneSpec& spec, std::int64_t particles, const Variant& variant,
-                          const Overrides& extra, double T_end, double T_sample, std::int64_t capture_step = -1,
+                          const Overrides& extra, const RunChoices& choices, double T_end, double T_sample, std::int64_t capture_step = -1,
                           ParticleState* captured = nullptr, const DamBreakSampling& sampling = {});
 
 struct DamBreakStudy {

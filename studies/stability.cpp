@@ -323,7 +323,7 @@ std::vector<StressCase> stress_cases(std::int64_t long_steps, std::int64_t long_
     c.spec = find_builtin_scene("dam_break");
     c.preset = Preset::paper;
     c.particles = long_particles;
-    c.overrides["neighbor"] = "grid";  // the paper's arithmetic, found faster
+    c.choices.neighbor = NeighborMode::grid;  // the paper's arithmetic, found faster
     c.steps = long_steps;
     c.check_every = std::max<std::int64_t>(10, long_steps / 100);
     c.expectation = "stable: the paper's gas settles into a layer and stays";
@@ -333,7 +333,7 @@ std::vector<StressCase> stress_cases(std::int64_t long_steps, std::int64_t long_
 }
 
 StressResult run_stress_case(Backend& backend, const std::string& backend_name, const StressCase& c) {
-  const Scene scene = build_scene(c.spec, c.preset, c.particles, c.overrides);
+  const Scene scene = build_scene(c.spec, c.preset, c.particles, c.overrides, c.choices);
   StressResult r;
   r.name = c.name;
   r.backend = backend_name;

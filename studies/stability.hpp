@@ -67,6 +67,7 @@ struct StressCase {
   Preset preset = Preset::physical;
   std::optional<std::int64_t> particles;  // none: the scene's explicit particles only
   Overrides overrides;
+  RunChoices choices;  // the case's own neighbour mode (typed, not a --set key)
   std::int64_t steps = 500;
   std::int64_t check_every = 10;
   // What a correct solver does, for the report (not asserted by the study itself).

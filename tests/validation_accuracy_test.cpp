@@ -38,7 +38,7 @@ DamBreakRun martin_moyce(const Overrides& o, bool rates = true) {
   Overrides all = o;
   all["neighbor"] = "grid";
   const DamBreakRun r =
-      run_dam_break(pool.get("cpu"), find_builtin_scene("martin_moyce"), 400, {"test", all}, {}, 3.5, 0.05, -1, nullptr, sampling);
+      run_dam_break(pool.get("cpu"), find_builtin_scene("martin_moyce"), 400, {"test", all}, {}, {}, 3.5, 0.05, -1, nullptr, sampling);
   std::printf("[ measured ] martin_moyce N=400 (cpu) %s: energy at most %.3f %% above its start, %s\n",
               nlohmann::json(o).dump().c_str(), r.energy.max_rise * 100.0,
               r.verdict.stable ? "stable to T = 3.5" : r.verdict.message.c_str());

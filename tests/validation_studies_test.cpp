@@ -29,7 +29,7 @@ const Variant kDefault{"default", {{"neighbor", "grid"}}};
 TEST(ValidationDamBreak, MartinMoyceFrontAtLowResolution) {
   BackendPool pool(registry_backends({}));
   const SceneSpec spec = find_builtin_scene("martin_moyce");
-  const DamBreakRun r = run_dam_break(pool.get("cpu"), spec, 400, kDefault, {}, 3.5, 0.05);
+  const DamBreakRun r = run_dam_break(pool.get("cpu"), spec, 400, kDefault, {}, {}, 3.5, 0.05);
   std::ostringstream points;
   for (std::size_t k = 0; k < r.error_neighbors.T.size(); ++k)
     points << " T " << r.error_neighbors.T[k] << ": " << r.error_neighbors.relative[k] * 100.0 << " %;";
@@ -69,8 +69,8 @@ TEST_P(ValidationDamBreakApi, FrontFollowsTheReference) {
   if (!backend) GTEST_SKIP() << "no " << GetParam() << " device here";
   BackendPool pool(registry_backends({}));
   const SceneSpec spec = find_builtin_scene("martin_moyce");
-  const DamBreakRun ref = run_dam_break(pool.get("cpu"), spec, 400, kDefault, {}, 1.5, 0.1);
-  const DamBreakRun gpu = run_dam_break(*backend, spec, 400, kDefault, {}, 1.5, 0.1);
+  const DamBreakRun ref = run_dam_break(pool.get("cpu"), spec, 400, kDefault, {}, {}, 1.5, 0.1);
+  const DamBreakRun gpu = run_dam_break(*backend, spec, 400, kDefault, {}, {}, 1.5, 0.1);
   ASSERT_TRUE(gpu.verdict.stable) << gpu.verdict.message;
   ASSERT_EQ(gpu.curve.size(), ref.curve.size());
   for (std::size_t k = 0; k < ref.curve.size(); ++k) {
