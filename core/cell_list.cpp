@@ -8,8 +8,6 @@
 
 namespace sph {
 
-namespace {
-
 // Float rounding of the GPU's cell computation f = (x - box_min) * (dims / extent): the
 // subtraction, the rounded reciprocal and the product each err by at most 2^-24 relative, so f is
 // off by at most ~3 * 2^-24 * dims cells, and the difference of two particles' f by twice that.
@@ -17,8 +15,6 @@ namespace {
 // a relative margin above 6 * 2^-24 * (dims + 1); 16 * 2^-24 * (dims + 2) leaves a factor of two
 // and more. (At the paper's 100 cells across: 1e-4; at 2828 cells across: 2.7e-3.)
 double float_margin(double cells_across) { return 16.0 * std::ldexp(1.0, -24) * (cells_across + 2.0); }
-
-}  // namespace
 
 GridLayout grid_layout(const Box& box, int dimension, double min_cell_size, std::uint64_t max_cells) {
   if (!(min_cell_size > 0.0) || !std::isfinite(min_cell_size))

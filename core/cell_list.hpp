@@ -26,6 +26,10 @@ struct GridLayout {
   std::uint64_t cells = 1;
 };
 GridLayout grid_layout(const Box& box, int dimension, double min_cell_size, std::uint64_t max_cells);
+// The relative margin of a cell's width over the minimum, for `cells_across` cells: it covers
+// the float error of the GPU's cell computation with a factor of two (see the .cpp). Also the
+// GPU's pruned search's margin, in cells (kernels/program.cpp).
+double float_margin(double cells_across);
 
 // The grid's cell budget for N particles (the GPU grid's and the CPU cell list's): a few cells
 // per particle, whatever the box, so a tiny h or a huge box costs candidates, never memory.

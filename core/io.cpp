@@ -444,6 +444,9 @@ nlohmann::json to_json(const SimParams& p) {
           {"neighbor", to_string(p.neighbor_mode)},
           {"workgroup_size", p.workgroup_size},
           {"deterministic", p.deterministic},
+          {"grid_cell", p.grid_cell},
+          {"grid_prune", p.grid_prune},
+          {"neighbor_list", p.neighbor_list},
           {"density", to_string(p.density_model)},
           {"delta", p.delta},
           {"gate", p.has_gate() ? nlohmann::json{{"x", p.gate_x}, {"speed", p.gate_speed}} : nlohmann::json(nullptr)}};

@@ -53,6 +53,18 @@ OverrideKey integer(std::string name, std::string help, std::optional<std::uint3
           }};
 }
 
+// A switch: true/false, or the words on/off.
+OverrideKey on_off(std::string name, std::string help, std::optional<bool> OverrideValues::*field) {
+  return {name, std::move(help), {}, [name, field](const json& v, int, OverrideValues& into) {
+            if (v.is_boolean())
+              into.*field = v.get<bool>();
+            else if (v == "on" || v == "off")
+              into.*field = v == "on";
+            else
+              throw InvalidInput(cat("override '", name, "' must be on, off, true or false (got ", json_excerpt(v), ")"));
+          }};
+}
+
 OverrideKey boolean(std::string name, std::string help, std::optional<bool> OverrideValues::*field) {
   return {name, std::move(help), {}, [name, field](const json& v, int, OverrideValues& into) {
             if (!v.is_boolean())
@@ -140,6 +152,17 @@ std::vector<OverrideKey> make_override_keys() {
       boolean("deterministic", "grid: stable order inside cells (bitwise reproducible)", &V::deterministic),
       integer("tile_split", "brute_tiled: threads per particle, 1, 2, 4, ... 64 (0: automatic, 1 on software drivers)",
               &V::tile_split, "tile_split", "0 (automatic) or a power of two up to 64", 0, 64),
+      integer("grid_cell", "grid: cells of side h / K, K = 1, 2 or 3 (default 1; K > 1 needs grid_prune=true)",
+              &V::grid_cell, "grid_cell", "1, 2 or 3", 1, 3),
+      boolean("grid_prune",
+              "grid: search only the rows of cells the sphere of radius h reaches, each row's x range from the sphere "
+              "(default false)",
+              &V::grid_prune),
+      with_alias(on_off("neighbor_list",
+                        "grid: the density pass keeps each particle's neighbours, the force pass reads them (on | off, "
+                        "default off; also spelt neighbour_list)",
+                        &V::neighbor_list),
+                 "neighbour_list"),
       number("gate_speed",
              "a gate holding the fluid left of gate_x, its lower edge lifted from the floor at this speed (0: no gate)",
              &V::gate_speed),

@@ -52,6 +52,8 @@ struct OverrideValues {
   std::optional<std::uint32_t> workgroup_size;
   std::optional<bool> deterministic;
   std::optional<std::uint32_t> tile_split;
+  std::optional<std::uint32_t> grid_cell;
+  std::optional<bool> grid_prune, neighbor_list;
   std::optional<double> gate_speed, gate_x;
   std::optional<bool> hydrostatic_start;
   std::optional<DensityModel> density;

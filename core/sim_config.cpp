@@ -119,6 +119,15 @@ SimConfig::SimConfig(const SimParams& p) : params_(p) {
   if (p.tile_split > p.workgroup_size)
     throw InvalidInput(cat("tile_split ", p.tile_split, " exceeds the work-group size ", p.workgroup_size,
                            " (each work group splits its tile among tile_split threads per particle)"));
+  if (p.grid_cell < 1 || p.grid_cell > 3)
+    throw InvalidInput(cat("grid_cell must be 1, 2 or 3 (got ", p.grid_cell, ")"));
+  if (p.grid_cell > 1 && !p.grid_prune)
+    throw InvalidInput(cat("grid_cell ", p.grid_cell,
+                           " needs grid_prune=true (without it the grid searches the 3 cells around a particle's "
+                           "own on each axis, which need cells at least h wide)"));
+  if (p.neighbor_list && p.density_model != DensityModel::summation)
+    throw InvalidInput("neighbour_list needs the summation density (density=continuity and delta-SPH compute the "
+                       "density in other passes, which do not build the list)");
   // Enumerations set from code rather than parsed text: a value outside the enumeration would
   // reach the kernels' switch statements.
   if (to_string(p.wall_model) == "?")

@@ -125,6 +125,18 @@ struct SimParams {
   // brute_tiled: threads per particle, each summing 1/S of every tile (then a fixed-order
   // reduction), so that small N still fills a large GPU; 0 = chosen per device (kernels/kernels.hpp).
   std::uint32_t tile_split = 0;
+  // Grid options (neighbor_mode grid; ignored by the brute modes), each off by default
+  // (kernels/README.md, "Grid options"):
+  // - grid_cell: cells of side h / grid_cell (1, 2 or 3; still capped at grid_max_cells). A cell
+  //   narrower than h needs the pruned search, so grid_cell > 1 requires grid_prune.
+  // - grid_prune: search only the cells the sphere of radius h around the particle reaches: the
+  //   rows of cells within h (and their mirror images' reach), each row's x range from the sphere.
+  // - neighbor_list: the density pass keeps each particle's neighbours (slots within h, at most
+  //   kernels::neighbor_list_cap of them) and the force pass reads that list instead of the cells
+  //   (a particle with more falls back to the cells). Needs the summation density.
+  std::uint32_t grid_cell = 1;
+  bool grid_prune = false;
+  bool neighbor_list = false;
   // A gate: a thin vertical plate at x = gate_x holding the fluid on its left (x <= gate_x), its
   // lower edge rising from the floor (box.min.y) at gate_speed from t = 0, as a dam-break
   // experiment's gate is lifted. A particle that would cross the plane from the left above the

@@ -52,6 +52,12 @@ SPEC(bool, 16, CONTINUITY, false)
 // renormalised density gradients of density_gradient.comp and the diffusive term. Off: neither
 // exists in the kernels.
 SPEC(bool, 17, DELTA_SPH, false)
+// Grid options (sph::SimParams::grid_prune, neighbor_list). GRID_PRUNE: the pruned search
+// (grid_search below) instead of the 3 cells around on each axis. NEIGHBOR_LIST: the capacity
+// of each particle's neighbour list, which density_pressure.comp writes and force.comp reads
+// (0: no list).
+SPEC(bool, 18, GRID_PRUNE, false)
+SPEC(uint, 19, NEIGHBOR_LIST, 0)
 
 const uint WALL_PAPER_ONE_WALL = 0;
 const uint WALL_CLAMP_ALL = 1;
@@ -88,7 +94,8 @@ layout(std140, binding = 0) uniform Params {
   uint n;             // particle count
   float gate_x;       // the gate's plane (HAS_GATE)
   float gate_speed;   // its lower edge's rise per second from box_min.y
-  uint pad;
+  float search_h;     // grid: h widened for float rounding (kernels.hpp); the search's radius
+  vec4 grid_wall;     // grid: xyz the max wall in cell units, w the search's margin in cells
 } P;
 // delta (h / 2) c0, the delta-SPH term's coefficient (DELTA_SPH), in box_max's otherwise unused w
 // (the block's layout stays that of the kernels without the term).
@@ -207,4 +214,84 @@ vec3 mirror_image(vec3 x, uint mask, MirrorWalls m) {
   for (uint a = 0; a < DIM; ++a)
     if ((mask & (1u << a)) != 0u) x[a] = 2.0 * m.wall[a] - x[a];
   return x;
+}
+
+// ---- the pruned grid search (GRID_PRUNE) -------------------------------------------------------
+// Only the cells the sphere of radius search_h around the particle can reach: the y (and z) rows
+// of cells within that radius, skipping a row whose extent lies at least that far from the
+// particle, and in each row the x range of cells from the sphere's chord there, one contiguous
+// range of slots (cells are numbered x fastest). It works in cell units, f = (x - box_min) *
+// cell_inv, and never relies on which cell a position's rounding picked: a cell coordinate is
+// monotonic in x, and every bound is widened by a margin (grid_wall.w cells, plus 2^-20 of the
+// coordinate for positions far from the box) above the float error of f and of a cell's edges.
+// The border rows reach beyond the box (positions outside it clamp into them).
+// Mirror walls: a particle within h of a wall also sees each neighbour's image, which is as far
+// from it as the neighbour is from the particle's own mirror image (on each mirrored axis). So on
+// such an axis the search covers the mirrored coordinate too (the hull of both ranges), and a
+// row's distance is the smaller of the two: every image within h has its particle in the search,
+// whether or not that particle is itself within h (e.g. one outside the box).
+struct GridSearch {
+  uvec3 lo;    // cell ranges on each axis (all 0 beyond DIM)
+  uvec3 hi;
+  vec3 f;      // the particle in cell units
+  vec3 fm;     // its mirror image across the near wall of each axis (f where there is none)
+  vec3 m;      // the margin in cells
+  float r2;    // search_h^2
+};
+
+// The cell coordinate of a cell-unit value, clamped to the grid like cell_coords (NaN: 0).
+uint grid_cell_of(float f, uint a) { return f >= 0.0 ? uint(min(f, float(P.grid_dims[a] - 1u))) : 0u; }
+
+GridSearch grid_search(vec3 xi, MirrorWalls walls) {
+  GridSearch g;
+  g.lo = uvec3(0u);
+  g.hi = uvec3(0u);
+  g.f = vec3(0.0);
+  g.fm = vec3(0.0);
+  g.m = vec3(0.0);
+  g.r2 = P.search_h * P.search_h;
+  for (uint a = 0; a < DIM; ++a) {
+    precise float f = (xi[a] - P.box_min[a]) * P.cell_inv[a];
+    float fm = f;
+    if (mirror_model() && (walls.near & (1u << a)) != 0u) fm = walls.inward[a] > 0.0 ? -f : 2.0 * P.grid_wall[a] - f;
+    const float m = P.grid_wall.w + min(abs(f), 1e30) * (1.0 / 1048576.0);
+    const float r = P.search_h * P.cell_inv[a];
+    g.f[a] = f;
+    g.fm[a] = fm;
+    g.m[a] = m;
+    g.lo[a] = grid_cell_of(min(f, fm) - r - m, a);
+    g.hi[a] = grid_cell_of(max(f, fm) + r + m, a);
+  }
+  return g;
+}
+
+// A lower bound of the distance, in cells, from cell-unit coordinate f to row c of axis a.
+float grid_row_gap(float f, float m, uint c, uint a) {
+  const float below = c == 0u ? 0.0 : float(c) - f - m;                      // the row above f
+  const float above = c + 1u >= P.grid_dims[a] ? 0.0 : f - m - float(c + 1u);  // the row below f
+  return max(max(below, above), 0.0);
+}
+
+// A lower bound of the squared distance from the particle (or its mirror image) to row c of axis a.
+float grid_row_gap2(GridSearch g, uint c, uint a) {
+  const float d = min(grid_row_gap(g.f[a], g.m[a], c, a), grid_row_gap(g.fm[a], g.m[a], c, a)) / P.cell_inv[a];
+  return d * d;
+}
+
+// The rows (y, z) a search visits, flattened (y fastest).
+uint grid_rows(GridSearch g) { return (g.hi.y - g.lo.y + 1u) * (g.hi.z - g.lo.z + 1u); }
+
+// Row t's slots: [x, y), empty when the row lies beyond the sphere.
+uvec2 grid_row_slots(GridSearch g, uint t) {
+  const uint ny = g.hi.y - g.lo.y + 1u;
+  const uint y = g.lo.y + t % ny;
+  const uint z = g.lo.z + t / ny;
+  const float gap2 = grid_row_gap2(g, y, 1u) + (DIM == 3 ? grid_row_gap2(g, z, 2u) : 0.0);
+  if (gap2 >= g.r2) return uvec2(0u);
+  // The chord of the sphere at that distance, in x cells (the x mirror too, near an x wall).
+  const float r = sqrt(g.r2 - gap2) * P.cell_inv.x;
+  const uint lo = grid_cell_of(min(g.f.x, g.fm.x) - r - g.m.x, 0u);
+  const uint hi = grid_cell_of(max(g.f.x, g.fm.x) + r + g.m.x, 0u);
+  const uint row = (z * P.grid_dims.y + y) * P.grid_dims.x;
+  return uvec2(cell_scan[row + lo], cell_scan[row + hi + 1u]);
 }

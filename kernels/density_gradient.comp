@@ -8,7 +8,8 @@
 // singular (neighbours on a line or fewer) the gradient is 0. The CPU reference's
 // density_gradients() is the same sum. Neighbours: brute and brute_tiled loop over every
 // particle from global memory (index order; dispatched one invocation a particle), grid over the
-// rows of cells around (cell-sorted copies); mirror walls add the images (common.glsl).
+// rows of cells around, or the pruned search (GRID_PRUNE), on the cell-sorted copies; mirror
+// walls add the images (common.glsl).
 #include "common.glsl"
 
 layout(std430, binding = 13) buffer DensityGradientBuffer { vec4 density_gradient[]; };
@@ -45,7 +46,14 @@ void main() {
   const MirrorWalls walls = mirror_walls(xi);
   mat3 m = mat3(0.0);
   vec3 b = vec3(0.0);
-  if (grid) {
+  if (grid && GRID_PRUNE) {
+    const GridSearch g = grid_search(xi, walls);
+    const uint rows = grid_rows(g);
+    for (uint t = 0u; t < rows; ++t) {
+      const uvec2 slots = grid_row_slots(g, t);
+      for (uint j = slots.x; j < slots.y; ++j) add_neighbor(xi, rho_i, sorted_position[j], walls, m, b);
+    }
+  } else if (grid) {
     const CellSpan s = cells_around(cell_coords(xi));
     for (uint z = s.lo.z; z <= s.hi.z; ++z)
       for (uint y = s.lo.y; y <= s.hi.y; ++y) {

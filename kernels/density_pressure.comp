@@ -6,19 +6,28 @@
 // grid: the particles of the 3 (2D) or 9 (3D) rows of cells around the particle's own, on the
 // cell-sorted copy of the positions; the results land in sorted order (the slots of this step).
 // Mirror walls add each neighbour's images for particles within h of a wall (common.glsl).
+// The grid's options: the pruned search (GRID_PRUNE, common.glsl's grid_search), and the
+// neighbour list (NEIGHBOR_LIST): every candidate within search_h of the particle, or with an
+// image that close, is appended in the order visited (so force.comp, reading the list, sums
+// exactly the pairs and images its own cell search would, in the same order).
 #include "common.glsl"
+
+// NEIGHBOR_LIST: counts (slot i), then entry k of slot i at (k + 1) N + i (kernels.hpp).
+layout(std430, binding = 14) buffer NeighborListBuffer { uint neighbor_list[]; };
 
 // Only one is used once DIM is specialised: 2D stages just x and y (8 bytes a particle).
 shared vec2 tile_xy[gl_WorkGroupSize.x];
 shared vec4 tile_xyz[gl_WorkGroupSize.x];
 
 // (h^2 - r^2)^3 for r < h, else nothing. Written as a branch: in the brute modes almost every
-// pair is out of range and a warp whose lanes all miss skips the body.
-void add_pair(float r2, inout float sum) {
+// pair is out of range and a warp whose lanes all miss skips the body. Returns r2 (the grid's
+// neighbour list uses it).
+float add_pair(float r2, inout float sum) {
   if (r2 < P.h2) {
     const float w = P.h2 - r2;
     sum += w * w * w;
   }
+  return r2;
 }
 
 float tile_r2(vec3 xi, uint k) {
@@ -30,16 +39,31 @@ float tile_r2(vec3 xi, uint k) {
   return dot(d, d);
 }
 
-// Mirror walls: the images of a neighbour at xj (only for particles near a wall).
-void add_images(vec3 xi, vec3 xj, MirrorWalls m, inout float sum) {
+// Mirror walls: the images of a neighbour at xj (only for particles near a wall). Returns the
+// smallest squared distance of an image.
+float add_images(vec3 xi, vec3 xj, MirrorWalls m, inout float sum) {
+  float nearest = 3.0e38;
   for (uint mask = 1u; mask < (1u << DIM); ++mask)
-    if ((mask & ~m.near) == 0u) add_pair(dist2(xi - mirror_image(xj, mask, m)), sum);
+    if ((mask & ~m.near) == 0u) nearest = min(nearest, add_pair(dist2(xi - mirror_image(xj, mask, m)), sum));
+  return nearest;
 }
 
-// A neighbour and its images; folds to add_pair alone without mirror walls.
-void add_neighbor(vec3 xi, vec3 xj, MirrorWalls m, inout float sum) {
-  add_pair(dist2(xi - xj), sum);
-  if (mirror_model() && m.near != 0u) add_images(xi, xj, m, sum);
+// A neighbour and its images; folds to add_pair alone without mirror walls. Returns the smallest
+// squared distance of the pair and its images.
+float add_neighbor(vec3 xi, vec3 xj, MirrorWalls m, inout float sum) {
+  float r2 = add_pair(dist2(xi - xj), sum);
+  if (mirror_model() && m.near != 0u) r2 = min(r2, add_images(xi, xj, m, sum));
+  return r2;
+}
+
+// The grid's candidate j: its sum, and (NEIGHBOR_LIST) its place in particle i's list when it or
+// one of its images lies within search_h. `count` goes on past the capacity (overflow).
+void add_grid_candidate(uint i, vec3 xi, uint j, MirrorWalls walls, inout float sum, inout uint count) {
+  const float r2 = add_neighbor(xi, sorted_position[j].xyz, walls, sum);
+  if (NEIGHBOR_LIST != 0u && r2 < P.search_h * P.search_h) {
+    if (count < NEIGHBOR_LIST) neighbor_list[(count + 1u) * P.n + i] = j;
+    ++count;
+  }
 }
 
 vec3 tile_position(uint k) { return DIM == 2 ? vec3(tile_xy[k], 0.0) : tile_xyz[k].xyz; }
@@ -99,13 +123,25 @@ void main() {
     if (!in_range) return;
     const vec3 xi = sorted_position[i].xyz;
     const MirrorWalls walls = mirror_walls(xi);
-    const CellSpan s = cells_around(cell_coords(xi));
-    for (uint z = s.lo.z; z <= s.hi.z; ++z)
-      for (uint y = s.lo.y; y <= s.hi.y; ++y) {
-        const uint row = (z * P.grid_dims.y + y) * P.grid_dims.x;
-        const uint end = cell_scan[row + s.hi.x + 1u];
-        for (uint j = cell_scan[row + s.lo.x]; j < end; ++j) add_neighbor(xi, sorted_position[j].xyz, walls, sum);
+    uint count = 0u;
+    if (GRID_PRUNE) {
+      const GridSearch g = grid_search(xi, walls);
+      const uint rows = grid_rows(g);
+      for (uint t = 0u; t < rows; ++t) {
+        const uvec2 slots = grid_row_slots(g, t);
+        for (uint j = slots.x; j < slots.y; ++j) add_grid_candidate(i, xi, j, walls, sum, count);
       }
+    } else {
+      const CellSpan s = cells_around(cell_coords(xi));
+      for (uint z = s.lo.z; z <= s.hi.z; ++z)
+        for (uint y = s.lo.y; y <= s.hi.y; ++y) {
+          const uint row = (z * P.grid_dims.y + y) * P.grid_dims.x;
+          const uint end = cell_scan[row + s.hi.x + 1u];
+          for (uint j = cell_scan[row + s.lo.x]; j < end; ++j) add_grid_candidate(i, xi, j, walls, sum, count);
+        }
+    }
+    // The count, or the capacity + 1 for a list that overflowed (force.comp then searches the cells).
+    if (NEIGHBOR_LIST != 0u) neighbor_list[i] = min(count, NEIGHBOR_LIST + 1u);
   } else {
     const vec3 xi = in_range ? position[i].xyz : vec3(0.0);
     const MirrorWalls walls = mirror_walls(xi);

@@ -20,7 +20,14 @@
 // brute skips j == i as the paper does. brute_tiled and grid do not test it: the self pair adds
 // exactly nothing (r = 0 gives no pressure term, and v_i - v_i = 0 no viscous term), so the
 // sums are those of brute. Without viscosity no neighbour velocity is read (HAS_VISCOSITY).
+// The grid's options: the pruned search (GRID_PRUNE), and the neighbour list that
+// density_pressure.comp wrote this step (NEIGHBOR_LIST): the candidates its cell search found
+// with a pair or an image within search_h, in the order the cell search visits them here, so the
+// sums are those of the cell search bit for bit (every candidate left out adds nothing). A
+// particle whose list overflowed (count = capacity + 1) searches the cells.
 #include "common.glsl"
+
+layout(std430, binding = 14) buffer NeighborListBuffer { uint neighbor_list[]; };
 
 // The pair body (a square root and two divisions) is a real branch, never if-converted
 // ([[dont_flatten]]): in the brute modes nearly every pair is out of range, and a warp whose
@@ -101,6 +108,20 @@ void add_tile_pair(vec3 xi, vec3 vi, float pi, float rho_i, MirrorWalls m, uint 
   }
 }
 
+// The grid's candidate j (a sorted slot): the pair if in range, and its images.
+void add_grid_candidate(vec3 xi, vec3 vi, float pi, float rho_i, MirrorWalls walls, uint j, inout vec3 fp,
+                        inout vec3 fv) {
+  const vec3 d = xi - sorted_position[j].xyz;
+  const float r2 = dist2(d);
+  // The neighbour's other data is loaded only for pairs in range.
+  DONT_FLATTEN if (r2 < P.h2)
+    add_pair(d, r2, vi, pi, rho_i, pressure[j], density[j], HAS_VISCOSITY ? sorted_velocity[j].xyz : vec3(0.0),
+             vec3(0.0), fp, fv);
+  if (mirror_model() && walls.near != 0u)
+    add_images(xi, vi, pi, rho_i, sorted_position[j].xyz, HAS_VISCOSITY ? sorted_velocity[j].xyz : vec3(0.0),
+               pressure[j], density[j], walls, fp, fv);
+}
+
 void main() {
   const uint i = NEIGHBOR_MODE == NEIGHBOR_BRUTE_TILED ? tile_particle() : global_index();
   const bool in_range = i < P.n;
@@ -167,23 +188,26 @@ void main() {
     const float pi = pressure[i];
     const float rho_i = density[i];
     const MirrorWalls walls = mirror_walls(xi);
-    const CellSpan s = cells_around(cell_coords(xi));
-    for (uint z = s.lo.z; z <= s.hi.z; ++z)
-      for (uint y = s.lo.y; y <= s.hi.y; ++y) {
-        const uint row = (z * P.grid_dims.y + y) * P.grid_dims.x;
-        const uint end = cell_scan[row + s.hi.x + 1u];
-        for (uint j = cell_scan[row + s.lo.x]; j < end; ++j) {
-          const vec3 d = xi - sorted_position[j].xyz;
-          const float r2 = dist2(d);
-          // The neighbour's other data is loaded only for pairs in range.
-          DONT_FLATTEN if (r2 < P.h2)
-            add_pair(d, r2, vi, pi, rho_i, pressure[j], density[j],
-                     HAS_VISCOSITY ? sorted_velocity[j].xyz : vec3(0.0), vec3(0.0), fp, fv);
-          if (mirror_model() && walls.near != 0u)
-            add_images(xi, vi, pi, rho_i, sorted_position[j].xyz, HAS_VISCOSITY ? sorted_velocity[j].xyz : vec3(0.0),
-                       pressure[j], density[j], walls, fp, fv);
-        }
+    const uint listed = NEIGHBOR_LIST != 0u ? neighbor_list[i] : NEIGHBOR_LIST + 1u;
+    if (listed <= NEIGHBOR_LIST) {
+      for (uint k = 0u; k < listed; ++k)
+        add_grid_candidate(xi, vi, pi, rho_i, walls, neighbor_list[(k + 1u) * P.n + i], fp, fv);
+    } else if (GRID_PRUNE) {
+      const GridSearch g = grid_search(xi, walls);
+      const uint rows = grid_rows(g);
+      for (uint t = 0u; t < rows; ++t) {
+        const uvec2 slots = grid_row_slots(g, t);
+        for (uint j = slots.x; j < slots.y; ++j) add_grid_candidate(xi, vi, pi, rho_i, walls, j, fp, fv);
       }
+    } else {
+      const CellSpan s = cells_around(cell_coords(xi));
+      for (uint z = s.lo.z; z <= s.hi.z; ++z)
+        for (uint y = s.lo.y; y <= s.hi.y; ++y) {
+          const uint row = (z * P.grid_dims.y + y) * P.grid_dims.x;
+          const uint end = cell_scan[row + s.hi.x + 1u];
+          for (uint j = cell_scan[row + s.lo.x]; j < end; ++j) add_grid_candidate(xi, vi, pi, rho_i, walls, j, fp, fv);
+        }
+    }
     gravity_rho = rho_i;
   } else {
     const vec3 xi = in_range ? position[i].xyz : vec3(0.0);

@@ -58,7 +58,13 @@ struct Params {
   float poly6, spiky_grad, visc_lap, wendland_grad;
   std::uint32_t n;
   float gate_x, gate_speed;  // the gate (SimParams::gate_x), read only when HAS_GATE
-  std::uint32_t pad;
+  // grid: the radius the grid's search covers, h widened for float rounding (a pair the kernels'
+  // float test r^2 < h^2 passes, or one of its mirror images, is always within it); the pruned
+  // search's sphere and the neighbour list's cut.
+  float search_h;
+  // grid (GRID_PRUNE): xyz the box's max wall in cell units, (box_max - box_min) * cell_inv (the
+  // min wall is 0); w the search's margin in cells for the float rounding of cell coordinates.
+  float grid_wall[4];
 };
 static_assert(offsetof(Params, gravity) == 0);
 static_assert(offsetof(Params, box_min) == 16);
@@ -80,7 +86,9 @@ static_assert(offsetof(Params, wendland_grad) == 124);
 static_assert(offsetof(Params, n) == 128);
 static_assert(offsetof(Params, gate_x) == 132);
 static_assert(offsetof(Params, gate_speed) == 136);
-static_assert(sizeof(Params) == 144);
+static_assert(offsetof(Params, search_h) == 140);
+static_assert(offsetof(Params, grid_wall) == 144);
+static_assert(sizeof(Params) == 160);
 
 inline constexpr std::uint32_t kParamsBinding = 0;
 
@@ -109,6 +117,10 @@ enum SpecId : std::uint32_t {
   // The continuity density (position.w carries it) and delta-SPH (common.glsl CONTINUITY, DELTA_SPH).
   kSpecContinuity = 16,
   kSpecDeltaSph = 17,
+  // Grid options (SimParams::grid_prune, SimParams::neighbor_list): the pruned search, and the
+  // neighbour list's capacity per particle (0: no list).
+  kSpecGridPrune = 18,
+  kSpecNeighborList = 19,
 };
 inline constexpr std::uint32_t kScanNoSums = 0xffffffffu;  // kSpecScanSums of the top level
 
@@ -127,7 +139,16 @@ enum Binding : std::uint32_t {
   kBindSortedId = 11,
   kBindSortedKey = 12,
   kBindDensityGradient = 13,  // delta-SPH: <grad rho> per slot (one word otherwise)
+  kBindNeighborList = 14,      // neighbor_list: counts, then the lists (one word otherwise)
 };
+// The neighbour list's capacity per particle (SimParams::neighbor_list): 64 in 3D, 32 in 2D. The
+// presets' lattice of spacing h / 2 has 27 particles within h in 3D and 9 in 2D, self included,
+// and a moving fluid at rest density about the sphere's (disc's) volume's worth, 33.5 and 12.6;
+// a particle with more neighbours than the cap has its count set to cap + 1 and the force pass
+// searches the cells for it instead. Its buffer holds (cap + 1) words a particle:
+// the counts, then list entry k of every particle (slot k N + i after the counts), so that
+// consecutive threads read consecutive words.
+std::uint32_t neighbor_list_cap(int dimension);
 struct SpecConstant {
   std::uint32_t id;
   std::uint32_t value;  // booleans as 0/1 (VkBool32; GL takes the same 32-bit value)

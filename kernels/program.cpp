@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 
 #include "core/cell_list.hpp"
 #include "core/error.hpp"
@@ -162,6 +163,8 @@ NeighborMode resolve_neighbor_mode(const SimParams& p, const DeviceInfo& device)
   return p.particles >= crossover ? NeighborMode::grid : NeighborMode::brute_tiled;
 }
 
+std::uint32_t neighbor_list_cap(int dimension) { return dimension == 3 ? 64u : 32u; }
+
 std::uint32_t resolve_tile_split(const SimParams& p, const DeviceInfo& device) {
   if (p.tile_split != 0) return std::min(p.tile_split, p.workgroup_size);
   if (device.software) return 1;
@@ -202,6 +205,13 @@ std::uint32_t scan_workgroup_size(const DeviceLimits& lim) {
 
 // A buffer a mode does not use still backs its binding (see StorageBuffer): one word.
 constexpr std::uint64_t kUnusedBufferBytes = 4;
+
+// The float nearest above v (v itself when exact): a bound the GPU must not see rounded down.
+float float_at_least(double v) {
+  float f = static_cast<float>(v);
+  if (static_cast<double>(f) < v) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+  return f;
+}
 
 std::string mib(std::uint64_t bytes) {
   char text[32];
@@ -264,12 +274,36 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
   std::uint64_t scan_words = 1;
   for (auto& d : params_.grid_dims) d = 1;
   if (grid) {
-    const GridLayout layout = grid_layout(p.box, p.dimension, p.h, grid_max_cells(p.particles));
+    // Cells of h / grid_cell (grid_cell > 1 only with the pruned search, SimConfig), capped like
+    // every grid at grid_max_cells: beyond the cap the cells grow, which the pruned search,
+    // computed from the actual cell widths, follows.
+    const GridLayout layout =
+        grid_layout(p.box, p.dimension, p.h / static_cast<double>(p.grid_cell), grid_max_cells(p.particles));
+    double max_dims = 1.0, max_coordinate = 0.0;
     for (int a = 0; a < 3; ++a) {
       const auto axis = static_cast<std::size_t>(a);
       params_.grid_dims[a] = static_cast<std::uint32_t>(layout.dims[axis]);
       params_.cell_inv[a] = a < p.dimension ? static_cast<float>(layout.dims[axis] / (p.box.max[a] - p.box.min[a])) : 0.0f;
+      // The max wall in cell units, from the floats the kernels see.
+      params_.grid_wall[a] = static_cast<float>((static_cast<double>(params_.box_max[a]) - static_cast<double>(params_.box_min[a])) *
+                                                static_cast<double>(params_.cell_inv[a]));
+      if (a < p.dimension) {
+        max_dims = std::max(max_dims, static_cast<double>(layout.dims[axis]));
+        max_coordinate = std::max({max_coordinate, std::abs(static_cast<double>(params_.box_min[a])),
+                                   std::abs(static_cast<double>(params_.box_max[a]))});
+      }
     }
+    // The pruned search's margin in cells: the float error of a cell coordinate (the particle's
+    // and a cell boundary's, (x - box_min) * cell_inv, and the mirrored 2 wall - f) with the
+    // factor of two of the cells' own margin (core/cell_list.cpp); the kernel adds 2^-20 of the
+    // coordinate for particles far outside the box.
+    params_.grid_wall[3] = float_at_least(float_margin(max_dims));
+    // The radius the search must cover: a pair passes the kernels' float test r^2 < h^2 (h^2
+    // rounded to float) only within h (1 + 6 2^-24) or so, and a mirror image, computed in float
+    // as 2 wall - x, is off by up to 2^-23 of the wall's coordinate. 2^-12 of h and 2^-20 of the
+    // box's largest coordinate cover both with room to spare (the candidates this adds are
+    // tested and add nothing).
+    params_.search_h = float_at_least(p.h * (1.0 + std::ldexp(1.0, -12)) + std::ldexp(max_coordinate, -20));
     params_.grid_dims[3] = static_cast<std::uint32_t>(layout.cells);
     std::uint64_t count = layout.cells + 1, offset = 0;
     for (;;) {
@@ -282,6 +316,7 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
   }
 
   auto sized = [&](std::uint64_t bytes) { return grid ? bytes : kUnusedBufferBytes; };
+  const std::uint64_t list_cap = grid && p.neighbor_list ? neighbor_list_cap(p.dimension) : 0;
   buffers_ = {{kBindPosition, "position", 16 * n, true},
               {kBindVelocity, "velocity", 16 * n, true},
               {kBindForce, "force", 16 * n, false},
@@ -295,10 +330,16 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
               {kBindSortedVelocity, "sorted_velocity", sized(16 * n), false},
               {kBindSortedId, "sorted_id", sized(4 * n), false},
               {kBindSortedKey, "sorted_key", grid && p.deterministic ? 4 * n : kUnusedBufferBytes, false},
-              {kBindDensityGradient, "density_gradient", p.has_delta() ? 16 * n : kUnusedBufferBytes, false}};
+              {kBindDensityGradient, "density_gradient", p.has_delta() ? 16 * n : kUnusedBufferBytes, false},
+              {kBindNeighborList, "neighbor_list", list_cap ? 4 * (list_cap + 1ull) * n : kUnusedBufferBytes, false}};
+  // The kernels index the list in 32 bits (entry k of slot i at (k + 1) N + i).
+  if (list_cap && (list_cap + 1ull) * n > 0xffffffffull)
+    throw Unsupported(cat("N = ", n, " is too many for neighbour_list=on: its ", list_cap + 1,
+                          " words a particle need more than 2^32 entries"));
   for (const auto& b : buffers_)
     if (lim.max_storage_buffer_bytes && b.bytes > lim.max_storage_buffer_bytes)
       throw Unsupported(cat("N = ", n, " needs a ", b.name, " buffer of ", mib(b.bytes),
+                            b.binding == kBindNeighborList ? cat(" (neighbour_list=on: ", 4 * (list_cap + 1), " bytes a particle)") : std::string(),
                             "; this device binds at most ", mib(lim.max_storage_buffer_bytes),
                             " per storage buffer"));
   // A software device's "device memory" is the host's: the staging copies come out of it too.
@@ -331,6 +372,8 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
       {kSpecHasGate, p.has_gate() ? 1u : 0u},
       {kSpecContinuity, p.continuity() ? 1u : 0u},
       {kSpecDeltaSph, p.has_delta() ? 1u : 0u},
+      {kSpecGridPrune, grid && p.grid_prune ? 1u : 0u},
+      {kSpecNeighborList, static_cast<std::uint32_t>(list_cap)},
   };
   auto dispatch = [&](Kernel kernel, std::vector<std::uint32_t> writes, std::uint64_t invocations = 0) {
     Pass pass;
@@ -359,7 +402,9 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
   auto density_passes = [&] {
     std::vector<Pass> out;
     if (!p.continuity()) {
-      out.push_back(dispatch(Kernel::density_pressure, {kBindDensity, kBindPressure}));
+      // The neighbour list's store is in the module whatever the mode (its branch folds away
+      // when NEIGHBOR_LIST is 0), and force.comp reads it: the barrier covers it always.
+      out.push_back(dispatch(Kernel::density_pressure, {kBindDensity, kBindPressure, kBindNeighborList}));
       return out;
     }
     if (p.has_delta()) out.push_back(dispatch(Kernel::density_gradient, {kBindDensityGradient}));
@@ -369,11 +414,14 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
 
   passes_.clear();
   if (grid) {
-    // The grid's per-invocation work, pessimistically: the 3^dim cells around a particle, each
-    // holding four times the average per cell (or 8); the sort's passes touch one element each.
+    // The grid's per-invocation work, pessimistically: the 3^dim cells around a particle (the
+    // pruned search: (4 K + 1)^dim cells of h / K, which covers a particle near a wall, whose
+    // search reaches the wall's cells too), each holding four times the average per cell (or 8);
+    // the sort's passes touch one element each.
     const std::uint64_t cells = params_.grid_dims[3];
     const std::uint64_t per_cell = std::max<std::uint64_t>(8, (4 * n + cells - 1) / cells);
-    const std::uint64_t candidates = (p.dimension == 3 ? 27 : 9) * per_cell;
+    const std::uint64_t span = p.grid_prune ? 4 * p.grid_cell + 1 : 3;
+    const std::uint64_t candidates = (p.dimension == 3 ? span * span * span : span * span) * per_cell;
     auto with_candidates = [](Pass pass, std::uint64_t c) {
       pass.candidates = c;
       return pass;
@@ -406,7 +454,7 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
     if (p.continuity()) {
       passes_ = density_passes();  // one invocation a particle (their loops are brute's)
     } else {
-      passes_ = {dispatch(Kernel::density_pressure, {kBindDensity, kBindPressure}, threads)};
+      passes_ = {dispatch(Kernel::density_pressure, {kBindDensity, kBindPressure, kBindNeighborList}, threads)};
     }
     passes_.push_back(dispatch(Kernel::force, {kBindForce}, threads));
     passes_.push_back(dispatch(Kernel::integrate, {kBindPosition, kBindVelocity}));

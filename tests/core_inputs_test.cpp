@@ -267,6 +267,32 @@ TEST(CoreOverrideValidation, RangesAreTheRowsWhateverTheSource) {
   // In range but not a power of two: SimConfig's rule, as for a SimParams made in code.
   expect_invalid([&] { build_scene(dam, Preset::paper, 500, {{"tile_split", 3}}); },
                  "tile_split must be 0 (automatic) or a power of two up to 64 (got 3)");
+  // The grid options: grid_cell's range, cells under h only with the pruned search, the
+  // neighbour list's words and its density model.
+  expect_invalid([&] { build_scene(dam, Preset::physical, 500, {{"grid_cell", 4}}); },
+                 "grid_cell 4 is out of range (at most 3)");
+  expect_invalid([&] { build_scene(dam, Preset::physical, 500, {{"grid_cell", 0}}); },
+                 "grid_cell must be 1, 2 or 3 (got 0)");
+  expect_invalid([&] { build_scene(dam, Preset::physical, 500, {{"grid_cell", 1.5}}); },
+                 "grid_cell must be 1, 2 or 3 (got 1.5)");
+  expect_invalid([&] { build_scene(dam, Preset::physical, 500, {{"grid_cell", 2}}); },
+                 "grid_cell 2 needs grid_prune=true");
+  expect_invalid([&] { build_scene(dam, Preset::physical, 500, {{"grid_prune", "yes"}}); },
+                 "override 'grid_prune' must be true or false (got \"yes\")");
+  expect_invalid([&] { build_scene(dam, Preset::physical, 500, {{"neighbor_list", "maybe"}}); },
+                 "override 'neighbor_list' must be on, off, true or false (got \"maybe\")");
+  expect_invalid([&] { build_scene(dam, Preset::physical, 500, {{"neighbor_list", 1}}); },
+                 "override 'neighbor_list' must be on, off, true or false (got 1)");
+  expect_invalid([&] { build_scene(dam, Preset::physical, 500, {{"neighbor_list", "on"}, {"density", "continuity"}}); },
+                 "neighbour_list needs the summation density");
+  for (const char* word : {"on", "off"}) {
+    Overrides british, american;
+    parse_override(std::string("neighbour_list=") + word, british);
+    parse_override(std::string("neighbor_list=") + word, american);
+    EXPECT_EQ(british, american);
+    EXPECT_EQ(build_scene(dam, Preset::physical, 500, british).config->neighbor_list, word == std::string("on"));
+  }
+  EXPECT_TRUE(build_scene(dam, Preset::physical, 500, {{"neighbor_list", true}}).config->neighbor_list);
   expect_invalid([&] { build_scene(dam, Preset::paper, 500, {{"layout", 3}}); },
                  "override 'layout' must be scaled or authors (got 3)");
   // Every key's value is read, whether or not the preset uses it.
@@ -342,6 +368,9 @@ TEST(CoreOverrideValidation, EveryKeyReachesTheConfiguration) {
       {"workgroup_size=64", paper, "dam_break", [](const Scene& a, const Scene&) { return a.config->workgroup_size == 64u; }},
       {"deterministic=true", paper, "dam_break", [](const Scene& a, const Scene&) { return a.config->deterministic; }},
       {"tile_split=4", paper, "dam_break", [](const Scene& a, const Scene&) { return a.config->tile_split == 4u; }},
+      {"grid_cell=2", physical, "dam_break", [](const Scene& a, const Scene&) { return a.config->grid_cell == 2u; }},
+      {"grid_prune=true", physical, "dam_break", [](const Scene& a, const Scene&) { return a.config->grid_prune; }},
+      {"neighbour_list=on", physical, "dam_break", [](const Scene& a, const Scene&) { return a.config->neighbor_list; }},
       {"gate_speed=2", physical, "martin_moyce",
        [](const Scene& a, const Scene&) { return a.config->gate_speed == 2.0 && a.config->gate_x == 1.0; }},
       {"gate_x=2", physical, "martin_moyce", [](const Scene& a, const Scene&) { return a.config->gate_x == 2.0; }},
@@ -357,11 +386,14 @@ TEST(CoreOverrideValidation, EveryKeyReachesTheConfiguration) {
   for (const auto& c : cases) {
     Overrides o;
     parse_override(c.assignment, o);
-    // gate_x needs a gate to move.
-    if (o.count("gate_x")) o["gate_speed"] = 1.0;
+    // gate_x needs a gate to move; cells narrower than h need the pruned search.
+    Overrides base;
+    if (o.count("gate_x")) base["gate_speed"] = 1.0;
+    if (o.count("grid_cell")) base["grid_prune"] = true;
+    for (const auto& [key, value] : base) o[key] = value;
     const SceneSpec& spec = find_builtin_scene(c.scene);
     const Scene with = build_scene(spec, c.preset, 800, o);
-    const Scene without = build_scene(spec, c.preset, 800, o.count("gate_x") ? Overrides{{"gate_speed", 1.0}} : Overrides{});
+    const Scene without = build_scene(spec, c.preset, 800, base);
     EXPECT_TRUE(c.took_effect(with, without)) << c.assignment;
     const std::string given(c.assignment);
     covered.insert(canonical_override_key(given.substr(0, given.find('='))));

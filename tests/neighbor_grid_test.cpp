@@ -8,9 +8,11 @@
 // clear message when it does not fit, and 16 million particles dispatchable. Any validation or
 // debug message fails a test (StrictBackendTest).
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <map>
 #include <random>
 #include <string>
 #include <vector>
@@ -436,6 +438,331 @@ TEST_P(NeighborGrid, TileSplitFollowsTheUnsplitLoopThroughARun) {
   }
 }
 
+// ---- the grid options: grid_cell, grid_prune, neighbor_list ----------------------------------
+
+struct GridOption {
+  const char* label;
+  std::uint32_t cell;
+  bool prune;
+  bool list;
+};
+// Each option alone and the combination the device script measures besides.
+const GridOption kGridOptions[] = {{"prune k1", 1, true, false},
+                                   {"prune k2", 2, true, false},
+                                   {"prune k3", 3, true, false},
+                                   {"list", 1, false, true},
+                                   {"list prune k2", 2, true, true}};
+
+SimParams with_option(SimParams p, const GridOption& o) {
+  p.grid_cell = o.cell;
+  p.grid_prune = o.prune;
+  p.neighbor_list = o.list;
+  return p;
+}
+
+Overrides option_overrides(const GridOption& o) {
+  return {{"grid_cell", o.cell}, {"grid_prune", o.prune}, {"neighbor_list", o.list}};
+}
+
+// The random state with a clump of 100 particles within 0.45 h of the box's centre: every one
+// has more neighbours than the neighbour list holds (64 in 3D, 32 in 2D), so the force pass
+// searches the cells for them and reads the list for the others.
+Case clump_case(int dimension, std::uint32_t seed) {
+  Case c = random_case(dimension, NeighborMode::grid, seed);
+  const SimParams& p = c.config.params();
+  std::vector<glm::dvec3> x = c.initial.position;
+  std::mt19937 rng(seed + 1u);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const glm::dvec3 centre = 0.5 * (p.box.min + p.box.max);
+  while (x.size() < c.initial.size() + 100) {
+    glm::dvec3 d(u(rng), u(rng), dimension == 3 ? u(rng) : 0.0);
+    if (glm::length(d) <= 1.0) x.push_back(centre + 0.45 * p.h * d);
+  }
+  return make_case(cat_label("random + clump", dimension), p, std::move(x), seed);
+}
+
+std::string wall_label(WallModel w) { return std::string(to_string(w)); }
+
+// Every option against the reference on the random state (2% of it up to h / 2 outside the
+// box), the boundary lattice (pairs across every boundary of the h cells, coincident corner
+// points, points beyond the corners) and the clump (the list's overflow), with clamping and with
+// mirror walls (images, also of particles outside the box), 2D and 3D: the tolerances of
+// EveryModeGivesTheReferenceDensitiesAndForcesOnBoundaryStates.
+TEST_P(NeighborGrid, GridOptionsGiveTheReferenceDensitiesAndForces) {
+  SPH_BACKEND_OR_SKIP(backend);
+  for (int d : {2, 3})
+    for (WallModel walls : {WallModel::clamp_all, WallModel::mirror_no_slip})
+      for (Case c : {random_case(d, NeighborMode::grid, 31u), boundary_case(d, NeighborMode::grid), clump_case(d, 33u)}) {
+        SimParams base = c.config.params();
+        base.wall_model = walls;
+        for (const GridOption& o : kGridOptions) {
+          c.config = SimConfig(with_option(base, o));
+          const OneStepError e = one_step_error(*backend, c);
+          std::printf("[ measured ] %s %s %s N=%lld grid %s: density %.2g, pressure %.2g, acceleration %.2g (relative)\n",
+                      GetParam().c_str(), c.label.c_str(), wall_label(walls).c_str(),
+                      static_cast<long long>(c.initial.size()), o.label, e.density, e.pressure, e.acceleration);
+          EXPECT_LE(e.density, kDensityTolerance) << c.label << " " << o.label;
+          EXPECT_LE(e.pressure, kDensityTolerance) << c.label << " " << o.label;
+          EXPECT_LE(e.acceleration, kAccelerationTolerance) << c.label << " " << o.label;
+        }
+      }
+}
+
+// The search's edge, where a density comparison sees nothing ((h^2 - r^2)^3 vanishes at h): pairs
+// of particles 0.99 h to 0.9997 h apart, or 1.001 h (out of range), each pair 1.5 h from any other,
+// one particle at rest and its partner moving. Without pressure (stiffness 0) or gravity the
+// resting particle's acceleration is its partner's viscous pull alone (and, within h of a mirror
+// wall, that of the partner's images, whose no-slip velocity is reversed; its own image is at
+// rest): a neighbour or an image the search missed takes it away entirely. Anchors lie on cell
+// boundaries of the grid the option builds (a third of them), 0.3-0.4 h from the min walls and
+// 0.3 h from the max walls; the partners in random, axis and diagonal directions, some outside
+// the box. The expectation is the brute-force reference (every pair).
+Case edge_pairs_case(int dimension, WallModel walls, std::uint32_t cell, std::uint32_t seed) {
+  SimParams p = base_params(dimension, NeighborMode::grid);
+  p.h = dimension == 2 ? 0.015 : 0.04;
+  p.mass = p.rest_density * std::pow(p.h / 2, dimension);
+  p.stiffness = 0.0;
+  p.gravity = glm::dvec3(0.0);
+  p.wall_model = walls;
+  // Anchor coordinates per axis: 4.5 h apart from 0.4 h inside the min wall, and 0.3 h inside the
+  // max wall (a pair spans at most h, and snapping moves an anchor at most half a cell of h / K).
+  std::array<std::vector<double>, 3> axes;
+  for (int a = 0; a < 3; ++a) {
+    auto& list = axes[static_cast<std::size_t>(a)];
+    if (a >= dimension) {
+      list.push_back(0.0);
+      continue;
+    }
+    for (double q = p.box.min[a] + 0.4 * p.h; q < p.box.max[a] - 4.8 * p.h; q += 4.5 * p.h) list.push_back(q);
+    list.push_back(p.box.max[a] - 0.3 * p.h);
+  }
+  const std::size_t pairs = axes[0].size() * axes[1].size() * axes[2].size();
+  p.particles = static_cast<std::int64_t>(2 * pairs);
+  const GridLayout g = grid_layout(p.box, dimension, p.h / cell, grid_max_cells(p.particles));
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double deltas[] = {1e-2, 1e-3, 3e-4, -1e-3};
+  std::vector<glm::dvec3> x;
+  std::vector<glm::dvec3> v;
+  std::size_t k = 0;
+  for (double qz : axes[2])
+    for (double qy : axes[1])
+      for (double qx : axes[0]) {
+        glm::dvec3 anchor(qx, qy, qz);
+        if (k % 3 == 0)  // on a cell boundary of this grid on every axis
+          for (int a = 0; a < dimension; ++a)
+            anchor[a] = p.box.min[a] + std::round((anchor[a] - p.box.min[a]) / g.width[a]) * g.width[a];
+        glm::dvec3 dir(0.0);
+        if (k % 4 == 1) {
+          dir[static_cast<int>(k / 4 % static_cast<std::size_t>(dimension))] = k % 8 < 4 ? 1.0 : -1.0;
+        } else if (k % 4 == 2) {
+          for (int a = 0; a < dimension; ++a) dir[a] = (k >> a) % 2 ? 1.0 : -1.0;
+        } else {
+          do {
+            for (int a = 0; a < dimension; ++a) dir[a] = u(rng);
+          } while (glm::length(dir) < 0.1 || glm::length(dir) > 1.0);
+        }
+        // Pairs beyond h point out of the box through the walls within h of the anchor: the
+        // partner lies outside, and near a mirror wall its image alone reaches the anchor.
+        if (k % 4 == 3)
+          for (int a = 0; a < dimension; ++a) {
+            if (anchor[a] - p.box.min[a] < p.h) dir[a] = -std::abs(dir[a]);
+            if (p.box.max[a] - anchor[a] < p.h) dir[a] = std::abs(dir[a]);
+          }
+        dir /= glm::length(dir);
+        const glm::dvec3 partner = anchor + (1.0 - deltas[k % 4]) * p.h * dir;
+        glm::dvec3 moving(0.0);
+        for (int a = 0; a < dimension; ++a) moving[a] = u(rng);
+        // The anchor or the partner rests, by turns, so that each side's search is tested (the
+        // anchor of a pair beyond h: its partner may be outside the box, where a wall moves it).
+        const bool anchor_rests = k % 4 == 3 || k / 4 % 2 == 0;
+        x.push_back(anchor);
+        v.push_back(anchor_rests ? glm::dvec3(0.0) : moving);
+        x.push_back(partner);
+        v.push_back(anchor_rests ? moving : glm::dvec3(0.0));
+        ++k;
+      }
+  Case c = make_case(cat_label("edge pairs", dimension), p, std::move(x), seed);
+  for (std::size_t i = 0; i < v.size(); ++i)
+    for (int a = 0; a < 3; ++a) c.initial.velocity[i][a] = static_cast<float>(v[i][a]);
+  return c;
+}
+
+TEST_P(NeighborGrid, GridOptionsFindEveryNeighbourAndImageAtTheSearchEdge) {
+  SPH_BACKEND_OR_SKIP(backend);
+  struct Option {
+    const char* label;
+    std::uint32_t cell;
+    bool prune, list;
+  };
+  // The default grid too: the test's own control.
+  const Option options[] = {{"default", 1, false, false}, {"prune k1", 1, true, false}, {"prune k2", 2, true, false},
+                            {"prune k3", 3, true, false}, {"list", 1, false, true},     {"list prune k3", 3, true, true}};
+  for (int d : {2, 3})
+    for (WallModel walls : {WallModel::clamp_all, WallModel::mirror_no_slip})
+      for (const Option& o : options) {
+        Case c = edge_pairs_case(d, walls, o.cell, 40u + static_cast<std::uint32_t>(d));
+        SimParams p = c.config.params();
+        p.grid_cell = o.cell;
+        p.grid_prune = o.prune;
+        p.neighbor_list = o.list;
+        c.config = SimConfig(p);
+        backend->load(c.config, c.initial);
+        backend->step(1);
+        const ParticleState gpu = backend->read_state();
+        SimParams brute = p;
+        brute.neighbor_mode = NeighborMode::brute;
+        ReferenceSolver ref(SimConfig(brute), c.initial);
+        ref.density_pressure();
+        const std::vector<glm::dvec3> force = ref.forces();
+        int in_range = 0, images_only = 0, out_of_range = 0;
+        double worst = 0.0;
+        for (std::size_t i = 0; i < c.initial.size(); ++i) {
+          if (c.initial.velocity[i] != glm::dvec3(0.0)) continue;
+          bool inside = true;  // else a wall clamped it and reflected its velocity
+          for (int a = 0; a < d; ++a) inside = inside && gpu.position[i][a] > p.box.min[a] && gpu.position[i][a] < p.box.max[a];
+          if (!inside) continue;
+          const glm::dvec3 a_ref = force[i] / ref.state().density[i];
+          const glm::dvec3 a_gpu = gpu.velocity[i] / p.dt;  // v0 = 0: v1 = dt a exactly as the GPU rounded it
+          const std::size_t partner = i % 2 == 0 ? i + 1 : i - 1;
+          const bool real = glm::length(c.initial.position[i] - c.initial.position[partner]) < p.h;
+          if (glm::length(a_ref) == 0.0) {
+            ++out_of_range;
+            EXPECT_EQ(glm::length(a_gpu), 0.0) << c.label << " " << wall_label(walls) << " " << o.label << " particle "
+                                               << i << " at " << c.initial.position[i].x << ", "
+                                               << c.initial.position[i].y << ", " << c.initial.position[i].z
+                                               << ": a pair beyond h counted";
+            continue;
+          }
+          ++(real ? in_range : images_only);
+          const double e = glm::length(a_gpu - a_ref) / glm::length(a_ref);
+          worst = std::max(worst, e);
+          EXPECT_LE(e, 1e-2) << c.label << " " << wall_label(walls) << " " << o.label << " particle " << i << " at "
+                             << c.initial.position[i].x << ", " << c.initial.position[i].y << ", "
+                             << c.initial.position[i].z << ": a neighbour or image missed or extra";
+        }
+        std::printf("[ measured ] %s %s %s %s: %d resting particles pulled by a partner within h, %d by images "
+                    "alone, %d by nothing; worst relative error %.2g\n",
+                    GetParam().c_str(), c.label.c_str(), wall_label(walls).c_str(), o.label, in_range, images_only,
+                    out_of_range, worst);
+        EXPECT_GT(in_range, d == 2 ? 200 : 150) << "the case should test many pairs within h";
+        EXPECT_GT(out_of_range, 20) << "the case should test pairs just beyond h";
+        if (walls == WallModel::mirror_no_slip) {
+          EXPECT_GT(images_only, 0) << "the case should test images alone";
+        }
+      }
+}
+
+// Through whole runs with the physical preset's mirror walls: each option follows the reference
+// (every pair) as the default grid does (BackendAgreement's bounds: 1e-5 h after a step, 1e-3 h
+// after 100).
+TEST_P(NeighborGrid, GridOptionsFollowTheReferenceThroughDamBreaks) {
+  SPH_BACKEND_OR_SKIP(backend);
+  for (const char* scene_name : {"dam_break", "dam_break_3d"}) {
+    const Scene base = scene(scene_name, Preset::physical, 1000, {{"neighbor", "grid"}});
+    SimParams brute = base.config.params();
+    brute.neighbor_mode = NeighborMode::brute;
+    static std::map<std::string, std::pair<ParticleState, ParticleState>> cache;  // after 1 and 100 steps
+    if (!cache.count(scene_name)) {
+      ReferenceSolver ref(SimConfig(brute), base.initial);
+      ref.step();
+      ParticleState one = ref.state();
+      for (int k = 1; k < 100; ++k) ref.step();
+      cache[scene_name] = {one, ref.state()};
+    }
+    const auto& [ref1, ref100] = cache[scene_name];
+    for (const GridOption& o : kGridOptions) {
+      Overrides over = option_overrides(o);
+      over["neighbor"] = "grid";
+      const Scene s = scene(scene_name, Preset::physical, 1000, over);
+      backend->load(s.config, s.initial);
+      backend->step(1);
+      const double first = compare_states(s.config, backend->read_state(), ref1).max_position_h;
+      backend->step(99);
+      const double last = compare_states(s.config, backend->read_state(), ref100).max_position_h;
+      std::printf("[ measured ] %s grid %s %s physical N=1000 (mirror walls): max |dx| %.3g h after 1 step, %.3g h after 100\n",
+                  GetParam().c_str(), o.label, scene_name, first, last);
+      EXPECT_LE(first, 1e-5) << scene_name << " " << o.label;
+      EXPECT_LE(last, 1e-3) << scene_name << " " << o.label;
+    }
+  }
+}
+
+// deterministic=true keeps every option bitwise reproducible, and the neighbour list changes no
+// bit of the run it shortens (the force pass sums the cell search's pairs in its order), with or
+// without the pruned search, the clump's overflow included. Bitwise list = no list is asserted on
+// the software drivers (a GPU's compiler may contract the two force kernels differently); there
+// and elsewhere the two agree to 1e-6 h.
+TEST_P(NeighborGrid, GridOptionsAreDeterministicAndTheListChangesNoBit) {
+  SPH_BACKEND_OR_SKIP(backend);
+  const Scene s = scene("dam_break_3d", Preset::physical, 2000, {{"neighbor", "grid"}, {"deterministic", true}});
+  auto run = [&](const GridOption& o, const Case* c, int steps) {
+    if (c) {
+      SimParams p = c->config.params();
+      p.deterministic = true;
+      backend->load(SimConfig(with_option(p, o)), c->initial);
+    } else {
+      SimParams p = s.config.params();
+      backend->load(SimConfig(with_option(p, o)), s.initial);
+    }
+    backend->step(steps);
+    return backend->read_state();
+  };
+  for (const GridOption& o : kGridOptions) {
+    const ParticleState a = run(o, nullptr, 60), b = run(o, nullptr, 60);
+    EXPECT_TRUE(bitwise_equal(a, b)) << o.label << ": two deterministic runs differ";
+  }
+  const Case clump = clump_case(3, 35u);
+  for (const GridOption& o : {GridOption{"list", 1, false, true}, GridOption{"list prune k2", 2, true, true}}) {
+    const GridOption without{"no list", o.cell, o.prune, false};
+    for (int steps : {1, 20}) {
+      for (const Case* c : {static_cast<const Case*>(nullptr), &clump}) {
+        const ParticleState listed = run(o, c, steps), searched = run(without, c, steps);
+        const double d = compare_states(s.config, listed, searched).max_position_h;
+        std::printf("[ measured ] %s %s vs %s, %s, %d steps: max |dx| %.3g h%s\n", GetParam().c_str(), o.label,
+                    without.label, c ? "random + clump" : "dam_break_3d", steps, d,
+                    bitwise_equal(listed, searched) ? " (bitwise equal)" : "");
+        EXPECT_LE(d, 1e-6) << o.label;
+        if (backend->device().software) {
+          EXPECT_TRUE(bitwise_equal(listed, searched)) << o.label << " " << steps;
+        }
+      }
+    }
+  }
+}
+
+// Cells of h / 3 in a box whose cells already pass the cap (MultiLevelPrefixSumOverManyCells'
+// clumps): the cells grow back beyond h, and the pruned search, computed from the actual
+// widths, still finds every clump's neighbours.
+TEST_P(NeighborGrid, GridOptionsBeyondTheCellCap) {
+  SPH_BACKEND_OR_SKIP(backend);
+  SimParams p = base_params(2, NeighborMode::grid);
+  p.box = Box{{0.0, 0.0, 0.0}, {60.0, 60.0, 0.0}};
+  p.h = 0.06;
+  p.mass = p.rest_density * std::pow(p.h / 2, 2);
+  std::vector<glm::dvec3> x;
+  std::mt19937 rng(5u);
+  std::uniform_real_distribution<double> u(2.0, 58.0);
+  for (int clump = 0; clump < 20; ++clump) {
+    const glm::dvec3 origin(u(rng), u(rng), 0.0);
+    for (int i = 0; i < 24; ++i)
+      for (int j = 0; j < 24; ++j) x.push_back(origin + glm::dvec3(i * p.h / 2, j * p.h / 2, 0.0));
+  }
+  Case c = make_case("clumps", p, std::move(x), 6u);
+  for (const GridOption& o : {GridOption{"prune k3", 3, true, false}, GridOption{"list prune k3", 3, true, true}}) {
+    c.config = SimConfig(with_option(c.config.params(), o));
+    const kernels::Program program(c.config, backend->device());
+    EXPECT_LE(program.params().grid_dims[3], grid_max_cells(c.config->particles));
+    EXPECT_GT(60.0 / program.params().grid_dims[0], p.h) << "the cap should have grown the cells beyond h";
+    const OneStepError e = one_step_error(*backend, c);
+    std::printf("[ measured ] %s clumps N=%zu grid %s, %u cells of %.3g h: density %.2g, acceleration %.2g\n",
+                GetParam().c_str(), c.initial.size(), o.label, program.params().grid_dims[3],
+                60.0 / program.params().grid_dims[0] / p.h, e.density, e.acceleration);
+    EXPECT_LE(e.density, kDensityTolerance) << o.label;
+    EXPECT_LE(e.acceleration, kAccelerationTolerance) << o.label;
+  }
+}
+
 std::string backend_name(const ::testing::TestParamInfo<std::string>& info) { return info.param; }
 INSTANTIATE_TEST_SUITE_P(ApiBackends, NeighborGrid, ::testing::ValuesIn(api_backends()), backend_name);
 
@@ -501,7 +828,8 @@ TEST(NeighborGridMemory, DeviceBytesAreExactForTheGridBuffers) {
     // position, velocity, force, sorted position and velocity (vec4); density, pressure,
     // particle_id, sorted_id (float/uint); sorted_key (deterministic, else one word); cell_rank
     // (uvec2); the density gradient (delta-SPH off: one word); the UBO.
-    const std::uint64_t expected = 5 * 16 * N + 4 * 4 * N + (deterministic ? 4 * N : 4) + 8 * N + 4 * scan + 4 +
+    // The neighbour list (off: one word).
+    const std::uint64_t expected = 5 * 16 * N + 4 * 4 * N + (deterministic ? 4 * N : 4) + 8 * N + 4 * scan + 4 + 4 +
                                    sizeof(kernels::Params);
     EXPECT_EQ(program.device_bytes(), expected) << (deterministic ? "deterministic" : "");
     std::uint64_t sum = sizeof(kernels::Params);
@@ -510,11 +838,67 @@ TEST(NeighborGridMemory, DeviceBytesAreExactForTheGridBuffers) {
     // Staging: position, velocity, density, pressure and the permutation, up and back.
     EXPECT_EQ(program.staging_bytes(), 2 * (16 + 16 + 4 + 4 + 4) * N + sizeof(kernels::Params));
   }
-  // The brute modes carry no grid: one word for each unused grid buffer, and one for the density
-  // gradient (delta-SPH off).
+  // The brute modes carry no grid: one word for each unused grid buffer, and one each for the
+  // density gradient (delta-SPH off) and the neighbour list.
   const Scene s = scene("dam_break", Preset::paper, 5000, {{"neighbor", "brute_tiled"}});
   const kernels::Program brute(s.config, fake_device(0, false));
-  EXPECT_EQ(brute.device_bytes(), (16 + 16 + 16 + 4 + 4) * 5000u + 8 * 4 + sizeof(kernels::Params));
+  EXPECT_EQ(brute.device_bytes(), (16 + 16 + 16 + 4 + 4) * 5000u + 9 * 4 + sizeof(kernels::Params));
+}
+
+// The neighbour list's buffer: (cap + 1) words a particle on top of the grid's, and a device whose
+// binding limit it passes refuses the run naming it and its size a particle.
+TEST(NeighborGridMemory, TheNeighbourListAddsItsWordsAndIsRefusedBeyondTheBindingLimit) {
+  const std::int64_t n = 100000;
+  SimParams p = dam_break_3d_config(n, false).params();
+  const kernels::Program plain(SimConfig(p), fake_device(0, false));
+  p.neighbor_list = true;
+  const kernels::Program listed(SimConfig(p), fake_device(0, false));
+  EXPECT_EQ(kernels::neighbor_list_cap(3), 64u);
+  EXPECT_EQ(listed.device_bytes() - plain.device_bytes(), 65u * 4u * static_cast<std::uint64_t>(n) - 4u);
+  EXPECT_EQ(listed.staging_bytes(), plain.staging_bytes()) << "the list is never uploaded or read back";
+  DeviceInfo small = fake_device(0, false);
+  small.limits.max_storage_buffer_bytes = 128u << 20;  // lavapipe's
+  EXPECT_NO_THROW(kernels::Program(SimConfig(p), small)) << "260 bytes x 1e5 fit 128 MiB";
+  p.particles = 600000;
+  try {
+    kernels::Program(SimConfig(p), small);
+    FAIL() << "a 149 MiB list must be refused where 128 MiB bind";
+  } catch (const Unsupported& e) {
+    const std::string what = e.what();
+    std::printf("[ message  ] %s\n", what.c_str());
+    EXPECT_NE(what.find("needs a neighbor_list buffer of 148.8 MiB (neighbour_list=on: 260 bytes a particle)"),
+              std::string::npos) << what;
+    EXPECT_NE(what.find("binds at most 128.0 MiB"), std::string::npos) << what;
+  }
+  // 2D: 33 words a particle.
+  Scene s2 = scene("dam_break", Preset::physical, 2000, {{"neighbor", "grid"}, {"neighbor_list", true}});
+  Scene s2_plain = scene("dam_break", Preset::physical, 2000, {{"neighbor", "grid"}});
+  EXPECT_EQ(kernels::Program(s2.config, fake_device(0, false)).device_bytes() -
+                kernels::Program(s2_plain.config, fake_device(0, false)).device_bytes(),
+            33u * 4u * 2000u - 4u);
+}
+
+// Cells of h / K for the 3D dam break at 1e6 and 1.6e7 particles: within the cell cap (8 N +
+// 65536) at K = 1; beyond it at K = 2 and 3 the cells grow until the count fits, still at most
+// h / K's count and at least h / K wide.
+TEST(NeighborGridMemory, SmallerCellsStayWithinTheCellCap) {
+  for (const std::int64_t n : {std::int64_t{1000000}, std::int64_t{16000000}})
+    for (std::uint32_t k : {1u, 2u, 3u}) {
+      SimParams p = dam_break_3d_config(n, false).params();
+      p.grid_cell = k;
+      p.grid_prune = k > 1;
+      const kernels::Program program(SimConfig(p), fake_device(std::uint64_t{80} << 30, false));
+      const auto dims = program.grid_dims();
+      const std::uint64_t cells = program.params().grid_dims[3];
+      const double width = (p.box.max.x - p.box.min.x) / dims[0];
+      std::printf("[ measured ] 3D dam break N=%lld grid_cell=%u: %u x %u x %u = %llu cells (%.2f a particle), "
+                  "width %.3f h, %llu bytes of cells\n",
+                  static_cast<long long>(n), k, dims[0], dims[1], dims[2], static_cast<unsigned long long>(cells),
+                  static_cast<double>(cells) / static_cast<double>(n), width / p.h,
+                  static_cast<unsigned long long>(4 * cells));
+      EXPECT_LE(cells, grid_max_cells(n));
+      EXPECT_GE(width, p.h / k);
+    }
 }
 
 TEST(NeighborGridMemory, SixteenMillionParticlesFitAnH100AndDispatch) {

@@ -128,8 +128,31 @@ add_test(NAME cli.hardening.validate_beyond_device_memory
   COMMAND ${software_only} ${SPH_EXPECT} 1 "N = 9000000 needs a position buffer of 137.3 MiB"
           --no-file ${hardening_out}/v_memory
           -- ${sph} validate dam-break -b vulkan -n 9e6 --t-end 0.1 -o ${hardening_out}/v_memory)
+# The neighbour list (260 bytes a particle in 3D) passes the binding limit long before the
+# positions do: at N = 6e5 its buffer is 149 MiB.
+add_test(NAME cli.hardening.run_neighbour_list_beyond_binding_limit
+  COMMAND ${software_only} ${SPH_EXPECT} 1
+          "N = 600000 needs a neighbor_list buffer of 148.8 MiB \\(neighbour_list=on: 260 bytes a particle\\); this device binds at most 128.0 MiB"
+          --no-file ${hardening_out}/list.csv
+          -- ${sph} run --backend vulkan --preset physical --scene dam_break_3d -n 6e5 --neighbour grid
+             --set neighbour_list=on --steps 1 --dump ${hardening_out}/list.csv)
 set_tests_properties(cli.hardening.run_beyond_device_memory cli.hardening.bench_beyond_device_memory
-                     cli.hardening.validate_beyond_device_memory PROPERTIES SKIP_RETURN_CODE 77)
+                     cli.hardening.validate_beyond_device_memory cli.hardening.run_neighbour_list_beyond_binding_limit
+                     PROPERTIES SKIP_RETURN_CODE 77)
+
+# --- The grid options' values: one line, exit 2, before anything runs.
+sph_hardening_test(run_grid_cell_out_of_range 2 "grid_cell 4 is out of range \\(at most 3\\)"
+  --no-file ${hardening_out}/cell4.csv
+  -- ${sph} run --backend vulkan --particles 100 --steps 1 --set grid_cell=4 --dump ${hardening_out}/cell4.csv)
+sph_hardening_test(run_grid_cell_without_prune 2 "grid_cell 2 needs grid_prune=true"
+  -- ${sph} run --backend opengl --particles 100 --steps 1 --neighbour grid --set grid_cell=2)
+sph_hardening_test(bench_grid_cell_fraction 2 "grid_cell must be 1, 2 or 3 \\(got 2.5\\)"
+  -- ${bench} --backends cpu ${tiny_bench} --counts 100 --set grid_prune=true --set grid_cell=2.5)
+sph_hardening_test(bench_variant_neighbour_list_word 2 "override 'neighbor_list' must be on, off, true or false \\(got \"maybe\"\\)"
+  -- ${bench} --backends cpu ${tiny_bench} --counts 100 --variant neighbour_list=maybe)
+sph_hardening_test(validate_neighbour_list_continuity 2 "neighbour_list needs the summation density"
+  --no-file ${hardening_out}/v_list
+  -- ${sph} validate dam-break -b vulkan -n 100 --t-end 0.1 --set neighbour_list=on --set delta=0.1 -o ${hardening_out}/v_list)
 
 # --- scripts/perf_smoke.sh fails (exit 1, a FAIL verdict) when a ratio is not met, and refuses a
 # missing baseline; CI runs the passing case itself (.ci/run).
