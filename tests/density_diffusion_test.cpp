@@ -292,20 +292,30 @@ TEST_P(DeltaSphApi, EveryModeFollowsTheReferenceAndTheFlagShows) {
       weakest_flag = std::min({weakest_flag, flag_gap, model_gap});
       EXPECT_GT(flag_gap, 30 * kDensityTolerance) << walls << " delta " << delta;
       EXPECT_GT(model_gap, 30 * kDensityTolerance) << walls << " delta " << delta;
-      for (NeighborMode mode : {NeighborMode::brute, NeighborMode::brute_tiled, NeighborMode::grid}) {
+      // The grid also with its pruned search (grid_cell 2 and 3): both density passes loop with it.
+      struct Mode {
+        NeighborMode mode;
+        std::uint32_t grid_cell;
+      };
+      for (const Mode mode : {Mode{NeighborMode::brute, 1}, Mode{NeighborMode::brute_tiled, 1}, Mode{NeighborMode::grid, 1},
+                              Mode{NeighborMode::grid, 2}, Mode{NeighborMode::grid, 3}}) {
         SimParams m = p;
-        m.neighbor_mode = mode;
+        m.neighbor_mode = mode.mode;
+        m.grid_cell = mode.grid_cell;
+        m.grid_prune = mode.grid_cell > 1;
         backend->load(SimConfig(m), base.initial);
         backend->step(kSteps);
         const Deviation dev = deviation(p, backend->read_state(), ref.state());
         worst_x = std::max(worst_x, dev.position_h);
         worst_rho = std::max(worst_rho, dev.density);
-        EXPECT_LE(dev.position_h, kPositionTolerance) << walls << " delta " << delta << " " << to_string(mode);
-        EXPECT_LE(dev.density, kDensityTolerance) << walls << " delta " << delta << " " << to_string(mode);
+        EXPECT_LE(dev.position_h, kPositionTolerance)
+            << walls << " delta " << delta << " " << to_string(mode.mode) << " grid_cell " << mode.grid_cell;
+        EXPECT_LE(dev.density, kDensityTolerance)
+            << walls << " delta " << delta << " " << to_string(mode.mode) << " grid_cell " << mode.grid_cell;
       }
     }
   }
-  std::printf("[ measured ] %s %dD continuity density, delta 0 / 0.1, mirror / clamped walls, 3 modes, %d steps: worst "
+  std::printf("[ measured ] %s %dD continuity density, delta 0 / 0.1, mirror / clamped walls, 3 modes and the pruned grid, %d steps: worst "
               "|dx| %.3g h, |drho| %.3g rho0; the smallest flag or model flip changes rho by %.3g rho0\n",
               std::get<0>(GetParam()).c_str(), d, kSteps, worst_x, worst_rho, weakest_flag);
 }
