@@ -447,6 +447,7 @@ nlohmann::json to_json(const SimParams& p) {
           {"grid_cell", p.grid_cell},
           {"grid_prune", p.grid_prune},
           {"neighbor_list", p.neighbor_list},
+          {"grid_pack", p.grid_pack},
           {"density", to_string(p.density_model)},
           {"delta", p.delta},
           {"gate", p.has_gate() ? nlohmann::json{{"x", p.gate_x}, {"speed", p.gate_speed}} : nlohmann::json(nullptr)}};

@@ -163,6 +163,10 @@ std::vector<OverrideKey> make_override_keys() {
                         "default off; also spelt neighbour_list)",
                         &V::neighbor_list),
                  "neighbour_list"),
+      boolean("grid_pack",
+              "grid: the density pass also writes (x, p) and (v, rho) per slot, the force pass reads neighbours from "
+              "them, two loads a pair instead of four (default false)",
+              &V::grid_pack),
       number("gate_speed",
              "a gate holding the fluid left of gate_x, its lower edge lifted from the floor at this speed (0: no gate)",
              &V::gate_speed),

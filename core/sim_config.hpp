@@ -134,9 +134,13 @@ struct SimParams {
   // - neighbor_list: the density pass keeps each particle's neighbours (slots within h, at most
   //   kernels::neighbor_list_cap of them) and the force pass reads that list instead of the cells
   //   (a particle with more falls back to the cells). Needs the summation density.
+  // - grid_pack: the density pass also writes each slot's position with its pressure and its
+  //   velocity with its density, two vec4s, from which the force pass reads its neighbours (two
+  //   loads a pair in range instead of four). Needs the summation density.
   std::uint32_t grid_cell = 1;
   bool grid_prune = false;
   bool neighbor_list = false;
+  bool grid_pack = false;
   // A gate: a thin vertical plate at x = gate_x holding the fluid on its left (x <= gate_x), its
   // lower edge rising from the floor (box.min.y) at gate_speed from t = 0, as a dam-break
   // experiment's gate is lifted. A particle that would cross the plane from the left above the

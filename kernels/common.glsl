@@ -58,6 +58,9 @@ SPEC(bool, 17, DELTA_SPH, false)
 // (0: no list).
 SPEC(bool, 18, GRID_PRUNE, false)
 SPEC(uint, 19, NEIGHBOR_LIST, 0)
+// GRID_PACK (sph::SimParams::grid_pack): density_pressure.comp also writes each slot's (x, p) and
+// (v, rho), from which force.comp reads its neighbours (two loads a pair in range, not four).
+SPEC(bool, 20, GRID_PACK, false)
 
 const uint WALL_PAPER_ONE_WALL = 0;
 const uint WALL_CLAMP_ALL = 1;

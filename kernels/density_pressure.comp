@@ -14,6 +14,9 @@
 
 // NEIGHBOR_LIST: counts (slot i), then entry k of slot i at (k + 1) N + i (kernels.hpp).
 layout(std430, binding = 14) buffer NeighborListBuffer { uint neighbor_list[]; };
+// GRID_PACK: the force pass's neighbour data, (x, p) and (v, rho) per slot.
+layout(std430, binding = 15) buffer PackedPositionPressureBuffer { vec4 packed_position_pressure[]; };
+layout(std430, binding = 16) buffer PackedVelocityDensityBuffer { vec4 packed_velocity_density[]; };
 
 // Only one is used once DIM is specialised: 2D stages just x and y (8 bytes a particle).
 shared vec2 tile_xy[gl_WorkGroupSize.x];
@@ -153,4 +156,8 @@ void main() {
   if (CLAMP_PRESSURE) p = max(p, 0.0);
   density[i] = rho;
   pressure[i] = p;
+  if (NEIGHBOR_MODE == NEIGHBOR_GRID && GRID_PACK) {
+    packed_position_pressure[i] = vec4(sorted_position[i].xyz, p);
+    packed_velocity_density[i] = vec4(HAS_VISCOSITY ? sorted_velocity[i].xyz : vec3(0.0), rho);
+  }
 }

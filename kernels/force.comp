@@ -28,6 +28,9 @@
 #include "common.glsl"
 
 layout(std430, binding = 14) buffer NeighborListBuffer { uint neighbor_list[]; };
+// GRID_PACK: each slot's (x, p) and (v, rho), written by density_pressure.comp this step.
+layout(std430, binding = 15) buffer PackedPositionPressureBuffer { vec4 packed_position_pressure[]; };
+layout(std430, binding = 16) buffer PackedVelocityDensityBuffer { vec4 packed_velocity_density[]; };
 
 // The pair body (a square root and two divisions) is a real branch, never if-converted
 // ([[dont_flatten]]): in the brute modes nearly every pair is out of range, and a warp whose
@@ -108,9 +111,24 @@ void add_tile_pair(vec3 xi, vec3 vi, float pi, float rho_i, MirrorWalls m, uint 
   }
 }
 
-// The grid's candidate j (a sorted slot): the pair if in range, and its images.
+// The grid's candidate j (a sorted slot): the pair if in range, and its images. GRID_PACK reads
+// the same values from the packed copies: the arithmetic is the same, bit for bit.
 void add_grid_candidate(vec3 xi, vec3 vi, float pi, float rho_i, MirrorWalls walls, uint j, inout vec3 fp,
                         inout vec3 fv) {
+  if (GRID_PACK) {
+    const vec4 a = packed_position_pressure[j];
+    const vec3 d = xi - a.xyz;
+    const float r2 = dist2(d);
+    DONT_FLATTEN if (r2 < P.h2) {
+      const vec4 b = packed_velocity_density[j];
+      add_pair(d, r2, vi, pi, rho_i, a.w, b.w, b.xyz, vec3(0.0), fp, fv);
+    }
+    if (mirror_model() && walls.near != 0u) {
+      const vec4 b = packed_velocity_density[j];
+      add_images(xi, vi, pi, rho_i, a.xyz, b.xyz, a.w, b.w, walls, fp, fv);
+    }
+    return;
+  }
   const vec3 d = xi - sorted_position[j].xyz;
   const float r2 = dist2(d);
   // The neighbour's other data is loaded only for pairs in range.

@@ -121,6 +121,8 @@ enum SpecId : std::uint32_t {
   // neighbour list's capacity per particle (0: no list).
   kSpecGridPrune = 18,
   kSpecNeighborList = 19,
+  // grid_pack: the density pass writes the force pass's neighbour data packed (SimParams::grid_pack).
+  kSpecGridPack = 20,
 };
 inline constexpr std::uint32_t kScanNoSums = 0xffffffffu;  // kSpecScanSums of the top level
 
@@ -140,6 +142,8 @@ enum Binding : std::uint32_t {
   kBindSortedKey = 12,
   kBindDensityGradient = 13,  // delta-SPH: <grad rho> per slot (one word otherwise)
   kBindNeighborList = 14,      // neighbor_list: counts, then the lists (one word otherwise)
+  kBindPackedPositionPressure = 15,  // grid_pack: (x, p) per slot (one word otherwise)
+  kBindPackedVelocityDensity = 16,   // grid_pack: (v, rho) per slot (one word otherwise)
 };
 // The neighbour list's capacity per particle (SimParams::neighbor_list): 64 in 3D, 32 in 2D. The
 // presets' lattice of spacing h / 2 has 27 particles within h in 3D and 9 in 2D, self included,

@@ -317,6 +317,7 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
 
   auto sized = [&](std::uint64_t bytes) { return grid ? bytes : kUnusedBufferBytes; };
   const std::uint64_t list_cap = grid && p.neighbor_list ? neighbor_list_cap(p.dimension) : 0;
+  const bool pack = grid && p.grid_pack;
   buffers_ = {{kBindPosition, "position", 16 * n, true},
               {kBindVelocity, "velocity", 16 * n, true},
               {kBindForce, "force", 16 * n, false},
@@ -331,7 +332,9 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
               {kBindSortedId, "sorted_id", sized(4 * n), false},
               {kBindSortedKey, "sorted_key", grid && p.deterministic ? 4 * n : kUnusedBufferBytes, false},
               {kBindDensityGradient, "density_gradient", p.has_delta() ? 16 * n : kUnusedBufferBytes, false},
-              {kBindNeighborList, "neighbor_list", list_cap ? 4 * (list_cap + 1ull) * n : kUnusedBufferBytes, false}};
+              {kBindNeighborList, "neighbor_list", list_cap ? 4 * (list_cap + 1ull) * n : kUnusedBufferBytes, false},
+              {kBindPackedPositionPressure, "packed_position_pressure", pack ? 16 * n : kUnusedBufferBytes, false},
+              {kBindPackedVelocityDensity, "packed_velocity_density", pack ? 16 * n : kUnusedBufferBytes, false}};
   // The kernels index the list in 32 bits (entry k of slot i at (k + 1) N + i).
   if (list_cap && (list_cap + 1ull) * n > 0xffffffffull)
     throw Unsupported(cat("N = ", n, " is too many for neighbour_list=on: its ", list_cap + 1,
@@ -374,6 +377,7 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
       {kSpecDeltaSph, p.has_delta() ? 1u : 0u},
       {kSpecGridPrune, grid && p.grid_prune ? 1u : 0u},
       {kSpecNeighborList, static_cast<std::uint32_t>(list_cap)},
+      {kSpecGridPack, pack ? 1u : 0u},
   };
   auto dispatch = [&](Kernel kernel, std::vector<std::uint32_t> writes, std::uint64_t invocations = 0) {
     Pass pass;
@@ -402,9 +406,10 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
   auto density_passes = [&] {
     std::vector<Pass> out;
     if (!p.continuity()) {
-      // The neighbour list's store is in the module whatever the mode (its branch folds away
-      // when NEIGHBOR_LIST is 0), and force.comp reads it: the barrier covers it always.
-      out.push_back(dispatch(Kernel::density_pressure, {kBindDensity, kBindPressure, kBindNeighborList}));
+      // The neighbour list's and the packed copies' stores are in the module whatever the mode
+      // (their branches fold away when off), and force.comp reads them: the barrier covers them always.
+      out.push_back(dispatch(Kernel::density_pressure, {kBindDensity, kBindPressure, kBindNeighborList,
+                                                        kBindPackedPositionPressure, kBindPackedVelocityDensity}));
       return out;
     }
     if (p.has_delta()) out.push_back(dispatch(Kernel::density_gradient, {kBindDensityGradient}));
@@ -454,7 +459,9 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
     if (p.continuity()) {
       passes_ = density_passes();  // one invocation a particle (their loops are brute's)
     } else {
-      passes_ = {dispatch(Kernel::density_pressure, {kBindDensity, kBindPressure, kBindNeighborList}, threads)};
+      passes_ = {dispatch(Kernel::density_pressure, {kBindDensity, kBindPressure, kBindNeighborList,
+                                                     kBindPackedPositionPressure, kBindPackedVelocityDensity},
+                          threads)};
     }
     passes_.push_back(dispatch(Kernel::force, {kBindForce}, threads));
     passes_.push_back(dispatch(Kernel::integrate, {kBindPosition, kBindVelocity}));

@@ -19,7 +19,7 @@ set(SPH_LONG_TESTS
   "*NeighborGrid.TileSplitGivesTheReferenceDensitiesAndForces/opengl"
   "*NeighborGrid.EveryModeGivesTheReferenceDensitiesAndForcesOnBoundaryStates/opengl"
   "*NeighborGrid.DeterministicGridIsBitwiseReproducible/*"
-  "*NeighborGrid.GridOptionsAreDeterministicAndTheListChangesNoBit/*"
+  "*NeighborGrid.GridOptionsAreDeterministicAndListOrPackChangeNoBit/*"
   "*NeighborGrid.GridOptionsGiveTheReferenceDensitiesAndForces/opengl"
   "*NeighborGrid.GridOptionsFollowTheReferenceThroughDamBreaks/opengl"
   "*DeltaSphApi.EveryModeFollowsTheReferenceAndTheFlagShows/*_3D"

@@ -285,6 +285,8 @@ TEST(CoreOverrideValidation, RangesAreTheRowsWhateverTheSource) {
                  "override 'neighbor_list' must be on, off, true or false (got 1)");
   expect_invalid([&] { build_scene(dam, Preset::physical, 500, {{"neighbor_list", "on"}, {"density", "continuity"}}); },
                  "neighbour_list needs the summation density");
+  expect_invalid([&] { build_scene(dam, Preset::physical, 500, {{"grid_pack", true}, {"delta", 0.1}}); },
+                 "grid_pack needs the summation density");
   for (const char* word : {"on", "off"}) {
     Overrides british, american;
     parse_override(std::string("neighbour_list=") + word, british);
@@ -371,6 +373,7 @@ TEST(CoreOverrideValidation, EveryKeyReachesTheConfiguration) {
       {"grid_cell=2", physical, "dam_break", [](const Scene& a, const Scene&) { return a.config->grid_cell == 2u; }},
       {"grid_prune=true", physical, "dam_break", [](const Scene& a, const Scene&) { return a.config->grid_prune; }},
       {"neighbour_list=on", physical, "dam_break", [](const Scene& a, const Scene&) { return a.config->neighbor_list; }},
+      {"grid_pack=true", physical, "dam_break", [](const Scene& a, const Scene&) { return a.config->grid_pack; }},
       {"gate_speed=2", physical, "martin_moyce",
        [](const Scene& a, const Scene&) { return a.config->gate_speed == 2.0 && a.config->gate_x == 1.0; }},
       {"gate_x=2", physical, "martin_moyce", [](const Scene& a, const Scene&) { return a.config->gate_x == 2.0; }},

@@ -445,23 +445,24 @@ struct GridOption {
   std::uint32_t cell;
   bool prune;
   bool list;
+  bool pack = false;
 };
-// Each option alone and the combination the device script measures besides.
-const GridOption kGridOptions[] = {{"prune k1", 1, true, false},
-                                   {"prune k2", 2, true, false},
-                                   {"prune k3", 3, true, false},
-                                   {"list", 1, false, true},
-                                   {"list prune k2", 2, true, true}};
+// Each option alone and the combinations the device script measures besides.
+const GridOption kGridOptions[] = {{"prune k1", 1, true, false},     {"prune k2", 2, true, false},
+                                   {"prune k3", 3, true, false},     {"list", 1, false, true},
+                                   {"pack", 1, false, false, true},  {"list prune k2", 2, true, true},
+                                   {"list pack prune k2", 2, true, true, true}};
 
 SimParams with_option(SimParams p, const GridOption& o) {
   p.grid_cell = o.cell;
   p.grid_prune = o.prune;
   p.neighbor_list = o.list;
+  p.grid_pack = o.pack;
   return p;
 }
 
 Overrides option_overrides(const GridOption& o) {
-  return {{"grid_cell", o.cell}, {"grid_prune", o.prune}, {"neighbor_list", o.list}};
+  return {{"grid_cell", o.cell}, {"grid_prune", o.prune}, {"neighbor_list", o.list}, {"grid_pack", o.pack}};
 }
 
 // The random state with a clump of 100 particles within 0.45 h of the box's centre: every one
@@ -590,22 +591,16 @@ Case edge_pairs_case(int dimension, WallModel walls, std::uint32_t cell, std::ui
 
 TEST_P(NeighborGrid, GridOptionsFindEveryNeighbourAndImageAtTheSearchEdge) {
   SPH_BACKEND_OR_SKIP(backend);
-  struct Option {
-    const char* label;
-    std::uint32_t cell;
-    bool prune, list;
-  };
   // The default grid too: the test's own control.
-  const Option options[] = {{"default", 1, false, false}, {"prune k1", 1, true, false}, {"prune k2", 2, true, false},
-                            {"prune k3", 3, true, false}, {"list", 1, false, true},     {"list prune k3", 3, true, true}};
+  const GridOption options[] = {{"default", 1, false, false},     {"prune k1", 1, true, false},
+                                {"prune k2", 2, true, false},     {"prune k3", 3, true, false},
+                                {"list", 1, false, true},         {"pack", 1, false, false, true},
+                                {"list pack prune k3", 3, true, true, true}};
   for (int d : {2, 3})
     for (WallModel walls : {WallModel::clamp_all, WallModel::mirror_no_slip})
-      for (const Option& o : options) {
+      for (const GridOption& o : options) {
         Case c = edge_pairs_case(d, walls, o.cell, 40u + static_cast<std::uint32_t>(d));
-        SimParams p = c.config.params();
-        p.grid_cell = o.cell;
-        p.grid_prune = o.prune;
-        p.neighbor_list = o.list;
+        const SimParams p = with_option(c.config.params(), o);
         c.config = SimConfig(p);
         backend->load(c.config, c.initial);
         backend->step(1);
@@ -688,12 +683,12 @@ TEST_P(NeighborGrid, GridOptionsFollowTheReferenceThroughDamBreaks) {
   }
 }
 
-// deterministic=true keeps every option bitwise reproducible, and the neighbour list changes no
-// bit of the run it shortens (the force pass sums the cell search's pairs in its order), with or
-// without the pruned search, the clump's overflow included. Bitwise list = no list is asserted on
-// the software drivers (a GPU's compiler may contract the two force kernels differently); there
-// and elsewhere the two agree to 1e-6 h.
-TEST_P(NeighborGrid, GridOptionsAreDeterministicAndTheListChangesNoBit) {
+// deterministic=true keeps every option bitwise reproducible, and the neighbour list and the
+// packed copies change no bit of the run they shorten (the force pass sums the cell search's
+// pairs in its order, from the same values), with or without the pruned search, the clump's
+// overflow included. Bitwise equality is asserted on the software drivers (a GPU's compiler may
+// contract the force kernels' variants differently); there and elsewhere they agree to 1e-6 h.
+TEST_P(NeighborGrid, GridOptionsAreDeterministicAndListOrPackChangeNoBit) {
   SPH_BACKEND_OR_SKIP(backend);
   const Scene s = scene("dam_break_3d", Preset::physical, 2000, {{"neighbor", "grid"}, {"deterministic", true}});
   auto run = [&](const GridOption& o, const Case* c, int steps) {
@@ -713,8 +708,9 @@ TEST_P(NeighborGrid, GridOptionsAreDeterministicAndTheListChangesNoBit) {
     EXPECT_TRUE(bitwise_equal(a, b)) << o.label << ": two deterministic runs differ";
   }
   const Case clump = clump_case(3, 35u);
-  for (const GridOption& o : {GridOption{"list", 1, false, true}, GridOption{"list prune k2", 2, true, true}}) {
-    const GridOption without{"no list", o.cell, o.prune, false};
+  for (const GridOption& o : {GridOption{"list", 1, false, true}, GridOption{"list prune k2", 2, true, true},
+                              GridOption{"pack", 1, false, false, true}, GridOption{"list pack prune k2", 2, true, true, true}}) {
+    const GridOption without{"neither list nor pack", o.cell, o.prune, false, false};
     for (int steps : {1, 20}) {
       for (const Case* c : {static_cast<const Case*>(nullptr), &clump}) {
         const ParticleState listed = run(o, c, steps), searched = run(without, c, steps);
@@ -749,7 +745,7 @@ TEST_P(NeighborGrid, GridOptionsBeyondTheCellCap) {
       for (int j = 0; j < 24; ++j) x.push_back(origin + glm::dvec3(i * p.h / 2, j * p.h / 2, 0.0));
   }
   Case c = make_case("clumps", p, std::move(x), 6u);
-  for (const GridOption& o : {GridOption{"prune k3", 3, true, false}, GridOption{"list prune k3", 3, true, true}}) {
+  for (const GridOption& o : {GridOption{"prune k3", 3, true, false}, GridOption{"list pack prune k3", 3, true, true, true}}) {
     c.config = SimConfig(with_option(c.config.params(), o));
     const kernels::Program program(c.config, backend->device());
     EXPECT_LE(program.params().grid_dims[3], grid_max_cells(c.config->particles));
@@ -828,9 +824,9 @@ TEST(NeighborGridMemory, DeviceBytesAreExactForTheGridBuffers) {
     // position, velocity, force, sorted position and velocity (vec4); density, pressure,
     // particle_id, sorted_id (float/uint); sorted_key (deterministic, else one word); cell_rank
     // (uvec2); the density gradient (delta-SPH off: one word); the UBO.
-    // The neighbour list (off: one word).
-    const std::uint64_t expected = 5 * 16 * N + 4 * 4 * N + (deterministic ? 4 * N : 4) + 8 * N + 4 * scan + 4 + 4 +
-                                   sizeof(kernels::Params);
+    // The neighbour list and the packed copies (off: one word each).
+    const std::uint64_t expected = 5 * 16 * N + 4 * 4 * N + (deterministic ? 4 * N : 4) + 8 * N + 4 * scan + 4 +
+                                   3 * 4 + sizeof(kernels::Params);
     EXPECT_EQ(program.device_bytes(), expected) << (deterministic ? "deterministic" : "");
     std::uint64_t sum = sizeof(kernels::Params);
     for (const auto& b : program.buffers()) sum += b.bytes;
@@ -839,10 +835,10 @@ TEST(NeighborGridMemory, DeviceBytesAreExactForTheGridBuffers) {
     EXPECT_EQ(program.staging_bytes(), 2 * (16 + 16 + 4 + 4 + 4) * N + sizeof(kernels::Params));
   }
   // The brute modes carry no grid: one word for each unused grid buffer, and one each for the
-  // density gradient (delta-SPH off) and the neighbour list.
+  // density gradient (delta-SPH off), the neighbour list and the packed copies.
   const Scene s = scene("dam_break", Preset::paper, 5000, {{"neighbor", "brute_tiled"}});
   const kernels::Program brute(s.config, fake_device(0, false));
-  EXPECT_EQ(brute.device_bytes(), (16 + 16 + 16 + 4 + 4) * 5000u + 9 * 4 + sizeof(kernels::Params));
+  EXPECT_EQ(brute.device_bytes(), (16 + 16 + 16 + 4 + 4) * 5000u + 11 * 4 + sizeof(kernels::Params));
 }
 
 // The neighbour list's buffer: (cap + 1) words a particle on top of the grid's, and a device whose
@@ -870,6 +866,12 @@ TEST(NeighborGridMemory, TheNeighbourListAddsItsWordsAndIsRefusedBeyondTheBindin
               std::string::npos) << what;
     EXPECT_NE(what.find("binds at most 128.0 MiB"), std::string::npos) << what;
   }
+  // The packed copies: two vec4s a particle.
+  p.particles = n;
+  p.neighbor_list = false;
+  p.grid_pack = true;
+  EXPECT_EQ(kernels::Program(SimConfig(p), fake_device(0, false)).device_bytes() - plain.device_bytes(),
+            32u * static_cast<std::uint64_t>(n) - 8u);
   // 2D: 33 words a particle.
   Scene s2 = scene("dam_break", Preset::physical, 2000, {{"neighbor", "grid"}, {"neighbor_list", true}});
   Scene s2_plain = scene("dam_break", Preset::physical, 2000, {{"neighbor", "grid"}});
