@@ -12,11 +12,13 @@
 // exactly the pairs and images its own cell search would, in the same order).
 #include "common.glsl"
 
-// NEIGHBOR_LIST: counts (slot i), then entry k of slot i at (k + 1) N + i (kernels.hpp).
+// NEIGHBOR_LIST (kernels.hpp): the counts (slot i) and entry k < cap / 2 of slot i at (k + 1) N + i;
+// entry k >= cap / 2 in the upper buffer at (k - cap / 2) N + i.
 layout(std430, binding = 14) buffer NeighborListBuffer { uint neighbor_list[]; };
+layout(std430, binding = 15) buffer NeighborListUpperBuffer { uint neighbor_list_upper[]; };
 // GRID_PACK: the force pass's neighbour data, (x, p) and (v, rho) per slot.
-layout(std430, binding = 15) buffer PackedPositionPressureBuffer { vec4 packed_position_pressure[]; };
-layout(std430, binding = 16) buffer PackedVelocityDensityBuffer { vec4 packed_velocity_density[]; };
+layout(std430, binding = 16) buffer PackedPositionPressureBuffer { vec4 packed_position_pressure[]; };
+layout(std430, binding = 17) buffer PackedVelocityDensityBuffer { vec4 packed_velocity_density[]; };
 
 // Only one is used once DIM is specialised: 2D stages just x and y (8 bytes a particle).
 shared vec2 tile_xy[gl_WorkGroupSize.x];
@@ -64,7 +66,11 @@ float add_neighbor(vec3 xi, vec3 xj, MirrorWalls m, inout float sum) {
 void add_grid_candidate(uint i, vec3 xi, uint j, MirrorWalls walls, inout float sum, inout uint count) {
   const float r2 = add_neighbor(xi, sorted_position[j].xyz, walls, sum);
   if (NEIGHBOR_LIST != 0u && r2 < P.search_h * P.search_h) {
-    if (count < NEIGHBOR_LIST) neighbor_list[(count + 1u) * P.n + i] = j;
+    const uint half_cap = NEIGHBOR_LIST / 2u;
+    if (count < half_cap)
+      neighbor_list[(count + 1u) * P.n + i] = j;
+    else if (count < NEIGHBOR_LIST)
+      neighbor_list_upper[(count - half_cap) * P.n + i] = j;
     ++count;
   }
 }

@@ -27,10 +27,12 @@
 // particle whose list overflowed (count = capacity + 1) searches the cells.
 #include "common.glsl"
 
+// The list's two buffers (density_pressure.comp says how they are laid out).
 layout(std430, binding = 14) buffer NeighborListBuffer { uint neighbor_list[]; };
+layout(std430, binding = 15) buffer NeighborListUpperBuffer { uint neighbor_list_upper[]; };
 // GRID_PACK: each slot's (x, p) and (v, rho), written by density_pressure.comp this step.
-layout(std430, binding = 15) buffer PackedPositionPressureBuffer { vec4 packed_position_pressure[]; };
-layout(std430, binding = 16) buffer PackedVelocityDensityBuffer { vec4 packed_velocity_density[]; };
+layout(std430, binding = 16) buffer PackedPositionPressureBuffer { vec4 packed_position_pressure[]; };
+layout(std430, binding = 17) buffer PackedVelocityDensityBuffer { vec4 packed_velocity_density[]; };
 
 // The pair body (a square root and two divisions) is a real branch, never if-converted
 // ([[dont_flatten]]): in the brute modes nearly every pair is out of range, and a warp whose
@@ -208,8 +210,11 @@ void main() {
     const MirrorWalls walls = mirror_walls(xi);
     const uint listed = NEIGHBOR_LIST != 0u ? neighbor_list[i] : NEIGHBOR_LIST + 1u;
     if (listed <= NEIGHBOR_LIST) {
-      for (uint k = 0u; k < listed; ++k)
+      const uint half_cap = NEIGHBOR_LIST / 2u;
+      for (uint k = 0u; k < min(listed, half_cap); ++k)
         add_grid_candidate(xi, vi, pi, rho_i, walls, neighbor_list[(k + 1u) * P.n + i], fp, fv);
+      for (uint k = half_cap; k < listed; ++k)
+        add_grid_candidate(xi, vi, pi, rho_i, walls, neighbor_list_upper[(k - half_cap) * P.n + i], fp, fv);
     } else if (GRID_PRUNE) {
       const GridSearch g = grid_search(xi, walls);
       const uint rows = grid_rows(g);

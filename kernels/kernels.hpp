@@ -141,17 +141,20 @@ enum Binding : std::uint32_t {
   kBindSortedId = 11,
   kBindSortedKey = 12,
   kBindDensityGradient = 13,  // delta-SPH: <grad rho> per slot (one word otherwise)
-  kBindNeighborList = 14,      // neighbor_list: counts, then the lists (one word otherwise)
-  kBindPackedPositionPressure = 15,  // grid_pack: (x, p) per slot (one word otherwise)
-  kBindPackedVelocityDensity = 16,   // grid_pack: (v, rho) per slot (one word otherwise)
+  kBindNeighborList = 14,       // neighbor_list: counts, then entries 0 .. cap/2 - 1 (one word otherwise)
+  kBindNeighborListUpper = 15,  // neighbor_list: entries cap/2 .. cap - 1 (one word otherwise)
+  kBindPackedPositionPressure = 16,  // grid_pack: (x, p) per slot (one word otherwise)
+  kBindPackedVelocityDensity = 17,   // grid_pack: (v, rho) per slot (one word otherwise)
 };
 // The neighbour list's capacity per particle (SimParams::neighbor_list): 64 in 3D, 32 in 2D. The
 // presets' lattice of spacing h / 2 has 27 particles within h in 3D and 9 in 2D, self included,
 // and a moving fluid at rest density about the sphere's (disc's) volume's worth, 33.5 and 12.6;
 // a particle with more neighbours than the cap has its count set to cap + 1 and the force pass
-// searches the cells for it instead. Its buffer holds (cap + 1) words a particle:
-// the counts, then list entry k of every particle (slot k N + i after the counts), so that
-// consecutive threads read consecutive words.
+// searches the cells for it instead. The list takes (cap + 1) words a particle in two buffers,
+// each within a 2 GiB binding (OpenGL's limit on the H100) up to 16.2 million particles in 3D:
+// neighbor_list holds the counts, then entry k < cap / 2 of every particle (word (k + 1) N + i),
+// neighbor_list_upper entry k >= cap / 2 (word (k - cap / 2) N + i), so that consecutive
+// threads read consecutive words.
 std::uint32_t neighbor_list_cap(int dimension);
 struct SpecConstant {
   std::uint32_t id;

@@ -332,17 +332,20 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
               {kBindSortedId, "sorted_id", sized(4 * n), false},
               {kBindSortedKey, "sorted_key", grid && p.deterministic ? 4 * n : kUnusedBufferBytes, false},
               {kBindDensityGradient, "density_gradient", p.has_delta() ? 16 * n : kUnusedBufferBytes, false},
-              {kBindNeighborList, "neighbor_list", list_cap ? 4 * (list_cap + 1ull) * n : kUnusedBufferBytes, false},
+              {kBindNeighborList, "neighbor_list", list_cap ? 4 * (list_cap / 2 + 1) * n : kUnusedBufferBytes, false},
+              {kBindNeighborListUpper, "neighbor_list_upper", list_cap ? 4 * (list_cap / 2) * n : kUnusedBufferBytes, false},
               {kBindPackedPositionPressure, "packed_position_pressure", pack ? 16 * n : kUnusedBufferBytes, false},
               {kBindPackedVelocityDensity, "packed_velocity_density", pack ? 16 * n : kUnusedBufferBytes, false}};
-  // The kernels index the list in 32 bits (entry k of slot i at (k + 1) N + i).
-  if (list_cap && (list_cap + 1ull) * n > 0xffffffffull)
-    throw Unsupported(cat("N = ", n, " is too many for neighbour_list=on: its ", list_cap + 1,
-                          " words a particle need more than 2^32 entries"));
+  // The kernels index each list buffer in 32 bits (the counts and entry k of slot i at (k + 1) N + i).
+  if (list_cap && (list_cap / 2 + 1) * n > 0xffffffffull)
+    throw Unsupported(cat("N = ", n, " is too many for neighbour_list=on: its ", list_cap / 2 + 1,
+                          " words a particle in one buffer need more than 2^32 entries"));
   for (const auto& b : buffers_)
     if (lim.max_storage_buffer_bytes && b.bytes > lim.max_storage_buffer_bytes)
       throw Unsupported(cat("N = ", n, " needs a ", b.name, " buffer of ", mib(b.bytes),
-                            b.binding == kBindNeighborList ? cat(" (neighbour_list=on: ", 4 * (list_cap + 1), " bytes a particle)") : std::string(),
+                            b.binding == kBindNeighborList || b.binding == kBindNeighborListUpper
+                                ? cat(" (neighbour_list=on: ", 4 * (list_cap + 1), " bytes a particle in two buffers)")
+                                : std::string(),
                             "; this device binds at most ", mib(lim.max_storage_buffer_bytes),
                             " per storage buffer"));
   // A software device's "device memory" is the host's: the staging copies come out of it too.
@@ -408,8 +411,9 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
     if (!p.continuity()) {
       // The neighbour list's and the packed copies' stores are in the module whatever the mode
       // (their branches fold away when off), and force.comp reads them: the barrier covers them always.
-      out.push_back(dispatch(Kernel::density_pressure, {kBindDensity, kBindPressure, kBindNeighborList,
-                                                        kBindPackedPositionPressure, kBindPackedVelocityDensity}));
+      out.push_back(dispatch(Kernel::density_pressure,
+                             {kBindDensity, kBindPressure, kBindNeighborList, kBindNeighborListUpper,
+                              kBindPackedPositionPressure, kBindPackedVelocityDensity}));
       return out;
     }
     if (p.has_delta()) out.push_back(dispatch(Kernel::density_gradient, {kBindDensityGradient}));
@@ -459,8 +463,9 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
     if (p.continuity()) {
       passes_ = density_passes();  // one invocation a particle (their loops are brute's)
     } else {
-      passes_ = {dispatch(Kernel::density_pressure, {kBindDensity, kBindPressure, kBindNeighborList,
-                                                     kBindPackedPositionPressure, kBindPackedVelocityDensity},
+      passes_ = {dispatch(Kernel::density_pressure,
+                          {kBindDensity, kBindPressure, kBindNeighborList, kBindNeighborListUpper,
+                           kBindPackedPositionPressure, kBindPackedVelocityDensity},
                           threads)};
     }
     passes_.push_back(dispatch(Kernel::force, {kBindForce}, threads));

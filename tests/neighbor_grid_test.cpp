@@ -824,9 +824,9 @@ TEST(NeighborGridMemory, DeviceBytesAreExactForTheGridBuffers) {
     // position, velocity, force, sorted position and velocity (vec4); density, pressure,
     // particle_id, sorted_id (float/uint); sorted_key (deterministic, else one word); cell_rank
     // (uvec2); the density gradient (delta-SPH off: one word); the UBO.
-    // The neighbour list and the packed copies (off: one word each).
+    // The neighbour list's two buffers and the packed copies (off: one word each).
     const std::uint64_t expected = 5 * 16 * N + 4 * 4 * N + (deterministic ? 4 * N : 4) + 8 * N + 4 * scan + 4 +
-                                   3 * 4 + sizeof(kernels::Params);
+                                   4 * 4 + sizeof(kernels::Params);
     EXPECT_EQ(program.device_bytes(), expected) << (deterministic ? "deterministic" : "");
     std::uint64_t sum = sizeof(kernels::Params);
     for (const auto& b : program.buffers()) sum += b.bytes;
@@ -835,10 +835,10 @@ TEST(NeighborGridMemory, DeviceBytesAreExactForTheGridBuffers) {
     EXPECT_EQ(program.staging_bytes(), 2 * (16 + 16 + 4 + 4 + 4) * N + sizeof(kernels::Params));
   }
   // The brute modes carry no grid: one word for each unused grid buffer, and one each for the
-  // density gradient (delta-SPH off), the neighbour list and the packed copies.
+  // density gradient (delta-SPH off), the neighbour list's two buffers and the packed copies.
   const Scene s = scene("dam_break", Preset::paper, 5000, {{"neighbor", "brute_tiled"}});
   const kernels::Program brute(s.config, fake_device(0, false));
-  EXPECT_EQ(brute.device_bytes(), (16 + 16 + 16 + 4 + 4) * 5000u + 11 * 4 + sizeof(kernels::Params));
+  EXPECT_EQ(brute.device_bytes(), (16 + 16 + 16 + 4 + 4) * 5000u + 12 * 4 + sizeof(kernels::Params));
 }
 
 // The neighbour list's buffer: (cap + 1) words a particle on top of the grid's, and a device whose
@@ -850,19 +850,33 @@ TEST(NeighborGridMemory, TheNeighbourListAddsItsWordsAndIsRefusedBeyondTheBindin
   p.neighbor_list = true;
   const kernels::Program listed(SimConfig(p), fake_device(0, false));
   EXPECT_EQ(kernels::neighbor_list_cap(3), 64u);
-  EXPECT_EQ(listed.device_bytes() - plain.device_bytes(), 65u * 4u * static_cast<std::uint64_t>(n) - 4u);
+  EXPECT_EQ(listed.device_bytes() - plain.device_bytes(), 65u * 4u * static_cast<std::uint64_t>(n) - 8u);
   EXPECT_EQ(listed.staging_bytes(), plain.staging_bytes()) << "the list is never uploaded or read back";
   DeviceInfo small = fake_device(0, false);
   small.limits.max_storage_buffer_bytes = 128u << 20;  // lavapipe's
   EXPECT_NO_THROW(kernels::Program(SimConfig(p), small)) << "260 bytes x 1e5 fit 128 MiB";
-  p.particles = 600000;
+  // Each of its two buffers must bind: the counts with the first 32 entries, 132 bytes a particle.
+  const auto list_bytes = [&](const kernels::Program& program, std::string_view name) {
+    for (const auto& b : program.buffers())
+      if (b.name == name) return b.bytes;
+    return std::uint64_t{0};
+  };
+  EXPECT_EQ(list_bytes(listed, "neighbor_list"), 33u * 4u * static_cast<std::uint64_t>(n));
+  EXPECT_EQ(list_bytes(listed, "neighbor_list_upper"), 32u * 4u * static_cast<std::uint64_t>(n));
+  // 16e6 particles: both within OpenGL's 2 GiB binding on the H100.
+  DeviceInfo h100_gl = fake_device(std::uint64_t{80} << 30, false);
+  h100_gl.limits.max_storage_buffer_bytes = 2147483647;
+  SimParams big = dam_break_3d_config(16'000'000, false).params();
+  big.neighbor_list = true;
+  EXPECT_NO_THROW(kernels::Program(SimConfig(big), h100_gl));
+  p.particles = 1100000;
   try {
     kernels::Program(SimConfig(p), small);
-    FAIL() << "a 149 MiB list must be refused where 128 MiB bind";
+    FAIL() << "a 138 MiB list buffer must be refused where 128 MiB bind";
   } catch (const Unsupported& e) {
     const std::string what = e.what();
     std::printf("[ message  ] %s\n", what.c_str());
-    EXPECT_NE(what.find("needs a neighbor_list buffer of 148.8 MiB (neighbour_list=on: 260 bytes a particle)"),
+    EXPECT_NE(what.find("needs a neighbor_list buffer of 138.5 MiB (neighbour_list=on: 260 bytes a particle in two buffers)"),
               std::string::npos) << what;
     EXPECT_NE(what.find("binds at most 128.0 MiB"), std::string::npos) << what;
   }
@@ -877,7 +891,7 @@ TEST(NeighborGridMemory, TheNeighbourListAddsItsWordsAndIsRefusedBeyondTheBindin
   Scene s2_plain = scene("dam_break", Preset::physical, 2000, {{"neighbor", "grid"}});
   EXPECT_EQ(kernels::Program(s2.config, fake_device(0, false)).device_bytes() -
                 kernels::Program(s2_plain.config, fake_device(0, false)).device_bytes(),
-            33u * 4u * 2000u - 4u);
+            33u * 4u * 2000u - 8u);
 }
 
 // Cells of h / K for the 3D dam break at 1e6 and 1.6e7 particles: within the cell cap (8 N +

@@ -128,13 +128,13 @@ add_test(NAME cli.hardening.validate_beyond_device_memory
   COMMAND ${software_only} ${SPH_EXPECT} 1 "N = 9000000 needs a position buffer of 137.3 MiB"
           --no-file ${hardening_out}/v_memory
           -- ${sph} validate dam-break -b vulkan -n 9e6 --t-end 0.1 -o ${hardening_out}/v_memory)
-# The neighbour list (260 bytes a particle in 3D) passes the binding limit long before the
-# positions do: at N = 6e5 its buffer is 149 MiB.
+# The neighbour list (260 bytes a particle in 3D, 132 of them in its first buffer) passes the
+# binding limit long before the positions do: at N = 1.1e6 that buffer is 138.5 MiB.
 add_test(NAME cli.hardening.run_neighbour_list_beyond_binding_limit
   COMMAND ${software_only} ${SPH_EXPECT} 1
-          "N = 600000 needs a neighbor_list buffer of 148.8 MiB \\(neighbour_list=on: 260 bytes a particle\\); this device binds at most 128.0 MiB"
+          "N = 1100000 needs a neighbor_list buffer of 138.5 MiB \\(neighbour_list=on: 260 bytes a particle in two buffers\\); this device binds at most 128.0 MiB"
           --no-file ${hardening_out}/list.csv
-          -- ${sph} run --backend vulkan --preset physical --scene dam_break_3d -n 6e5 --neighbour grid
+          -- ${sph} run --backend vulkan --preset physical --scene dam_break_3d -n 1.1e6 --neighbour grid
              --set neighbour_list=on --steps 1 --dump ${hardening_out}/list.csv)
 set_tests_properties(cli.hardening.run_beyond_device_memory cli.hardening.bench_beyond_device_memory
                      cli.hardening.validate_beyond_device_memory cli.hardening.run_neighbour_list_beyond_binding_limit
