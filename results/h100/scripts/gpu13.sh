@@ -49,10 +49,11 @@ run() {  # name timeout args...
   pack
 }
 
-# 10 configurations x 2 APIs at 1e6 and 4e6 (the first process), the likeliest 6 at 1.6e7, and
-# the default with the 3 likeliest in two more processes at 4e6.
+# 10 configurations x 2 APIs at 1e6 and 4e6 (the first process), the default and the likeliest 4
+# at 1.6e7 (an entry there ~12 s: two scene builds, 0.2 s of steps and as many profiled, the
+# read-back check), and the default with the 3 likeliest in two more processes at 4e6.
 run opt_1m 90 -n $N1M $EVERY
-run opt_16m 150 -n $N16M $PRUNE2 $LIST $LIST_PRUNE2 $ALL2 $ALL3
+run opt_16m 150 -n $N16M $PRUNE2 $LIST_PRUNE2 $ALL2 $ALL3
 run opt_4m 110 -n $N4M $EVERY
 for p in 2 3; do run spread_4m_$p 60 -n $N4M $PRUNE2 $ALL2 $ALL3; done
 nvidia-smi --query-gpu=clocks.sm,clocks.mem,temperature.gpu,power.draw,clocks_throttle_reasons.active --format=csv >> $W/device.txt 2>&1
