@@ -4,9 +4,12 @@
 # default in one sweep per part: per-pass device time (--profile passes) on both APIs at
 # N = 1e6 and 1.6e7, and at 4e6 in three separate processes (the time there varied between
 # processes). One results file per part; everything is packed after each part, so a call cut
-# short still returns what it measured. Part limits sum to 470 s; expected at today's ~1e9
-# particle-updates/s (an entry's scene build, upload, warm-up, 0.2 s of timed steps, as many
-# profiled and the read-back check): opt_1m ~60 s, opt_16m ~150 s, opt_4m ~100 s, spread ~40 s each.
+# short still returns what it measured.
+# Part limits sum to 460 s. Expected from earlier calls' entries (results/h100/gpu2.log,
+# gpu3.log: ~4.5 s an entry at 1e6, ~10 s at 4e6, ~25 s at 1.6e7, the scene builds, upload and
+# read-back check included): opt_1m ~90 s (20 entries), opt_16m ~150 s (6), opt_4m ~100 s (10),
+# spread ~40 s each (4). Every option alone at 4e6 and 1.6e7 is a second call, PARTS=more
+# (more_4m ~100 s, more_16m ~250 s; limits 120 + 280 s).
 #   carry: [".gl", "build-release"]
 #   command: source .gl/prelude.sh && bash results/h100/scripts/gpu13.sh
 #   a short call: PARTS="opt_1m spread" (the parts' names, or their prefixes before _N)
@@ -34,8 +37,11 @@ ALL2="--variant neighbour_list=on,grid_pack=true,grid_prune=true,grid_cell=2"
 ALL3="--variant neighbour_list=on,grid_pack=true,grid_prune=true,grid_cell=3"
 EVERY="$PRUNE1 $PRUNE2 $PRUNE3 $LIST $PACK $LIST_PRUNE2 $PACK_PRUNE2 $ALL2 $ALL3"
 
-# PARTS (optional): the parts to run.
-want() { [ -z "${PARTS:-}" ] || [[ " $PARTS " == *" ${1%%_[0-9]*} "* ]] || [[ " $PARTS " == *" $1 "* ]]; }
+# PARTS (optional): the parts to run; the more_* parts only when named.
+want() {
+  case $1 in more_*) [[ " ${PARTS:-} " == *" more "* ]] || [[ " ${PARTS:-} " == *" $1 "* ]]; return ;; esac
+  [ -z "${PARTS:-}" ] || [[ " $PARTS " == *" ${1%%_[0-9]*} "* ]] || [[ " $PARTS " == *" $1 "* ]]
+}
 run() {  # name timeout args...
   local name=$1 limit=$2; shift 2
   want $name || return 0
@@ -49,13 +55,14 @@ run() {  # name timeout args...
   pack
 }
 
-# 10 configurations x 2 APIs at 1e6 and 4e6 (the first process), the default and the likeliest 4
-# at 1.6e7 (an entry there ~12 s: two scene builds, 0.2 s of steps and as many profiled, the
-# read-back check), and the default with the 3 likeliest in two more processes at 4e6.
-run opt_1m 90 -n $N1M $EVERY
-run opt_16m 150 -n $N16M $PRUNE2 $LIST_PRUNE2 $ALL2 $ALL3
-run opt_4m 110 -n $N4M $EVERY
-for p in 2 3; do run spread_4m_$p 60 -n $N4M $PRUNE2 $ALL2 $ALL3; done
+# Every configuration at 1e6; the default and the likeliest at 1.6e7 and 4e6 (the first process);
+# the default and the likeliest in two more processes at 4e6; then (PARTS=more) the rest.
+run opt_1m 100 -n $N1M $EVERY
+run opt_16m 160 -n $N16M $ALL2 $ALL3
+run opt_4m 100 -n $N4M $PRUNE2 $LIST_PRUNE2 $ALL2 $ALL3
+for p in 2 3; do run spread_4m_$p 50 -n $N4M $ALL2; done
+run more_4m 120 -n $N4M $PRUNE1 $PRUNE3 $LIST $PACK $PACK_PRUNE2
+run more_16m 280 -n $N16M $PRUNE2 $PRUNE3 $LIST $PACK $LIST_PRUNE2
 nvidia-smi --query-gpu=clocks.sm,clocks.mem,temperature.gpu,power.draw,clocks_throttle_reasons.active --format=csv >> $W/device.txt 2>&1
 date >> $W/device.txt
 pack
