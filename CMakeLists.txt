@@ -32,6 +32,8 @@ target_compile_options(sph_warnings INTERFACE
   -Wnull-dereference -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough
   $<$<BOOL:${SPH_WERROR}>:-Werror>)
 if(SPH_SANITIZE)
+  # The asan preset compiles at -O1 -g1 (CMakePresets.json): the sanitizers' usual level, and line
+  # tables are all their stack traces need; it builds in about half the time of -O2 -g.
   # GCC's -Wmaybe-uninitialized is unreliable under the sanitizers (GCC says so itself): with
   # GCC 12 it fires inside libstdc++'s std::regex/std::function at -O2, which -Werror would make
   # fatal; the release build keeps the warning.
