@@ -10,4 +10,7 @@ shift || true
 scripts/build.sh "$preset"
 # Mesa's Vulkan WSI warns without a runtime dir; give it a private one.
 export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-$(mktemp -d)}
-ctest --preset "$preset" -j"$(nproc)" "$@"
+# Two tests a core: many wait on the software drivers' worker threads, on Xvfb or on a timeout,
+# so one a core left the 2-core machine a third idle (bench/README.md, "CI"). SPH_TEST_JOBS
+# overrides.
+ctest --preset "$preset" -j"${SPH_TEST_JOBS:-$(( 2 * $(nproc) ))}" "$@"

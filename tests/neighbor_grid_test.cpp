@@ -299,24 +299,30 @@ TEST_P(NeighborGrid, DeterministicGridIsBitwiseReproducible) {
               free_runs_equal ? "bitwise equal here" : "different (atomic order)");
 }
 
-// Clumps of fluid in a box far larger than they are: the cell budget (8 N + 65536) caps the
-// grid at about 3e5 cells, a prefix sum of three levels (512 cells a block). Every clump's
-// density still matches the reference's.
-TEST_P(NeighborGrid, MultiLevelPrefixSumOverManyCells) {
-  SPH_BACKEND_OR_SKIP(backend);
+// `clumps` square clumps of side x side particles (spacing h / 2) at random places of a 60 x 60
+// box, h = 0.06: far more cells than the particles warrant.
+Case clumps_case(unsigned seed, int clumps, int side, std::uint32_t velocity_seed) {
   SimParams p = base_params(2, NeighborMode::grid);
   p.box = Box{{0.0, 0.0, 0.0}, {60.0, 60.0, 0.0}};
   p.h = 0.06;
   p.mass = p.rest_density * std::pow(p.h / 2, 2);
   std::vector<glm::dvec3> x;
-  std::mt19937 rng(3u);
+  std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(2.0, 58.0);
-  for (int clump = 0; clump < 40; ++clump) {
+  for (int clump = 0; clump < clumps; ++clump) {
     const glm::dvec3 origin(u(rng), u(rng), 0.0);
-    for (int i = 0; i < 28; ++i)
-      for (int j = 0; j < 28; ++j) x.push_back(origin + glm::dvec3(i * p.h / 2, j * p.h / 2, 0.0));
+    for (int i = 0; i < side; ++i)
+      for (int j = 0; j < side; ++j) x.push_back(origin + glm::dvec3(i * p.h / 2, j * p.h / 2, 0.0));
   }
-  const Case c = make_case("clumps", p, std::move(x), 4u);
+  return make_case("clumps", p, std::move(x), velocity_seed);
+}
+
+// Clumps of fluid in a box far larger than they are: the cell budget (8 N + 65536) caps the
+// grid at about 3e5 cells, a prefix sum of three levels (512 cells a block). Every clump's
+// density still matches the reference's.
+TEST_P(NeighborGrid, MultiLevelPrefixSumOverManyCells) {
+  SPH_BACKEND_OR_SKIP(backend);
+  const Case c = clumps_case(3u, 40, 28, 4u);
   const kernels::Program program(c.config, backend->device());
   std::size_t scans = 0;
   for (const auto& pass : program.step_passes()) scans += pass.kernel == kernels::Kernel::grid_scan ? 1 : 0;
@@ -732,28 +738,17 @@ TEST_P(NeighborGrid, GridOptionsAreDeterministicAndListOrPackChangeNoBit) {
 // widths, still finds every clump's neighbours.
 TEST_P(NeighborGrid, GridOptionsBeyondTheCellCap) {
   SPH_BACKEND_OR_SKIP(backend);
-  SimParams p = base_params(2, NeighborMode::grid);
-  p.box = Box{{0.0, 0.0, 0.0}, {60.0, 60.0, 0.0}};
-  p.h = 0.06;
-  p.mass = p.rest_density * std::pow(p.h / 2, 2);
-  std::vector<glm::dvec3> x;
-  std::mt19937 rng(5u);
-  std::uniform_real_distribution<double> u(2.0, 58.0);
-  for (int clump = 0; clump < 20; ++clump) {
-    const glm::dvec3 origin(u(rng), u(rng), 0.0);
-    for (int i = 0; i < 24; ++i)
-      for (int j = 0; j < 24; ++j) x.push_back(origin + glm::dvec3(i * p.h / 2, j * p.h / 2, 0.0));
-  }
-  Case c = make_case("clumps", p, std::move(x), 6u);
+  Case c = clumps_case(5u, 20, 24, 6u);
+  const double h = c.config.params().h;
   for (const GridOption& o : {GridOption{"prune k3", 3, true, false}, GridOption{"list pack prune k3", 3, true, true, true}}) {
     c.config = SimConfig(with_option(c.config.params(), o));
     const kernels::Program program(c.config, backend->device());
     EXPECT_LE(program.params().grid_dims[3], grid_max_cells(c.config->particles));
-    EXPECT_GT(60.0 / program.params().grid_dims[0], p.h) << "the cap should have grown the cells beyond h";
+    EXPECT_GT(60.0 / program.params().grid_dims[0], h) << "the cap should have grown the cells beyond h";
     const OneStepError e = one_step_error(*backend, c);
     std::printf("[ measured ] %s clumps N=%zu grid %s, %u cells of %.3g h: density %.2g, acceleration %.2g\n",
                 GetParam().c_str(), c.initial.size(), o.label, program.params().grid_dims[3],
-                60.0 / program.params().grid_dims[0] / p.h, e.density, e.acceleration);
+                60.0 / program.params().grid_dims[0] / h, e.density, e.acceleration);
     EXPECT_LE(e.density, kDensityTolerance) << o.label;
     EXPECT_LE(e.acceleration, kAccelerationTolerance) << o.label;
   }
