@@ -1,5 +1,5 @@
 #!/bin/bash
-# Device call 11: Table I "as run" beside "as meant". The paper sweep's particle counts (dam_break,
+# Device call 12: Table I "as run" beside "as meant". The paper sweep's particle counts (dam_break,
 # paper preset, brute force, work-group size 128, compute and frame mode, both APIs) with the paper
 # programs' own layout (--variant layout=authors: their fixed lattice at every N, whose rows past
 # N = 20100 start above the box) beside the default scaled lattice. Each as-run entry carries the
