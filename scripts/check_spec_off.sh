@@ -60,7 +60,9 @@ for src in "$work"/old/*.comp; do
     if cmp -s "$work/old/$k.$name.opt.spv" "$work/new/$k.$name.opt.spv"; then
       echo "same   $k ($name)"
     else
-      echo "DIFFER $k ($name)"; diff "$work/old/$k.$name.txt" "$work/new/$k.$name.txt" | head -20; status=1
+      # The diff into a file first: under pipefail, head closing the pipe would end the script.
+      diff "$work/old/$k.$name.txt" "$work/new/$k.$name.txt" > "$work/diff.txt" || true
+      echo "DIFFER $k ($name)"; head -20 "$work/diff.txt"; status=1
     fi
   done
 done
