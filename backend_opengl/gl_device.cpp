@@ -55,6 +55,7 @@ DeviceInfo describe_current_context(const std::string& platform, bool software_d
   glGetInteger64v(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &block);
   l.max_storage_buffer_bytes = static_cast<std::uint64_t>(std::max<GLint64>(block, 0));
   l.max_shared_memory_bytes = get_uint(GL_MAX_COMPUTE_SHARED_MEMORY_SIZE);
+  l.max_storage_blocks_per_kernel = get_uint(GL_MAX_COMPUTE_SHADER_STORAGE_BLOCKS);
   check("glGetIntegerv/glGetIntegeri_v (compute limits)");
   if (has_extension("GL_NVX_gpu_memory_info")) {
     l.device_memory_bytes = std::uint64_t{get_uint(GL_GPU_MEMORY_INFO_TOTAL_AVAILABLE_MEMORY_NVX)} * 1024;  // in KiB

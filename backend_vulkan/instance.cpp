@@ -269,6 +269,7 @@ DeviceInfo describe_device(VkPhysicalDevice device, std::uint32_t instance_api_v
   for (int a = 0; a < 3; ++a) info.limits.max_workgroup_count[a] = l.maxComputeWorkGroupCount[a];
   info.limits.max_storage_buffer_bytes = l.maxStorageBufferRange;
   info.limits.max_shared_memory_bytes = l.maxComputeSharedMemorySize;
+  info.limits.max_storage_blocks_per_kernel = l.maxPerStageDescriptorStorageBuffers;
   VkPhysicalDeviceMemoryProperties memory;
   vkGetPhysicalDeviceMemoryProperties(device, &memory);
   for (std::uint32_t h = 0; h < memory.memoryHeapCount; ++h)

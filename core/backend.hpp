@@ -22,6 +22,10 @@ struct DeviceLimits {
   std::uint64_t max_storage_buffer_bytes = 0;  // largest single storage buffer binding
   std::uint64_t device_memory_bytes = 0;       // device-local memory (0: unknown)
   std::uint32_t max_shared_memory_bytes = 0;
+  // Storage buffers one compute shader may declare (OpenGL's GL_MAX_COMPUTE_SHADER_STORAGE_BLOCKS,
+  // which a driver may count over every declared block, used or not; Vulkan's
+  // maxPerStageDescriptorStorageBuffers); 0: no limit known.
+  std::uint32_t max_storage_blocks_per_kernel = 0;
 };
 
 struct DeviceInfo {

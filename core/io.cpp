@@ -484,7 +484,8 @@ nlohmann::json to_json(const DeviceInfo& d) {
                                      d.limits.max_workgroup_count[2]}},
             {"max_storage_buffer_bytes", d.limits.max_storage_buffer_bytes},
             {"device_memory_bytes", d.limits.device_memory_bytes},
-            {"max_shared_memory_bytes", d.limits.max_shared_memory_bytes}}}};
+            {"max_shared_memory_bytes", d.limits.max_shared_memory_bytes},
+            {"max_storage_blocks_per_kernel", d.limits.max_storage_blocks_per_kernel}}}};
 }
 
 nlohmann::json to_json(const StabilityVerdict& v) {

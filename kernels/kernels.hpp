@@ -163,6 +163,9 @@ struct SpecConstant {
 // Every specialization constant a module declares, with its default value, read from the module
 // itself (OpDecorate SpecId on OpSpecConstant/True/False), in SpecId order.
 std::vector<SpecConstant> spec_defaults(std::span<const std::uint32_t> module);
+// The storage buffers a module declares (variables of storage class StorageBuffer, or Uniform
+// with a BufferBlock type, as SPIR-V 1.0 writes GLSL's buffer blocks), used or not.
+std::uint32_t storage_block_count(std::span<const std::uint32_t> module);
 // The values specialization with `spec` gives every constant of the module: its defaults
 // overridden by `spec` (ids the module does not declare are ignored).
 std::vector<SpecConstant> specialized_values(std::span<const std::uint32_t> module, const std::vector<SpecConstant>& spec);

@@ -110,6 +110,35 @@ std::vector<SpecConstant> spec_defaults(std::span<const std::uint32_t> module) {
   return out;
 }
 
+std::uint32_t storage_block_count(std::span<const std::uint32_t> module) {
+  constexpr std::uint32_t kOpTypePointer = 32, kOpVariable = 59, kOpDecorate = 71, kDecorationBufferBlock = 3,
+                          kStorageUniform = 2, kStorageBuffer = 12;
+  std::vector<std::uint32_t> buffer_block_types;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> uniform_pointers;  // pointer id -> pointee
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> variables;         // pointer type, storage class
+  for (std::size_t at = 5; at < module.size();) {
+    const std::uint32_t words = module[at] >> 16, op = module[at] & 0xffffu;
+    if (words == 0 || at + words > module.size()) throw Error("storage_block_count: a malformed SPIR-V module");
+    if (op == kOpDecorate && words >= 3 && module[at + 2] == kDecorationBufferBlock)
+      buffer_block_types.push_back(module[at + 1]);
+    else if (op == kOpTypePointer && words >= 4 && module[at + 2] == kStorageUniform)
+      uniform_pointers.emplace_back(module[at + 1], module[at + 3]);
+    else if (op == kOpVariable && words >= 4)
+      variables.emplace_back(module[at + 1], module[at + 3]);
+    at += words;
+  }
+  const auto is_buffer_block = [&](std::uint32_t pointer) {
+    for (const auto& [id, pointee] : uniform_pointers)
+      if (id == pointer)
+        return std::find(buffer_block_types.begin(), buffer_block_types.end(), pointee) != buffer_block_types.end();
+    return false;
+  };
+  std::uint32_t count = 0;
+  for (const auto& [type, storage] : variables)
+    count += storage == kStorageBuffer || (storage == kStorageUniform && is_buffer_block(type)) ? 1u : 0u;
+  return count;
+}
+
 std::vector<SpecConstant> specialized_values(std::span<const std::uint32_t> module, const std::vector<SpecConstant>& spec) {
   std::vector<SpecConstant> out = spec_defaults(module);
   for (auto& c : out)
@@ -475,6 +504,15 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
     passes_.push_back(dispatch(Kernel::force, {kBindForce}));
     passes_.push_back(dispatch(Kernel::integrate, {kBindPosition, kBindVelocity}));
   }
+
+  // Every kernel's buffers within what one compute shader may declare on this device.
+  if (lim.max_storage_blocks_per_kernel)
+    for (const Kernel kernel : kernels()) {
+      const std::uint32_t blocks = storage_block_count(spirv(kernel));
+      if (blocks > lim.max_storage_blocks_per_kernel)
+        throw Unsupported(cat("the ", name(kernel), " kernel declares ", blocks, " storage buffers; this device allows ",
+                              lim.max_storage_blocks_per_kernel, " in one compute shader"));
+    }
 }
 
 std::vector<Kernel> Program::kernels() const {

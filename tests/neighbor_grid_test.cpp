@@ -23,6 +23,7 @@
 #include "tests/vulkan_test_peer.hpp"
 #include "core/cell_list.hpp"
 #include "core/error.hpp"
+#include "core/format.hpp"
 #include "core/metrics.hpp"
 #include "core/reference_solver.hpp"
 #include "kernels/kernels.hpp"
@@ -950,6 +951,44 @@ TEST(NeighborGridMemory, ARunThatDoesNotFitIsRefusedWithTheNumbers) {
   DeviceInfo small = fake_device(0, false);
   small.limits.max_storage_buffer_bytes = 16 * 4'000'000 - 1;
   EXPECT_THROW(kernels::Program(config, small), Unsupported);
+}
+
+// The storage buffers each module declares, read from its SPIR-V, are the buffer blocks its
+// GLSL declares (counted in the text); a device that allows one fewer than the most any kernel of
+// the run declares refuses the run, naming that kernel, before any API object is made.
+TEST(NeighborGridMemory, StorageBuffersPerKernelAreCountedAndCheckedAgainstTheDevice) {
+  std::map<kernels::Kernel, std::uint32_t> declared;  // buffer blocks in the GLSL text
+  for (std::uint32_t k = 0; k <= static_cast<std::uint32_t>(kernels::Kernel::density_continuity); ++k) {
+    const auto kernel = static_cast<kernels::Kernel>(k);
+    const std::string glsl(kernels::glsl_source(kernel));
+    std::uint32_t blocks = 0;
+    for (std::size_t at = glsl.find("layout(std430"); at != std::string::npos; at = glsl.find("layout(std430", at + 1))
+      blocks += glsl.compare(glsl.find(')', at), 9, ") buffer ") == 0 ? 1u : 0u;
+    EXPECT_GT(blocks, 0u) << kernels::name(kernel);
+    EXPECT_EQ(kernels::storage_block_count(kernels::spirv(kernel)), blocks) << kernels::name(kernel);
+    declared[kernel] = blocks;
+  }
+  const SimConfig config = dam_break_3d_config(100'000, false);
+  DeviceInfo d = fake_device(std::uint64_t{80} << 30, false);
+  std::uint32_t most = 0;
+  kernels::Kernel widest = kernels::Kernel::density_pressure;
+  for (const kernels::Kernel k : kernels::Program(config, d).kernels())
+    if (declared[k] > most) {
+      most = declared[k];
+      widest = k;
+    }
+  d.limits.max_storage_blocks_per_kernel = most;
+  EXPECT_NO_THROW(kernels::Program(config, d));
+  d.limits.max_storage_blocks_per_kernel = most - 1;
+  try {
+    kernels::Program(config, d);
+    FAIL() << "a device that allows " << most - 1 << " storage buffers a kernel must refuse";
+  } catch (const Unsupported& e) {
+    const std::string what = e.what();
+    std::printf("[ message  ] %s\n", what.c_str());
+    EXPECT_NE(what.find(cat("the ", kernels::name(widest), " kernel declares ", most, " storage buffers")),
+              std::string::npos) << what;
+  }
 }
 
 // The automatic split (no device needed): one thread a particle on software drivers; on a GPU
