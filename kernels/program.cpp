@@ -85,23 +85,33 @@ std::string_view glsl_source(Kernel k) {
   return {};
 }
 
+namespace {
+// Calls f(opcode, operands) for every instruction of a module. SPIR-V: a five-word header, then
+// instructions whose first word is (word count << 16) | opcode; `operands` are the words after it.
+template <typename F>
+void for_each_instruction(std::span<const std::uint32_t> module, const char* who, F&& f) {
+  for (std::size_t at = 5; at < module.size();) {
+    const std::uint32_t words = module[at] >> 16, op = module[at] & 0xffffu;
+    if (words == 0 || at + words > module.size()) throw Error(cat(who, ": a malformed SPIR-V module"));
+    f(op, module.subspan(at + 1, words - 1));
+    at += words;
+  }
+}
+}  // namespace
+
 std::vector<SpecConstant> spec_defaults(std::span<const std::uint32_t> module) {
-  // SPIR-V: a five-word header, then instructions whose first word is (word count << 16) | opcode.
   constexpr std::uint32_t kOpSpecConstantTrue = 48, kOpSpecConstantFalse = 49, kOpSpecConstant = 50,
                           kOpDecorate = 71, kDecorationSpecId = 1;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> spec_ids;  // result id -> SpecId
   std::vector<std::pair<std::uint32_t, std::uint32_t>> values;    // result id -> default
-  for (std::size_t at = 5; at < module.size();) {
-    const std::uint32_t words = module[at] >> 16, op = module[at] & 0xffffu;
-    if (words == 0 || at + words > module.size()) throw Error("spec_defaults: a malformed SPIR-V module");
-    if (op == kOpDecorate && words >= 4 && module[at + 2] == kDecorationSpecId)
-      spec_ids.emplace_back(module[at + 1], module[at + 3]);
-    else if ((op == kOpSpecConstantTrue || op == kOpSpecConstantFalse) && words >= 3)
-      values.emplace_back(module[at + 2], op == kOpSpecConstantTrue ? 1u : 0u);
-    else if (op == kOpSpecConstant && words >= 4)
-      values.emplace_back(module[at + 2], module[at + 3]);  // 32-bit constants: one literal word
-    at += words;
-  }
+  for_each_instruction(module, "spec_defaults", [&](std::uint32_t op, std::span<const std::uint32_t> w) {
+    if (op == kOpDecorate && w.size() >= 3 && w[1] == kDecorationSpecId)
+      spec_ids.emplace_back(w[0], w[2]);
+    else if ((op == kOpSpecConstantTrue || op == kOpSpecConstantFalse) && w.size() >= 2)
+      values.emplace_back(w[1], op == kOpSpecConstantTrue ? 1u : 0u);
+    else if (op == kOpSpecConstant && w.size() >= 3)
+      values.emplace_back(w[1], w[2]);  // 32-bit constants: one literal word
+  });
   std::vector<SpecConstant> out;
   for (const auto& [result, id] : spec_ids)
     for (const auto& [value_result, value] : values)
@@ -116,17 +126,14 @@ std::uint32_t storage_block_count(std::span<const std::uint32_t> module) {
   std::vector<std::uint32_t> buffer_block_types;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> uniform_pointers;  // pointer id -> pointee
   std::vector<std::pair<std::uint32_t, std::uint32_t>> variables;         // pointer type, storage class
-  for (std::size_t at = 5; at < module.size();) {
-    const std::uint32_t words = module[at] >> 16, op = module[at] & 0xffffu;
-    if (words == 0 || at + words > module.size()) throw Error("storage_block_count: a malformed SPIR-V module");
-    if (op == kOpDecorate && words >= 3 && module[at + 2] == kDecorationBufferBlock)
-      buffer_block_types.push_back(module[at + 1]);
-    else if (op == kOpTypePointer && words >= 4 && module[at + 2] == kStorageUniform)
-      uniform_pointers.emplace_back(module[at + 1], module[at + 3]);
-    else if (op == kOpVariable && words >= 4)
-      variables.emplace_back(module[at + 1], module[at + 3]);
-    at += words;
-  }
+  for_each_instruction(module, "storage_block_count", [&](std::uint32_t op, std::span<const std::uint32_t> w) {
+    if (op == kOpDecorate && w.size() >= 2 && w[1] == kDecorationBufferBlock)
+      buffer_block_types.push_back(w[0]);
+    else if (op == kOpTypePointer && w.size() >= 3 && w[1] == kStorageUniform)
+      uniform_pointers.emplace_back(w[0], w[2]);
+    else if (op == kOpVariable && w.size() >= 3)
+      variables.emplace_back(w[0], w[2]);
+  });
   const auto is_buffer_block = [&](std::uint32_t pointer) {
     for (const auto& [id, pointee] : uniform_pointers)
       if (id == pointer)
