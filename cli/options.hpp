@@ -4,9 +4,15 @@
 // leading zeros (which CLI11 would read as octal).
 #include <CLI/CLI.hpp>
 
+#include <string>
+
 namespace sph::cli {
 
 CLI::Validator decimal(double lo, double hi);
 CLI::Validator integer(long long lo, long long hi);
+
+// The folder of --series (sph run, sph validate): refused in one line when it is stdout ('-') or
+// an existing file; empty stays empty (no series).
+std::string checked_series_dir(const std::string& dir);
 
 }  // namespace sph::cli

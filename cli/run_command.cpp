@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "cli/commands.hpp"
+#include "cli/options.hpp"
 #include "cli/progress.hpp"
 #include "cli/simulation_options.hpp"
 #include "core/error.hpp"
@@ -75,8 +76,7 @@ class RunCommand : public Subcommand {
     // The series is written where the state is read back: the checks then come at least as
     // often as the files, at every multiple of both cadences.
     if (!series_dir_.empty()) every = std::gcd(every, dump_every);
-    if (!series_dir_.empty() && is_standard_output(series_dir_))
-      throw InvalidInput("--series is a folder, not stdout ('-')");
+    checked_series_dir(series_dir_);
     // Outputs are checked before anything runs; one of them may be stdout ("-"), and then the
     // summary goes to stderr so that stdout carries that output alone.
     int to_stdout = 0;

@@ -176,15 +176,6 @@ void add_series_options(CLI::App& app, std::string& dir, double& every, const ch
       ->check(decimal(0.0, kMaxT));
 }
 
-std::string checked_series_dir(const std::string& dir) {
-  if (dir.empty()) return dir;
-  if (is_standard_output(dir)) throw InvalidInput("--series is a folder, not stdout ('-')");
-  std::error_code ec;
-  if (std::filesystem::exists(dir, ec) && !std::filesystem::is_directory(dir, ec))
-    throw InvalidInput(cat("--series: ", dir, " exists and is not a folder"));
-  return dir;
-}
-
 struct DamBreakOptions {
   std::string backend = "cpu";
   std::string scene = "martin_moyce";

@@ -62,3 +62,9 @@ add_test(NAME cli.usability.series_dump_every_needs_series COMMAND ${SPH_EXPECT}
   -- ${u_sph} run --backend cpu -n 100 --steps 5 --dump-every 2)
 add_test(NAME cli.usability.series_dump_every_positive COMMAND ${SPH_EXPECT} 2 "--dump-every"
   -- ${u_sph} run --backend cpu -n 100 --steps 5 --series ${CMAKE_CURRENT_BINARY_DIR}/never_written --dump-every 0)
+# --series names a folder: stdout and an existing file are refused before anything runs, and the
+# file is left as it was.
+add_test(NAME cli.usability.series_not_stdout COMMAND ${SPH_EXPECT} 2 "--series is a folder, not stdout"
+  -- ${u_sph} run --backend cpu -n 100 --steps 5 --series -)
+add_test(NAME cli.usability.series_not_a_file COMMAND ${SPH_EXPECT} 2 "--series: .*usability_cli.cmake exists and is not a folder"
+  -- ${u_sph} run --backend cpu -n 100 --steps 5 --series ${CMAKE_CURRENT_LIST_DIR}/usability_cli.cmake)
