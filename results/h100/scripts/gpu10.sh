@@ -6,6 +6,7 @@
 # 60000. One results file per part; everything is packed after each part, so a call cut short
 # still returns what it measured.
 set -u
+source "$(dirname "$0")/libs.sh"
 W=${W:-/tmp/w10}; mkdir -p $W
 B=${B:-build-release/bench/sph-bench}
 pack() { tar czf $OUT/all10.tgz -C /tmp w10; }

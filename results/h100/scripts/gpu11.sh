@@ -12,6 +12,7 @@
 # particles, ~0.3-0.4 ms at 2-3e5, delta-SPH adding two density passes; the host's metrics at
 # every sample): 1 ~150 s, 2 ~140 s, 3 ~90 s. Carry .gl and build-release; source .gl/prelude.sh first.
 set -u
+source "$(dirname "$0")/libs.sh"
 W=${W:-/tmp/w11}; mkdir -p $W/validation
 S=${S:-build-release/cli/sph}
 pack() { tar czf $OUT/all11.tgz -C /tmp w11; }

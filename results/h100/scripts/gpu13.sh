@@ -16,6 +16,7 @@
 #   then: /usr/bin/python3 scripts/pass_report.py <files>/opt_1m.json --out results/h100/grid_options
 # N1M, N4M, N16M (optional) replace the particle counts, e.g. N1M=2000 for a trial on software drivers.
 set -u
+source "$(dirname "$0")/libs.sh"
 W=${W:-/tmp/w13}; mkdir -p $W
 B=${B:-build-release/bench/sph-bench}
 N1M=${N1M:-1000000}; N4M=${N4M:-4000000}; N16M=${N16M:-16000000}
