@@ -1,0 +1,65 @@
+#!/bin/bash
+# Device call 15: what puts the 3D grid into its slow state above ~3.5e6 particles
+# (results/h200/README.md, section 3: in some loads the gathering passes run 3x slower, and the
+# state comes and goes within one load), plus what call 14 left out: the 3D grid at 1.6e7 on both
+# APIs with the GLSL-source variant, and the grid options from GLSL source on OpenGL.
+#   1. monitor: nvidia-smi's per-second log (power, clocks, utilisation, memory, PCIe throughput,
+#      throttle reasons) in the background for the whole call, and the compute processes on the
+#      GPU every 5 s (another user of the same GPU would show there);
+#   2. series_4m: one process, Vulkan, N = 4e6, ten repetitions of one load, each with its timed
+#      batches and its profile: whether the state switches in time within a load (~60 s);
+#   3. threshold: Vulkan, N = 2e6, 2.5e6, 3e6, 3.5e6, 5e6, 8e6, three repetitions each: from which N
+#      the slow state appears (~110 s);
+#   4. big: both APIs at 1.6e7, the default, gl_source=glsl and the neighbour list with h/2 cells
+#      (~130 s);
+#   5. gl_options_1m: the grid options on OpenGL from GLSL source at 1e6, beside Vulkan's (~60 s).
+# Part limits sum to 420 s. One results file per part; everything is packed after each part.
+#   carry: [".gl", "build-release"]
+#   command: source .gl/prelude.sh && bash results/h100/scripts/gpu15.sh
+#   PARTS (optional): a subset, e.g. PARTS="series_4m threshold".
+# N4M, N16M, N1M, NLIST (optional) replace the particle counts, for a trial on software drivers.
+set -u
+source "$(dirname "$0")/libs.sh"
+W=${W:-/tmp/w15}; mkdir -p $W
+B=${B:-build-release/bench/sph-bench}
+N1M=${N1M:-1000000}; N4M=${N4M:-4000000}; N16M=${N16M:-16000000}
+NLIST=${NLIST:-2000000,2500000,3000000,3500000,5000000,8000000}
+pack() { tar czf $OUT/all15.tgz -C $(dirname $W) $(basename $W); cp $W/summary.txt $W/progress.txt $OUT/ 2>/dev/null; }
+log() { echo "== $(date +%T) $*" | tee -a $W/progress.txt; }
+{ date; git log --oneline -1; } > $W/device.txt
+if command -v nvidia-smi > /dev/null; then
+  nvidia-smi -q -d PERFORMANCE,CLOCK,MEMORY,COMPUTE >> $W/device.txt 2>&1
+  nvidia-smi dmon -s pucvmt -d 1 -o T > $W/dmon.txt 2>&1 &
+  DMON=$!
+  ( while true; do echo "# $(date +%T)"; nvidia-smi --query-compute-apps=pid,process_name,used_memory --format=csv,noheader; sleep 5; done ) > $W/apps.txt 2>&1 &
+  APPS=$!
+  trap 'kill $DMON $APPS 2>/dev/null' EXIT
+fi
+build-release/cli/sph devices >> $W/device.txt 2>&1
+
+COMMON="--mode compute --profile passes --benchmark_min_time=0.2 --sweep particles --preset physical --scene dam_break_3d --neighbour grid"
+want() { [ -z "${PARTS:-}" ] || [[ " $PARTS " == *" $1 "* ]]; }
+run() {  # name timeout args...
+  local name=$1 limit=$2; shift 2
+  want $name || return 0
+  log "$name"
+  timeout --kill-after=5 $limit $B $COMMON "$@" --benchmark_out=$W/$name.json > $W/$name.log 2>&1
+  echo "exit $?" >> $W/$name.log
+  # One line an entry: name, timed device ms a step, the per-pass sum, the batch size.
+  grep -E "^(vulkan|opengl)/" $W/$name.log | grep -vE "_(mean|median|stddev|cv) " |
+    sed -E 's/^([^ ]+) .*batch_steps=([^ ]+) .*gpu_ms_per_step=([^ ]+) .*profiled_ms_per_step=([^ ]+).*/\1 timed \3 profiled \4 k \2/' >> $W/summary.txt
+  grep -E "ERROR OCCURRED" $W/$name.log | cut -c1-300 >> $W/summary.txt
+  pack
+}
+
+LIST2="neighbour_list=on,grid_prune=true,grid_cell=2"
+run series_4m 80 --backends vulkan -n $N4M --benchmark_repetitions=10
+run threshold 130 --backends vulkan -n $NLIST --benchmark_repetitions=3
+run big 140 --backends vulkan,opengl -n $N16M --variant gl_source=glsl --variant $LIST2 --variant gl_source=glsl,$LIST2
+run gl_options_1m 70 --backends vulkan,opengl -n $N1M --variant gl_source=glsl \
+  --variant neighbour_list=on --variant gl_source=glsl,neighbour_list=on --variant $LIST2 --variant gl_source=glsl,$LIST2 \
+  --variant grid_pack=true,grid_prune=true,grid_cell=2 --variant gl_source=glsl,grid_pack=true,grid_prune=true,grid_cell=2
+command -v nvidia-smi > /dev/null && nvidia-smi --query-gpu=clocks.sm,clocks.mem,temperature.gpu,power.draw,clocks_throttle_reasons.active --format=csv >> $W/device.txt 2>&1
+date >> $W/device.txt
+pack
+cat $W/progress.txt; tail -c 5000 $W/summary.txt
