@@ -149,10 +149,12 @@ std::string StudyRunner::measure(std::size_t index, CaseState& cs, Slot& slot, b
   const int k = cs.batch_steps;
 
   BatchTiming total{0, 0.0, 0.0, 0.0, TimingSource::cpu};
+  std::vector<double> batch_ms;  // each timed batch's device ms per step: the spread inside an entry
   while (state.KeepRunningBatch(k)) {
     const BatchTiming t = run_batch(backend, c.mode, k);
     state.SetIterationTime(t.device_seconds);
     accumulate(total, t);
+    batch_ms.push_back(t.device_seconds / static_cast<double>(std::max<std::int64_t>(1, t.steps)) * 1e3);
   }
   cs.steps_done += total.steps;
   std::string label =
@@ -195,6 +197,16 @@ std::string StudyRunner::measure(std::size_t index, CaseState& cs, Slot& slot, b
   state.counters["cpu_us_per_step"] = total.cpu_seconds / steps * 1e6;
   state.counters["wall_ms_per_step"] = total.wall_seconds / steps * 1e3;
   state.counters["batch_steps"] = k;
+  if (!batch_ms.empty()) {
+    // The fastest, median and slowest timed batch: a device that changes speed during an entry
+    // shows here, where the mean (gpu_ms_per_step) would hide it.
+    std::sort(batch_ms.begin(), batch_ms.end());
+    const std::size_t m = batch_ms.size() / 2;
+    state.counters["batch_ms_per_step_min"] = batch_ms.front();
+    state.counters["batch_ms_per_step_median"] =
+        batch_ms.size() % 2 == 1 ? batch_ms[m] : 0.5 * (batch_ms[m - 1] + batch_ms[m]);
+    state.counters["batch_ms_per_step_max"] = batch_ms.back();
+  }
   state.counters["stable"] = 1;
   if (profile && profile->unavailable.empty() && profile->steps > 0) {
     const double per_step = 1e3 / profile->steps;  // ms per step

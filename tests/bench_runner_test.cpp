@@ -44,6 +44,8 @@ class FakeBackend : public Backend {
     ++log_.loads;
     log_.tunings.push_back(tuning);
     fast_ = tuning_value(fake_tuning_keys(), tuning, "fake_speed") == "fast";
+    alternate_ = tuning_value(fake_tuning_keys(), tuning, "fake_speed") == "alternate";
+    slow_now_ = false;
     n_ = config->particles;
     state_ = initial;
   }
@@ -51,7 +53,9 @@ class FakeBackend : public Backend {
     log_.steps += k;
     log_.batch_sizes.push_back(k);
     if (n_ == 400) report_backend_message("fake validation: a planted message");
-    const double step = fast_ ? kStepSeconds / 2 : kStepSeconds;
+    // "alternate": every other batch runs three times slower, as a device that changes speed.
+    double step = fast_ ? kStepSeconds / 2 : kStepSeconds;
+    if (alternate_) step *= (slow_now_ = !slow_now_) ? 3.0 : 1.0;
     return {k, k * step, k * kStepCpu, k * step * 1.5, TimingSource::gpu_timestamps};
   }
   // Two passes of 0.25 and 0.5 ms a step and 0.5 ms of gap: a profiled step takes 1.25 ms.
@@ -64,7 +68,7 @@ class FakeBackend : public Backend {
     return p;
   }
   static const std::vector<TuningKey>& fake_tuning_keys() {
-    static const std::vector<TuningKey> keys = {{"fake_speed", "a fake's speed", {"normal", "fast"}}};
+    static const std::vector<TuningKey> keys = {{"fake_speed", "a fake's speed", {"normal", "fast", "alternate"}}};
     return keys;
   }
   ParticleState read_state() override {
@@ -90,6 +94,7 @@ class FakeBackend : public Backend {
   DeviceInfo info_;
   std::int64_t n_ = 0;
   bool fast_ = false;
+  bool alternate_ = false, slow_now_ = false;
   ParticleState state_;
 };
 
@@ -164,6 +169,10 @@ TEST_F(BenchRunner, CountersFollowExactlyFromTheDeviceTimes) {
   EXPECT_EQ(counter(compute, "particles"), 200.0);
   EXPECT_EQ(counter(compute, "wg"), 128.0);
   EXPECT_EQ(counter(compute, "stable"), 1.0);
+  // Every timed batch took 1 ms a step: the fastest, the median and the slowest batch agree.
+  EXPECT_DOUBLE_EQ(counter(compute, "batch_ms_per_step_min"), kStepSeconds * 1e3);
+  EXPECT_DOUBLE_EQ(counter(compute, "batch_ms_per_step_median"), kStepSeconds * 1e3);
+  EXPECT_DOUBLE_EQ(counter(compute, "batch_ms_per_step_max"), kStepSeconds * 1e3);
   // 1 ms steps and a 20 ms target: doubling stops at k = 32, the first batch of at least 20 ms.
   EXPECT_EQ(counter(compute, "batch_steps"), 32.0);
   EXPECT_EQ(compute.iterations % 32, 0);
@@ -189,6 +198,25 @@ TEST_F(BenchRunner, CountersFollowExactlyFromTheDeviceTimes) {
   for (std::size_t i = 7; i < log_.batch_sizes.size(); ++i) EXPECT_EQ(log_.batch_sizes[i], 32);
   EXPECT_NE(progress_.str().find("[1/2] fake/dam_break/brute/n:200/wg:128/mode:compute"), std::string::npos);
   EXPECT_NE(progress_.str().find("[2/2] fake/dam_break/brute/n:200/wg:128/mode:frame"), std::string::npos);
+}
+
+TEST_F(BenchRunner, ABatchSpreadInsideAnEntryShowsInItsFastestMedianAndSlowestBatch) {
+  StudyOptions o;
+  o.sweep = "particles";
+  o.counts = "200";
+  o.variants = {"fake_speed=alternate"};
+  const Collector c = run(o);
+  const auto& r = c.find("fake/dam_break/brute/n:200/wg:128/mode:compute/fake_speed:alternate");
+  ASSERT_FALSE(r.error_occurred) << r.error_message;
+  // Batches alternate between 1 and 3 ms a step: the extremes are exact, the mean and the
+  // median lie between them.
+  EXPECT_DOUBLE_EQ(counter(r, "batch_ms_per_step_min"), 1.0);
+  EXPECT_DOUBLE_EQ(counter(r, "batch_ms_per_step_max"), 3.0);
+  const double mean = counter(r, "gpu_ms_per_step"), median = counter(r, "batch_ms_per_step_median");
+  EXPECT_GT(mean, 1.0);
+  EXPECT_LT(mean, 3.0);
+  EXPECT_GE(median, 1.0);
+  EXPECT_LE(median, 3.0);
 }
 
 TEST_F(BenchRunner, RefusalsBlowUpsAndMessagesAreErrorEntriesAndTheSweepGoesOn) {
