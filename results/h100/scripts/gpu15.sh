@@ -45,9 +45,12 @@ run() {  # name timeout args...
   log "$name"
   timeout --kill-after=5 $limit $B $COMMON "$@" --benchmark_out=$W/$name.json > $W/$name.log 2>&1
   echo "exit $?" >> $W/$name.log
-  # One line an entry: name, timed device ms a step, the per-pass sum, the batch size.
+  # One line an entry: name, timed device ms a step (mean, fastest and slowest batch), the
+  # per-pass sum, the batch size.
   grep -E "^(vulkan|opengl)/" $W/$name.log | grep -vE "_(mean|median|stddev|cv) " |
-    sed -E 's/^([^ ]+) .*batch_steps=([^ ]+) .*gpu_ms_per_step=([^ ]+) .*profiled_ms_per_step=([^ ]+).*/\1 timed \3 profiled \4 k \2/' >> $W/summary.txt
+    awk '{ line = $1; for (i = 2; i <= NF; i++) { split($i, kv, "=");
+           if (kv[1] ~ /^(gpu_ms_per_step|batch_ms_per_step_min|batch_ms_per_step_max|profiled_ms_per_step|batch_steps)$/)
+             line = line " " kv[1] "=" kv[2] } print line }' >> $W/summary.txt
   grep -E "ERROR OCCURRED" $W/$name.log | cut -c1-300 >> $W/summary.txt
   pack
 }
