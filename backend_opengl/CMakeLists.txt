@@ -1,7 +1,12 @@
 # backend_opengl: the Backend on OpenGL 4.5+ with GL_ARB_gl_spirv, running the same embedded SPIR-V
 # modules as Vulkan. Headless through EGL (device platform, Mesa's surfaceless platform as a
 # fallback); a GLFW window context (window/) for the viewer. Registers itself as "opengl".
+# The backend's own compute module (not a simulation kernel): the buffer clear of gl_clear=compute.
+sph_embed_spirv(embedded_clear NAME embedded_clear_spirv NAMESPACE sph::gl::embedded
+                MODULES clear_words=clear_words.comp)
+
 add_library(sph_backend_opengl STATIC
+  ${embedded_clear}
   gl_context.cpp
   gl_debug.cpp
   gl_device.cpp

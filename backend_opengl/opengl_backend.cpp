@@ -14,6 +14,11 @@
 #include "core/error.hpp"
 #include "core/format.hpp"
 
+namespace sph::gl::embedded {
+extern const std::uint32_t clear_words[];  // backend_opengl/clear_words.comp, embedded at build time
+extern const std::size_t clear_words_words;
+}  // namespace sph::gl::embedded
+
 namespace sph {
 
 namespace {
@@ -63,6 +68,10 @@ std::unique_ptr<gl::Context> headless_context(const BackendOptions& options) {
 // How long the device may go without completing a milestone of a batch before we call it hung.
 constexpr std::chrono::seconds kNoProgressTimeout{60};
 constexpr int kMilestonesPerBatch = 8;
+// gl_clear=compute: threads a work group of clear_words.comp (its local_size_x). At most
+// clear_group_cap_ groups a dispatch (65535, the smallest maximum group count GL allows); the
+// threads stride over the words beyond.
+constexpr std::uint64_t kClearGroupSize = 256;
 
 }  // namespace
 
@@ -99,6 +108,7 @@ void OpenGLBackend::release_program() {
   passes_.clear();
   pass_names_.clear();
   programs_.clear();
+  clear_program_ = gl::ProgramObject();
   digests_.clear();
   buffers_.clear();
   readback_.reset();
@@ -124,6 +134,10 @@ const std::vector<TuningKey>& opengl_tuning_keys() {
        "buffers themselves",
        {"copy", "direct"}},
       {"gl_flush", "glFlush after every N steps of a batch (0: once, at its end)", {}, 0, 1 << 16, 0},
+      {"gl_clear",
+       "the grid's buffer clears: glClearNamedBufferSubData, or a compute dispatch that writes the zeros "
+       "(backend_opengl/clear_words.comp)",
+       {"buffer", "compute"}},
   };
   return keys;
 }
@@ -142,6 +156,7 @@ void OpenGLBackend::load(const SimConfig& config, const ParticleState& initial, 
   settings_.buffer = tuning_value(keys, tuning, "gl_buffer");
   settings_.direct_readback = tuning_value(keys, tuning, "gl_readback") == "direct";
   settings_.flush_every = tuning_number(keys, tuning, "gl_flush");
+  settings_.compute_clear = tuning_value(keys, tuning, "gl_clear") == "compute";
   try {
     build_program(config, initial);
   } catch (...) {
@@ -230,14 +245,29 @@ void OpenGLBackend::build_program(const SimConfig& config, const ParticleState& 
       if (it == buffers_.end()) throw Error(cat("a fill pass names binding ", passes[i].fill_binding, ", which no buffer has"));
       passes_[i].fill_buffer = it->buffer.get();
       passes_[i].fill_bytes = static_cast<GLsizeiptr>(it->layout.bytes);  // the guard stays untouched
-      continue;  // a clear is ordered before later commands; nothing to make visible
+      if (!settings_.compute_clear) continue;  // a clear is ordered before later commands; nothing to make visible
+      // The clear kernel's writes, like any pass's, must be visible to the next pass.
+      const auto at_zero = std::find_if(buffers_.begin(), buffers_.end(),
+                                        [](const StorageBuffer& s) { return s.layout.binding == 0; });
+      passes_[i].fill_restore = at_zero == buffers_.end() ? 0 : at_zero->buffer.get();
+      passes_[i].groups = {static_cast<std::uint32_t>(std::clamp<std::uint64_t>(
+                               (it->layout.bytes / 4 + kClearGroupSize - 1) / kClearGroupSize, 1, clear_group_cap_)),
+                           1};
+      passes_[i].barrier = settings_.all_barriers ? GL_ALL_BARRIER_BITS : GL_SHADER_STORAGE_BARRIER_BIT;
+      continue;
     }
     // Shader writes must be visible to the next pass: to its shader reads, or to a clear.
     const auto& next = passes[(i + 1) % passes.size()];
     passes_[i].barrier = GL_SHADER_STORAGE_BARRIER_BIT;
-    if (next.kind == kernels::PassKind::fill_zero) passes_[i].barrier |= GL_BUFFER_UPDATE_BARRIER_BIT;
+    if (next.kind == kernels::PassKind::fill_zero && !settings_.compute_clear)
+      passes_[i].barrier |= GL_BUFFER_UPDATE_BARRIER_BIT;
     if (settings_.all_barriers) passes_[i].barrier = GL_ALL_BARRIER_BITS;
   }
+  if (settings_.compute_clear &&
+      std::any_of(passes.begin(), passes.end(), [](const auto& p) { return p.kind == kernels::PassKind::fill_zero; }))
+    clear_program_ =
+        gl::compile_compute_program("clear_words", {gl::embedded::clear_words, gl::embedded::clear_words_words}, {})
+            .program;
 }
 
 void OpenGLBackend::bind_buffers() {
@@ -246,10 +276,16 @@ void OpenGLBackend::bind_buffers() {
   gl::check("glBindBufferBase (parameter block and storage buffers)");
 }
 
-void OpenGLBackend::issue_pass(const RecordedPass& pass) {
+void OpenGLBackend::issue_pass(const RecordedPass& pass) const {
   if (pass.kind == kernels::PassKind::dispatch) {
     glUseProgram(pass.program);
     glDispatchCompute(pass.groups.x, pass.groups.y, 1);
+  } else if (settings_.compute_clear) {
+    // The words to clear at the clear kernel's binding 0, then binding 0 as the passes expect it.
+    glBindBufferRange(GL_SHADER_STORAGE_BUFFER, 0, pass.fill_buffer, 0, pass.fill_bytes);
+    glUseProgram(clear_program_.get());
+    glDispatchCompute(pass.groups.x, 1, 1);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, pass.fill_restore);
   } else {
     glClearNamedBufferSubData(pass.fill_buffer, GL_R32UI, 0, pass.fill_bytes, GL_RED_INTEGER, GL_UNSIGNED_INT, nullptr);
   }

@@ -65,6 +65,7 @@ class OpenGLBackend final : public Backend {
     GLbitfield barrier = 0;  // issued after the pass, for what the next pass does
     GLuint fill_buffer = 0;
     GLsizeiptr fill_bytes = 0;
+    GLuint fill_restore = 0;  // gl_clear=compute: the storage buffer to bind back at binding 0
   };
   struct StorageBuffer {
     kernels::StorageBuffer layout;
@@ -78,12 +79,13 @@ class OpenGLBackend final : public Backend {
     std::string buffer = "storage";  // gl_buffer
     bool direct_readback = false; // gl_readback=direct
     std::int64_t flush_every = 0; // gl_flush: glFlush every N steps of a batch (0: at its end)
+    bool compute_clear = false;   // gl_clear=compute
   };
 
   void release_program();
   // Issues one step's passes and barriers (the buffers bound).
   void issue_step();
-  static void issue_pass(const RecordedPass& pass);  // the dispatch or clear alone
+  void issue_pass(const RecordedPass& pass) const;  // the dispatch or clear alone
   // Times a batch of k steps, each issued by `issue` (step() and frames()).
   BatchTiming timed_batch(int k, const std::function<void()>& issue, const std::string& what);
   gl::ParticleRenderer& renderer();
@@ -113,6 +115,8 @@ class OpenGLBackend final : public Backend {
   std::optional<kernels::Program> program_;
   std::vector<std::string> pass_names_;  // kernels::pass_name of each pass (profiles)
   std::vector<gl::ProgramObject> programs_;
+  gl::ProgramObject clear_program_;  // gl_clear=compute: backend_opengl/clear_words.comp
+  std::uint64_t clear_group_cap_ = 65535;  // its most work groups a dispatch (a test lowers it)
   std::vector<ModuleDigest> digests_;
   std::vector<RecordedPass> passes_;
   std::vector<StorageBuffer> buffers_;

@@ -40,6 +40,9 @@ class OpenGLBackendTestPeer {
   // Before load: guard regions of `bytes` after every storage buffer, bound with it and filled
   // with kernels::kGuardWord; corrupted_guard_bytes() counts the bytes of them that changed since.
   void plant_guards(std::uint32_t bytes) { backend_.guard_bytes_ = bytes; }
+  // Before load: gl_clear=compute dispatches at most `groups` work groups, so that a small buffer
+  // already needs the kernel's stride loop.
+  void cap_clear_groups(std::uint64_t groups) { backend_.clear_group_cap_ = groups; }
   std::uint64_t corrupted_guard_bytes() { return backend_.corrupted_guard_bytes(); }
   // Overwrites the first 4 guard bytes of the first storage buffer with zeros (none of the
   // pattern's bytes is zero), so a test can prove corrupted_guard_bytes() sees damage.

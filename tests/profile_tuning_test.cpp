@@ -20,12 +20,14 @@
 #include <gtest/gtest.h>
 
 #include "backend_opengl/gl_program.hpp"
+#include "backend_opengl/opengl_backend.hpp"
 #include "core/error.hpp"
 #include "core/reference_solver.hpp"
 #include "core/metrics.hpp"
 #include "core/profiled_backend.hpp"
 #include "studies/cost.hpp"
 #include "kernels/kernels.hpp"
+#include "tests/opengl_test_peer.hpp"
 #include "tests/support.hpp"
 
 namespace sph::test {
@@ -154,8 +156,32 @@ INSTANTIATE_TEST_SUITE_P(
                       Variant{"opengl", {{"gl_buffer", "storage_map_read"}}},
                       Variant{"opengl", {{"gl_buffer", "static_draw"}}}, Variant{"opengl", {{"gl_buffer", "dynamic_copy"}}},
                       Variant{"opengl", {{"gl_buffer", "stream_read"}}}, Variant{"opengl", {{"gl_readback", "direct"}}},
-                      Variant{"opengl", {{"gl_flush", "1"}}}),
+                      Variant{"opengl", {{"gl_flush", "1"}}}, Variant{"opengl", {{"gl_clear", "compute"}}}),
     variant_name);
+
+// gl_clear=compute clears the grid's buffers with a dispatch instead of glClearNamedBufferSubData:
+// bitwise the same state, also when one work group must stride over every word (the dispatch's
+// group count is capped for the large cell buffers of big loads) and with the h/2 cells' larger
+// cell buffer in 3D. A clear that missed a word would leave stale cell counts behind.
+TEST_F(StrictBackendTest, ComputeClearGivesTheBufferClearsStateAlsoWhenItStrides) {
+  if (!backend_available("opengl")) GTEST_SKIP() << "no opengl device here";
+  auto gl = std::make_unique<OpenGLBackend>(strict_options());
+  if (!gl->device().software) GTEST_SKIP() << "bitwise equality is a property of the software drivers";
+  Backend* backend = gl.get();
+  OpenGLBackend* gl_backend = gl.get();
+  const Scene cells_h2 = scene("dam_break_3d", Preset::physical, 600,
+                               {{"neighbor", "grid"}, {"deterministic", true}, {"grid_prune", true}, {"grid_cell", 2}});
+  for (const Scene& s : {grid_scene(), cells_h2}) {
+    const ParticleState baseline = run_steps(*backend, s, 9);
+    for (std::uint64_t cap : {std::uint64_t{65535}, std::uint64_t{1}}) {
+      OpenGLBackendTestPeer(*gl_backend).cap_clear_groups(cap);
+      const ParticleState cleared = run_steps(*backend, s, 9, {{"gl_clear", "compute"}});
+      EXPECT_TRUE(bitwise_equal(baseline, cleared))
+          << s.name << ", at most " << cap << " groups: max |dx| " << compare_states(s.config, baseline, cleared).max_position_h;
+    }
+    OpenGLBackendTestPeer(*gl_backend).cap_clear_groups(65535);
+  }
+}
 
 // The GL driver's own GLSL compiler against its SPIR-V path: the same kernels, so the same
 // physics to float rounding (100 physical steps; 2D and 3D, grid and brute_tiled).

@@ -16,6 +16,8 @@ sph_cli_test(profile.run_cpu_has_no_tuning 2 "the cpu backend has no tuning key 
   -- ${profile_sph} run --backend cpu --particles 100 --steps 2 --tune vk_barrier=global)
 sph_cli_test(profile.run_bad_tuning_value 2 "tuning key 'vk_steps_per_cb' of the vulkan backend: '0' is not an integer from 1 to 4096"
   -- ${profile_sph} run --backend vulkan --particles 100 --steps 2 --tune vk_steps_per_cb=0)
+sph_cli_test(profile.run_bad_clear_value 2 "tuning key 'gl_clear' of the opengl backend: 'sometimes' is not one of"
+  -- ${profile_sph} run --backend opengl --particles 100 --steps 2 --tune gl_clear=sometimes)
 sph_cli_test(profile.run_tuning_not_key_value 2 "--tune 'gl_source' is not key=value"
   -- ${profile_sph} run --backend opengl --particles 100 --steps 2 --tune gl_source)
 sph_cli_test(profile.run_tuning_twice 2 "--tune: key 'gl_flush' given twice"

@@ -12,8 +12,9 @@
 #      the slow state appears (~110 s);
 #   4. big: both APIs at 1.6e7, the default, gl_source=glsl and the neighbour list with h/2 cells
 #      (~130 s);
-#   5. gl_options_1m: the grid options on OpenGL from GLSL source at 1e6, beside Vulkan's (~60 s).
-# Part limits sum to 420 s. One results file per part; everything is packed after each part.
+#   5. gl_options_1m: the grid options on OpenGL from GLSL source at 1e6, beside Vulkan's, and the
+#      clears as a dispatch (gl_clear=compute) (~70 s).
+# Part limits sum to 430 s. One results file per part; everything is packed after each part.
 #   carry: [".gl", "build-release"]
 #   command: source .gl/prelude.sh && bash results/h100/scripts/gpu15.sh
 #   PARTS (optional): a subset, e.g. PARTS="series_4m threshold".
@@ -58,8 +59,9 @@ run() {  # name timeout args...
 LIST2="neighbour_list=on,grid_prune=true,grid_cell=2"
 run series_4m 80 --backends vulkan -n $N4M --benchmark_repetitions=10
 run threshold 130 --backends vulkan -n $NLIST --benchmark_repetitions=3
-run big 140 --backends vulkan,opengl -n $N16M --variant gl_source=glsl --variant $LIST2 --variant gl_source=glsl,$LIST2
-run gl_options_1m 70 --backends vulkan,opengl -n $N1M --variant gl_source=glsl \
+run big 140 --backends vulkan,opengl -n $N16M --variant gl_source=glsl --variant gl_source=glsl,gl_clear=compute --variant $LIST2 --variant gl_source=glsl,$LIST2
+run gl_options_1m 80 --backends vulkan,opengl -n $N1M --variant gl_source=glsl --variant gl_clear=compute \
+  --variant gl_source=glsl,gl_clear=compute --variant gl_source=glsl,gl_clear=compute,$LIST2 \
   --variant neighbour_list=on --variant gl_source=glsl,neighbour_list=on --variant $LIST2 --variant gl_source=glsl,$LIST2 \
   --variant grid_pack=true,grid_prune=true,grid_cell=2 --variant gl_source=glsl,grid_pack=true,grid_prune=true,grid_cell=2
 command -v nvidia-smi > /dev/null && nvidia-smi --query-gpu=clocks.sm,clocks.mem,temperature.gpu,power.draw,clocks_throttle_reasons.active --format=csv >> $W/device.txt 2>&1
