@@ -9,6 +9,8 @@ Writes into DIR:
               counters), the gap (barriers, idle, timestamps), the profiled and the unprofiled
               step, and each column's ratio to the Vulkan baseline; then one summary row per
               configuration: OpenGL/Vulkan and every variant against its own API's baseline.
+              Where the results carry them, a row gives each entry's fastest and slowest timed
+              batch (ms a step): a device that changed speed during the entry shows there.
   passes.png  the same as stacked bars, one panel per configuration, one bar per backend and
               variant (needs matplotlib; without it the tables are still written).
 
@@ -80,6 +82,13 @@ class Entry:
     def median(self, counter):
         values = [r[counter] for r in self.runs if isinstance(r.get(counter), (int, float))]
         return statistics.median(values) if values else None
+
+    def batch_extremes(self):
+        """The fastest and the slowest timed batch over the entry's runs (ms a step), or None for
+        results written before sph-bench reported them."""
+        lo = [r["batch_ms_per_step_min"] for r in self.runs if isinstance(r.get("batch_ms_per_step_min"), (int, float))]
+        hi = [r["batch_ms_per_step_max"] for r in self.runs if isinstance(r.get("batch_ms_per_step_max"), (int, float))]
+        return (min(lo), max(hi)) if lo and hi else None
 
     def passes(self):
         names = []
@@ -170,6 +179,10 @@ def tables(configs, devices):
         lines.append("| gap | " + " | ".join(fmt(entries[c].median("gap_ms")) for c in cols) + " |")
         lines.append("| step, profiled | " + " | ".join(fmt(entries[c].median("profiled_ms_per_step")) for c in cols) + " |")
         lines.append("| **step** | " + " | ".join(fmt(entries[c].median("gpu_ms_per_step")) for c in cols) + " |")
+        extremes = [entries[c].batch_extremes() for c in cols]
+        if any(extremes):
+            lines.append("| timed batches, fastest / slowest | " + " | ".join(
+                f"{fmt(e[0])} / {fmt(e[1])}" if e else "-" for e in extremes) + " |")
         vk = entries.get(("vulkan", ""))
         vk_ms = vk.median("gpu_ms_per_step") if vk else None
         lines.append("| / Vulkan | " + " | ".join(

@@ -63,6 +63,18 @@ class PassReport(unittest.TestCase):
         self.assertIn("opengl gl_source=glsl 0.75 (1.5)", text)
         self.assertIn("vulkan vk_robust=on: no timing (refused)", text)
 
+    def test_fastest_and_slowest_batch(self):
+        vk = {"density_pressure": 0.4, "force": 0.5}
+        a, b = entry("vulkan", [], 1.5, vk, 0.1), entry("vulkan", [], 1.7, vk, 0.1)
+        a.update(batch_ms_per_step_min=1.0, batch_ms_per_step_max=2.0)
+        b.update(batch_ms_per_step_min=1.2, batch_ms_per_step_max=3.5)
+        # Over both runs: the fastest batch 1.0, the slowest 3.5; OpenGL's entry has no such counters.
+        text, _ = self.run_report([a, b, entry("opengl", [], 2.4, vk, 0.2)])
+        self.assertIn("| timed batches, fastest / slowest | 1 / 3.5 | - |", text)
+        # Results without the counters get no such row.
+        text, _ = self.run_report([entry("vulkan", [], 1.5, vk, 0.1)])
+        self.assertNotIn("| timed batches,", text)
+
     def test_no_entries_is_an_error(self):
         d = tempfile.mkdtemp()
         path = os.path.join(d, "in.json")
