@@ -43,8 +43,9 @@ class FakeBackend : public Backend {
     check_tuning("fake", fake_tuning_keys(), tuning);
     ++log_.loads;
     log_.tunings.push_back(tuning);
-    fast_ = tuning_value(fake_tuning_keys(), tuning, "fake_speed") == "fast";
-    alternate_ = tuning_value(fake_tuning_keys(), tuning, "fake_speed") == "alternate";
+    const std::string speed = tuning_value(fake_tuning_keys(), tuning, "fake_speed");
+    fast_ = speed == "fast";
+    alternate_ = speed == "alternate";
     slow_now_ = false;
     n_ = config->particles;
     state_ = initial;
