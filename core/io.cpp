@@ -445,6 +445,7 @@ nlohmann::json to_json(const SimParams& p) {
           {"workgroup_size", p.workgroup_size},
           {"deterministic", p.deterministic},
           {"grid_cell", p.grid_cell},
+          {"grid_block", p.grid_block},
           {"grid_prune", p.grid_prune},
           {"neighbor_list", p.neighbor_list},
           {"grid_pack", p.grid_pack},

@@ -154,6 +154,10 @@ std::vector<OverrideKey> make_override_keys() {
               &V::tile_split, "tile_split", "0 (automatic) or a power of two up to 64", 0, 64),
       integer("grid_cell", "grid: cells of side h / K, K = 1, 2 or 3 (default 1; K > 1 needs grid_prune=true)",
               &V::grid_cell, "grid_cell", "1, 2 or 3", 1, 3),
+      integer("grid_block",
+              "grid: cells numbered in blocks of B cells a side, B = 2, 4 or 8, so a work group's particles are "
+              "compact in space (default 0: x fastest across the grid)",
+              &V::grid_block, "grid_block", "0, 2, 4 or 8", 0, 8),
       boolean("grid_prune",
               "grid: search only the rows of cells the sphere of radius h reaches, each row's x range from the sphere "
               "(default false)",

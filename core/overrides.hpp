@@ -52,7 +52,7 @@ struct OverrideValues {
   std::optional<std::uint32_t> workgroup_size;
   std::optional<bool> deterministic;
   std::optional<std::uint32_t> tile_split;
-  std::optional<std::uint32_t> grid_cell;
+  std::optional<std::uint32_t> grid_cell, grid_block;
   std::optional<bool> grid_prune, neighbor_list, grid_pack;
   std::optional<double> gate_speed, gate_x;
   std::optional<bool> hydrostatic_start;

@@ -108,6 +108,7 @@ SimParams make_params(Preset preset, const PresetInputs& in, const OverrideValue
   if (o.deterministic) p.deterministic = *o.deterministic;
   if (o.tile_split) p.tile_split = *o.tile_split;
   if (o.grid_cell) p.grid_cell = *o.grid_cell;
+  if (o.grid_block) p.grid_block = *o.grid_block;
   if (o.grid_prune) p.grid_prune = *o.grid_prune;
   if (o.neighbor_list) p.neighbor_list = *o.neighbor_list;
   if (o.grid_pack) p.grid_pack = *o.grid_pack;

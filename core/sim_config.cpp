@@ -121,6 +121,8 @@ SimConfig::SimConfig(const SimParams& p) : params_(p) {
                            " (each work group splits its tile among tile_split threads per particle)"));
   if (p.grid_cell < 1 || p.grid_cell > 3)
     throw InvalidInput(cat("grid_cell must be 1, 2 or 3 (got ", p.grid_cell, ")"));
+  if (p.grid_block != 0 && p.grid_block != 2 && p.grid_block != 4 && p.grid_block != 8)
+    throw InvalidInput(cat("grid_block must be 0, 2, 4 or 8 (got ", p.grid_block, ")"));
   if (p.grid_cell > 1 && !p.grid_prune)
     throw InvalidInput(cat("grid_cell ", p.grid_cell,
                            " needs grid_prune=true (without it the grid searches the 3 cells around a particle's "

@@ -137,7 +137,12 @@ struct SimParams {
   // - grid_pack: the density pass also writes each slot's position with its pressure and its
   //   velocity with its density, two vec4s, from which the force pass reads its neighbours (two
   //   loads a pair in range instead of four). Needs the summation density.
+  // - grid_block: 0 numbers the cells x fastest across the whole grid; B (2, 4 or 8) numbers them
+  //   in blocks of B cells a side (the blocks x fastest, the cells inside a block x fastest), so
+  //   that consecutive slots, a work group's particles, fill a compact region whose neighbours
+  //   share cache lines. Same neighbours, another summation order.
   std::uint32_t grid_cell = 1;
+  std::uint32_t grid_block = 0;
   bool grid_prune = false;
   bool neighbor_list = false;
   bool grid_pack = false;

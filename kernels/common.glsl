@@ -61,6 +61,9 @@ SPEC(uint, 19, NEIGHBOR_LIST, 0)
 // GRID_PACK (sph::SimParams::grid_pack): density_pressure.comp also writes each slot's (x, p) and
 // (v, rho), from which force.comp reads its neighbours (two loads a pair in range, not four).
 SPEC(bool, 20, GRID_PACK, false)
+// GRID_BLOCK (sph::SimParams::grid_block): 0 numbers the cells x fastest across the grid; B > 0
+// in blocks of B cells a side (cell_index below).
+SPEC(uint, 21, GRID_BLOCK, 0)
 
 const uint WALL_PAPER_ONE_WALL = 0;
 const uint WALL_CLAMP_ALL = 1;
@@ -162,7 +165,44 @@ uvec3 cell_coords(vec3 x) {
 }
 // x fastest: the three cells x-1, x, x+1 of a row are adjacent in the sorted order, so the
 // neighbour loops read one contiguous range per row (3 rows in 2D, 9 in 3D).
-uint cell_index(uvec3 c) { return (c.z * P.grid_dims.y + c.y) * P.grid_dims.x + c.x; }
+// GRID_BLOCK = B: blocks of B^DIM cells numbered x fastest, the cells inside a block x fastest
+// (the axes padded to whole blocks, kernels/program.cpp): consecutive slots then lie in a compact
+// region instead of along one row, and a row's cells are contiguous only inside a block, so the
+// loops read a row in pieces, one per block it crosses (row_piece).
+uint cell_index(uvec3 c) {
+  if (GRID_BLOCK == 0u) return (c.z * P.grid_dims.y + c.y) * P.grid_dims.x + c.x;
+  const uvec3 blocks = (P.grid_dims.xyz + uvec3(GRID_BLOCK - 1u)) / GRID_BLOCK;
+  const uvec3 b = c / GRID_BLOCK;
+  const uvec3 l = c % GRID_BLOCK;
+  const uint per_block = DIM == 3 ? GRID_BLOCK * GRID_BLOCK * GRID_BLOCK : GRID_BLOCK * GRID_BLOCK;
+  return ((b.z * blocks.y + b.y) * blocks.x + b.x) * per_block + (l.z * GRID_BLOCK + l.y) * GRID_BLOCK + l.x;
+}
+
+// The cells x = lo ... hi of row (y, z) (none when pieces = 0), read as `pieces` contiguous
+// ranges of slots: one per block the row crosses, or one with x fastest.
+struct RowCells {
+  uint y, z, lo, hi, pieces;
+};
+RowCells row_cells(uint y, uint z, uint lo, uint hi) {
+  RowCells r;
+  r.y = y;
+  r.z = z;
+  r.lo = lo;
+  r.hi = hi;
+  r.pieces = GRID_BLOCK == 0u ? 1u : hi / GRID_BLOCK - lo / GRID_BLOCK + 1u;
+  return r;
+}
+// Piece k's slots [x, y): cell c's particles are [cell_scan[c], cell_scan[c + 1]) whatever cell
+// c + 1 is, so a piece ends at its last cell's index + 1.
+uvec2 row_piece(RowCells r, uint k) {
+  uint a = r.lo, b = r.hi;
+  if (GRID_BLOCK != 0u) {
+    const uint first = (r.lo / GRID_BLOCK + k) * GRID_BLOCK;
+    a = max(r.lo, first);
+    b = min(r.hi, first + GRID_BLOCK - 1u);
+  }
+  return uvec2(cell_scan[cell_index(uvec3(a, r.y, r.z))], cell_scan[cell_index(uvec3(b, r.y, r.z)) + 1u]);
+}
 
 // The rows of cells around `c`: y and z spans (z only in 3D) and the x span of each row.
 struct CellSpan {
@@ -284,17 +324,20 @@ float grid_row_gap2(GridSearch g, uint c, uint a) {
 // The rows (y, z) a search visits, flattened (y fastest).
 uint grid_rows(GridSearch g) { return (g.hi.y - g.lo.y + 1u) * (g.hi.z - g.lo.z + 1u); }
 
-// Row t's slots: [x, y), empty when the row lies beyond the sphere.
-uvec2 grid_row_slots(GridSearch g, uint t) {
+// Row t's cells (pieces = 0 when the row lies beyond the sphere).
+RowCells grid_row_cells(GridSearch g, uint t) {
   const uint ny = g.hi.y - g.lo.y + 1u;
   const uint y = g.lo.y + t % ny;
   const uint z = g.lo.z + t / ny;
   const float gap2 = grid_row_gap2(g, y, 1u) + (DIM == 3 ? grid_row_gap2(g, z, 2u) : 0.0);
-  if (gap2 >= g.r2) return uvec2(0u);
+  if (gap2 >= g.r2) {
+    RowCells none = row_cells(y, z, 0u, 0u);
+    none.pieces = 0u;
+    return none;
+  }
   // The chord of the sphere at that distance, in x cells (the x mirror too, near an x wall).
   const float r = sqrt(g.r2 - gap2) * P.cell_inv.x;
   const uint lo = grid_cell_of(min(g.f.x, g.fm.x) - r - g.m.x, 0u);
   const uint hi = grid_cell_of(max(g.f.x, g.fm.x) + r + g.m.x, 0u);
-  const uint row = (z * P.grid_dims.y + y) * P.grid_dims.x;
-  return uvec2(cell_scan[row + lo], cell_scan[row + hi + 1u]);
+  return row_cells(y, z, lo, hi);
 }

@@ -61,16 +61,21 @@ void main() {
     const GridSearch g = grid_search(xi, walls);
     const uint rows = grid_rows(g);
     for (uint t = 0u; t < rows; ++t) {
-      const uvec2 slots = grid_row_slots(g, t);
-      for (uint j = slots.x; j < slots.y; ++j) add_neighbor(xi, vi, rho_i, gi, j, walls, continuity, diffusion);
+      const RowCells r = grid_row_cells(g, t);
+      for (uint k = 0u; k < r.pieces; ++k) {
+        const uvec2 slots = row_piece(r, k);
+        for (uint j = slots.x; j < slots.y; ++j) add_neighbor(xi, vi, rho_i, gi, j, walls, continuity, diffusion);
+      }
     }
   } else if (grid) {
     const CellSpan s = cells_around(cell_coords(xi));
     for (uint z = s.lo.z; z <= s.hi.z; ++z)
       for (uint y = s.lo.y; y <= s.hi.y; ++y) {
-        const uint row = (z * P.grid_dims.y + y) * P.grid_dims.x;
-        const uint end = cell_scan[row + s.hi.x + 1u];
-        for (uint j = cell_scan[row + s.lo.x]; j < end; ++j) add_neighbor(xi, vi, rho_i, gi, j, walls, continuity, diffusion);
+        const RowCells r = row_cells(y, z, s.lo.x, s.hi.x);
+        for (uint k = 0u; k < r.pieces; ++k) {
+          const uvec2 slots = row_piece(r, k);
+          for (uint j = slots.x; j < slots.y; ++j) add_neighbor(xi, vi, rho_i, gi, j, walls, continuity, diffusion);
+        }
       }
   } else {
     for (uint j = 0; j < P.n; ++j) add_neighbor(xi, vi, rho_i, gi, j, walls, continuity, diffusion);

@@ -123,6 +123,8 @@ enum SpecId : std::uint32_t {
   kSpecNeighborList = 19,
   // grid_pack: the density pass writes the force pass's neighbour data packed (SimParams::grid_pack).
   kSpecGridPack = 20,
+  // grid_block: the cells numbered in blocks of this many cells a side (0: x fastest; SimParams::grid_block).
+  kSpecGridBlock = 21,
 };
 inline constexpr std::uint32_t kScanNoSums = 0xffffffffu;  // kSpecScanSums of the top level
 

@@ -340,8 +340,18 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
     // box's largest coordinate cover both with room to spare (the candidates this adds are
     // tested and add nothing).
     params_.search_h = float_at_least(p.h * (1.0 + std::ldexp(1.0, -12)) + std::ldexp(max_coordinate, -20));
-    params_.grid_dims[3] = static_cast<std::uint32_t>(layout.cells);
-    std::uint64_t count = layout.cells + 1, offset = 0;
+    // In blocks (grid_block), the cells' numbers run over whole blocks: each axis padded to a
+    // multiple of the block (cells no particle is ever counted in).
+    std::uint64_t cells = layout.cells;
+    if (p.grid_block != 0) {
+      cells = 1;
+      for (int a = 0; a < p.dimension; ++a) {
+        const std::uint64_t d = static_cast<std::uint64_t>(layout.dims[static_cast<std::size_t>(a)]);
+        cells *= (d + p.grid_block - 1) / p.grid_block * p.grid_block;
+      }
+    }
+    params_.grid_dims[3] = static_cast<std::uint32_t>(cells);
+    std::uint64_t count = cells + 1, offset = 0;
     for (;;) {
       levels.push_back({static_cast<std::uint32_t>(offset), static_cast<std::uint32_t>(count)});
       offset += count;
@@ -417,6 +427,7 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
       {kSpecGridPrune, grid && p.grid_prune ? 1u : 0u},
       {kSpecNeighborList, static_cast<std::uint32_t>(list_cap)},
       {kSpecGridPack, pack ? 1u : 0u},
+      {kSpecGridBlock, grid ? p.grid_block : 0u},
   };
   auto dispatch = [&](Kernel kernel, std::vector<std::uint32_t> writes, std::uint64_t invocations = 0) {
     Pass pass;

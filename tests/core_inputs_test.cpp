@@ -298,6 +298,10 @@ TEST(CoreOverrideValidation, RangesAreTheRowsWhateverTheSource) {
                  "grid_cell must be 1, 2 or 3 (got 1.5)");
   expect_invalid([&] { build_scene(dam, Preset::physical, 500, {{"grid_cell", 2}}); },
                  "grid_cell 2 needs grid_prune=true");
+  expect_invalid([&] { build_scene(dam, Preset::physical, 500, {{"grid_block", 3}}); },
+                 "grid_block must be 0, 2, 4 or 8 (got 3)");
+  expect_invalid([&] { build_scene(dam, Preset::physical, 500, {{"grid_block", 16}}); },
+                 "grid_block 16 is out of range (at most 8)");
   expect_invalid([&] { build_scene(dam, Preset::physical, 500, {{"grid_prune", "yes"}}); },
                  "override 'grid_prune' must be true or false (got \"yes\")");
   expect_invalid([&] { build_scene(dam, Preset::physical, 500, {{"neighbor_list", "maybe"}}); },
@@ -395,6 +399,7 @@ TEST(CoreOverrideValidation, EveryKeyReachesTheConfiguration) {
       {"grid_prune=true", physical, "dam_break", [](const Scene& a, const Scene&) { return a.config->grid_prune; }},
       {"neighbour_list=on", physical, "dam_break", [](const Scene& a, const Scene&) { return a.config->neighbor_list; }},
       {"grid_pack=true", physical, "dam_break", [](const Scene& a, const Scene&) { return a.config->grid_pack; }},
+      {"grid_block=4", physical, "dam_break", [](const Scene& a, const Scene&) { return a.config->grid_block == 4u; }},
       {"gate_speed=2", physical, "martin_moyce",
        [](const Scene& a, const Scene&) { return a.config->gate_speed == 2.0 && a.config->gate_x == 1.0; }},
       {"gate_x=2", physical, "martin_moyce", [](const Scene& a, const Scene&) { return a.config->gate_x == 2.0; }},

@@ -453,23 +453,39 @@ struct GridOption {
   bool prune;
   bool list;
   bool pack = false;
+  std::uint32_t block = 0;
 };
-// Each option alone and the combinations the device script measures besides.
-const GridOption kGridOptions[] = {{"prune k1", 1, true, false},     {"prune k2", 2, true, false},
-                                   {"prune k3", 3, true, false},     {"list", 1, false, true},
-                                   {"pack", 1, false, false, true},  {"list prune k2", 2, true, true},
-                                   {"list pack prune k2", 2, true, true, true}};
+// Each option alone and the combinations the device script measures besides. The blocks: 2, 4
+// and 8 cells a side, none of which divides every axis of the cases' grids (a row crossing
+// blocks, the padded cells), with the plain and the pruned search, the list and the packed copies.
+const GridOption kGridOptions[] = {{"prune k1", 1, true, false},
+                                   {"prune k2", 2, true, false},
+                                   {"prune k3", 3, true, false},
+                                   {"list", 1, false, true},
+                                   {"pack", 1, false, false, true},
+                                   {"list prune k2", 2, true, true},
+                                   {"list pack prune k2", 2, true, true, true},
+                                   {"block 2", 1, false, false, false, 2},
+                                   {"block 4", 1, false, false, false, 4},
+                                   {"block 8 prune k1", 1, true, false, false, 8},
+                                   {"block 4 prune k3", 3, true, false, false, 4},
+                                   {"block 4 list pack prune k2", 2, true, true, true, 4}};
 
 SimParams with_option(SimParams p, const GridOption& o) {
   p.grid_cell = o.cell;
   p.grid_prune = o.prune;
   p.neighbor_list = o.list;
   p.grid_pack = o.pack;
+  p.grid_block = o.block;
   return p;
 }
 
 Overrides option_overrides(const GridOption& o) {
-  return {{"grid_cell", o.cell}, {"grid_prune", o.prune}, {"neighbor_list", o.list}, {"grid_pack", o.pack}};
+  return {{"grid_cell", o.cell},
+          {"grid_prune", o.prune},
+          {"neighbor_list", o.list},
+          {"grid_pack", o.pack},
+          {"grid_block", o.block}};
 }
 
 // The random state with a clump of 100 particles within 0.45 h of the box's centre: every one
@@ -714,10 +730,25 @@ TEST_P(NeighborGrid, GridOptionsAreDeterministicAndListOrPackChangeNoBit) {
     const ParticleState a = run(o, nullptr, 60), b = run(o, nullptr, 60);
     EXPECT_TRUE(bitwise_equal(a, b)) << o.label << ": two deterministic runs differ";
   }
+  // The blocks move the slots, not the order of a particle's sums: the loops still visit the rows
+  // z, y, the cells x ascending and a cell's particles by id (deterministic), so the run is the
+  // rows' run bit for bit on the software drivers (within 1e-6 h elsewhere).
+  for (const GridOption& o : {GridOption{"block 2", 1, false, false, false, 2}, GridOption{"block 8 prune k2", 2, true, false, false, 8}}) {
+    const GridOption rows{"rows", o.cell, o.prune, false, false};
+    const ParticleState blocks = run(o, nullptr, 60), plain = run(rows, nullptr, 60);
+    const double d = compare_states(s.config, blocks, plain).max_position_h;
+    std::printf("[ measured ] %s %s vs rows, dam_break_3d, 60 steps: max |dx| %.3g h%s\n", GetParam().c_str(), o.label, d,
+                bitwise_equal(blocks, plain) ? " (bitwise equal)" : "");
+    EXPECT_LE(d, 1e-6) << o.label;
+    if (backend->device().software) {
+      EXPECT_TRUE(bitwise_equal(blocks, plain)) << o.label;
+    }
+  }
   const Case clump = clump_case(3, 35u);
   for (const GridOption& o : {GridOption{"list", 1, false, true}, GridOption{"list prune k2", 2, true, true},
-                              GridOption{"pack", 1, false, false, true}, GridOption{"list pack prune k2", 2, true, true, true}}) {
-    const GridOption without{"neither list nor pack", o.cell, o.prune, false, false};
+                              GridOption{"pack", 1, false, false, true}, GridOption{"list pack prune k2", 2, true, true, true},
+                              GridOption{"block 4 list pack", 1, false, true, true, 4}}) {
+    const GridOption without{"neither list nor pack", o.cell, o.prune, false, false, o.block};
     for (int steps : {1, 20}) {
       for (const Case* c : {static_cast<const Case*>(nullptr), &clump}) {
         const ParticleState listed = run(o, c, steps), searched = run(without, c, steps);
@@ -753,6 +784,34 @@ TEST_P(NeighborGrid, GridOptionsBeyondTheCellCap) {
     EXPECT_LE(e.density, kDensityTolerance) << o.label;
     EXPECT_LE(e.acceleration, kAccelerationTolerance) << o.label;
   }
+}
+
+// grid_block reaches every pass as its specialization constant (0 by default), and cell_scan
+// spans whole blocks: each axis of the grid rounded up to a multiple of B.
+TEST(NeighborGridProgram, BlocksPadTheCellsAndReachEveryPass) {
+  DeviceInfo device;
+  device.software = true;
+  for (std::uint32_t B : {0u, 2u, 4u, 8u})
+    for (const char* scene_name : {"dam_break", "dam_break_3d"}) {
+      Overrides o{{"neighbor", "grid"}};
+      if (B) o["grid_block"] = static_cast<double>(B);
+      const Scene s = scene(scene_name, Preset::physical, 3000, o);
+      const kernels::Program program(s.config, device);
+      const auto dims = program.grid_dims();
+      std::uint64_t expected = 1;
+      for (int a = 0; a < s.config->dimension; ++a) {
+        const std::uint64_t d = dims[static_cast<std::size_t>(a)];
+        expected *= B ? (d + B - 1) / B * B : d;
+      }
+      EXPECT_EQ(program.params().grid_dims[3], expected) << scene_name << " B = " << B;
+      for (const auto& pass : program.step_passes()) {
+        if (pass.kind != kernels::PassKind::dispatch) continue;
+        const auto c = std::find_if(pass.spec.begin(), pass.spec.end(),
+                                    [](const kernels::SpecConstant& k) { return k.id == kernels::kSpecGridBlock; });
+        ASSERT_NE(c, pass.spec.end()) << scene_name;
+        EXPECT_EQ(c->value, B) << scene_name;
+      }
+    }
 }
 
 std::string backend_name(const ::testing::TestParamInfo<std::string>& info) { return info.param; }
