@@ -446,6 +446,7 @@ nlohmann::json to_json(const SimParams& p) {
           {"deterministic", p.deterministic},
           {"grid_cell", p.grid_cell},
           {"grid_block", p.grid_block},
+          {"list_quads", p.list_quads},
           {"grid_prune", p.grid_prune},
           {"neighbor_list", p.neighbor_list},
           {"grid_pack", p.grid_pack},

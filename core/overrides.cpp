@@ -167,6 +167,10 @@ std::vector<OverrideKey> make_override_keys() {
                         "default off; also spelt neighbour_list)",
                         &V::neighbor_list),
                  "neighbour_list"),
+      boolean("list_quads",
+              "grid: the neighbour list's entries four to a 16-byte word, written and read in one access (default "
+              "false; needs neighbour_list=on)",
+              &V::list_quads),
       boolean("grid_pack",
               "grid: the density pass also writes (x, p) and (v, rho) per slot, the force pass reads neighbours from "
               "them, two loads a pair instead of four (default false)",

@@ -130,6 +130,8 @@ SimConfig::SimConfig(const SimParams& p) : params_(p) {
   if (p.neighbor_list && p.density_model != DensityModel::summation)
     throw InvalidInput("neighbour_list needs the summation density (density=continuity and delta-SPH compute the "
                        "density in other passes, which do not build the list)");
+  if (p.list_quads && !p.neighbor_list)
+    throw InvalidInput("list_quads needs neighbour_list=on (it is the list's layout)");
   if (p.grid_pack && p.density_model != DensityModel::summation)
     throw InvalidInput("grid_pack needs the summation density (its copies are written by the summation's density pass)");
   // Enumerations set from code rather than parsed text: a value outside the enumeration would

@@ -140,9 +140,12 @@ struct SimParams {
   // - grid_block: 0 numbers the cells x fastest across the whole grid; B (2, 4 or 8) numbers them
   //   in blocks of B cells a side (the blocks x fastest, the cells inside a block x fastest), so
   //   that consecutive slots, a work group's particles, fill a compact region whose neighbours
-  //   share cache lines. Same neighbours, another summation order.
+  //   share cache lines. The same neighbours in the same order of summation.
   std::uint32_t grid_cell = 1;
   std::uint32_t grid_block = 0;
+  // - list_quads: the neighbour list's entries stored four to a 16-byte word, each written and
+  //   read in one access instead of four. Needs neighbor_list.
+  bool list_quads = false;
   bool grid_prune = false;
   bool neighbor_list = false;
   bool grid_pack = false;

@@ -64,6 +64,9 @@ SPEC(bool, 20, GRID_PACK, false)
 // GRID_BLOCK (sph::SimParams::grid_block): 0 numbers the cells x fastest across the grid; B > 0
 // in blocks of B cells a side (cell_index below).
 SPEC(uint, 21, GRID_BLOCK, 0)
+// LIST_QUADS (sph::SimParams::list_quads): the neighbour list's entries four to a uvec4, each
+// quad written and read in one access (the list's layout at the end of this file).
+SPEC(bool, 22, LIST_QUADS, false)
 
 const uint WALL_PAPER_ONE_WALL = 0;
 const uint WALL_CLAMP_ALL = 1;
@@ -341,3 +344,51 @@ RowCells grid_row_cells(GridSearch g, uint t) {
   const uint hi = grid_cell_of(max(g.f.x, g.fm.x) + r + g.m.x, 0u);
   return row_cells(y, z, lo, hi);
 }
+
+// ---- the neighbour list (NEIGHBOR_LIST; the kernels that define SPH_NEIGHBOR_LIST) ------------
+// Two buffers of uvec4 (kernels/program.cpp sizes them; two so that neither passes a device's
+// largest storage buffer sooner than the other buffers). Slot i's count is word i of the first
+// (count + 1 marks an overflowed list: the force pass searches the cells). The entries, in the
+// order the density pass visited them:
+// - words (LIST_QUADS off): entry k < cap / 2 at word (k + 1) N + i of the first buffer, entry
+//   k >= cap / 2 at word (k - cap / 2) N + i of the second: a lane's entry k sits beside its
+//   neighbour lanes' entry k;
+// - quads: entries 4q .. 4q + 3 as uvec4 q, q < cap / 8 at uvec4 C + q N + i of the first buffer
+//   (C = ceil(N / 4), past the counts), q >= cap / 8 at uvec4 (q - cap / 8) N + i of the second:
+//   a quarter of the accesses, each 16 bytes.
+#ifdef SPH_NEIGHBOR_LIST
+layout(std430, binding = 14) buffer NeighborListBuffer { uvec4 neighbor_list[]; };
+layout(std430, binding = 15) buffer NeighborListUpperBuffer { uvec4 neighbor_list_upper[]; };
+
+uint list_count(uint i) { return neighbor_list[i >> 2u][i & 3u]; }
+void set_list_count(uint i, uint count) { neighbor_list[i >> 2u][i & 3u] = count; }
+
+uint list_word(uint k, uint i) {
+  if (k < NEIGHBOR_LIST / 2u) {
+    const uint w = (k + 1u) * P.n + i;
+    return neighbor_list[w >> 2u][w & 3u];
+  }
+  const uint w = (k - NEIGHBOR_LIST / 2u) * P.n + i;
+  return neighbor_list_upper[w >> 2u][w & 3u];
+}
+void set_list_word(uint k, uint i, uint j) {
+  if (k < NEIGHBOR_LIST / 2u) {
+    const uint w = (k + 1u) * P.n + i;
+    neighbor_list[w >> 2u][w & 3u] = j;
+  } else {
+    const uint w = (k - NEIGHBOR_LIST / 2u) * P.n + i;
+    neighbor_list_upper[w >> 2u][w & 3u] = j;
+  }
+}
+
+uvec4 list_quad(uint q, uint i) {
+  if (q < NEIGHBOR_LIST / 8u) return neighbor_list[(P.n + 3u) / 4u + q * P.n + i];
+  return neighbor_list_upper[(q - NEIGHBOR_LIST / 8u) * P.n + i];
+}
+void set_list_quad(uint q, uint i, uvec4 entries) {
+  if (q < NEIGHBOR_LIST / 8u)
+    neighbor_list[(P.n + 3u) / 4u + q * P.n + i] = entries;
+  else
+    neighbor_list_upper[(q - NEIGHBOR_LIST / 8u) * P.n + i] = entries;
+}
+#endif

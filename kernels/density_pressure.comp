@@ -10,12 +10,9 @@
 // neighbour list (NEIGHBOR_LIST): every candidate within search_h of the particle, or with an
 // image that close, is appended in the order visited (so force.comp, reading the list, sums
 // exactly the pairs and images its own cell search would, in the same order).
+#define SPH_NEIGHBOR_LIST 1
 #include "common.glsl"
 
-// NEIGHBOR_LIST (kernels.hpp): the counts (slot i) and entry k < cap / 2 of slot i at (k + 1) N + i;
-// entry k >= cap / 2 in the upper buffer at (k - cap / 2) N + i.
-layout(std430, binding = 14) buffer NeighborListBuffer { uint neighbor_list[]; };
-layout(std430, binding = 15) buffer NeighborListUpperBuffer { uint neighbor_list_upper[]; };
 // GRID_PACK: the force pass's neighbour data, (x, p) and (v, rho) per slot.
 layout(std430, binding = 16) buffer PackedPositionPressureBuffer { vec4 packed_position_pressure[]; };
 layout(std430, binding = 17) buffer PackedVelocityDensityBuffer { vec4 packed_velocity_density[]; };
@@ -62,15 +59,19 @@ float add_neighbor(vec3 xi, vec3 xj, MirrorWalls m, inout float sum) {
 }
 
 // The grid's candidate j: its sum, and (NEIGHBOR_LIST) its place in particle i's list when it or
-// one of its images lies within search_h. `count` goes on past the capacity (overflow).
-void add_grid_candidate(uint i, vec3 xi, uint j, MirrorWalls walls, inout float sum, inout uint count) {
+// one of its images lies within search_h. `count` goes on past the capacity (overflow). Quads:
+// `quad` gathers four entries, stored when full (the last, partial one after the search).
+void add_grid_candidate(uint i, vec3 xi, uint j, MirrorWalls walls, inout float sum, inout uint count, inout uvec4 quad) {
   const float r2 = add_neighbor(xi, sorted_position[j].xyz, walls, sum);
   if (NEIGHBOR_LIST != 0u && r2 < P.search_h * P.search_h) {
-    const uint half_cap = NEIGHBOR_LIST / 2u;
-    if (count < half_cap)
-      neighbor_list[(count + 1u) * P.n + i] = j;
-    else if (count < NEIGHBOR_LIST)
-      neighbor_list_upper[(count - half_cap) * P.n + i] = j;
+    if (count < NEIGHBOR_LIST) {
+      if (LIST_QUADS) {
+        quad[count & 3u] = j;
+        if ((count & 3u) == 3u) set_list_quad(count >> 2u, i, quad);
+      } else {
+        set_list_word(count, i, j);
+      }
+    }
     ++count;
   }
 }
@@ -133,6 +134,7 @@ void main() {
     const vec3 xi = sorted_position[i].xyz;
     const MirrorWalls walls = mirror_walls(xi);
     uint count = 0u;
+    uvec4 quad = uvec4(0u);
     if (GRID_PRUNE) {
       const GridSearch g = grid_search(xi, walls);
       const uint rows = grid_rows(g);
@@ -140,7 +142,7 @@ void main() {
         const RowCells r = grid_row_cells(g, t);
         for (uint k = 0u; k < r.pieces; ++k) {
           const uvec2 slots = row_piece(r, k);
-          for (uint j = slots.x; j < slots.y; ++j) add_grid_candidate(i, xi, j, walls, sum, count);
+          for (uint j = slots.x; j < slots.y; ++j) add_grid_candidate(i, xi, j, walls, sum, count, quad);
         }
       }
     } else {
@@ -150,12 +152,15 @@ void main() {
           const RowCells r = row_cells(y, z, s.lo.x, s.hi.x);
           for (uint k = 0u; k < r.pieces; ++k) {
             const uvec2 slots = row_piece(r, k);
-            for (uint j = slots.x; j < slots.y; ++j) add_grid_candidate(i, xi, j, walls, sum, count);
+            for (uint j = slots.x; j < slots.y; ++j) add_grid_candidate(i, xi, j, walls, sum, count, quad);
           }
         }
     }
     // The count, or the capacity + 1 for a list that overflowed (force.comp then searches the cells).
-    if (NEIGHBOR_LIST != 0u) neighbor_list[i] = min(count, NEIGHBOR_LIST + 1u);
+    if (NEIGHBOR_LIST != 0u) {
+      if (LIST_QUADS && count <= NEIGHBOR_LIST && (count & 3u) != 0u) set_list_quad(count >> 2u, i, quad);
+      set_list_count(i, min(count, NEIGHBOR_LIST + 1u));
+    }
   } else {
     const vec3 xi = in_range ? position[i].xyz : vec3(0.0);
     const MirrorWalls walls = mirror_walls(xi);

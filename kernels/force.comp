@@ -25,11 +25,9 @@
 // with a pair or an image within search_h, in the order the cell search visits them here, so the
 // sums are those of the cell search bit for bit (every candidate left out adds nothing). A
 // particle whose list overflowed (count = capacity + 1) searches the cells.
+#define SPH_NEIGHBOR_LIST 1
 #include "common.glsl"
 
-// The list's two buffers (density_pressure.comp says how they are laid out).
-layout(std430, binding = 14) buffer NeighborListBuffer { uint neighbor_list[]; };
-layout(std430, binding = 15) buffer NeighborListUpperBuffer { uint neighbor_list_upper[]; };
 // GRID_PACK: each slot's (x, p) and (v, rho), written by density_pressure.comp this step.
 layout(std430, binding = 16) buffer PackedPositionPressureBuffer { vec4 packed_position_pressure[]; };
 layout(std430, binding = 17) buffer PackedVelocityDensityBuffer { vec4 packed_velocity_density[]; };
@@ -208,13 +206,17 @@ void main() {
     const float pi = pressure[i];
     const float rho_i = density[i];
     const MirrorWalls walls = mirror_walls(xi);
-    const uint listed = NEIGHBOR_LIST != 0u ? neighbor_list[i] : NEIGHBOR_LIST + 1u;
+    const uint listed = NEIGHBOR_LIST != 0u ? list_count(i) : NEIGHBOR_LIST + 1u;
     if (listed <= NEIGHBOR_LIST) {
-      const uint half_cap = NEIGHBOR_LIST / 2u;
-      for (uint k = 0u; k < min(listed, half_cap); ++k)
-        add_grid_candidate(xi, vi, pi, rho_i, walls, neighbor_list[(k + 1u) * P.n + i], fp, fv);
-      for (uint k = half_cap; k < listed; ++k)
-        add_grid_candidate(xi, vi, pi, rho_i, walls, neighbor_list_upper[(k - half_cap) * P.n + i], fp, fv);
+      if (LIST_QUADS) {
+        for (uint q = 0u; 4u * q < listed; ++q) {
+          const uvec4 e = list_quad(q, i);
+          const uint in_quad = min(4u, listed - 4u * q);
+          for (uint c = 0u; c < in_quad; ++c) add_grid_candidate(xi, vi, pi, rho_i, walls, e[c], fp, fv);
+        }
+      } else {
+        for (uint k = 0u; k < listed; ++k) add_grid_candidate(xi, vi, pi, rho_i, walls, list_word(k, i), fp, fv);
+      }
     } else if (GRID_PRUNE) {
       const GridSearch g = grid_search(xi, walls);
       const uint rows = grid_rows(g);

@@ -125,6 +125,8 @@ enum SpecId : std::uint32_t {
   kSpecGridPack = 20,
   // grid_block: the cells numbered in blocks of this many cells a side (0: x fastest; SimParams::grid_block).
   kSpecGridBlock = 21,
+  // list_quads: the neighbour list's entries four to a uvec4 (SimParams::list_quads).
+  kSpecListQuads = 22,
 };
 inline constexpr std::uint32_t kScanNoSums = 0xffffffffu;  // kSpecScanSums of the top level
 
@@ -143,7 +145,7 @@ enum Binding : std::uint32_t {
   kBindSortedId = 11,
   kBindSortedKey = 12,
   kBindDensityGradient = 13,  // delta-SPH: <grad rho> per slot (one word otherwise)
-  kBindNeighborList = 14,       // neighbor_list: counts, then entries 0 .. cap/2 - 1 (one word otherwise)
+  kBindNeighborList = 14,       // neighbor_list: counts, then entries 0 .. cap/2 - 1 (one word otherwise; common.glsl)
   kBindNeighborListUpper = 15,  // neighbor_list: entries cap/2 .. cap - 1 (one word otherwise)
   kBindPackedPositionPressure = 16,  // grid_pack: (x, p) per slot (one word otherwise)
   kBindPackedVelocityDensity = 17,   // grid_pack: (v, rho) per slot (one word otherwise)

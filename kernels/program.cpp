@@ -378,7 +378,10 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
               {kBindSortedId, "sorted_id", sized(4 * n), false},
               {kBindSortedKey, "sorted_key", grid && p.deterministic ? 4 * n : kUnusedBufferBytes, false},
               {kBindDensityGradient, "density_gradient", p.has_delta() ? 16 * n : kUnusedBufferBytes, false},
-              {kBindNeighborList, "neighbor_list", list_cap ? 4 * (list_cap / 2 + 1) * n : kUnusedBufferBytes, false},
+              // The counts (4 bytes a slot; with quads padded to whole uvec4s) and the first half of
+              // the entries, then the second half (common.glsl, "the neighbour list").
+              {kBindNeighborList, "neighbor_list",
+               list_cap ? (p.list_quads ? 16 * ((n + 3) / 4) : 4 * n) + 4 * (list_cap / 2) * n : kUnusedBufferBytes, false},
               {kBindNeighborListUpper, "neighbor_list_upper", list_cap ? 4 * (list_cap / 2) * n : kUnusedBufferBytes, false},
               {kBindPackedPositionPressure, "packed_position_pressure", pack ? 16 * n : kUnusedBufferBytes, false},
               {kBindPackedVelocityDensity, "packed_velocity_density", pack ? 16 * n : kUnusedBufferBytes, false}};
@@ -428,6 +431,7 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
       {kSpecNeighborList, static_cast<std::uint32_t>(list_cap)},
       {kSpecGridPack, pack ? 1u : 0u},
       {kSpecGridBlock, grid ? p.grid_block : 0u},
+      {kSpecListQuads, list_cap && p.list_quads ? 1u : 0u},
   };
   auto dispatch = [&](Kernel kernel, std::vector<std::uint32_t> writes, std::uint64_t invocations = 0) {
     Pass pass;

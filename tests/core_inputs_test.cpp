@@ -302,6 +302,8 @@ TEST(CoreOverrideValidation, RangesAreTheRowsWhateverTheSource) {
                  "grid_block must be 0, 2, 4 or 8 (got 3)");
   expect_invalid([&] { build_scene(dam, Preset::physical, 500, {{"grid_block", 16}}); },
                  "grid_block 16 is out of range (at most 8)");
+  expect_invalid([&] { build_scene(dam, Preset::physical, 500, {{"list_quads", true}}); },
+                 "list_quads needs neighbour_list=on");
   expect_invalid([&] { build_scene(dam, Preset::physical, 500, {{"grid_prune", "yes"}}); },
                  "override 'grid_prune' must be true or false (got \"yes\")");
   expect_invalid([&] { build_scene(dam, Preset::physical, 500, {{"neighbor_list", "maybe"}}); },
@@ -400,6 +402,7 @@ TEST(CoreOverrideValidation, EveryKeyReachesTheConfiguration) {
       {"neighbour_list=on", physical, "dam_break", [](const Scene& a, const Scene&) { return a.config->neighbor_list; }},
       {"grid_pack=true", physical, "dam_break", [](const Scene& a, const Scene&) { return a.config->grid_pack; }},
       {"grid_block=4", physical, "dam_break", [](const Scene& a, const Scene&) { return a.config->grid_block == 4u; }},
+      {"list_quads=true", physical, "dam_break", [](const Scene& a, const Scene&) { return a.config->list_quads; }},
       {"gate_speed=2", physical, "martin_moyce",
        [](const Scene& a, const Scene&) { return a.config->gate_speed == 2.0 && a.config->gate_x == 1.0; }},
       {"gate_x=2", physical, "martin_moyce", [](const Scene& a, const Scene&) { return a.config->gate_x == 2.0; }},
@@ -419,6 +422,7 @@ TEST(CoreOverrideValidation, EveryKeyReachesTheConfiguration) {
     Overrides base;
     if (o.count("gate_x")) base["gate_speed"] = 1.0;
     if (o.count("grid_cell")) base["grid_prune"] = true;
+    if (o.count("list_quads")) base["neighbor_list"] = "on";
     for (const auto& [key, value] : base) o[key] = value;
     const SceneSpec& spec = find_builtin_scene(c.scene);
     const Scene with = build_scene(spec, c.preset, 800, o);

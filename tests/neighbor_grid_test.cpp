@@ -454,6 +454,7 @@ struct GridOption {
   bool list;
   bool pack = false;
   std::uint32_t block = 0;
+  bool quads = false;
 };
 // Each option alone and the combinations the device script measures besides. The blocks: 2, 4
 // and 8 cells a side, none of which divides every axis of the cases' grids (a row crossing
@@ -469,7 +470,9 @@ const GridOption kGridOptions[] = {{"prune k1", 1, true, false},
                                    {"block 4", 1, false, false, false, 4},
                                    {"block 8 prune k1", 1, true, false, false, 8},
                                    {"block 4 prune k3", 3, true, false, false, 4},
-                                   {"block 4 list pack prune k2", 2, true, true, true, 4}};
+                                   {"block 4 list pack prune k2", 2, true, true, true, 4},
+                                   {"list quads", 1, false, true, false, 0, true},
+                                   {"block 8 list quads pack prune k3", 3, true, true, true, 8, true}};
 
 SimParams with_option(SimParams p, const GridOption& o) {
   p.grid_cell = o.cell;
@@ -477,6 +480,7 @@ SimParams with_option(SimParams p, const GridOption& o) {
   p.neighbor_list = o.list;
   p.grid_pack = o.pack;
   p.grid_block = o.block;
+  p.list_quads = o.quads;
   return p;
 }
 
@@ -485,7 +489,8 @@ Overrides option_overrides(const GridOption& o) {
           {"grid_prune", o.prune},
           {"neighbor_list", o.list},
           {"grid_pack", o.pack},
-          {"grid_block", o.block}};
+          {"grid_block", o.block},
+          {"list_quads", o.quads}};
 }
 
 // The random state with a clump of 100 particles within 0.45 h of the box's centre: every one
@@ -747,7 +752,9 @@ TEST_P(NeighborGrid, GridOptionsAreDeterministicAndListOrPackChangeNoBit) {
   const Case clump = clump_case(3, 35u);
   for (const GridOption& o : {GridOption{"list", 1, false, true}, GridOption{"list prune k2", 2, true, true},
                               GridOption{"pack", 1, false, false, true}, GridOption{"list pack prune k2", 2, true, true, true},
-                              GridOption{"block 4 list pack", 1, false, true, true, 4}}) {
+                              GridOption{"block 4 list pack", 1, false, true, true, 4},
+                              GridOption{"list quads", 1, false, true, false, 0, true},
+                              GridOption{"list quads prune k2", 2, true, true, false, 0, true}}) {
     const GridOption without{"neither list nor pack", o.cell, o.prune, false, false, o.block};
     for (int steps : {1, 20}) {
       for (const Case* c : {static_cast<const Case*>(nullptr), &clump}) {

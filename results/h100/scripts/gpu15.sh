@@ -15,8 +15,9 @@
 #   5. gl_options_1m: the grid options on OpenGL from GLSL source at 1e6, beside Vulkan's, and the
 #      clears as a dispatch (gl_clear=compute) (~70 s);
 #   6. blocks_1m: the cells numbered in blocks (grid_block = 2, 4, 8) at 1e6, alone and with the
-#      neighbour list, against the rows of the same call (~50 s; runs second).
-# Part limits sum to 500 s. One results file per part; everything is packed after each part.
+#      neighbour list, and the list in quads (list_quads), against the rows and the list in words
+#      of the same call (~60 s; runs second).
+# Part limits sum to 510 s. One results file per part; everything is packed after each part.
 #   carry: [".gl", "build-release"]
 #   command: source .gl/prelude.sh && bash results/h100/scripts/gpu15.sh
 #   PARTS (optional): a subset, e.g. PARTS="series_4m threshold".
@@ -60,8 +61,9 @@ run() {  # name timeout args...
 
 LIST2="neighbour_list=on,grid_prune=true,grid_cell=2"
 run series_4m 80 --backends vulkan -n $N4M --benchmark_repetitions=10
-run blocks_1m 70 --backends vulkan -n $N1M --variant grid_block=2 --variant grid_block=4 --variant grid_block=8 \
-  --variant neighbour_list=on --variant grid_block=4,neighbour_list=on --variant grid_block=8,$LIST2 --variant $LIST2
+run blocks_1m 80 --backends vulkan -n $N1M --variant grid_block=2 --variant grid_block=4 --variant grid_block=8 \
+  --variant neighbour_list=on --variant neighbour_list=on,list_quads=true --variant grid_block=4,neighbour_list=on \
+  --variant grid_block=4,neighbour_list=on,list_quads=true --variant grid_block=8,$LIST2 --variant $LIST2
 run threshold 130 --backends vulkan -n $NLIST --benchmark_repetitions=3
 run big 140 --backends vulkan,opengl -n $N16M --variant gl_source=glsl --variant gl_source=glsl,gl_clear=compute --variant $LIST2 --variant gl_source=glsl,$LIST2
 run gl_options_1m 80 --backends vulkan,opengl -n $N1M --variant gl_source=glsl --variant gl_clear=compute \
