@@ -821,6 +821,36 @@ TEST(NeighborGridProgram, BlocksPadTheCellsAndReachEveryPass) {
     }
 }
 
+// list_quads reaches every pass (1 only with the list) and pads the counts to whole uvec4s: the
+// first list buffer holds ceil(N / 4) uvec4s of counts and then half the entries.
+TEST(NeighborGridProgram, ListQuadsReachEveryPassAndPadTheCounts) {
+  DeviceInfo device;
+  device.software = true;
+  for (const char* scene_name : {"dam_break", "dam_break_3d"})
+    for (bool quads : {false, true}) {
+      Overrides o{{"neighbor", "grid"}, {"neighbor_list", "on"}, {"list_quads", quads}};
+      const Scene s = scene(scene_name, Preset::physical, 3001, o);
+      const kernels::Program program(s.config, device);
+      const std::uint64_t n = static_cast<std::uint64_t>(s.config->particles);
+      const std::uint64_t cap = kernels::neighbor_list_cap(s.config->dimension);
+      for (const auto& pass : program.step_passes()) {
+        if (pass.kind != kernels::PassKind::dispatch) continue;
+        const auto c = std::find_if(pass.spec.begin(), pass.spec.end(),
+                                    [](const kernels::SpecConstant& k) { return k.id == kernels::kSpecListQuads; });
+        ASSERT_NE(c, pass.spec.end()) << scene_name;
+        EXPECT_EQ(c->value, quads ? 1u : 0u) << scene_name;
+      }
+      for (const auto& b : program.buffers()) {
+        if (b.binding == kernels::kBindNeighborList) {
+          EXPECT_EQ(b.bytes, (quads ? 16 * ((n + 3) / 4) : 4 * n) + 4 * (cap / 2) * n) << scene_name << " N = " << n;
+        }
+        if (b.binding == kernels::kBindNeighborListUpper) {
+          EXPECT_EQ(b.bytes, 4 * (cap / 2) * n) << scene_name;
+        }
+      }
+    }
+}
+
 std::string backend_name(const ::testing::TestParamInfo<std::string>& info) { return info.param; }
 INSTANTIATE_TEST_SUITE_P(ApiBackends, NeighborGrid, ::testing::ValuesIn(api_backends()), backend_name);
 
