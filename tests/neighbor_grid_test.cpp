@@ -1050,16 +1050,23 @@ TEST(NeighborGridMemory, ARunThatDoesNotFitIsRefusedWithTheNumbers) {
 }
 
 // The storage buffers each module declares, read from its SPIR-V, are the buffer blocks its
-// GLSL declares (counted in the text); a device that allows one fewer than the most any kernel of
+// GLSL declares (counted in the text, those of common.glsl's neighbour-list section only in the
+// kernels that define SPH_NEIGHBOR_LIST); a device that allows one fewer than the most any kernel of
 // the run declares refuses the run, naming that kernel, before any API object is made.
 TEST(NeighborGridMemory, StorageBuffersPerKernelAreCountedAndCheckedAgainstTheDevice) {
   std::map<kernels::Kernel, std::uint32_t> declared;  // buffer blocks in the GLSL text
   for (std::uint32_t k = 0; k <= static_cast<std::uint32_t>(kernels::Kernel::density_continuity); ++k) {
     const auto kernel = static_cast<kernels::Kernel>(k);
     const std::string glsl(kernels::glsl_source(kernel));
+    const std::size_t list_from = glsl.find("#ifdef SPH_NEIGHBOR_LIST");
+    const std::size_t list_to = list_from == std::string::npos ? list_from : glsl.find("#endif", list_from);
+    const bool list_included = glsl.find("#define SPH_NEIGHBOR_LIST") != std::string::npos;
     std::uint32_t blocks = 0;
-    for (std::size_t at = glsl.find("layout(std430"); at != std::string::npos; at = glsl.find("layout(std430", at + 1))
+    for (std::size_t at = glsl.find("layout(std430"); at != std::string::npos; at = glsl.find("layout(std430", at + 1)) {
+      const bool in_list_section = list_from != std::string::npos && at > list_from && at < list_to;
+      if (in_list_section && !list_included) continue;
       blocks += glsl.compare(glsl.find(')', at), 9, ") buffer ") == 0 ? 1u : 0u;
+    }
     EXPECT_GT(blocks, 0u) << kernels::name(kernel);
     EXPECT_EQ(kernels::storage_block_count(kernels::spirv(kernel)), blocks) << kernels::name(kernel);
     declared[kernel] = blocks;
