@@ -344,8 +344,8 @@ def wall_pressure(doc, out, md):
     c = doc["comparison"]
     md.append(f"Backend: {doc['settings']['backend']}; devices: {devices_line(doc)}. {provenance_line(doc)}. Probe: "
               f"{doc['probe']['interpolation']}, averaged over {doc['probe']['points']} points of a sensor "
-              f"{1000 * doc['probe']['sensor_height']:.1f} mm tall centred {1000 * doc['probe']['sensor_centre_above_floor']:.1f} mm "
-              f"above the floor. Smoothing: {c['smoothing']}. Goals at the finest resolution: arrival (first rise of the "
+              f"from {doc['probe']['sensor_H'][0]:.4f} H to {doc['probe']['sensor_H'][1]:.4f} H above the floor (from the "
+              f"experiment's header). Smoothing: {c['smoothing']}. Goals at the finest resolution: arrival (first rise of the "
               f"smoothed curves through {c['arrival_level']}) within 0.1 in T, plateau (T {c['plateau_window'][0]}-"
               f"{c['plateau_window'][1]}) within 15 %, RMS(signal - smoothed experiment) over T {c['rms_window'][0]}-"
               f"{c['rms_window'][1]} <= 0.1; noise = RMS(signal - its own moving average), lower with delta-SPH.\n")

@@ -33,6 +33,16 @@ bool parse_number(const std::string& text, double& out) {
 
 }  // namespace
 
+double header_number(const ExperimentSeries& series, const std::string& key, const std::string& what) {
+  const auto it = series.header.find(key);
+  if (it == series.header.end())
+    throw InvalidInput(cat("experiment ", series.origin, ": the header must give ", what, " ('# ", key, ": <number>')"));
+  double v = 0.0;
+  if (!parse_number(it->second, v))
+    throw InvalidInput(cat("experiment ", series.origin, ": ", key, " '", it->second, "' is not a number"));
+  return v;
+}
+
 ExperimentSeries parse_experiment(std::string_view text, const std::string& origin) {
   ExperimentSeries s;
   s.origin = origin;

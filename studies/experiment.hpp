@@ -33,6 +33,9 @@ struct ExperimentSeries {
 // Throws InvalidInput naming the origin and line: a missing source, normalisation or quantity, a
 // row that is not two finite numbers, T decreasing, no rows.
 ExperimentSeries parse_experiment(std::string_view text, const std::string& origin);
+// A header key's value as a number (InvalidInput naming the file and the key if it is missing or
+// not a finite number; `what` says what the key is for).
+double header_number(const ExperimentSeries& series, const std::string& key, const std::string& what);
 // A file (InvalidInput if unreadable); `quantity` must match the file's.
 ExperimentSeries load_experiment(const std::string& path, std::string_view quantity);
 

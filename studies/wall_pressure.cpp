@@ -77,14 +77,24 @@ double probe_pressure(const SimConfig& config, const ParticleState& s, const glm
   return weight >= kProbeMinWeight ? sum / weight : 0.0;
 }
 
-double sensor_pressure(const SimConfig& config, const ParticleState& s) {
+double sensor_pressure(const SimConfig& config, const ParticleState& s, const Sensor& sensor) {
   const SimParams& p = config.params();
   double sum = 0.0;
   for (int k = 0; k < kSensorPoints; ++k) {
-    const double y = p.box.min.y + kSensorCentre + kSensorHeight * ((k + 0.5) / kSensorPoints - 0.5);
+    const double y = p.box.min.y + sensor.bottom + (sensor.top - sensor.bottom) * ((k + 0.5) / kSensorPoints);
     sum += probe_pressure(config, s, glm::dvec3(p.box.max.x, y, 0.0));
   }
   return sum / kSensorPoints;
+}
+
+Sensor experiment_sensor(const ExperimentSeries& e) {
+  Sensor s;
+  s.bottom = header_number(e, "sensor_bottom_H", "the sensor's bottom in H above the floor");
+  s.top = header_number(e, "sensor_top_H", "the sensor's top in H above the floor");
+  if (!(s.bottom >= 0.0 && s.top >= s.bottom && std::isfinite(s.top)))
+    throw InvalidInput(cat("experiment ", e.origin, ": the sensor must have 0 <= sensor_bottom_H <= sensor_top_H (got ",
+                           s.bottom, " and ", s.top, ")"));
+  return s;
 }
 
 std::vector<double> moving_average(const std::vector<double>& T, const std::vector<double>& v, double width) {
@@ -185,6 +195,8 @@ WallPressureRun run_wall_pressure(Backend& backend, const SceneSpec& spec, doubl
   run.config = to_json(p);
   const double t_scale = std::sqrt(g / H);
   const double scale = p.rest_density * g * H;
+  const Sensor in_H = experiment_sensor(settings.experiment);
+  const Sensor sensor{in_H.bottom * H, in_H.top * H};
 
   SimulationRun sim(backend, scene);
   if (!settings.series_dir.empty())
@@ -192,7 +204,7 @@ WallPressureRun run_wall_pressure(Backend& backend, const SceneSpec& spec, doubl
                     sim.step_at(settings.series_every / t_scale));
   auto sample = [&] {
     run.T.push_back(sim.time() * t_scale);
-    run.pressure.push_back(sensor_pressure(scene.config, sim.state()) / scale);
+    run.pressure.push_back(sensor_pressure(scene.config, sim.state(), sensor) / scale);
   };
   sample();
   const int per_check = std::max(1, static_cast<int>(std::lround(settings.T_check / settings.T_sample)));
@@ -214,6 +226,7 @@ WallPressureStudy run_wall_pressure_study(const WallPressureSettings& settings, 
   if (settings.experiment.quantity() != "wall_pressure")
     throw InvalidInput(cat("experiment ", settings.experiment.origin, " is a '", settings.experiment.quantity(),
                            "' series; the wall-pressure study compares 'wall_pressure'"));
+  experiment_sensor(settings.experiment);  // refuses a series without its sensor before any run
   if (!(settings.T_sample > 0.0) || !(settings.T_end > 0.0) || !(settings.T_check > 0.0))
     throw InvalidInput("the wall-pressure study needs T_end, T_sample and T_check > 0");
   WallPressureStudy study{settings, {}};
@@ -342,8 +355,8 @@ nlohmann::json to_json(const WallPressureStudy& study) {
             {"T_check", s.T_check}}},
           {"probe",
            {{"wall", "right (x = box max)"},
-            {"sensor_centre_above_floor", kSensorCentre},
-            {"sensor_height", kSensorHeight},
+            {"sensor_H", {experiment_sensor(s.experiment).bottom, experiment_sensor(s.experiment).top}},
+            {"sensor_from", "the experiment's header (sensor_bottom_H, sensor_top_H): bottom and top in H above the floor"},
             {"points", kSensorPoints},
             {"interpolation", "Shepard-normalised Wendland C2 kernel sum of support h over the particles and their mirror "
                               "images; 0 where the kernel weight is below 0.1"}}},

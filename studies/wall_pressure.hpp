@@ -22,21 +22,26 @@ namespace sph::studies {
 SceneSpec wall_pressure_scene();
 inline constexpr double kWallPressureColumnHeight = 0.6;  // H
 
-// The probe: pressure on the right wall (x = box.max.x) averaged over a sensor kSensorHeight
-// tall centred kSensorCentre above the floor (P1 as De Courcy et al. 2024 integrate it: 8.4 mm,
-// top 10.2 mm above the floor), at kSensorPoints points evenly spaced over its height. At each
-// point the pressure is the Shepard-normalised Wendland C2 kernel sum over the fluid, its mirror
-// images included (the mirror walls' own view of the field at the wall),
+// The probe: pressure on the right wall (x = box.max.x) averaged over a sensor, at kSensorPoints
+// points evenly spaced over its height. Where the sensor sits belongs to the experiment: its
+// file's header gives the sensor's bottom and top in H above the floor (`sensor_bottom_H`,
+// `sensor_top_H`; Buchner's P1: 0.2517 H to 0.2667 H, 151 to 160 mm). At each point the
+// pressure is the Shepard-normalised Wendland C2 kernel sum over the fluid, its mirror images
+// included (the mirror walls' own view of the field at the wall),
 //   p(x) = sum_j p_j V_j W(x - x_j) / sum_j V_j W(x - x_j),  V_j = m / rho_j, W of support h,
 // and 0 where sum_j V_j W < kProbeMinWeight (no fluid at the probe).
-inline constexpr double kSensorCentre = 0.006;
-inline constexpr double kSensorHeight = 0.0084;
 inline constexpr int kSensorPoints = 5;
 inline constexpr double kProbeMinWeight = 0.1;
 // The interpolated pressure at a point (public for tests).
 double probe_pressure(const SimConfig& config, const ParticleState& state, const glm::dvec3& point);
-// The sensor's mean pressure.
-double sensor_pressure(const SimConfig& config, const ParticleState& state);
+// The sensor's mean pressure; bottom and top in length units above the floor (box.min.y).
+struct Sensor {
+  double bottom = 0.0, top = 0.0;
+};
+double sensor_pressure(const SimConfig& config, const ParticleState& state, const Sensor& sensor);
+// An experiment's sensor, in H (its header's sensor_bottom_H and sensor_top_H; InvalidInput if
+// either is missing or they do not make 0 <= bottom <= top).
+Sensor experiment_sensor(const ExperimentSeries& experiment);
 
 // Signal processing of the comparison (public for tests). Every window is a centred box of
 // kSmoothingWidth in T (0.1): the moving average of the simulated signal over its samples; the

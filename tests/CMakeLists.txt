@@ -35,7 +35,7 @@ set(SPH_LONG_TESTS
   "*BackendAgreement.TiledNeighbourSearchMatchesReference/opengl"
   "StabilityDetector.PapersOwnTimeStepAtTwentyThousandIsBoundedNotABlowUp"
   "ValidationHydrostatic.Column3DMeetsTheGoals"
-  "ValidationWallPressure.TheFrontArrivesOnTimeAndDeltaSphIsQuieter"
+  "ValidationWallPressure.TheFrontArrivesAndTheLoadIsTheExperimentsAtLowResolution"
   "ValidationHydrostatic.RingingFromRestDensityAndFromTheHydrostaticStart")
 list(JOIN SPH_LONG_TESTS ":" long_filter)
 gtest_discover_tests(sph-tests TEST_FILTER "-${long_filter}" DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)

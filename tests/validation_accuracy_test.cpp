@@ -166,24 +166,33 @@ TEST(ValidationWallPressure, SignalProcessingByHand) {
   EXPECT_GT(wall_pressure_figures(t, twice, e).plateau_error, 0.9);
 }
 
-// The probe at the bottom corner of a resting column (hydrostatic start, N = 3200) reads the
-// column's bottom pressure rho0 g H (measured 1.036 after 100 steps at N = 3200, 1.07 at 800: the kernel average
-// over the corner's images).
-TEST(ValidationWallPressure, ProbeReadsARestingColumnsBottomPressure) {
+// A sensor on the right wall of a resting column (hydrostatic start, N = 3200, H = 1) reads the
+// hydrostatic pressure rho0 g (H - y) at its mid-height y: near the floor (10 mm tall, as low as
+// a sensor goes) and at Buchner's P1 (0.2517 H to 0.2667 H, the built-in experiment's header).
+TEST(ValidationWallPressure, ProbeReadsARestingColumnsHydrostaticPressure) {
+  const Sensor p1 = experiment_sensor(buchner_p1_series());
+  EXPECT_NEAR(p1.bottom, 0.2517, 1e-4);
+  EXPECT_NEAR(p1.top, 0.2667, 1e-4);
   for (const char* density : {"summation", "continuity"}) {
     const Scene s = test::scene("hydrostatic", Preset::physical, 3200,
                                 {{"hydrostatic_start", true}, {"neighbor", "grid"}, {"density", density}});
     ReferenceSolver r(s.config, s.initial);
     for (int k = 0; k < 100; ++k) r.step();
-    const double p = sensor_pressure(s.config, r.state()) / (1000.0 * 9.81 * 1.0);
-    std::printf("[ measured ] %s column N=3200: sensor %.4f rho0 g H\n", density, p);
-    EXPECT_NEAR(p, 1.0, 0.05) << density;
+    for (const Sensor& sensor : {Sensor{0.0, 0.01}, p1}) {
+      const double y = 0.5 * (sensor.bottom + sensor.top);
+      const double p = sensor_pressure(s.config, r.state(), sensor) / (1000.0 * 9.81 * 1.0);
+      std::printf("[ measured ] %s column N=3200: sensor at %.4f H reads %.4f rho0 g H (hydrostatic %.4f)\n", density, y,
+                  p, 1.0 - y);
+      EXPECT_NEAR(p, 1.0 - y, 0.05) << density << " at " << y;
+    }
   }
 }
 
-// H/dx = 20 (800 particles, CPU) with free-slip walls. Measured: arrival +0.08 (summation) and
-// -0.03 (delta) in T; noise 2.04 and 1.46 rho0 g H.
-TEST(ValidationWallPressure, TheFrontArrivesOnTimeAndDeltaSphIsQuieter) {
+// H/dx = 20 (800 particles, CPU) with free-slip walls, at Buchner's P1: dry until T = 2, the rise
+// at most 0.6 in T late (measured +0.40 with the summation density, +0.33 with delta-SPH: the
+// coarse surge is two particles deep), the mean pressure over T 3.5 ... 6.5 within 35 % of the
+// smoothed experiment's, and delta-SPH quieter.
+TEST(ValidationWallPressure, TheFrontArrivesAndTheLoadIsTheExperimentsAtLowResolution) {
   BackendPool pool(registry_backends({}));
   WallPressureSettings s;
   s.extra = {{"neighbor", "grid"}, {"wall_model", "mirror_free_slip"}};
@@ -196,9 +205,22 @@ TEST(ValidationWallPressure, TheFrontArrivesOnTimeAndDeltaSphIsQuieter) {
     ASSERT_TRUE(r->verdict.stable) << r->verdict.message;
     EXPECT_EQ(r->particles, 800);
     EXPECT_GT(r->T.back(), 7.29);
-    EXPECT_LT(std::abs(r->figures.arrival_error), 0.2) << r->variant.label;
+    EXPECT_LT(std::abs(r->figures.arrival_error), 0.6) << r->variant.label;
     for (std::size_t i = 0; i < r->T.size() && r->T[i] < 2.0; ++i) EXPECT_EQ(r->pressure[i], 0.0) << "dry until T = 2";
-    EXPECT_GT(r->figures.plateau, 0.3);
+    const ExperimentSeries& e = s.experiment;
+    const std::vector<double> smooth = moving_average(e.T, e.value, kSmoothingWidth);
+    double sim = 0.0, exp = 0.0;
+    int samples = 0;
+    for (std::size_t i = 0; i < r->T.size(); ++i)
+      if (r->T[i] >= 3.5 && r->T[i] <= 6.5) {
+        sim += r->pressure[i];
+        exp += interpolate(e.T, smooth, r->T[i]);
+        ++samples;
+      }
+    ASSERT_GT(samples, 0);
+    std::printf("[ measured ] %s: mean p/(rho0 g H) over T 3.5-6.5 %.3f, experiment %.3f\n", r->variant.label.c_str(),
+                sim / samples, exp / samples);
+    EXPECT_NEAR(sim / exp, 1.0, 0.35) << r->variant.label;
   }
   EXPECT_LT(delta.figures.noise, summed.figures.noise);
 }

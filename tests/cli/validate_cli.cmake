@@ -65,6 +65,11 @@ sph_validate_test(missing_experiment 2 "cannot read the experiment file '/nonexi
 sph_validate_test(wrong_experiment 2 "is a 'wall_pressure' series. this study compares 'surge_front'"
   --no-file ${validate_out}/bad/dam_break.json
   -- ${sph} validate dam-break --experiment ${PROJECT_SOURCE_DIR}/studies/data/buchner_2002_p1.csv --out ${validate_out}/bad)
+# A wall-pressure series must say where its sensor is.
+file(WRITE ${validate_out}/no_sensor.csv "# source: s\n# normalisation: n\n# quantity: wall_pressure\nT,p\n1,0\n2,1\n")
+sph_validate_test(experiment_without_sensor 2 "no_sensor.csv: the header must give the sensor's bottom in H above the floor \\('# sensor_bottom_H: <number>'\\)"
+  --no-file ${validate_out}/bad/wall_pressure.json
+  -- ${sph} validate wall-pressure --resolutions 4 --experiment ${validate_out}/no_sensor.csv --out ${validate_out}/bad)
 sph_validate_test(bad_resolution 2 "--resolutions: H / dx must be at least 2"
   --no-file ${validate_out}/bad/wall_pressure.json
   -- ${sph} validate wall-pressure --resolutions 1 --out ${validate_out}/bad)
