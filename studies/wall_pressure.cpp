@@ -271,6 +271,7 @@ nlohmann::json to_json(const WallPressureFigures& f) {
 
 nlohmann::json to_json(const WallPressureStudy& study) {
   const WallPressureSettings& s = study.settings;
+  const Sensor sensor = experiment_sensor(s.experiment);
   nlohmann::json variants = nlohmann::json::array();
   for (const auto& v : s.variants) variants.push_back(to_json(v));
   nlohmann::json runs = nlohmann::json::array();
@@ -355,7 +356,7 @@ nlohmann::json to_json(const WallPressureStudy& study) {
             {"T_check", s.T_check}}},
           {"probe",
            {{"wall", "right (x = box max)"},
-            {"sensor_H", {experiment_sensor(s.experiment).bottom, experiment_sensor(s.experiment).top}},
+            {"sensor_H", {sensor.bottom, sensor.top}},
             {"sensor_from", "the experiment's header (sensor_bottom_H, sensor_top_H): bottom and top in H above the floor"},
             {"points", kSensorPoints},
             {"interpolation", "Shepard-normalised Wendland C2 kernel sum of support h over the particles and their mirror "
