@@ -379,9 +379,12 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
               {kBindSortedKey, "sorted_key", grid && p.deterministic ? 4 * n : kUnusedBufferBytes, false},
               {kBindDensityGradient, "density_gradient", p.has_delta() ? 16 * n : kUnusedBufferBytes, false},
               // The counts (4 bytes a slot; with quads padded to whole uvec4s) and the first half of
-              // the entries, then the second half (common.glsl, "the neighbour list").
+              // the entries, then the second half (common.glsl, "the neighbour list"); both buffers
+              // are arrays of uvec4, so whole uvec4s (the words layout's last one partly unused).
               {kBindNeighborList, "neighbor_list",
-               list_cap ? (p.list_quads ? 16 * ((n + 3) / 4) : 4 * n) + 4 * (list_cap / 2) * n : kUnusedBufferBytes, false},
+               list_cap ? (p.list_quads ? 16 * ((n + 3) / 4) + 4 * (list_cap / 2) * n : 16 * (((list_cap / 2 + 1) * n + 3) / 4))
+                        : kUnusedBufferBytes,
+               false},
               {kBindNeighborListUpper, "neighbor_list_upper", list_cap ? 4 * (list_cap / 2) * n : kUnusedBufferBytes, false},
               {kBindPackedPositionPressure, "packed_position_pressure", pack ? 16 * n : kUnusedBufferBytes, false},
               {kBindPackedVelocityDensity, "packed_velocity_density", pack ? 16 * n : kUnusedBufferBytes, false}};

@@ -822,7 +822,8 @@ TEST(NeighborGridProgram, BlocksPadTheCellsAndReachEveryPass) {
 }
 
 // list_quads reaches every pass (1 only with the list) and pads the counts to whole uvec4s: the
-// first list buffer holds ceil(N / 4) uvec4s of counts and then half the entries.
+// first list buffer holds ceil(N / 4) uvec4s of counts and then half the entries; without quads
+// it holds the counts and half the entries as words, rounded up to a whole uvec4.
 TEST(NeighborGridProgram, ListQuadsReachEveryPassAndPadTheCounts) {
   DeviceInfo device;
   device.software = true;
@@ -842,7 +843,9 @@ TEST(NeighborGridProgram, ListQuadsReachEveryPassAndPadTheCounts) {
       }
       for (const auto& b : program.buffers()) {
         if (b.binding == kernels::kBindNeighborList) {
-          EXPECT_EQ(b.bytes, (quads ? 16 * ((n + 3) / 4) : 4 * n) + 4 * (cap / 2) * n) << scene_name << " N = " << n;
+          // Whole uvec4s: the counts padded with quads, the words layout's total rounded up.
+          const std::uint64_t words = quads ? 4 * ((n + 3) / 4) + (cap / 2) * n : ((cap / 2 + 1) * n + 3) / 4 * 4;
+          EXPECT_EQ(b.bytes, 4 * words) << scene_name << " N = " << n;
         }
         if (b.binding == kernels::kBindNeighborListUpper) {
           EXPECT_EQ(b.bytes, 4 * (cap / 2) * n) << scene_name;
