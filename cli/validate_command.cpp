@@ -244,8 +244,9 @@ struct WallPressureOptions {
     app.add_option("--t-sample", t_sample, "sampling interval of the pressure in T")->capture_default_str()->check(decimal(0.0, kMaxT));
     app.add_option("--t-check", t_check, "blow-up detector interval in T")->capture_default_str()->check(decimal(0.0, kMaxT));
     app.add_option("--experiment", experiment,
-                   "experimental series, a CSV file with a header naming source, normalisation and quantity wall_pressure "
-                   "(default: Buchner 2002, P1, studies/data/buchner_2002_p1.csv)");
+                   "experimental series, a CSV file with a header naming source, normalisation, quantity wall_pressure "
+                   "and the sensor (sensor_bottom_H, sensor_top_H) (default: Buchner 2002, P1, "
+                   "studies/data/buchner_2002_p1.csv)");
     add_series_options(app, series, series_every, "0.1");
   }
   WallPressureSettings settings(const Overrides& extra) const {
