@@ -3,14 +3,18 @@
 #   1. the Martin & Moyce dam break at N = 1250 ... 320000 (grid), four configurations: mirror
 #      no-slip and free-slip walls, each with the summation density and with delta-SPH (delta 0.1);
 #      the front sampled every 0.1 T; convergence orders in the file's summary;
-#   2. the Buchner / Marrone wall pressure at H/dx = 40, 80, 160, 320, the same four;
+#   2. the Buchner / Marrone wall pressure at H/dx = 40, 80, 160, 320, the same four, and delta-SPH
+#      with free slip at kernel supports of 3 and 4 spacings (h_factor; the preset's is 2): on
+#      lavapipe the support, not the resolution, decides how fast the load at P1 rises
+#      (results/validation/software/README.md), so the trend with H/dx is measured at each;
 #   3. the physical-preset studies after the mass fix, as scripts/validate.sh --profile gpu runs
 #      them (its commands, tighter limits): hydrostatic (with the p = 0 ringing), stability, stress.
 # Each study rewrites its JSON after every run ("complete": false until the end), and the folder is
 # packed after each part, so a call cut short still returns what it measured. Part limits sum to
-# 460 s: 1: 180 s, 2: 150 s, 3: 60 + 45 + 25 s. Expected (H100 grid step ~0.15 ms at 2e4-8e4
+# 560 s: 1: 180 s, 2: 250 s, 3: 60 + 45 + 25 s. Expected (H100 grid step ~0.15 ms at 2e4-8e4
 # particles, ~0.3-0.4 ms at 2-3e5, delta-SPH adding two density passes; the host's metrics at
-# every sample): 1 ~150 s, 2 ~140 s, 3 ~90 s. Carry .gl and build-release; source .gl/prelude.sh first.
+# every sample; a support of k spacings costs ~(k/2)^2 the pairs and takes 2/k the steps):
+# 1 ~150 s, 2 ~140 s + ~100 s for the two supports, 3 ~90 s. Carry .gl and build-release; source .gl/prelude.sh first.
 set -u
 source "$(dirname "$0")/libs.sh"
 W=${W:-/tmp/w11}; mkdir -p $W/validation
@@ -30,8 +34,10 @@ pack
 
 log "2 wall-pressure convergence"
 WV=(--variant "summation_no_slip:wall_model=mirror_no_slip" --variant "delta_no_slip:delta=0.1;wall_model=mirror_no_slip"
-    --variant "summation_free_slip:wall_model=mirror_free_slip" --variant "delta_free_slip:delta=0.1;wall_model=mirror_free_slip")
-timeout --kill-after=5 150 $S validate wall-pressure --backend vulkan --resolutions 40,80,160,320 --set neighbor=grid \
+    --variant "summation_free_slip:wall_model=mirror_free_slip" --variant "delta_free_slip:delta=0.1;wall_model=mirror_free_slip"
+    --variant "delta_free_slip_h3:delta=0.1;wall_model=mirror_free_slip;h_factor=3"
+    --variant "delta_free_slip_h4:delta=0.1;wall_model=mirror_free_slip;h_factor=4")
+timeout --kill-after=5 250 $S validate wall-pressure --backend vulkan --resolutions 40,80,160,320 --set neighbor=grid \
   "${WV[@]}" --out $W/validation > $W/wall_pressure.log 2>&1
 echo "exit $?" >> $W/wall_pressure.log
 pack
