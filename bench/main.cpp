@@ -85,6 +85,7 @@ struct Flags {
   std::string device;
   bool validate = false;
   double batch_ms = 20.0;
+  std::string settle_ms = "auto";
   bool calibration = false;
   bool resume = false;
   std::string profile = "none";
@@ -126,6 +127,14 @@ void add_flags(CLI::App& app, Flags& f) {
   app.add_option("--batch-ms", f.batch_ms, "a timed batch lasts at least this long on the device (default 20)")
       ->check(CLI::Validator([](std::string& text) { return decimal_error(text, 0.001, 60000.0); },
                              decimal_range(0.001, 60000.0)));
+  app.add_option("--settle-ms", f.settle_ms,
+                 "before each timed region that follows host work, keep the device busy (untimed) for at least this "
+                 "many ms of device time and until its batch time stops falling: a GPU's clock drops while it idles "
+                 "and comes back only under sustained load. auto (default): 1000 on a hardware device, 0 on a "
+                 "software driver; 0: off")
+      ->check(CLI::Validator(
+          [](std::string& text) { return text == "auto" ? std::string() : decimal_error(text, 0.0, 600000.0); },
+          "auto|" + decimal_range(0.0, 600000.0)));
   app.add_flag("--calibration", f.calibration,
                std::string("first run ") + kCalibrationName +
                    ": a fixed CPU workload whose steps/s normalises software-driver (CPU) numbers");
@@ -261,6 +270,7 @@ int run(int argc, char** argv) {
   options.device_selector = flags.device;
   RunSettings settings;
   settings.batch_target_seconds = flags.batch_ms * 1e-3;
+  settings.settle_seconds = flags.settle_ms == "auto" ? -1.0 : std::stod(flags.settle_ms) * 1e-3;
   settings.calibration = flags.calibration;
   settings.profile_passes = flags.profile == "passes";
   const std::size_t to_run = study.cases.size() + (flags.calibration ? 1 : 0);

@@ -30,6 +30,7 @@ struct StudyRunner::CaseState {
   std::int64_t steps_done = 0;    // since load, warm-up and calibration included
   std::optional<BlowUpDetector> detector;
   bool warned = false;            // the scene's warnings printed
+  Settling settling;              // the last settling on this case (this invocation's or an earlier one's)
 };
 
 StudyRunner::StudyRunner(Study study, const BackendMaker& make, RunSettings settings, std::ostream& progress)
@@ -61,6 +62,8 @@ std::vector<std::pair<std::string, std::string>> StudyRunner::context() const {
   kv.emplace_back("scene", study_.scene.name);
   kv.emplace_back("preset", std::string(to_string(study_.preset)));
   kv.emplace_back("batch_target_ms", cat(settings_.batch_target_seconds * 1e3));
+  kv.emplace_back("settle_ms", settings_.settle_seconds < 0.0 ? std::string("auto (1000 on hardware, 0 on software drivers)")
+                                                              : cat(settings_.settle_seconds * 1e3));
   std::string backends;
   for (const auto& b : study_.backends) backends += (backends.empty() ? "" : ",") + b;
   kv.emplace_back("backends", backends);
@@ -142,10 +145,57 @@ void StudyRunner::prepare(std::size_t index, CaseState& cs, Slot& slot) {
   cs.prepared = true;
 }
 
+StudyRunner::Settling StudyRunner::settle(Backend& backend, Mode mode, CaseState& cs, Slot& slot) {
+  Settling s;
+  const double least = settings_.settle_seconds >= 0.0 ? settings_.settle_seconds : (backend.device().software ? 0.0 : 1.0);
+  if (least <= 0.0) return s;
+  std::vector<double> ms;  // each settling batch's device ms per step
+  auto flat = [&ms] {
+    if (ms.size() < static_cast<std::size_t>(kSettleWindow)) return false;
+    const auto first = ms.end() - kSettleWindow;
+    const auto [lo, hi] = std::minmax_element(first, ms.end());
+    return *hi <= *lo * (1.0 + kSettleTolerance);
+  };
+  auto batch = [&](int k) {
+    const BatchTiming t = run_batch(backend, mode, k);
+    cs.steps_done += t.steps;
+    s.steps += t.steps;
+    ++s.batches;
+    s.device_seconds += t.device_seconds;
+    ms.push_back(t.device_seconds / static_cast<double>(std::max<std::int64_t>(1, t.steps)) * 1e3);
+    return t;
+  };
+  BatchTiming last{};
+  while (true) {
+    last = batch(cs.batch_steps);
+    if (s.device_seconds >= least && flat()) break;
+    if (s.device_seconds >= kSettleCap * least) {
+      s.settled = false;
+      break;
+    }
+  }
+  // A batch size calibrated while the device was slow may be short of the target now.
+  while (last.device_seconds < settings_.batch_target_seconds && cs.batch_steps < settings_.max_batch_steps) {
+    cs.batch_steps = std::min(2 * cs.batch_steps, settings_.max_batch_steps);
+    last = batch(cs.batch_steps);
+  }
+  s.first_ms_per_step = ms.front();
+  s.last_ms_per_step = ms.back();
+  slot.last_busy = std::chrono::steady_clock::now();
+  return s;
+}
+
 std::string StudyRunner::measure(std::size_t index, CaseState& cs, Slot& slot, benchmark::State& state) {
   const Case& c = study_.cases[index];
   Backend& backend = *slot.backend;
-  if (!cs.prepared || slot.loaded != index) prepare(index, cs, slot);
+  const bool fresh = !cs.prepared || slot.loaded != index;
+  if (fresh) prepare(index, cs, slot);
+  // Settling after a load, or after the device sat idle while the host worked.
+  const auto now = std::chrono::steady_clock::now();
+  const bool idle = fresh || !slot.last_busy ||
+                    std::chrono::duration<double>(now - *slot.last_busy).count() >= kSettleIdleSeconds;
+  if (idle) cs.settling = settle(backend, c.mode, cs, slot);
+  const Settling& settling = cs.settling;
   const int k = cs.batch_steps;
 
   BatchTiming total{0, 0.0, 0.0, 0.0, TimingSource::cpu};
@@ -156,6 +206,7 @@ std::string StudyRunner::measure(std::size_t index, CaseState& cs, Slot& slot, b
     accumulate(total, t);
     batch_ms.push_back(t.device_seconds / static_cast<double>(std::max<std::int64_t>(1, t.steps)) * 1e3);
   }
+  slot.last_busy = std::chrono::steady_clock::now();
   cs.steps_done += total.steps;
   std::string label =
       cat("timing:", to_string(total.source), " clock:", total.source == TimingSource::gpu_timestamps ? "gpu_timestamp" : "wall",
@@ -167,6 +218,7 @@ std::string StudyRunner::measure(std::size_t index, CaseState& cs, Slot& slot, b
   std::optional<PassProfile> profile;
   if (settings_.profile_passes) {
     profile = backend.profile(k);
+    slot.last_busy = std::chrono::steady_clock::now();
     cs.steps_done += profile->steps;
     if (!profile->unavailable.empty()) {
       label += " passes:unavailable";
@@ -207,6 +259,16 @@ std::string StudyRunner::measure(std::size_t index, CaseState& cs, Slot& slot, b
         batch_ms.size() % 2 == 1 ? batch_ms[m] : 0.5 * (batch_ms[m - 1] + batch_ms[m]);
     state.counters["batch_ms_per_step_max"] = batch_ms.back();
   }
+  // The settling that last preceded this timed region (in this invocation, or in an earlier one
+  // when the device has been busy since): its batches, device ms, the first and last batch's ms a
+  // step (a device that was slow at first shows as first > last) and whether it settled.
+  state.counters["settle_batches"] = settling.batches;
+  state.counters["settle_ms"] = settling.device_seconds * 1e3;
+  if (settling.batches > 0) {
+    state.counters["settle_first_ms_per_step"] = settling.first_ms_per_step;
+    state.counters["settle_last_ms_per_step"] = settling.last_ms_per_step;
+  }
+  state.counters["settled"] = settling.settled ? 1 : 0;
   state.counters["stable"] = 1;
   if (profile && profile->unavailable.empty() && profile->steps > 0) {
     const double per_step = 1e3 / profile->steps;  // ms per step

@@ -31,7 +31,23 @@ struct RunSettings {
   // --profile passes: after each measurement, its batch size again through Backend::profile,
   // reported as pass_ms/<pass>, gap_ms and profiled_ms_per_step counters (ms per step).
   bool profile_passes = false;
+  // Settling, before each timed region that follows an idle gap of the device (host work: the
+  // load, the read-back the blow-up detector checks): untimed batches keep the device busy for
+  // at least settle_seconds of device time and on until the batch time stops falling (the last
+  // kSettleWindow batches within kSettleTolerance of one another), at most kSettleCap times as
+  // long; then the batch size doubles while a batch is shorter than the target. A GPU lowers its
+  // clock in such gaps and raises it only under sustained load: a short timed region right after
+  // one times the clock's ramp, not the kernels (results/h100/slow_state/README.md). Negative:
+  // the default, 1 s on a hardware device and none on a software driver (a CPU's clock follows
+  // its load within milliseconds).
+  double settle_seconds = -1.0;
 };
+
+inline constexpr int kSettleWindow = 3;
+inline constexpr double kSettleTolerance = 0.02;
+inline constexpr double kSettleCap = 3.0;
+// A device idle for less than this since its last batch is still at speed: no settling.
+inline constexpr double kSettleIdleSeconds = 0.1;
 
 // The calibration benchmark: a fixed CPU workload (the double-precision CPU reference, paper
 // preset, dam_break, N = 1000, brute force, reloaded for every invocation so each one does the
@@ -89,7 +105,17 @@ class StudyRunner {
   struct Slot {
     std::unique_ptr<Backend> backend;
     std::optional<std::size_t> loaded;  // the case whose state the device holds
+    std::optional<std::chrono::steady_clock::time_point> last_busy;  // when its last batch ended
   };
+  // What settling did before one timed region (RunSettings::settle_seconds).
+  struct Settling {
+    int batches = 0;
+    std::int64_t steps = 0;
+    double device_seconds = 0.0;
+    double first_ms_per_step = 0.0, last_ms_per_step = 0.0;
+    bool settled = true;  // the batch time stopped falling before the cap
+  };
+  Settling settle(Backend& backend, Mode mode, CaseState& cs, Slot& slot);
 
   void prepare(std::size_t index, CaseState& cs, Slot& slot);
   BatchTiming run_batch(Backend& backend, Mode mode, int k);

@@ -16,6 +16,7 @@ namespace {
 
 // Steps take 1 ms of device time and 7 µs of CPU each, frames 2.5 ms: exactly.
 constexpr double kStepSeconds = 1e-3, kStepCpu = 7e-6, kFrameSeconds = 2.5e-3;
+constexpr double kRampSeconds = 0.3;
 
 struct FakeLog {
   int loads = 0;
@@ -46,7 +47,9 @@ class FakeBackend : public Backend {
     const std::string speed = tuning_value(fake_tuning_keys(), tuning, "fake_speed");
     fast_ = speed == "fast";
     alternate_ = speed == "alternate";
+    ramp_ = speed == "ramp";
     slow_now_ = false;
+    since_load_ = 0.0;
     n_ = config->particles;
     state_ = initial;
   }
@@ -57,6 +60,10 @@ class FakeBackend : public Backend {
     // "alternate": every other batch runs three times slower, as a device that changes speed.
     double step = fast_ ? kStepSeconds / 2 : kStepSeconds;
     if (alternate_) step *= (slow_now_ = !slow_now_) ? 3.0 : 1.0;
+    // "ramp": three times slower for the first kRampSeconds of device time after a load, as a
+    // GPU whose clock comes up under load.
+    if (ramp_ && since_load_ < kRampSeconds) step *= 3.0;
+    since_load_ += k * step;
     return {k, k * step, k * kStepCpu, k * step * 1.5, TimingSource::gpu_timestamps};
   }
   // Two passes of 0.25 and 0.5 ms a step and 0.5 ms of gap: a profiled step takes 1.25 ms.
@@ -69,7 +76,7 @@ class FakeBackend : public Backend {
     return p;
   }
   static const std::vector<TuningKey>& fake_tuning_keys() {
-    static const std::vector<TuningKey> keys = {{"fake_speed", "a fake's speed", {"normal", "fast", "alternate"}}};
+    static const std::vector<TuningKey> keys = {{"fake_speed", "a fake's speed", {"normal", "fast", "alternate", "ramp"}}};
     return keys;
   }
   ParticleState read_state() override {
@@ -96,6 +103,8 @@ class FakeBackend : public Backend {
   std::int64_t n_ = 0;
   bool fast_ = false;
   bool alternate_ = false, slow_now_ = false;
+  bool ramp_ = false;
+  double since_load_ = 0.0;  // device seconds since the load
   ParticleState state_;
 };
 
@@ -126,12 +135,13 @@ class BenchRunner : public ::testing::Test {
   void TearDown() override { benchmark::ClearRegisteredBenchmarks(); }
 
   // Plans a study on the fake backend and runs it through Google Benchmark.
-  Collector run(StudyOptions o, bool profile_passes = false) {
+  Collector run(StudyOptions o, bool profile_passes = false, double settle_seconds = -1.0) {
     o.backends = "fake";
     const Study study = plan_study(o, {"fake"}, {}, {{"fake", FakeBackend::fake_tuning_keys()}});
     RunSettings settings;
     settings.batch_target_seconds = 0.020;
     settings.profile_passes = profile_passes;
+    settings.settle_seconds = settle_seconds;
     StudyRunner runner(study, [this](const std::string&) { return std::make_unique<FakeBackend>(log_); },
                        settings, progress_);
     runner.register_benchmarks();
@@ -218,6 +228,44 @@ TEST_F(BenchRunner, ABatchSpreadInsideAnEntryShowsInItsFastestMedianAndSlowestBa
   EXPECT_LT(mean, 3.0);
   EXPECT_GE(median, 1.0);
   EXPECT_LE(median, 3.0);
+  // A speed that never stops changing cannot settle: settling ran to its cap, and says so.
+  EXPECT_EQ(counter(r, "settled"), 0.0);
+  EXPECT_GE(counter(r, "settle_ms"), kSettleCap * 1e3);
+}
+
+TEST_F(BenchRunner, SettlingKeepsTheRampOfADevicesSpeedOutOfTheTiming) {
+  StudyOptions o;
+  o.sweep = "particles";
+  o.counts = "200";
+  o.variants = {"fake_speed=ramp"};
+  const std::string name = "fake/dam_break/brute/n:200/wg:128/mode:compute/fake_speed:ramp";
+  {
+    // The default on a hardware device: a second of settling. The ramp (3 ms a step for 0.3 s)
+    // falls inside it, every timed batch runs at 1 ms a step, and the batch size, calibrated at
+    // 3 ms a step (k = 8: 24 ms), doubles to the 32 a 1 ms step needs for 20 ms.
+    const Collector c = run(o);
+    const auto& r = c.find(name);
+    ASSERT_FALSE(r.error_occurred) << r.error_message;
+    EXPECT_DOUBLE_EQ(counter(r, "gpu_ms_per_step"), 1.0);
+    EXPECT_DOUBLE_EQ(counter(r, "batch_ms_per_step_max"), 1.0);
+    EXPECT_DOUBLE_EQ(counter(r, "settle_first_ms_per_step"), 3.0);
+    EXPECT_DOUBLE_EQ(counter(r, "settle_last_ms_per_step"), 1.0);
+    EXPECT_EQ(counter(r, "settled"), 1.0);
+    EXPECT_GE(counter(r, "settle_ms"), 1e3);
+    EXPECT_LT(counter(r, "settle_ms"), kSettleCap * 1e3);
+    EXPECT_EQ(counter(r, "batch_steps"), 32.0);
+  }
+  log_ = FakeLog{};
+  {
+    // Off: the first timed batches run during the ramp, and the entry is slower than the device.
+    const Collector c = run(o, false, 0.0);
+    const auto& r = c.find(name);
+    ASSERT_FALSE(r.error_occurred) << r.error_message;
+    EXPECT_EQ(counter(r, "settle_batches"), 0.0);
+    EXPECT_DOUBLE_EQ(counter(r, "batch_ms_per_step_max"), 3.0);
+    EXPECT_GT(counter(r, "gpu_ms_per_step"), 1.0);
+    EXPECT_EQ(counter(r, "batch_steps"), 8.0);
+  }
 }
 
 TEST_F(BenchRunner, RefusalsBlowUpsAndMessagesAreErrorEntriesAndTheSweepGoesOn) {

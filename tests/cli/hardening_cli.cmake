@@ -238,6 +238,10 @@ set_tests_properties(cli.hardening.steps_beyond_exact_doubles PROPERTIES TIMEOUT
 # --- Every numeric flag refuses NaN, infinity, out-of-range and absurd values.
 sph_hardening_test(bench_batch_ms_nan 2 "--batch-ms: 'nan' is not a number"
   -- ${bench} --backends cpu --sweep particles --counts 100 --batch-ms nan)
+sph_hardening_test(bench_settle_ms_nan 2 "--settle-ms: 'nan' is not a number"
+  -- ${bench} --backends cpu --sweep particles --counts 100 --settle-ms nan)
+sph_hardening_test(bench_settle_ms_negative 2 "--settle-ms: '-5' is outside .0, 600000."
+  -- ${bench} --backends cpu --sweep particles --counts 100 --settle-ms -5)
 sph_hardening_test(bench_min_time_nan 2 "--benchmark_min_time: 'nan' is not a number"
   -- ${bench} --backends cpu --sweep particles --counts 100 --benchmark_min_time=nan)
 sph_hardening_test(bench_min_time_overflow 2 "--benchmark_min_time: '1e309' is not a number"

@@ -22,13 +22,15 @@
 #   command: source .gl/prelude.sh && bash results/h100/scripts/gpu15.sh
 #   PARTS (optional): a subset, e.g. PARTS="series_4m threshold".
 # N4M, N16M, N1M, NLIST (optional) replace the particle counts, for a trial on software drivers.
+# EXTRA (optional): more sph-bench flags for every part (e.g. --settle-ms 0); PACK (optional): the
+# packed file's name in $OUT (default all15), for a call that runs this script more than once.
 set -u
 source "$(dirname "$0")/libs.sh"
 W=${W:-/tmp/w15}; mkdir -p $W
 B=${B:-build-release/bench/sph-bench}
 N1M=${N1M:-1000000}; N4M=${N4M:-4000000}; N16M=${N16M:-16000000}
 NLIST=${NLIST:-2000000,2500000,3000000,3500000,5000000,8000000}
-pack() { tar czf $OUT/all15.tgz -C $(dirname $W) $(basename $W); cp $W/summary.txt $W/progress.txt $OUT/ 2>/dev/null; }
+pack() { tar czf $OUT/${PACK:-all15}.tgz -C $(dirname $W) $(basename $W); }
 log() { echo "== $(date +%T) $*" | tee -a $W/progress.txt; }
 { date; git log --oneline -1; } > $W/device.txt
 if command -v nvidia-smi > /dev/null; then
@@ -41,7 +43,7 @@ if command -v nvidia-smi > /dev/null; then
 fi
 build-release/cli/sph devices >> $W/device.txt 2>&1
 
-COMMON="--mode compute --profile passes --benchmark_min_time=0.2 --sweep particles --preset physical --scene dam_break_3d --neighbour grid"
+COMMON="--mode compute --profile passes --benchmark_min_time=0.2 --sweep particles --preset physical --scene dam_break_3d --neighbour grid ${EXTRA:-}"
 want() { [ -z "${PARTS:-}" ] || [[ " $PARTS " == *" $1 "* ]]; }
 run() {  # name timeout args...
   local name=$1 limit=$2; shift 2
@@ -53,7 +55,7 @@ run() {  # name timeout args...
   # per-pass sum, the batch size.
   grep -E "^(vulkan|opengl)/" $W/$name.log | grep -vE "_(mean|median|stddev|cv) " |
     awk '{ line = $1; for (i = 2; i <= NF; i++) { split($i, kv, "=");
-           if (kv[1] ~ /^(gpu_ms_per_step|batch_ms_per_step_min|batch_ms_per_step_max|profiled_ms_per_step|batch_steps)$/)
+           if (kv[1] ~ /^(gpu_ms_per_step|batch_ms_per_step_min|batch_ms_per_step_max|profiled_ms_per_step|batch_steps|settle_ms|settle_first_ms_per_step|settle_last_ms_per_step|settled)$/)
              line = line " " kv[1] "=" kv[2] } print line }' >> $W/summary.txt
   grep -E "ERROR OCCURRED" $W/$name.log | cut -c1-300 >> $W/summary.txt
   pack
