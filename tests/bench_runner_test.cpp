@@ -238,34 +238,32 @@ TEST_F(BenchRunner, SettlingKeepsTheRampOfADevicesSpeedOutOfTheTiming) {
   o.sweep = "particles";
   o.counts = "200";
   o.variants = {"fake_speed=ramp"};
-  const std::string name = "fake/dam_break/brute/n:200/wg:128/mode:compute/fake_speed:ramp";
-  {
-    // The default on a hardware device: a second of settling. The ramp (3 ms a step for 0.3 s)
-    // falls inside it, every timed batch runs at 1 ms a step, and the batch size, calibrated at
-    // 3 ms a step (k = 8: 24 ms), doubles to the 32 a 1 ms step needs for 20 ms.
-    const Collector c = run(o);
-    const auto& r = c.find(name);
-    ASSERT_FALSE(r.error_occurred) << r.error_message;
-    EXPECT_DOUBLE_EQ(counter(r, "gpu_ms_per_step"), 1.0);
-    EXPECT_DOUBLE_EQ(counter(r, "batch_ms_per_step_max"), 1.0);
-    EXPECT_DOUBLE_EQ(counter(r, "settle_first_ms_per_step"), 3.0);
-    EXPECT_DOUBLE_EQ(counter(r, "settle_last_ms_per_step"), 1.0);
-    EXPECT_EQ(counter(r, "settled"), 1.0);
-    EXPECT_GE(counter(r, "settle_ms"), 1e3);
-    EXPECT_LT(counter(r, "settle_ms"), kSettleCap * 1e3);
-    EXPECT_EQ(counter(r, "batch_steps"), 32.0);
-  }
-  log_ = FakeLog{};
-  {
-    // Off: the first timed batches run during the ramp, and the entry is slower than the device.
-    const Collector c = run(o, false, 0.0);
-    const auto& r = c.find(name);
-    ASSERT_FALSE(r.error_occurred) << r.error_message;
-    EXPECT_EQ(counter(r, "settle_batches"), 0.0);
-    EXPECT_DOUBLE_EQ(counter(r, "batch_ms_per_step_max"), 3.0);
-    EXPECT_GT(counter(r, "gpu_ms_per_step"), 1.0);
-    EXPECT_EQ(counter(r, "batch_steps"), 8.0);
-  }
+  // The ramp's entry, run afresh with this settling.
+  auto entry = [&](double settle_seconds) {
+    log_ = FakeLog{};
+    const Collector c = run(o, false, settle_seconds);
+    const auto r = c.find("fake/dam_break/brute/n:200/wg:128/mode:compute/fake_speed:ramp");
+    EXPECT_FALSE(r.error_occurred) << r.error_message;
+    return r;
+  };
+  // The default on a hardware device: a second of settling. The ramp (3 ms a step for 0.3 s)
+  // falls inside it, every timed batch runs at 1 ms a step, and the batch size, calibrated at
+  // 3 ms a step (k = 8: 24 ms), doubles to the 32 a 1 ms step needs for 20 ms.
+  const auto settled = entry(-1.0);
+  EXPECT_DOUBLE_EQ(counter(settled, "gpu_ms_per_step"), 1.0);
+  EXPECT_DOUBLE_EQ(counter(settled, "batch_ms_per_step_max"), 1.0);
+  EXPECT_DOUBLE_EQ(counter(settled, "settle_first_ms_per_step"), 3.0);
+  EXPECT_DOUBLE_EQ(counter(settled, "settle_last_ms_per_step"), 1.0);
+  EXPECT_EQ(counter(settled, "settled"), 1.0);
+  EXPECT_GE(counter(settled, "settle_ms"), 1e3);
+  EXPECT_LT(counter(settled, "settle_ms"), kSettleCap * 1e3);
+  EXPECT_EQ(counter(settled, "batch_steps"), 32.0);
+  // Off: the first timed batches run during the ramp, and the entry is slower than the device.
+  const auto off = entry(0.0);
+  EXPECT_EQ(counter(off, "settle_batches"), 0.0);
+  EXPECT_DOUBLE_EQ(counter(off, "batch_ms_per_step_max"), 3.0);
+  EXPECT_GT(counter(off, "gpu_ms_per_step"), 1.0);
+  EXPECT_EQ(counter(off, "batch_steps"), 8.0);
 }
 
 TEST_F(BenchRunner, RefusalsBlowUpsAndMessagesAreErrorEntriesAndTheSweepGoesOn) {
