@@ -14,6 +14,8 @@
 #      (~130 s);
 #   5. gl_options_1m: the grid options on OpenGL from GLSL source at 1e6, beside Vulkan's, and the
 #      clears as a dispatch (gl_clear=compute) (~70 s);
+#   (single_4m: one load at 4e6, one repetition, ~20 s: a process of a spread measured over
+#      several calls of this script; not in the default run's order below, asked by PARTS only)
 #   6. blocks_1m: the cells numbered in blocks (grid_block = 2, 4, 8) at 1e6, alone and with the
 #      neighbour list, and the list in quads (list_quads), against the rows and the list in words
 #      of the same call (~60 s; runs second).
@@ -44,7 +46,7 @@ fi
 build-release/cli/sph devices >> $W/device.txt 2>&1
 
 COMMON="--mode compute --profile passes --benchmark_min_time=0.2 --sweep particles --preset physical --scene dam_break_3d --neighbour grid ${EXTRA:-}"
-want() { [ -z "${PARTS:-}" ] || [[ " $PARTS " == *" $1 "* ]]; }
+want() { if [ -z "${PARTS:-}" ]; then [ "$1" != single_4m ]; else [[ " $PARTS " == *" $1 "* ]]; fi; }
 run() {  # name timeout args...
   local name=$1 limit=$2; shift 2
   want $name || return 0
@@ -63,6 +65,7 @@ run() {  # name timeout args...
 
 LIST2="neighbour_list=on,grid_prune=true,grid_cell=2"
 run series_4m 80 --backends vulkan -n $N4M --benchmark_repetitions=10
+run single_4m 30 --backends vulkan -n $N4M
 run blocks_1m 80 --backends vulkan -n $N1M --variant grid_block=2 --variant grid_block=4 --variant grid_block=8 \
   --variant neighbour_list=on --variant neighbour_list=on,list_quads=true --variant grid_block=4,neighbour_list=on \
   --variant grid_block=4,neighbour_list=on,list_quads=true --variant grid_block=8,$LIST2 --variant $LIST2

@@ -4,11 +4,10 @@
 # host-side gaps between entries), with nvidia-smi's per-second log throughout (call 15's monitor):
 #   1. off, 1 s, 3 s: N = 4e6, one process each, ten repetitions of one load (call 15's
 #      series_4m) with --settle-ms 0, the default (1000) and 3000 (80 s each);
-#   2. the grid options at 1e6 again (call 15's blocks_1m) with the default settling: the list
-#      layouts and the blocks compared without the slow state (80 s);
-#   3. 1.6e7 on both APIs with the default settling (call 15's big, 140 s).
-# Limits: 3 x 80 + 80 + 140 = 460 s. Each part's folder is packed on its own (off.tgz, s1.tgz,
-# s3.tgz, blocks.tgz, big.tgz) as soon as the part ends.
+#   2. the spread between processes: five processes at 4e6 with the default settling, one load
+#      and one repetition each (call 15's single_4m, 30 s each).
+# Limits: 3 x 80 + 5 x 30 = 390 s. Each part's folder is packed on its own (off.tgz, s1.tgz,
+# s3.tgz, p1.tgz ... p5.tgz) as soon as the part ends. Call 19 measures the rest with settling.
 #   carry: [".gl", "build-release"]
 #   command: source .gl/prelude.sh && bash results/h100/scripts/gpu18.sh
 set -u
@@ -16,6 +15,7 @@ here=$(dirname "$0")
 W=/tmp/w18/off PACK=off EXTRA="--settle-ms 0" PARTS="series_4m" bash $here/gpu15.sh > /dev/null
 W=/tmp/w18/s1 PACK=s1 PARTS="series_4m" bash $here/gpu15.sh > /dev/null
 W=/tmp/w18/s3 PACK=s3 EXTRA="--settle-ms 3000" PARTS="series_4m" bash $here/gpu15.sh > /dev/null
-W=/tmp/w18/blocks PACK=blocks PARTS="blocks_1m" bash $here/gpu15.sh > /dev/null
-W=/tmp/w18/big PACK=big PARTS="big" bash $here/gpu15.sh > /dev/null
-for d in off s1 s3 blocks big; do echo "== $d"; cat /tmp/w18/$d/summary.txt 2>/dev/null | cut -c1-400; done
+for p in 1 2 3 4 5; do
+  W=/tmp/w18/p$p PACK=p$p PARTS="single_4m" bash $here/gpu15.sh > /dev/null
+done
+for d in off s1 s3 p1 p2 p3 p4 p5; do echo "== $d"; cut -c1-400 /tmp/w18/$d/summary.txt 2>/dev/null; done
