@@ -7,8 +7,14 @@ PROGRESS_LOG holds the call's "== HH:MM:SS part" lines (gpu15.sh writes them); e
 window runs from its line to the next one (the last to the log's end). For every part and
 column (power, clocks, utilisation, memory used, PCIe traffic, violation counters) the script
 prints min / mean / max over the part's samples, so a change of clock, power or of another
-user's memory between parts or inside one shows. Standard library only.
+user's memory between parts or inside one shows. Then the part's busy seconds (SM utilisation of
+at least BUSY_SM %): how many, their SM clock (min / mean / max) and how many of them ran below
+LOW_CLOCK_MHZ, the mark of the low-clock state (results/h100/slow_state/README.md). Standard
+library only.
 """
+
+BUSY_SM = 30.0
+LOW_CLOCK_MHZ = 1000.0
 import re
 import sys
 
@@ -69,6 +75,13 @@ def main():
             values = [r[c] for r in window if c in r]
             if values:
                 print(f"  {c:>6}: min {min(values):g}  mean {sum(values) / len(values):.4g}  max {max(values):g}")
+        busy = [r["pclk"] for r in window if r.get("sm", 0.0) >= BUSY_SM and "pclk" in r]
+        if busy:
+            low = sum(1 for c in busy if c < LOW_CLOCK_MHZ)
+            print(f"  busy seconds (sm >= {BUSY_SM:g} %): {len(busy)}; SM clock min {min(busy):g}  "
+                  f"mean {sum(busy) / len(busy):.4g}  max {max(busy):g} MHz; {low} below {LOW_CLOCK_MHZ:g} MHz")
+        else:
+            print(f"  busy seconds (sm >= {BUSY_SM:g} %): none")
 
 
 if __name__ == "__main__":
