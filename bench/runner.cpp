@@ -147,7 +147,8 @@ void StudyRunner::prepare(std::size_t index, CaseState& cs, Slot& slot) {
 
 StudyRunner::Settling StudyRunner::settle(Backend& backend, Mode mode, CaseState& cs, Slot& slot) {
   Settling s;
-  const double least = settings_.settle_seconds >= 0.0 ? settings_.settle_seconds : (backend.device().software ? 0.0 : 1.0);
+  const double least = settings_.settle_seconds >= 0.0 ? settings_.settle_seconds
+                                                       : (backend.device().software ? 0.0 : kSettleDefaultSeconds);
   if (least <= 0.0) return s;
   std::vector<double> ms;  // each settling batch's device ms per step
   auto flat = [&ms] {
@@ -159,7 +160,6 @@ StudyRunner::Settling StudyRunner::settle(Backend& backend, Mode mode, CaseState
   auto batch = [&](int k) {
     const BatchTiming t = run_batch(backend, mode, k);
     cs.steps_done += t.steps;
-    s.steps += t.steps;
     ++s.batches;
     s.device_seconds += t.device_seconds;
     ms.push_back(t.device_seconds / static_cast<double>(std::max<std::int64_t>(1, t.steps)) * 1e3);

@@ -43,6 +43,7 @@ struct RunSettings {
   double settle_seconds = -1.0;
 };
 
+inline constexpr double kSettleDefaultSeconds = 1.0;  // on a hardware device
 inline constexpr int kSettleWindow = 3;
 inline constexpr double kSettleTolerance = 0.02;
 inline constexpr double kSettleCap = 3.0;
@@ -110,7 +111,6 @@ class StudyRunner {
   // What settling did before one timed region (RunSettings::settle_seconds).
   struct Settling {
     int batches = 0;
-    std::int64_t steps = 0;
     double device_seconds = 0.0;
     double first_ms_per_step = 0.0, last_ms_per_step = 0.0;
     bool settled = true;  // the batch time stopped falling before the cap
