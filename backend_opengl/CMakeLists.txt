@@ -16,7 +16,12 @@ add_library(sph_backend_opengl STATIC
   gl_program.cpp
   gl_renderer.cpp
   gl_view.cpp
+  gl_vulkan_memory.cpp
   opengl_backend.cpp)
 target_link_libraries(sph_backend_opengl
   PUBLIC sph_kernels sph_draw_shaders sph_window OpenGL::EGL OpenGL::OpenGL GLEW::GLEW
   PRIVATE sph_warnings)
+# gl_memory=vulkan (gl_vulkan_memory.cpp): storage buffers on memory that Vulkan allocated and
+# exported, imported through GL_EXT_memory_object_fd. Vulkan is found by the top-level
+# CMakeLists.txt, as for backend_vulkan; nothing of backend_vulkan is used.
+target_link_libraries(sph_backend_opengl PRIVATE Vulkan::Vulkan)

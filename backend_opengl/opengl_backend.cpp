@@ -11,6 +11,7 @@
 #include "backend_opengl/gl_loader.hpp"
 #include "backend_opengl/gl_program.hpp"
 #include "backend_opengl/gl_view.hpp"
+#include "backend_opengl/gl_vulkan_memory.hpp"
 #include "core/error.hpp"
 #include "core/format.hpp"
 
@@ -111,6 +112,7 @@ void OpenGLBackend::release_program() {
   clear_program_ = gl::ProgramObject();
   digests_.clear();
   buffers_.clear();
+  vulkan_memory_.reset();  // after the buffers made on its memory
   readback_.reset();
   params_.reset();
   program_.reset();
@@ -141,6 +143,14 @@ const std::vector<TuningKey>& opengl_tuning_keys() {
        "the grid's buffer clears: a compute dispatch that writes the zeros (backend_opengl/clear_words.comp), "
        "or glClearNamedBufferSubData",
        {"compute", "buffer"}},
+      // A diagnostic of where the GL driver puts its buffers: the same GL program on storage
+      // that Vulkan allocated (backend_opengl/gl_vulkan_memory.hpp). If GL streams at Vulkan's rate
+      // there, a gap to Vulkan under gl_memory=gl is the driver's buffer placement.
+      {"gl_memory",
+       "memory of the storage buffers: the GL driver's own buffer objects (shaped by gl_buffer), or device-local "
+       "memory that Vulkan allocated on the same device and exported, imported through GL_EXT_memory_object_fd "
+       "(glNamedBufferStorageMemEXT; needs gl_buffer=storage)",
+       {"gl", "vulkan"}},
   };
   return keys;
 }
@@ -160,6 +170,12 @@ void OpenGLBackend::load(const SimConfig& config, const ParticleState& initial, 
   settings_.direct_readback = tuning_value(keys, tuning, "gl_readback") == "direct";
   settings_.flush_every = tuning_number(keys, tuning, "gl_flush");
   settings_.compute_clear = tuning_value(keys, tuning, "gl_clear") == "compute";
+  settings_.vulkan_memory = tuning_value(keys, tuning, "gl_memory") == "vulkan";
+  // Memory-object storage has no flags and no usage hint: the other gl_buffer values would be
+  // silently ignored, so they are refused.
+  if (settings_.vulkan_memory && settings_.buffer != "storage")
+    throw InvalidInput(cat("tuning gl_memory=vulkan of the opengl backend takes gl_buffer=storage only (got gl_buffer=",
+                           settings_.buffer, "): memory-object storage has no flags or usage hint"));
   try {
     build_program(config, initial);
   } catch (...) {
@@ -169,10 +185,23 @@ void OpenGLBackend::load(const SimConfig& config, const ParticleState& initial, 
 }
 
 gl::Buffer OpenGLBackend::create_storage(const void* data, std::size_t bytes, const std::string& what) const {
+  const auto size = static_cast<GLsizeiptr>(bytes);
+  if (vulkan_memory_) {
+    // gl_memory=vulkan: storage on imported memory is immutable and created without data, so the
+    // contents come from a temporary GL buffer through a device copy.
+    gl::Buffer buffer = vulkan_memory_->create_buffer(bytes, what);
+    GLuint staging_name = 0;
+    glCreateBuffers(1, &staging_name);
+    const gl::Buffer staging(staging_name);
+    glNamedBufferStorage(staging_name, size, data, 0);
+    gl::check(cat("glNamedBufferStorage (staging for the ", what, ", ", bytes, " bytes)"));
+    glCopyNamedBufferSubData(staging_name, buffer.get(), 0, 0, size);
+    gl::check(cat("glCopyNamedBufferSubData (staging into the ", what, ", on Vulkan memory)"));
+    return buffer;
+  }
   GLuint name = 0;
   glCreateBuffers(1, &name);
   gl::Buffer buffer(name);
-  const auto size = static_cast<GLsizeiptr>(bytes);
   const std::string& b = settings_.buffer;
   if (b == "storage" || b == "storage_dynamic" || b == "storage_map_read") {
     const GLbitfield flags = b == "storage_dynamic" ? GL_DYNAMIC_STORAGE_BIT : b == "storage_map_read" ? GL_MAP_READ_BIT : 0;
@@ -220,6 +249,7 @@ void OpenGLBackend::build_program(const SimConfig& config, const ParticleState& 
   // the rest, and the canary pattern after each buffer's data when a test asked for guard regions.
   const auto contents = program.upload_contents(initial);
   const std::size_t guard = guard_bytes_;
+  if (settings_.vulkan_memory) vulkan_memory_ = std::make_unique<gl::VulkanMemory>(always_dedicated_);
   for (std::size_t b = 0; b < program.buffers().size(); ++b) {
     const auto& layout = program.buffers()[b];
     std::vector<std::byte> data(layout.bytes + guard, std::byte{0});

@@ -19,6 +19,10 @@
 
 namespace sph {
 
+namespace gl {
+class VulkanMemory;  // gl_vulkan_memory.hpp: gl_memory=vulkan
+}
+
 class OpenGLBackend final : public Backend {
  public:
   // Headless: an EGL context on the device options.device_selector names (index or substring of
@@ -80,6 +84,7 @@ class OpenGLBackend final : public Backend {
     bool direct_readback = false; // gl_readback=direct
     std::int64_t flush_every = 0; // gl_flush: glFlush every N steps of a batch (0: at its end)
     bool compute_clear = false;   // gl_clear=compute
+    bool vulkan_memory = false;   // gl_memory=vulkan
   };
 
   void release_program();
@@ -107,6 +112,7 @@ class OpenGLBackend final : public Backend {
   // every storage buffer (before a load), and a planted hang: the next batch's waits see a
   // device that completes nothing and give up after this long instead of a minute.
   std::uint32_t guard_bytes_ = 0;
+  bool always_dedicated_ = false;  // gl_memory=vulkan: a dedicated allocation for every buffer
   std::chrono::nanoseconds hang_next_batch_{0};
   DeviceInfo info_;
   gl::Features features_;
@@ -119,6 +125,10 @@ class OpenGLBackend final : public Backend {
   std::uint64_t clear_group_cap_ = 65535;  // its most work groups a dispatch (a test lowers it)
   std::vector<ModuleDigest> digests_;
   std::vector<RecordedPass> passes_;
+  // gl_memory=vulkan: the Vulkan instance, device and allocations behind the storage buffers and
+  // their GL memory objects. Declared before buffers_, so destroyed after them (release_program
+  // keeps that order too): GL buffers, then memory objects, then the Vulkan memory.
+  std::unique_ptr<gl::VulkanMemory> vulkan_memory_;
   std::vector<StorageBuffer> buffers_;
   // read_state copies the state buffers here and reads this one: a client read of a storage
   // buffer itself makes NVIDIA's driver move it to host memory ("copied/moved from VIDEO memory

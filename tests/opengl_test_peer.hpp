@@ -10,6 +10,7 @@
 
 #include "backend_opengl/gl.hpp"
 #include "backend_opengl/gl_error.hpp"
+#include "backend_opengl/gl_vulkan_memory.hpp"
 #include "backend_opengl/opengl_backend.hpp"
 #include "core/error.hpp"
 
@@ -44,6 +45,16 @@ class OpenGLBackendTestPeer {
   // already needs the kernel's stride loop.
   void cap_clear_groups(std::uint64_t groups) { backend_.clear_group_cap_ = groups; }
   std::uint64_t corrupted_guard_bytes() { return backend_.corrupted_guard_bytes(); }
+  // gl_memory=vulkan: how many storage buffers of the load are on Vulkan allocations, and how
+  // many of those allocations are dedicated (both 0 under gl_memory=gl).
+  // Before load: gl_memory=vulkan makes a dedicated allocation for every buffer (lavapipe neither
+  // prefers nor requires one, so that path would not run here otherwise).
+  void always_dedicated(bool on) { backend_.always_dedicated_ = on; }
+  std::size_t storage_buffers() const { return backend_.buffers_.size(); }
+  std::size_t vulkan_allocations() const { return backend_.vulkan_memory_ ? backend_.vulkan_memory_->allocations() : 0; }
+  std::size_t dedicated_vulkan_allocations() const {
+    return backend_.vulkan_memory_ ? backend_.vulkan_memory_->dedicated_allocations() : 0;
+  }
   // Overwrites the first 4 guard bytes of the first storage buffer with zeros (none of the
   // pattern's bytes is zero), so a test can prove corrupted_guard_bytes() sees damage.
   void corrupt_guard() {

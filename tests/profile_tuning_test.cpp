@@ -156,7 +156,8 @@ INSTANTIATE_TEST_SUITE_P(
                       Variant{"opengl", {{"gl_buffer", "storage_map_read"}}},
                       Variant{"opengl", {{"gl_buffer", "static_draw"}}}, Variant{"opengl", {{"gl_buffer", "dynamic_copy"}}},
                       Variant{"opengl", {{"gl_buffer", "stream_read"}}}, Variant{"opengl", {{"gl_readback", "direct"}}},
-                      Variant{"opengl", {{"gl_flush", "1"}}}, Variant{"opengl", {{"gl_clear", "buffer"}}}),
+                      Variant{"opengl", {{"gl_flush", "1"}}}, Variant{"opengl", {{"gl_clear", "buffer"}}},
+                      Variant{"opengl", {{"gl_memory", "vulkan"}}}),
     variant_name);
 
 // gl_clear=compute (the default) clears the grid's buffers with a dispatch instead of
@@ -182,6 +183,96 @@ TEST_F(StrictBackendTest, ComputeClearGivesTheBufferClearsStateAlsoWhenItStrides
     }
     OpenGLBackendTestPeer(*gl_backend).cap_clear_groups(65535);
   }
+}
+
+// gl_memory=vulkan runs the GL program on storage that Vulkan allocated, exported and GL imported
+// (backend_opengl/gl_vulkan_memory.hpp): bitwise the state of the driver's own buffers after 20
+// physical steps (2D and 3D grid with every pass, brute and brute_tiled with N not a multiple of
+// the work-group size), also with the buffer clears and the direct read-back; every storage
+// buffer on an allocation of its own, the guard regions after them intact and their check live on
+// that memory; the particles drawn from those buffers the same image. The dedicated allocations
+// (GL_DEDICATED_MEMORY_OBJECT_EXT) that a GPU's driver may ask for run too, forced on one case. A copy from the staging
+// buffer that missed bytes, or memory GL and Vulkan saw differently, would change the state.
+TEST_F(StrictBackendTest, VulkanMemoryGivesTheDriverBuffersStateWithGuardsIntact) {
+  if (!backend_available("opengl")) GTEST_SKIP() << "no opengl device here";
+  auto gl = std::make_unique<OpenGLBackend>(strict_options());
+  if (!gl->device().software) GTEST_SKIP() << "bitwise equality is a property of the software drivers";
+  OpenGLBackendTestPeer peer(*gl);
+  peer.plant_guards(256);
+  const Tuning vulkan{{"gl_memory", "vulkan"}};
+  struct Case {
+    Scene scene;
+    Tuning tuning;
+    bool dedicated = false;
+  };
+  const std::vector<Case> cases = {
+      {grid_scene(), vulkan},
+      {grid_scene(), vulkan, true},
+      {grid_scene(), {{"gl_memory", "vulkan"}, {"gl_clear", "buffer"}}},
+      {grid_scene(), {{"gl_memory", "vulkan"}, {"gl_readback", "direct"}}},
+      {scene("dam_break_3d", Preset::physical, 600, {{"neighbor", "grid"}, {"deterministic", true}}), vulkan},
+      {scene("dam_break", Preset::physical, 499, {{"neighbor", "brute"}}), vulkan},
+      {scene("dam_break", Preset::physical, 499, {{"neighbor", "brute_tiled"}}), vulkan},
+  };
+  for (const Case& c : cases) {
+    const std::string what = c.scene.name + " " + std::string(to_string(c.scene.config->neighbor_mode)) + " " +
+                             to_string(c.tuning) + (c.dedicated ? " dedicated" : "");
+    peer.always_dedicated(c.dedicated);
+    const ParticleState baseline = run_steps(*gl, c.scene, 20);
+    EXPECT_EQ(peer.vulkan_allocations(), 0u) << what;
+    EXPECT_EQ(peer.corrupted_guard_bytes(), 0u) << what;
+    const ParticleState variant = run_steps(*gl, c.scene, 20, c.tuning);
+    EXPECT_EQ(peer.vulkan_allocations(), peer.storage_buffers()) << what;
+    EXPECT_GT(peer.storage_buffers(), 0u) << what;
+    if (c.dedicated) {
+      EXPECT_EQ(peer.dedicated_vulkan_allocations(), peer.vulkan_allocations()) << what;
+    }
+    EXPECT_EQ(peer.corrupted_guard_bytes(), 0u) << what;
+    EXPECT_TRUE(bitwise_equal(baseline, variant))
+        << what << ": max |dx| " << compare_states(c.scene.config, baseline, variant).max_position_h << " h";
+    EXPECT_GT(compare_states(c.scene.config, c.scene.initial, variant).max_position_h, 1e-4) << what << ": the fluid moved";
+  }
+  peer.always_dedicated(false);
+  // The guard check reads the imported memory itself: damage planted there is counted.
+  peer.corrupt_guard();
+  EXPECT_EQ(peer.corrupted_guard_bytes(), 4u);
+
+  // The draw path binds the same buffers as vertex buffers.
+  const Scene s = grid_scene();
+  DrawSettings draw;
+  draw.width = draw.height = 128;
+  gl->load(s.config, s.initial);
+  gl->step(3);
+  gl->draw(draw);
+  const Image expected = gl->read_image();
+  gl->load(s.config, s.initial, vulkan);
+  gl->step(3);
+  gl->draw(draw);
+  const Image drawn = gl->read_image();
+  EXPECT_EQ(drawn.width, expected.width);
+  EXPECT_TRUE(drawn.rgba == expected.rgba) << "the image drawn from Vulkan memory differs";
+  EXPECT_NE(std::count(expected.rgba.begin(), expected.rgba.end(), std::uint8_t{0}), 0) << "some particle drawn";
+}
+
+// gl_memory=vulkan's storage takes no flags or usage hint: the other gl_buffer values are refused
+// (one line, InvalidInput) rather than silently ignored, and the backend loads and runs after.
+TEST_F(StrictBackendTest, VulkanMemoryRefusesOtherBufferFlags) {
+  auto backend = make_backend_or_skip("opengl");
+  if (!backend) GTEST_SKIP() << "no opengl device here";
+  const Scene s = grid_scene(200);
+  for (const char* b : {"storage_dynamic", "storage_map_read", "static_draw", "dynamic_copy", "stream_read"}) {
+    try {
+      backend->load(s.config, s.initial, {{"gl_memory", "vulkan"}, {"gl_buffer", b}});
+      ADD_FAILURE() << b << " was accepted";
+    } catch (const InvalidInput& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("gl_memory=vulkan"), std::string::npos) << m;
+      EXPECT_NE(m.find(b), std::string::npos) << m;
+      EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+    }
+  }
+  backend->load(s.config, s.initial, {{"gl_memory", "vulkan"}, {"gl_buffer", "storage"}});
+  EXPECT_EQ(backend->step(2).steps, 2);
 }
 
 // The GL driver's own GLSL compiler against its SPIR-V path: the same kernels, so the same
@@ -220,6 +311,10 @@ TEST_F(StrictBackendTest, UndeclaredTuningIsRefused) {
     const std::string enumerated = name == "vulkan" ? "vk_barrier" : "gl_barrier";
     const std::string numeric = name == "vulkan" ? "vk_steps_per_cb" : "gl_flush";
     EXPECT_THROW(backend->load(s.config, s.initial, {{enumerated, "sometimes"}}), InvalidInput) << name;
+    if (name == "opengl") {
+      for (const char* key : {"gl_clear", "gl_memory", "gl_buffer", "gl_source", "gl_readback"})
+        EXPECT_THROW(backend->load(s.config, s.initial, {{key, "sometimes"}}), InvalidInput) << key;
+    }
     for (const char* bad : {"-1", "1e3", "", "99999999", "x"})
       EXPECT_THROW(backend->load(s.config, s.initial, {{numeric, bad}}), InvalidInput) << name << " " << bad;
     // The other API's keys are not this one's.

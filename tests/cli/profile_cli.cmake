@@ -18,6 +18,12 @@ sph_cli_test(profile.run_bad_tuning_value 2 "tuning key 'vk_steps_per_cb' of the
   -- ${profile_sph} run --backend vulkan --particles 100 --steps 2 --tune vk_steps_per_cb=0)
 sph_cli_test(profile.run_bad_clear_value 2 "tuning key 'gl_clear' of the opengl backend: 'sometimes' is not one of"
   -- ${profile_sph} run --backend opengl --particles 100 --steps 2 --tune gl_clear=sometimes)
+sph_cli_test(profile.run_bad_memory_value 2 "tuning key 'gl_memory' of the opengl backend: 'cuda' is not one of"
+  -- ${profile_sph} run --backend opengl --particles 100 --steps 2 --tune gl_memory=cuda)
+sph_cli_test(profile.run_memory_with_buffer_hint 2 "gl_memory=vulkan of the opengl backend takes gl_buffer=storage only \\(got gl_buffer=static_draw\\)"
+  -- ${profile_sph} run --backend opengl --particles 100 --steps 2 --tune gl_memory=vulkan --tune gl_buffer=static_draw)
+sph_cli_test(profile.run_vulkan_memory 0 "steps +5 in"
+  -- ${profile_sph} run --backend opengl --preset physical --particles 300 --neighbour grid --steps 5 --tune gl_memory=vulkan)
 sph_cli_test(profile.run_tuning_not_key_value 2 "--tune 'gl_source' is not key=value"
   -- ${profile_sph} run --backend opengl --particles 100 --steps 2 --tune gl_source)
 sph_cli_test(profile.run_tuning_twice 2 "--tune: key 'gl_flush' given twice"
