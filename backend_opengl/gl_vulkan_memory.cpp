@@ -142,9 +142,13 @@ VulkanMemory::VulkanMemory(bool always_dedicated) : impl_(std::make_unique<Impl>
   vk_check(created, "vkCreateInstance", "the memory allocator's instance");
 
   std::uint32_t count = 0;
-  vk_check(vkEnumeratePhysicalDevices(m.instance, &count, nullptr), "vkEnumeratePhysicalDevices", "count");
+  // The loader answers VK_ERROR_INITIALIZATION_FAILED where its drivers find no device: none to match.
+  const VkResult enumerated = vkEnumeratePhysicalDevices(m.instance, &count, nullptr);
+  if (enumerated == VK_ERROR_INITIALIZATION_FAILED) count = 0;
+  else vk_check(enumerated, "vkEnumeratePhysicalDevices", "count");
   std::vector<VkPhysicalDevice> physicals(count);
-  vk_check(vkEnumeratePhysicalDevices(m.instance, &count, physicals.data()), "vkEnumeratePhysicalDevices", "list");
+  if (count > 0)
+    vk_check(vkEnumeratePhysicalDevices(m.instance, &count, physicals.data()), "vkEnumeratePhysicalDevices", "list");
   physicals.resize(count);
   std::string seen;  // what each Vulkan device reported, for the refusal
   for (VkPhysicalDevice p : physicals) {

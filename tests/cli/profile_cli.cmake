@@ -24,6 +24,24 @@ sph_cli_test(profile.run_memory_with_buffer_hint 2 "gl_memory=vulkan of the open
   -- ${profile_sph} run --backend opengl --particles 100 --steps 2 --tune gl_memory=vulkan --tune gl_buffer=static_draw)
 sph_cli_test(profile.run_vulkan_memory 0 "steps +5 in"
   -- ${profile_sph} run --backend opengl --preset physical --particles 300 --neighbour grid --steps 5 --tune gl_memory=vulkan)
+# gl_memory=vulkan where it cannot run: one line and exit 1. The context without
+# GL_EXT_memory_object_fd (Mesa's override, Mesa's EGL vendor alone as for SPH_NO_GL_SPIRV), and a
+# Vulkan loader offered only a driver that finds no device here (Intel's, where Mesa installed it),
+# so no Vulkan device matches the context's UUIDs.
+set(no_memory_fd env MESA_EXTENSION_OVERRIDE=-GL_EXT_memory_object_fd)
+if(SPH_MESA_EGL_VENDOR)
+  list(APPEND no_memory_fd __EGL_VENDOR_LIBRARY_FILENAMES=${SPH_MESA_EGL_VENDOR})
+endif()
+sph_cli_test(profile.run_vulkan_memory_without_the_extension 1
+  "gl_memory=vulkan needs GL_EXT_memory_object_fd, which this OpenGL context \\(llvmpipe"
+  -- ${no_memory_fd} ${profile_sph} run --backend opengl --particles 100 --steps 2 --tune gl_memory=vulkan)
+find_file(SPH_NO_DEVICE_VULKAN_ICD intel_icd.x86_64.json PATHS /usr/share/vulkan/icd.d NO_DEFAULT_PATH)
+if(SPH_NO_DEVICE_VULKAN_ICD)
+  sph_cli_test(profile.run_vulkan_memory_without_a_matching_device 1
+    "gl_memory=vulkan: no Vulkan 1.1 device matches the OpenGL context \\(llvmpipe.*\\(Vulkan: no devices\\)"
+    -- env VK_ICD_FILENAMES=${SPH_NO_DEVICE_VULKAN_ICD} ${profile_sph} run --backend opengl --particles 100 --steps 2
+    --tune gl_memory=vulkan)
+endif()
 sph_cli_test(profile.run_tuning_not_key_value 2 "--tune 'gl_source' is not key=value"
   -- ${profile_sph} run --backend opengl --particles 100 --steps 2 --tune gl_source)
 sph_cli_test(profile.run_tuning_twice 2 "--tune: key 'gl_flush' given twice"
