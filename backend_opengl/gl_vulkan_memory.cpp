@@ -151,6 +151,8 @@ VulkanMemory::VulkanMemory(bool always_dedicated) : impl_(std::make_unique<Impl>
     vk_check(vkEnumeratePhysicalDevices(m.instance, &count, physicals.data()), "vkEnumeratePhysicalDevices", "list");
   physicals.resize(count);
   std::string seen;  // what each Vulkan device reported, for the refusal
+  VkPhysicalDevice fallback = VK_NULL_HANDLE;
+  std::string fallback_name;
   for (VkPhysicalDevice p : physicals) {
     VkPhysicalDeviceIDProperties id{};
     id.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_ID_PROPERTIES;
@@ -165,19 +167,30 @@ VulkanMemory::VulkanMemory(bool always_dedicated) : impl_(std::make_unique<Impl>
                 hex(driver_uuid));
     if (props.properties.apiVersion < VK_API_VERSION_1_1) continue;
     // EXT_external_objects: memory can be shared where the driver UUIDs are equal and the Vulkan
-    // device's UUID is one of the GL context's.
-    if (driver_uuid != gl_driver_uuid ||
-        std::find(gl_device_uuids.begin(), gl_device_uuids.end(), device_uuid) == gl_device_uuids.end())
+    // device's UUID is one of the GL context's. A device that matches by device UUID only is kept
+    // as the fallback: two APIs of one vendor's driver may report different driver UUIDs for the
+    // same GPU, and an import that cannot work fails in glImportMemoryFdEXT's own error check.
+    if (std::find(gl_device_uuids.begin(), gl_device_uuids.end(), device_uuid) == gl_device_uuids.end()) continue;
+    if (driver_uuid != gl_driver_uuid) {
+      if (fallback == VK_NULL_HANDLE) {
+        fallback = p;
+        fallback_name = props.properties.deviceName;
+      }
       continue;
+    }
     m.physical = p;
     m.name = props.properties.deviceName;
     break;
+  }
+  if (m.physical == VK_NULL_HANDLE && fallback != VK_NULL_HANDLE) {
+    m.physical = fallback;
+    m.name = fallback_name;
   }
   if (m.physical == VK_NULL_HANDLE) {
     std::string gl_ids;
     for (const auto& u : gl_device_uuids) gl_ids += cat(gl_ids.empty() ? "" : ", ", hex(u));
     throw Unsupported(cat("gl_memory=vulkan: no Vulkan 1.1 device matches the OpenGL context (", string(GL_RENDERER),
-                          ": device ", gl_ids, " driver ", hex(gl_driver_uuid), ") by device and driver UUID (Vulkan: ",
+                          ": device ", gl_ids, " driver ", hex(gl_driver_uuid), ") by device UUID (Vulkan: ",
                           seen.empty() ? "no devices" : seen, ")"));
   }
 
