@@ -17,6 +17,7 @@
 #   then: /usr/bin/python3 scripts/pass_report.py <files>/mem_16m.json --out <dir>
 # PARTS (optional): a subset of "mem_16m mem_4m_list gl_3p5m footprint"; N4M, N16M, N3M5, NFOOT
 # replace the counts (e.g. N16M=3000 for a trial on software drivers).
+# MEM16 replaces mem_16m's variants (a short call: MEM16="--variant gl_memory=vulkan").
 set -u
 source "$(dirname "$0")/libs.sh"
 W=${W:-/tmp/w23}; mkdir -p $W
@@ -41,8 +42,8 @@ run() {  # name timeout args...
 }
 
 LIST2=neighbour_list=on,grid_prune=true,grid_cell=2
-run mem_16m 150 --backends vulkan,opengl -n $N16M --benchmark_min_time=0.2 \
-  --variant gl_memory=vulkan --variant gl_source=glsl,gl_memory=vulkan
+MEM16=${MEM16:---variant gl_memory=vulkan --variant gl_source=glsl,gl_memory=vulkan}
+run mem_16m 150 --backends vulkan,opengl -n $N16M --benchmark_min_time=0.2 $MEM16
 run mem_4m_list 70 --backends vulkan,opengl -n $N4M --benchmark_min_time=0.2 \
   --variant $LIST2 --variant $LIST2,gl_memory=vulkan
 for p in 1 2 3; do run gl_3p5m_$p 20 --backends opengl -n $N3M5 --benchmark_min_time=0.2; done
