@@ -551,6 +551,8 @@ NeighborMode OpenGLBackend::active_neighbor_mode() const {
   return program_ ? program_->neighbor_mode() : NeighborMode::brute;
 }
 
+std::uint64_t OpenGLBackend::buffer_bytes() const { return program_ ? program_->device_bytes() : 0; }
+
 std::vector<DeviceInfo> enumerate_opengl_devices() {
   std::string failures;
   auto devices = probe_headless_devices(failures);

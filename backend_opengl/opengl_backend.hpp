@@ -42,6 +42,7 @@ class OpenGLBackend final : public Backend {
   PassProfile profile(int k) override;
   ParticleState read_state() override;
   NeighborMode active_neighbor_mode() const override;
+  std::uint64_t buffer_bytes() const override;
   std::vector<ModuleDigest> module_digests() const override { return digests_; }
 
   // Drawing (gl_renderer.cpp): the particles straight from the storage buffers, bound as vertex

@@ -700,6 +700,8 @@ NeighborMode VulkanBackend::active_neighbor_mode() const {
   return loaded_ ? loaded_->program.neighbor_mode() : NeighborMode::automatic;
 }
 
+std::uint64_t VulkanBackend::buffer_bytes() const { return loaded_ ? loaded_->program.device_bytes() : 0; }
+
 std::vector<ModuleDigest> VulkanBackend::module_digests() const {
   return loaded_ ? loaded_->digests : std::vector<ModuleDigest>{};
 }

@@ -69,6 +69,7 @@ class VulkanBackend final : public Backend {
   PassProfile profile(int k) override;
   ParticleState read_state() override;
   NeighborMode active_neighbor_mode() const override;
+  std::uint64_t buffer_bytes() const override;
   std::vector<ModuleDigest> module_digests() const override;
 
   // Drawing (the Renderer, vulkan_renderer.*): a graphics pipeline on the compute queue that

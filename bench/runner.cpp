@@ -307,6 +307,10 @@ std::string StudyRunner::measure(std::size_t index, CaseState& cs, Slot& slot, b
   state.counters["host_s/read_back"] = read_back_seconds;
   state.counters["host_s/check"] = check_seconds;
   state.counters["stable"] = 1;
+  // The device memory of the loaded program's buffers (absent for the CPU reference): a pass's
+  // bandwidth can depend on how much is allocated, not only on what the pass touches.
+  if (const std::uint64_t bytes = backend.buffer_bytes(); bytes > 0)
+    state.counters["buffer_mib"] = static_cast<double>(bytes) / (1 << 20);
   if (profile && profile->unavailable.empty() && profile->steps > 0) {
     const double per_step = 1e3 / profile->steps;  // ms per step
     for (const auto& p : profile->passes) state.counters["pass_ms/" + p.pass] = p.device_seconds * per_step;

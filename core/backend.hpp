@@ -162,6 +162,10 @@ class Backend {
   virtual NeighborMode active_neighbor_mode() const = 0;
   // Modules consumed by the last load (empty for the CPU reference).
   virtual std::vector<ModuleDigest> module_digests() const { return {}; }
+  // Device memory the last load's buffers take: every storage buffer and the parameter block,
+  // without guard regions, staging or read-back copies (kernels::Program::device_bytes()). 0
+  // before a load and for the CPU reference, whose state lives in host memory.
+  virtual std::uint64_t buffer_bytes() const { return 0; }
   // Frame mode (the paper's loop): each frame is one step followed by one draw of the particles,
   // straight from the simulation buffers, into an offscreen colour target; k frames per batch.
   virtual bool can_draw() const { return false; }

@@ -196,6 +196,11 @@ def tables(configs, devices):
         if any(h[0] is not None for h in host):
             lines.append("| host s: scene + load / checks | " + " | ".join(
                 f"{fmt(a, 3)} / {fmt(b, 3)}" if a is not None else "-" for a, b in host) + " |")
+        # The device memory of the entry's buffers (sph-bench's buffer_mib): a streaming pass's rate
+        # can follow how much is allocated.
+        mib = [entries[c].median("buffer_mib") for c in cols]
+        if any(v is not None for v in mib):
+            lines.append("| buffers, MiB | " + " | ".join(fmt(v, 4) for v in mib) + " |")
         vk = entries.get(("vulkan", ""))
         vk_ms = vk.median("gpu_ms_per_step") if vk else None
         lines.append("| / Vulkan | " + " | ".join(
@@ -292,6 +297,19 @@ def write_text(path, text):
             os.remove(tmp)
 
 
+def pyplot():
+    """matplotlib's pyplot on the Agg backend, or None (with a line saying how to get it)."""
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        print(f"pass_report.py: no matplotlib for {sys.executable}: passes.png skipped (Debian: apt install "
+              "python3-matplotlib, then /usr/bin/python3 scripts/pass_report.py)", file=sys.stderr)
+        return None
+    return plt
+
+
 def main(argv):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("results", nargs="+", help="sph-bench results files (Google Benchmark JSON)")
@@ -309,19 +327,14 @@ def main(argv):
     if not configs:
         print("pass_report.py: no sph-bench entries in these files", file=sys.stderr)
         return 2
-    if not any(e.passes() for v in configs.values() for e in v.values()):
-        print("pass_report.py: warning: no entry has per-pass counters (run sph-bench with --profile passes)",
-              file=sys.stderr)
+    profiled = any(e.passes() for v in configs.values() for e in v.values())
+    if not profiled:
+        print("pass_report.py: warning: no entry has per-pass counters (run sph-bench with --profile passes): "
+              "passes.md has the steps only, and there is no plot", file=sys.stderr)
     os.makedirs(args.out, exist_ok=True)
     text = tables(configs, devices)
-    try:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
-        print(f"pass_report.py: no matplotlib for {sys.executable}: passes.png skipped (Debian: apt install "
-              "python3-matplotlib, then /usr/bin/python3 scripts/pass_report.py)", file=sys.stderr)
-    else:
+    plt = pyplot() if profiled else None
+    if plt is not None:
         plot(plt, configs, os.path.join(args.out, "passes.png"))
         text += f"\n![device time per pass]({args.link_prefix}passes.png)\n"
     write_text(os.path.join(args.out, "passes.md"), text)

@@ -86,6 +86,22 @@ class PassReport(unittest.TestCase):
         text, _ = self.run_report([entry("vulkan", [], 1.5, vk, 0.1)])
         self.assertNotIn("| host s:", text)
 
+    def test_buffer_memory(self):
+        vk = {"density_pressure": 0.4, "force": 0.5}
+        a, b = entry("vulkan", [], 1.5, vk, 0.1), entry("opengl", [], 2.4, vk, 0.2)
+        a["buffer_mib"], b["buffer_mib"] = 1602.5, 1602.5
+        text, _ = self.run_report([a, b, entry("vulkan", [("vk_robust", "on")], 1.5, vk, 0.1)])
+        self.assertIn("| buffers, MiB | 1602 | 1602 | - |", text)
+        text, _ = self.run_report([entry("vulkan", [], 1.5, vk, 0.1)])
+        self.assertNotIn("| buffers, MiB", text)
+
+    def test_steps_without_passes_give_a_table_and_no_plot(self):
+        # Entries timed without --profile passes: the steps and ratios, a warning, no plot.
+        benchmarks = [entry("vulkan", [], 1.2, {}, 0.0), entry("opengl", [], 2.4, {}, 0.0)]
+        text, out = self.run_report(benchmarks)
+        self.assertIn("| **step** | 1.2 | 2.4 |", text)
+        self.assertFalse(os.path.exists(os.path.join(out, "passes.png")))
+
     def test_no_entries_is_an_error(self):
         d = tempfile.mkdtemp()
         path = os.path.join(d, "in.json")

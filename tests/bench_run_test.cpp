@@ -21,6 +21,7 @@
 
 #include "core/io.hpp"
 #include "core/reference_solver.hpp"
+#include "kernels/kernels.hpp"
 #include "tests/process_support.hpp"
 #include "tests/support.hpp"
 
@@ -106,6 +107,15 @@ void expect_valid_entry(const json& b, const std::string& backend) {
   EXPECT_EQ(std::fmod(b.at("iterations").get<double>(), k), 0.0) << "whole batches only";
   if (m[4] == "frame") {
     EXPECT_NEAR(b.at("frames_per_s").get<double>(), steps_per_s, 1e-9 * steps_per_s);
+  }
+  // The program's device memory: none for the CPU reference; in the brute modes five particle
+  // arrays (position, velocity and force of 16 bytes, density and pressure of 4), one word for each
+  // of the 12 buffers those modes leave unused, and the parameter block.
+  if (backend == "cpu") {
+    EXPECT_FALSE(b.contains("buffer_mib"));
+  } else if (m[1] == "brute" || m[1] == "brute_tiled") {
+    const double bytes = (16 + 16 + 16 + 4 + 4) * n + 12 * 4 + static_cast<double>(sizeof(kernels::Params));
+    EXPECT_NEAR(b.at("buffer_mib").get<double>() * (1 << 20), bytes, 1e-9 * bytes) << "bytes";
   }
   const std::string label = b.at("label");
   // The clock follows from the timing source: GPU timestamps, or a wall clock (llvmpipe's fallback,
