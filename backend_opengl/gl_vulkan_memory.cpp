@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <array>
-#include <bit>
 #include <cstring>
 #include <vector>
 
@@ -242,8 +241,6 @@ VulkanMemory::VulkanMemory(bool always_dedicated) : impl_(std::make_unique<Impl>
 }
 
 VulkanMemory::~VulkanMemory() = default;
-
-const std::string& VulkanMemory::device_name() const { return impl_->name; }
 
 std::size_t VulkanMemory::allocations() const { return impl_->allocations.size(); }
 

@@ -18,9 +18,10 @@ namespace sph::gl {
 
 class VulkanMemory {
  public:
-  // Opens Vulkan on the physical device of the current GL context: the one whose deviceUUID is
-  // one of the context's GL_DEVICE_UUID_EXT and whose driverUUID is its GL_DRIVER_UUID_EXT (the
-  // rule of EXT_external_objects for sharing memory). Throws sph::Unsupported in one line when
+  // Opens Vulkan on the physical device of the current GL context: one whose deviceUUID is one of
+  // the context's GL_DEVICE_UUID_EXT, preferring one whose driverUUID is also its
+  // GL_DRIVER_UUID_EXT (the rule of EXT_external_objects for sharing memory; an import that
+  // cannot work fails in its own GL error check). Throws sph::Unsupported in one line when
   // the context lacks GL_EXT_memory_object(_fd), Vulkan has no such device, or the device lacks
   // VK_KHR_external_memory_fd or exportable device-local memory for storage buffers.
   // `always_dedicated`: a dedicated allocation for every buffer even where the driver neither
@@ -38,8 +39,7 @@ class VulkanMemory {
   // glCopyNamedBufferSubData or a dispatch. Leaves nothing behind when it throws.
   Buffer create_buffer(std::size_t bytes, const std::string& what);
 
-  // The Vulkan device's name, and how many of the allocations so far were dedicated.
-  const std::string& device_name() const;
+  // How many of the allocations so far were dedicated, and how many there are.
   std::size_t dedicated_allocations() const;
   std::size_t allocations() const;
 
