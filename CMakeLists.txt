@@ -16,6 +16,18 @@ find_package(GLEW REQUIRED)
 find_package(glfw3 3.3 REQUIRED)
 find_package(glslang CONFIG REQUIRED)            # glslang::glslangValidator compiles the kernels
 find_package(SPIRV-Tools-tools CONFIG REQUIRED)  # spirv-val checks them for both APIs
+# The optimizer library (kernels' spirv=specialized: specialization constants frozen and the
+# performance passes run at load). Debian's spirv-tools ships its CMake config; elsewhere the
+# static libraries and header are looked up directly.
+find_package(SPIRV-Tools-opt CONFIG QUIET)
+if(NOT TARGET SPIRV-Tools-opt)
+  find_path(SPH_SPIRV_TOOLS_INCLUDE spirv-tools/optimizer.hpp REQUIRED)
+  find_library(SPH_SPIRV_TOOLS_OPT_LIB SPIRV-Tools-opt REQUIRED)
+  find_library(SPH_SPIRV_TOOLS_LIB NAMES SPIRV-Tools SPIRV-Tools-shared REQUIRED)
+  add_library(SPIRV-Tools-opt INTERFACE IMPORTED)
+  target_include_directories(SPIRV-Tools-opt INTERFACE ${SPH_SPIRV_TOOLS_INCLUDE})
+  target_link_libraries(SPIRV-Tools-opt INTERFACE ${SPH_SPIRV_TOOLS_OPT_LIB} ${SPH_SPIRV_TOOLS_LIB})
+endif()
 find_package(glm CONFIG REQUIRED)
 find_package(benchmark CONFIG REQUIRED)
 find_package(nlohmann_json 3.10 CONFIG REQUIRED)

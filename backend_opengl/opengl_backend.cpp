@@ -151,6 +151,9 @@ const std::vector<TuningKey>& opengl_tuning_keys() {
        "memory that Vulkan allocated on the same device and exported, imported through GL_EXT_memory_object_fd "
        "(glNamedBufferStorageMemEXT; needs gl_buffer=storage)",
        {"gl", "vulkan"}},
+      // The kernels' SPIR-V form, shared with the Vulkan backend (kernels::PassModules), so that
+      // both APIs load the same words in every form.
+      kernels::spirv_tuning_key(),
   };
   return keys;
 }
@@ -171,6 +174,11 @@ void OpenGLBackend::load(const SimConfig& config, const ParticleState& initial, 
   settings_.flush_every = tuning_number(keys, tuning, "gl_flush");
   settings_.compute_clear = tuning_value(keys, tuning, "gl_clear") == "compute";
   settings_.vulkan_memory = tuning_value(keys, tuning, "gl_memory") == "vulkan";
+  settings_.spirv = kernels::spirv_form(keys, tuning);
+  // The GLSL path hands GL no SPIR-V at all, so a SPIR-V form would be silently ignored.
+  if (settings_.glsl_source && tuning.count("spirv"))
+    throw InvalidInput(cat("tuning spirv=", tuning.at("spirv"), " of the opengl backend needs gl_source=spirv (got gl_source=",
+                           source, "): the GLSL source path loads no SPIR-V"));
   // Memory-object storage has no flags and no usage hint: the other gl_buffer values would be
   // silently ignored, so they are refused.
   if (settings_.vulkan_memory && settings_.buffer != "storage")
@@ -223,20 +231,28 @@ void OpenGLBackend::build_program(const SimConfig& config, const ParticleState& 
   dimension_ = config->dimension;
   const kernels::Program& program = *program_;
 
-  // One GL program per pass; each kernel's module reported once (the bytes handed to GL).
+  // One GL program per pass; each distinct module reported once (the bytes handed to GL): a
+  // kernel's, or under spirv=specialized a kernel's per set of constant values; the GLSL path's
+  // source once per kernel.
+  kernels::PassModules pass_modules(settings_.spirv, kernels::SpirvTarget::opengl4_5);
   const auto& passes = program.step_passes();
   for (const auto& pass : passes) {
     RecordedPass r;
     r.kind = pass.kind;
     if (pass.kind == kernels::PassKind::dispatch) {
       const auto kernel_name = kernels::name(pass.kernel);
-      gl::CompiledKernel compiled =
-          settings_.glsl_source
-              ? gl::compile_compute_source(kernel_name, kernels::glsl_source(pass.kernel), kernels::spirv(pass.kernel),
-                                           pass.spec, settings_.glsl_attributes)
-              : gl::compile_compute_program(kernel_name, kernels::spirv(pass.kernel), pass.spec);
-      if (std::none_of(digests_.begin(), digests_.end(), [&](const auto& d) { return d.kernel == kernel_name; }))
-        digests_.push_back(compiled.digest);
+      gl::CompiledKernel compiled;
+      if (settings_.glsl_source) {
+        compiled = gl::compile_compute_source(kernel_name, kernels::glsl_source(pass.kernel), kernels::spirv(pass.kernel),
+                                              pass.spec, settings_.glsl_attributes);
+        if (std::none_of(digests_.begin(), digests_.end(), [&](const auto& d) { return d.kernel == kernel_name; }))
+          digests_.push_back(compiled.digest);
+      } else {
+        const kernels::PassModules::Module module = pass_modules.module(pass);
+        compiled = gl::compile_compute_program(kernel_name, module.words, module.spec);
+        if (std::find(digests_.begin(), digests_.end(), compiled.digest) == digests_.end())
+          digests_.push_back(compiled.digest);
+      }
       r.program = compiled.program.get();
       r.groups = kernels::dispatch_size(pass.invocations, pass.workgroup_size, info_.limits);
       programs_.push_back(std::move(compiled.program));

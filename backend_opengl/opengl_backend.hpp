@@ -86,6 +86,7 @@ class OpenGLBackend final : public Backend {
     std::int64_t flush_every = 0; // gl_flush: glFlush every N steps of a batch (0: at its end)
     bool compute_clear = false;   // gl_clear=compute
     bool vulkan_memory = false;   // gl_memory=vulkan
+    kernels::SpirvForm spirv = kernels::SpirvForm::glslang;  // spirv (gl_source=spirv only)
   };
 
   void release_program();

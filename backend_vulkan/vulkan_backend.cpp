@@ -72,7 +72,9 @@ struct VulkanBackend::Loaded {
   DescriptorPool descriptor_pool;
   VkDescriptorSet set = VK_NULL_HANDLE;  // freed with its pool
   PipelineLayout pipeline_layout;
-  std::vector<std::pair<kernels::Kernel, ShaderModule>> modules;
+  // One shader module per distinct set of words (a kernel's; specialized: a kernel's per set of
+  // constant values), keyed by where the words lived while the pipelines were made.
+  std::vector<std::pair<const std::uint32_t*, ShaderModule>> modules;
   std::vector<ModuleDigest> digests;
   std::vector<Pipeline> pipelines;
   std::vector<PassCommands> passes;
@@ -140,6 +142,7 @@ const std::vector<TuningKey>& vulkan_tuning_keys() {
        "robustBufferAccess: off (the default: kernels guard their own indices) or on, the device made again with "
        "bounds-checked buffer access for every pipeline",
        {"off", "on"}},
+      kernels::spirv_tuning_key(),
   };
   return keys;
 }
@@ -182,7 +185,7 @@ void VulkanBackend::load(const SimConfig& config, const ParticleState& initial, 
   L->steps_per_command_buffer = static_cast<int>(tuning_number(keys, tuning, "vk_steps_per_cb"));
   create_buffers(*L, particle_memory);
   create_descriptors(*L);
-  create_pipelines(*L, global_barrier);
+  create_pipelines(*L, global_barrier, kernels::spirv_form(keys, tuning));
   upload(*L, initial);
   record_readback(*L);
   create_timestamps(*L);
@@ -283,17 +286,19 @@ void VulkanBackend::create_descriptors(Loaded& L) {
   L.pipeline_layout = PipelineLayout(dev, pipeline_layout);
 }
 
-void VulkanBackend::create_pipelines(Loaded& L, bool global_barrier) {
+void VulkanBackend::create_pipelines(Loaded& L, bool global_barrier, kernels::SpirvForm form) {
   const VkDevice dev = device_->get();
   const kernels::Program& program = L.program;
-  // Shader modules exactly as embedded (the digests prove it), one pipeline per dispatch pass
-  // specialised with that pass's constants, and the barrier each pass needs after it.
-  auto module_of = [&](kernels::Kernel kernel) -> VkShaderModule {
-    for (const auto& [k, m] : L.modules)
-      if (k == kernel) return m.get();
-    const std::span<const std::uint32_t> words = kernels::spirv(kernel);
+  // Shader modules exactly as kernels::PassModules gives them in the load's `spirv` form (the
+  // embedded words, or a pass's specialized module; the digests prove it), one pipeline per
+  // dispatch pass specialised with the constants that come with its module, and the barrier each
+  // pass needs after it.
+  kernels::PassModules pass_modules(form, kernels::SpirvTarget::vulkan1_0);
+  auto module_of = [&](kernels::Kernel kernel, std::span<const std::uint32_t> words) -> VkShaderModule {
+    for (const auto& [at, m] : L.modules)
+      if (at == words.data()) return m.get();
     const std::string kernel_name(kernels::name(kernel));
-    L.modules.emplace_back(kernel, device_->create_shader_module(words, kernel_name));
+    L.modules.emplace_back(words.data(), device_->create_shader_module(words, kernel_name));
     L.digests.push_back(ModuleDigest{kernel_name, fnv1a64(words.data(), words.size_bytes()), words.size_bytes()});
     const VkShaderModule m = L.modules.back().second.get();
     device_->name(VK_OBJECT_TYPE_SHADER_MODULE, m, kernel_name);
@@ -320,9 +325,10 @@ void VulkanBackend::create_pipelines(Loaded& L, bool global_barrier) {
       pc.src_stage = VK_PIPELINE_STAGE_TRANSFER_BIT;
     } else {
       const std::string pass_name(kernels::name(pass.kernel));
+      const kernels::PassModules::Module module = pass_modules.module(pass);
       std::vector<VkSpecializationMapEntry> entries;
       std::vector<std::uint32_t> values;
-      for (const kernels::SpecConstant& c : pass.spec) {
+      for (const kernels::SpecConstant& c : module.spec) {
         entries.push_back({c.id, static_cast<std::uint32_t>(4 * values.size()), 4});
         values.push_back(c.value);
       }
@@ -335,9 +341,10 @@ void VulkanBackend::create_pipelines(Loaded& L, bool global_barrier) {
       info.sType = VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO;
       info.stage.sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
       info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
-      info.stage.module = module_of(pass.kernel);
+      info.stage.module = module_of(pass.kernel, module.words);
       info.stage.pName = "main";
-      info.stage.pSpecializationInfo = &spec;
+      // A specialized module has no constants left: no specialization info at all.
+      info.stage.pSpecializationInfo = module.spec.empty() ? nullptr : &spec;
       info.layout = L.pipeline_layout.get();
       VkPipeline pipeline = VK_NULL_HANDLE;
       check(vkCreateComputePipelines(dev, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline), "vkCreateComputePipelines",

@@ -100,7 +100,8 @@ class VulkanBackend final : public Backend {
   // The phases of load(), in order, each filling in its part of `L`.
   void create_buffers(Loaded& L, const MemoryWish& particle_memory);  // storage (+ guards), params, readback
   void create_descriptors(Loaded& L);  // the one descriptor set and the pipeline layout
-  void create_pipelines(Loaded& L, bool global_barrier);  // modules, one pipeline per pass, barriers
+  // modules (in the `spirv` tuning's form), one pipeline per pass, barriers
+  void create_pipelines(Loaded& L, bool global_barrier, kernels::SpirvForm form);
   void upload(Loaded& L, const ParticleState& initial);  // the initial state, guards and parameter block
   void record_readback(Loaded& L);   // state buffers and guard regions into host memory, recorded once
   void create_timestamps(Loaded& L);  // the query pool and the command buffers around each batch

@@ -5,6 +5,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <string_view>
@@ -40,7 +41,8 @@ inline constexpr std::size_t kGridKernelCount = 5;
 // Every kernel embedded.
 inline constexpr std::size_t kAllKernelCount = 10;
 std::string_view name(Kernel);
-// The module exactly as embedded (validated for vulkan1.0 and opengl4.5 at build time).
+// The module exactly as glslang wrote it, embedded (validated for vulkan1.0 and opengl4.5 at build
+// time): spirv(kernel, SpirvForm::glslang).
 std::span<const std::uint32_t> spirv(Kernel);
 // The GLSL the module was compiled from, common.glsl pasted in: what a GL driver's own compiler
 // takes when the OpenGL backend's kernel source is GLSL (a diagnostic; see common.glsl's SPEC).
@@ -174,6 +176,40 @@ std::uint32_t storage_block_count(std::span<const std::uint32_t> module);
 // overridden by `spec` (ids the module does not declare are ignored).
 std::vector<SpecConstant> specialized_values(std::span<const std::uint32_t> module, const std::vector<SpecConstant>& spec);
 
+// The SPIR-V a load hands its API, the GPU backends' `spirv` tuning key (kernels/README.md, "SPIR-V
+// forms"). Both backends take their words from here, so the two APIs load byte-identical modules
+// in every form.
+enum class SpirvForm : std::uint32_t {
+  glslang,      // glslang's output as embedded, the modes as specialization constants (the default)
+  optimized,    // the same after `spirv-opt -O` at build time; specialization constants kept
+  specialized,  // made at load: every constant set to the pass's value and frozen, then the -O passes
+};
+std::string_view to_string(SpirvForm);
+// The `spirv` tuning key (glslang | optimized | specialized) both GPU backends declare.
+TuningKey spirv_tuning_key();
+// The form `tuning` asks for under `keys` (which declare spirv_tuning_key()): glslang when absent.
+SpirvForm spirv_form(const std::vector<TuningKey>& keys, const Tuning& tuning);
+// The client API whose rules a loaded module must pass (spirv-val's --target-env).
+enum class SpirvTarget : std::uint32_t { vulkan1_0, opengl4_5 };
+std::string_view to_string(SpirvTarget);
+
+// The embedded module of a build-time form: glslang's, or spirv-opt -O's of it (validated for
+// vulkan1.0 and opengl4.5 at build time). A specialized module exists per pass (specialize_module):
+// asking for one here is an Error.
+std::span<const std::uint32_t> spirv(Kernel, SpirvForm);
+// SPIRV-Tools' validator (spirv-val's rules) on a module for `target`, in process: "" when valid,
+// else the validator's first message.
+std::string validate_module(std::span<const std::uint32_t> module, SpirvTarget target);
+// `module` with every specialization constant set to the value `spec` gives it (specialized_values:
+// the module's defaults where `spec` has none) and frozen into a plain constant, every constant
+// expression over them folded, then SPIRV-Tools' performance passes (spirv-opt -O's list, for the
+// SPIR-V 1.0 universal environment, so that the words do not depend on `target`); the result has no
+// specialization constant left and is validated for `target`. Throws Error, one line naming the
+// kernel, where the optimizer fails or the result does not validate: a load fails closed rather
+// than hand its API a broken module.
+std::vector<std::uint32_t> specialize_module(std::string_view kernel, std::span<const std::uint32_t> module,
+                                             const std::vector<SpecConstant>& spec, SpirvTarget target);
+
 // A storage buffer of the program. `state` buffers are uploaded from and read back into the
 // ParticleState (see upload_contents / read_state); the others start zeroed. Every binding the
 // kernels declare is always present (one word where a mode does not use it), so each pipeline's
@@ -211,6 +247,34 @@ struct Pass {
 
 // A pass's name in profiles (PassTime::pass): the kernel's, or clear_<buffer> for a fill.
 std::string pass_name(const Pass& pass, const std::vector<StorageBuffer>& buffers);
+
+// One load's modules in one form: for each dispatch pass the words to hand the API and the
+// specialization constants to hand with them. glslang: the kernel's embedded module and the
+// pass's constants, as every load had them before the forms existed. optimized: the kernel's
+// optimized module and those of the pass's constants it still declares (-O removes unused ones,
+// and GL refuses an id its module lacks). specialized: the kernel's glslang module through specialize_module
+// with the pass's constants, made once per kernel and set of values in this load (the prefix sum's
+// levels differ in theirs, so grid_scan has a module per level), and no constants (none is left).
+class PassModules {
+ public:
+  PassModules(SpirvForm form, SpirvTarget target) : form_(form), target_(target) {}
+  struct Module {
+    std::span<const std::uint32_t> words;  // valid while this PassModules lives
+    std::vector<SpecConstant> spec;        // the constants to hand the API (empty when specialized)
+  };
+  Module module(const Pass& pass);
+  SpirvForm form() const { return form_; }
+
+ private:
+  SpirvForm form_;
+  SpirvTarget target_;
+  struct Made {
+    Kernel kernel;
+    std::vector<SpecConstant> values;
+    std::vector<std::uint32_t> words;
+  };
+  std::vector<std::unique_ptr<Made>> made_;  // the specialized modules (stable addresses)
+};
 
 struct DispatchSize {
   std::uint32_t x = 1, y = 1;
