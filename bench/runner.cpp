@@ -311,6 +311,12 @@ std::string StudyRunner::measure(std::size_t index, CaseState& cs, Slot& slot, b
   // bandwidth can depend on how much is allocated, not only on what the pass touches.
   if (const std::uint64_t bytes = backend.buffer_bytes(); bytes > 0)
     state.counters["buffer_mib"] = static_cast<double>(bytes) / (1 << 20);
+  // The kernel code the load handed its API (each distinct module once: Backend::module_digests),
+  // absent for the CPU reference: the SPIR-V forms (the `spirv` tuning) differ in size, so a
+  // results file says which words ran, and what a driver had to compile.
+  std::uint64_t module_bytes = 0;
+  for (const ModuleDigest& d : backend.module_digests()) module_bytes += d.bytes;
+  if (module_bytes > 0) state.counters["module_kib"] = static_cast<double>(module_bytes) / 1024;
   if (profile && profile->unavailable.empty() && profile->steps > 0) {
     const double per_step = 1e3 / profile->steps;  // ms per step
     for (const auto& p : profile->passes) state.counters["pass_ms/" + p.pass] = p.device_seconds * per_step;
