@@ -27,6 +27,8 @@ set(SPH_LONG_TESTS
   "*Gate.FollowsTheReferenceAndPassesFluidOnlyBelowItsEdge/vulkan"
   "*Gate.FollowsTheReferenceAndPassesFluidOnlyBelowItsEdge/opengl"
   "*CrossBackendTest.VulkanAndOpenGLAgreeAfter100Steps/*"
+  "*SpirvFormsApi.EveryModeFollowsTheReferenceInEveryForm/vulkan_3D"
+  "*SpirvFormsApi.EveryModeFollowsTheReferenceInEveryForm/opengl_*"
   "*CorePaperStability.StableWithTheBlowUpDetector/*_30000"
   "*CorePaperStability.StableWithTheBlowUpDetector/*_40000"
   "*CorePaperStability.StableWithTheBlowUpDetector/*_50000"

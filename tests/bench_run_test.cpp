@@ -108,6 +108,16 @@ void expect_valid_entry(const json& b, const std::string& backend) {
   if (m[4] == "frame") {
     EXPECT_NEAR(b.at("frames_per_s").get<double>(), steps_per_s, 1e-9 * steps_per_s);
   }
+  // The kernel code handed to the API: none for the CPU reference; in the brute modes glslang's
+  // modules of the three kernels (no variant here, so the default form).
+  if (backend == "cpu") {
+    EXPECT_FALSE(b.contains("module_kib"));
+  } else if (m[1] == "brute" || m[1] == "brute_tiled") {
+    double bytes = 0;
+    for (auto kernel : {kernels::Kernel::density_pressure, kernels::Kernel::force, kernels::Kernel::integrate})
+      bytes += static_cast<double>(kernels::spirv(kernel).size_bytes());
+    EXPECT_NEAR(b.at("module_kib").get<double>() * 1024, bytes, 1e-9 * bytes) << "module bytes";
+  }
   // The program's device memory: none for the CPU reference; in the brute modes five particle
   // arrays (position, velocity and force of 16 bytes, density and pressure of 4), one word for each
   // of the 12 buffers those modes leave unused, and the parameter block.
@@ -219,6 +229,47 @@ TEST(BenchDriver, ApiBackendsWriteTheSameSchemaAndRefuseAWorkgroupOverTheirLimit
       }
       expect_valid_entry(valid[0], backend);
     }
+  }
+  if (ran == 0) GTEST_SKIP() << "no GPU-API backend has a device here";
+}
+
+// module_kib says which SPIR-V form an entry ran: the kernels' words of that form, computed here
+// from the embedded modules and the program's passes (specialized: one module per pass, the three
+// kernels' own constants frozen).
+TEST(BenchDriver, ModuleKibSaysWhichSpirvFormRan) {
+  std::size_t ran = 0;
+  for (const auto& backend : api_backends()) {
+    if (!backend_available(backend)) continue;
+    SCOPED_TRACE(backend);
+    ++ran;
+    TempDir dir;
+    const BenchRun r = run_bench(dir, tiny(backend, {"--sweep", "particles", "--counts", "200", "--mode", "compute", "--preset", "paper",
+                                                "--neighbour", "brute",
+                                                "--variant", "spirv=optimized", "--variant", "spirv=specialized"}));
+    ASSERT_EQ(r.status, 0) << r.err;
+    const Scene s = scene("dam_break", Preset::paper, 200, {{"neighbor", "brute"}});
+    const kernels::Program program(s.config, BackendRegistry::instance().create(backend)->device());
+    std::set<double> seen;
+    for (const kernels::SpirvForm form :
+         {kernels::SpirvForm::glslang, kernels::SpirvForm::optimized, kernels::SpirvForm::specialized}) {
+      double bytes = 0;
+      for (const kernels::Pass& pass : program.step_passes())
+        bytes += static_cast<double>(form == kernels::SpirvForm::specialized
+                                         ? 4 * kernels::specialize_module(kernels::name(pass.kernel),
+                                                                          kernels::spirv(pass.kernel), pass.spec,
+                                                                          kernels::SpirvTarget::vulkan1_0)
+                                                   .size()
+                                         : kernels::spirv(pass.kernel, form).size_bytes());
+      std::string name = backend + "/dam_break/brute/n:200/wg:128/mode:compute";
+      if (form != kernels::SpirvForm::glslang) name += "/spirv:" + std::string(kernels::to_string(form));
+      const auto runs = runs_named(r.results, name);
+      ASSERT_EQ(runs.size(), 1u) << name;
+      EXPECT_FALSE(runs[0].value("error_occurred", false)) << runs[0].value("error_message", "");
+      const double kib = runs[0].at("module_kib");
+      EXPECT_NEAR(kib * 1024, bytes, 1e-9 * bytes) << name;
+      seen.insert(kib);
+    }
+    EXPECT_EQ(seen.size(), 3u) << "the three forms' modules have three sizes";
   }
   if (ran == 0) GTEST_SKIP() << "no GPU-API backend has a device here";
 }

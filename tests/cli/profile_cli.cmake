@@ -81,6 +81,20 @@ sph_bench_test(variant.names 0 "^opengl/dam_break/brute/n:200/wg:128/mode:comput
   -- ${profile_bench} --backends vulkan,opengl ${profile_tiny} --variant gl_flush=1 --variant vk_barrier=global --benchmark_list_tests)
 sph_bench_test(variant.names_per_api 0 "^vulkan/dam_break/brute/n:200/wg:128/mode:compute/vk_barrier:global$"
   -- ${profile_bench} --backends vulkan,opengl ${profile_tiny} --variant gl_flush=1 --variant vk_barrier=global --benchmark_list_tests)
+# The kernels' SPIR-V forms (`spirv`, declared by both GPU backends; kernels/README.md "SPIR-V
+# forms"): a bad value, the GLSL source path beside a form, the names, and a tiny grid sweep of
+# both forms on both APIs (every entry a timing, none an error).
+sph_bench_test(variant.bad_spirv_form 2 "tuning key 'spirv' of the (vulkan|opengl) backend: 'fast' is not one of glslang, optimized, specialized"
+  -- ${profile_bench} --backends vulkan,opengl ${profile_tiny} --variant spirv=fast)
+sph_cli_test(profile.run_bad_spirv_form 2 "tuning key 'spirv' of the vulkan backend: 'fast' is not one of glslang, optimized, specialized"
+  -- ${profile_sph} run --backend vulkan --particles 100 --steps 2 --tune spirv=fast)
+sph_cli_test(profile.run_spirv_form_with_glsl_source 2 "tuning spirv=optimized of the opengl backend needs gl_source=spirv \\(got gl_source=glsl\\)"
+  -- ${profile_sph} run --backend opengl --particles 100 --steps 2 --tune spirv=optimized --tune gl_source=glsl)
+sph_bench_test(variant.spirv_form_names 0 "^opengl/dam_break/grid/n:200/wg:128/mode:compute/spirv:specialized$"
+  -- ${profile_bench} --backends vulkan,opengl ${profile_tiny} --neighbour grid --variant spirv=optimized --variant spirv=specialized --benchmark_list_tests)
+sph_bench_test(variant.spirv_forms_run 0 "^opengl/dam_break_3d/grid/n:300/wg:128/mode:compute/spirv:specialized +[0-9.]+ us .*module_kib=.*stable=1 .*neighbour:grid spirv:specialized$"
+  -- ${profile_bench} --backends vulkan,opengl --sweep particles --counts 300 --mode compute --batch-ms 1 --benchmark_min_time=0.01
+     --preset physical --scene dam_break_3d --neighbour grid --validate --variant spirv=optimized --variant spirv=specialized)
 sph_bench_test(profile.cpu_counters 0 "pass_ms/density_pressure=.*pass_ms/force=.*profiled_ms_per_step="
   -- ${profile_bench} --backends cpu ${profile_tiny} --profile passes)
 
