@@ -228,10 +228,12 @@ struct FormCase {
   int dimension;
 };
 
+void PrintTo(const FormCase& c, std::ostream* os) { *os << c.backend << " " << c.dimension << "D"; }
+
 class SpirvFormsApi : public StrictBackendTest, public ::testing::WithParamInterface<FormCase> {};
 
 // The reference (brute force, double) of the physical dam break after 1 and 100 steps, once per
-// dimension: every mode and form is held to it.
+// dimension (one N each): every mode and form is held to it.
 const std::pair<ParticleState, ParticleState>& reference_states(int dimension, const Scene& s) {
   static std::map<int, std::pair<ParticleState, ParticleState>> cache;
   if (!cache.count(dimension)) {
@@ -254,10 +256,13 @@ TEST_P(SpirvFormsApi, EveryModeFollowsTheReferenceInEveryForm) {
   auto backend = make_backend_or_skip(c.backend);
   if (!backend) GTEST_SKIP() << "no " << c.backend << " device here";
   const char* scene_name = c.dimension == 3 ? "dam_break_3d" : "dam_break";
-  const auto& [ref1, ref100] = reference_states(c.dimension, scene(scene_name, Preset::physical, 1000));
+  // N = 1000 in 2D as the agreement tests; 500 in 3D, where the brute modes' N^2 on the CPU drivers
+  // would cost most of the test's time.
+  const std::int64_t n = c.dimension == 3 ? 500 : 1000;
+  const auto& [ref1, ref100] = reference_states(c.dimension, scene(scene_name, Preset::physical, n));
   const bool mesa = mesa_software(backend->device());
   for (const ModeCase& m : kModes) {
-    const Scene s = scene(scene_name, Preset::physical, 1000, m.overrides);
+    const Scene s = scene(scene_name, Preset::physical, n, m.overrides);
     std::map<std::string, std::pair<ParticleState, ParticleState>> runs;
     for (const char* form : {"glslang", "optimized", "specialized"}) {
       backend->load(s.config, s.initial, {{"spirv", form}});
