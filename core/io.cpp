@@ -452,6 +452,7 @@ nlohmann::json to_json(const SimParams& p) {
           {"grid_pack", p.grid_pack},
           {"density", to_string(p.density_model)},
           {"delta", p.delta},
+          {"gravity_ramp", p.gravity_ramp},
           {"gate", p.has_gate() ? nlohmann::json{{"x", p.gate_x}, {"speed", p.gate_speed}} : nlohmann::json(nullptr)}};
 }
 

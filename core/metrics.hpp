@@ -14,7 +14,14 @@ struct Metrics {
   double density_dev_max_pct = 0.0;
   double density_min = 0.0, density_max = 0.0;
   double kinetic_energy = 0.0;
-  double potential_energy = 0.0;  // m |g| height above the box's low corner along gravity
+  // m |g| height above the box's low corner along gravity. With a gravity ramp
+  // (SimParams::gravity_ramp) g is the full gravity's, during the ramp too: the energy the fluid
+  // will have in the field it settles in. K + U + E then falls while the ramp lasts, by the work
+  // that the part of gravity not yet acting does not do as the fluid sinks under the growing load
+  // (ReferenceSolver::EnergyRates::gravity_ramp), so the blow-up detector's energy-growth check
+  // (DetectorLimits::energy_growth) holds as it stands. With the potential of the gravity acting
+  // at the time it would instead grow from K + E to the full column's potential during the ramp.
+  double potential_energy = 0.0;
   double internal_energy = 0.0;   // sum m e(rho), e = k (ln(rho/rho0) + rho0/rho - 1) (EOS energy)
   double total_energy = 0.0;
   glm::dvec3 momentum{0.0};

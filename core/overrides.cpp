@@ -179,6 +179,10 @@ std::vector<OverrideKey> make_override_keys() {
              "a gate holding the fluid left of gate_x, its lower edge lifted from the floor at this speed (0: no gate)",
              &V::gate_speed),
       number("gate_x", "the gate's x (default: the first block's right face)", &V::gate_x),
+      number("gravity_ramp",
+             "seconds over which gravity grows smoothly from 0 to full at the start of a run, g sin^2(pi t / 2T) "
+             "(0: off, the default)",
+             &V::gravity_ramp),
       boolean("hydrostatic_start",
               "true: lattice rows compressed to the hydrostatic density under gravity (a column at rest in "
               "equilibrium from step 1)",

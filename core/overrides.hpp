@@ -55,6 +55,7 @@ struct OverrideValues {
   std::optional<std::uint32_t> grid_cell, grid_block;
   std::optional<bool> grid_prune, neighbor_list, grid_pack, list_quads;
   std::optional<double> gate_speed, gate_x;
+  std::optional<double> gravity_ramp;
   std::optional<bool> hydrostatic_start;
   std::optional<DensityModel> density;
   std::optional<double> delta;

@@ -25,8 +25,9 @@ bool wants_grid(const SimParams& p) {
 }
 }  // namespace
 
-ReferenceSolver::ReferenceSolver(const SimConfig& config, ParticleState initial)
-    : config_(config), k_(kernel_constants(config.params())), state_(std::move(initial)) {
+ReferenceSolver::ReferenceSolver(const SimConfig& config, ParticleState initial, std::int64_t steps_taken)
+    : config_(config), k_(kernel_constants(config.params())), state_(std::move(initial)), steps_(steps_taken) {
+  if (steps_taken < 0) throw InvalidInput("a run's step count cannot be negative");
   if (static_cast<std::int64_t>(state_.size()) != config->particles)
     throw InvalidInput("initial state size differs from the configured particle count");
   state_.density.resize(state_.size(), 0.0);
@@ -199,6 +200,8 @@ const std::vector<glm::dvec3>& ReferenceSolver::forces() {
   const SimParams& p = config_.params();
   const double h2 = p.h * p.h;
   const auto n = static_cast<std::int64_t>(state_.size());
+  // The gravity acting in this step: the ramp's factor at its start, t = steps dt.
+  const glm::dvec3 gravity = gravity_ramp_factor(p, static_cast<double>(steps_) * p.dt) * p.gravity;
 #pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
   for (std::int64_t ii = 0; ii < n; ++ii) {
     const auto i = static_cast<std::size_t>(ii);
@@ -244,7 +247,7 @@ const std::vector<glm::dvec3>& ReferenceSolver::forces() {
       // Coincident particles: the direction is undefined, the pair's pressure force is zero.
       if (r2 < h2) add(d, r2, j, state_.velocity[j], glm::dvec3(0.0));
     });
-    force_[i] = f_pressure + (viscous ? p.viscosity * f_viscosity : glm::dvec3(0.0)) + state_.density[i] * p.gravity;
+    force_[i] = f_pressure + (viscous ? p.viscosity * f_viscosity : glm::dvec3(0.0)) + state_.density[i] * gravity;
     force_pressure_[i] = f_pressure;
     force_viscous_[i] = viscous ? p.viscosity * f_viscosity : glm::dvec3(0.0);
   }
@@ -302,13 +305,15 @@ ReferenceSolver::EnergyRates ReferenceSolver::energy_rates() {
     diffusion_rate.assign(state_.size(), 0.0);
   }
   forces();
+  const double ramp = gravity_ramp_factor(p, static_cast<double>(steps_) * p.dt);
   for (std::size_t i = 0; i < state_.size(); ++i) {
     const double rho = state_.density[i];
     const glm::dvec3& v = state_.velocity[i];
     // F is a force density: the particle's force is (m / rho) F.
     e.pressure += p.mass / rho * glm::dot(v, force_pressure_[i]);
     e.viscous += p.mass / rho * glm::dot(v, force_viscous_[i]);
-    e.gravity += p.mass * glm::dot(v, p.gravity);
+    e.gravity += ramp * p.mass * glm::dot(v, p.gravity);
+    e.gravity_ramp += (ramp - 1.0) * p.mass * glm::dot(v, p.gravity);
     const double dedrho = state_.pressure[i] / (rho * rho);  // e'(rho) = p / rho^2 (clamped with p)
     e.internal += p.mass * dedrho * internal_rate[i];
     e.diffusion += p.mass * dedrho * diffusion_rate[i];

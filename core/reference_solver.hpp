@@ -11,7 +11,10 @@ namespace sph {
 
 class ReferenceSolver {
  public:
-  ReferenceSolver(const SimConfig& config, ParticleState initial);
+  // `steps_taken`: the steps a run has taken to reach `initial` (its clock: the gate's and the
+  // gravity ramp's time is steps dt), 0 for a run's start; a solver made from a sampled state
+  // (the energy budget's) gives the run's count so that its forces are the run's at that time.
+  ReferenceSolver(const SimConfig& config, ParticleState initial, std::int64_t steps_taken = 0);
 
   // The three passes of one step, exposed for tests.
   // Summation: density from the positions. Continuity: the density advanced by one step of its
@@ -40,11 +43,18 @@ class ReferenceSolver {
   // conserve (0 for the continuity density with the symmetric force); viscous and diffusion are
   // the dissipation. Walls' clamps and the time stepping are not in it. The density and pressure
   // are those of the state (summation: summed again at the current positions).
+  // With a gravity ramp (SimParams::gravity_ramp) `gravity` is the power of the gravity acting
+  // now (the ramp's factor s times full gravity's), while U (Metrics::potential_energy) is always
+  // the full gravity's potential: then gravity + U's rate = gravity_ramp = (s - 1) sum m g . v,
+  // the rate at which K + U + E changes because gravity is not yet full (negative while the fluid
+  // sinks under the growing load; 0 without a ramp and after it).
   struct EnergyRates {
-    double pressure = 0.0, viscous = 0.0, gravity = 0.0, internal = 0.0, diffusion = 0.0;
+    double pressure = 0.0, viscous = 0.0, gravity = 0.0, internal = 0.0, diffusion = 0.0, gravity_ramp = 0.0;
   };
   EnergyRates energy_rates();
-  const std::vector<glm::dvec3>& forces();    // force density F_i from current density/pressure
+  // Force density F_i from the current density/pressure, gravity times the ramp's factor at
+  // t = steps() dt (the step's start).
+  const std::vector<glm::dvec3>& forces();
   void integrate();                           // uses the last forces(); applies the walls
   void step();                                // all three
 
@@ -52,6 +62,7 @@ class ReferenceSolver {
   ParticleState& mutable_state() { return state_; }
   const SimConfig& config() const { return config_; }
   bool uses_grid() const { return grid_.has_value(); }
+  std::int64_t steps() const { return steps_; }  // taken so far (the constructor's steps_taken included)
 
   // The paper's wall rule or every wall, per the configuration (public for tests).
   static void apply_walls(const SimParams& p, glm::dvec3& x, glm::dvec3& v);

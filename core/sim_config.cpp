@@ -98,6 +98,11 @@ SimConfig::SimConfig(const SimParams& p) : params_(p) {
   require_non_negative(p.wall_damping, "wall damping");
   require_non_negative(p.gate_speed, "gate speed");
   require_finite(p.gate_x, "gate position");
+  require_non_negative(p.gravity_ramp, "gravity_ramp (the gravity ramp's duration in s)");
+  if (p.has_gravity_ramp() && std::ceil(p.gravity_ramp / p.dt) > kMaxCountedSteps)
+    throw InvalidInput(cat("gravity_ramp ", p.gravity_ramp, " s is ", std::ceil(p.gravity_ramp / p.dt),
+                           " time steps of dt = ", p.dt, "; the kernels count at most ", kMaxCountedSteps,
+                           " steps exactly (in float)"));
   if (p.has_gate() && !(p.gate_x > p.box.min.x && p.gate_x < p.box.max.x))
     throw InvalidInput(cat("the gate (x = ", p.gate_x, ") must lie inside the box (x: ", p.box.min.x, " .. ",
                            p.box.max.x, ")"));
@@ -175,6 +180,12 @@ KernelConstants kernel_constants(KernelNormalization norm, int dimension, double
   // Wendland C2 in 2D: W = 7 / (pi h^2) (1 - q)^4 (1 + 4 q), dW/dr = -140 / (pi h^3) q (1 - q)^3.
   return {4.0 / (pi * std::pow(h, 8)), 30.0 / (pi * std::pow(h, 5)), 40.0 / (pi * std::pow(h, 5)),
           10.0 / (3.0 * pi * std::pow(h, 2)), 140.0 / (pi * std::pow(h, 3))};
+}
+
+double gravity_ramp_factor(const SimParams& p, double t) {
+  if (!p.has_gravity_ramp() || !(t < p.gravity_ramp)) return 1.0;
+  const double s = std::sin(0.5 * std::numbers::pi * (t / p.gravity_ramp));
+  return s * s;
 }
 
 double pressure_kernel_gradient(const SimParams& p, const KernelConstants& k, double r) {

@@ -158,6 +158,16 @@ struct SimParams {
   double gate_x = 0.0;
   double gate_speed = 0.0;
   bool has_gate() const { return gate_speed > 0.0; }
+  // A gravity ramp (Adami, Hu & Adams 2012's start of a hydrostatic tank): gravity grows from 0
+  // to its full value over the first gravity_ramp seconds of a run,
+  // g(t) = g (sin((t / T - 1/2) pi) + 1) / 2 = g sin^2(pi t / (2 T)) for t < T, then g, smooth at
+  // both ends, so that a column started at rest density is loaded slowly against its acoustic
+  // period and its breathing mode is hardly excited (it avoids exciting it; it does not damp a
+  // mode already excited). t counts from the run's load (step 0), as the gate's clock does, and
+  // the force of step n takes t = n dt, the time at the step's start (gravity_ramp_factor).
+  // 0: no ramp (the kernels then do not contain it).
+  double gravity_ramp = 0.0;
+  bool has_gravity_ramp() const { return gravity_ramp > 0.0; }
   DensityModel density_model = DensityModel::summation;
   // delta-SPH density diffusion (Molteni & Colagrossi 2009; Antuono et al. 2010, 2012): the
   // continuity equation gains delta (h / 2) c0 sum_j psi_ij . grad_i W_ij V_j with
@@ -183,6 +193,14 @@ class SimConfig {
  private:
   SimParams params_;
 };
+
+// The fraction of gravity acting at time t (s) under the configuration's ramp: sin^2(pi t / (2 T))
+// while t < T = gravity_ramp, else 1 (and 1 without a ramp). The CPU reference's; the kernels
+// compute the same in float (common.glsl gravity_ramp_factor).
+double gravity_ramp_factor(const SimParams& p, double t);
+// The kernels count a run's steps exactly in float (velocity.w, below 2^24): a ramp may last at
+// most this many steps.
+inline constexpr double kMaxCountedSteps = 16777215.0;
 
 // Kernel constants for a configuration; the same numbers feed the CPU reference and the GPU
 // parameter block.

@@ -67,6 +67,11 @@ SPEC(uint, 21, GRID_BLOCK, 0)
 // LIST_QUADS (sph::SimParams::list_quads): the neighbour list's entries four to a uvec4, each
 // quad written and read in one access (the list's layout at the end of this file).
 SPEC(bool, 22, LIST_QUADS, false)
+// The gravity ramp (sph::SimParams::gravity_ramp; its duration in gravity.w): gravity grows from
+// 0 to full over the ramp (gravity_ramp_factor in force.comp). It needs the clock the gate keeps,
+// the step count in velocity.w, which integrate.comp then counts too. Off: neither the factor nor
+// the count exists in the kernels (the specialised modules are those before the ramp existed).
+SPEC(bool, 23, HAS_GRAVITY_RAMP, false)
 
 const uint WALL_PAPER_ONE_WALL = 0;
 const uint WALL_CLAMP_ALL = 1;
@@ -83,7 +88,7 @@ const uint SCAN_NO_SUMS = 0xffffffffu;  // SCAN_SUMS of the top level: one block
 
 // Mirrored by sph::kernels::Params (static_asserts on every offset).
 layout(std140, binding = 0) uniform Params {
-  vec4 gravity;       // xyz
+  vec4 gravity;       // xyz; w: the gravity ramp's duration in s (HAS_GRAVITY_RAMP)
   vec4 box_min;       // xyz
   vec4 box_max;       // xyz; w: delta_diffusion()
   vec4 cell_inv;      // grid: cells per unit length on each axis (dims / extent)

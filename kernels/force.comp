@@ -11,7 +11,8 @@
 #else
 #define DONT_FLATTEN
 #endif
-// Pass 2: pressure, viscosity (Laplacian form) and gravity. The pressure force is the paper's
+// Pass 2: pressure, viscosity (Laplacian form) and gravity (times the ramp's factor while a
+// gravity ramp lasts, HAS_GRAVITY_RAMP). The pressure force is the paper's
 // mean form -sum m (p_i + p_j) / (2 rho_j) grad W or the symmetric form
 // -rho_i sum m (p_i / rho_i^2 + p_j / rho_j^2) grad W (PRESSURE_FORM), with the spiky or the
 // Wendland C2 gradient (PRESSURE_KERNEL). Coincident particles (r = 0) have no direction: their
@@ -140,6 +141,19 @@ void add_grid_candidate(vec3 xi, vec3 vi, float pi, float rho_i, MirrorWalls wal
                pressure[j], density[j], walls, fp, fv);
 }
 
+// The fraction of gravity acting after `steps` steps (HAS_GRAVITY_RAMP), t = steps dt: the ramp
+// g (sin((t / T - 1/2) pi) + 1) / 2 written as sin^2(pi t / (2 T)), whose argument stays within
+// [0, pi / 2] (where GLSL's sin is accurate) and which keeps its relative precision near t = 0;
+// 1 from t = T on. sph::gravity_ramp_factor computes the same in double. Defined here, after the
+// other functions, so that with the ramp off the specialised module is the one before the ramp
+// existed (scripts/check_spec_off.sh: the order in which functions declare types is in the module).
+float gravity_ramp_factor(float steps) {
+  const float t = steps * P.dt;
+  if (!(t < P.gravity.w)) return 1.0;
+  const float s = sin(1.5707963267948966 * (t / P.gravity.w));
+  return s * s;
+}
+
 void main() {
   const uint i = NEIGHBOR_MODE == NEIGHBOR_BRUTE_TILED ? tile_particle() : global_index();
   const bool in_range = i < P.n;
@@ -262,6 +276,18 @@ void main() {
   }
   vec3 f = fp;
   if (HAS_VISCOSITY) f += P.viscosity * fv;
-  if (HAS_GRAVITY) f += gravity_rho * P.gravity.xyz;
+  // The gravity ramp is applied here, where gravity is, rather than in integrate.comp: force[]
+  // stays the whole force density that the CPU reference's forces() returns (gravity included),
+  // and the factor is that of the step's start, t = n dt after n steps, which velocity.w holds
+  // here (integrate.comp adds this step to it afterwards): the reference's t for step n too.
+  // The slot's own velocity: sorted_velocity in grid mode (the scatter copied its w), else velocity.
+  if (HAS_GRAVITY) {
+    if (HAS_GRAVITY_RAMP) {
+      const float steps = NEIGHBOR_MODE == NEIGHBOR_GRID ? sorted_velocity[i].w : velocity[i].w;
+      f += gravity_rho * (gravity_ramp_factor(steps) * P.gravity.xyz);
+    } else {
+      f += gravity_rho * P.gravity.xyz;
+    }
+  }
   force[i] = vec4(f, 0.0);
 }

@@ -17,7 +17,11 @@ void main() {
   x += P.dt * v;
 
   // The gate (HAS_GATE): steps taken, counted in velocity.w, give the time at this step's end.
-  const float steps = HAS_GATE ? v_in.w + 1.0 : 0.0;
+  // The gravity ramp (force.comp) reads the same count. The grid's scatter copies velocity.w
+  // with the rest of the vec4 into sorted_velocity, so the count follows its particle.
+  // (Two selects, not HAS_GATE || HAS_GRAVITY_RAMP: spirv-opt leaves a LogicalOr of frozen spec
+  // constants unfolded, and the off path would no longer be the program it was.)
+  const float steps = HAS_GATE ? v_in.w + 1.0 : (HAS_GRAVITY_RAMP ? v_in.w + 1.0 : 0.0);
   if (HAS_GATE && x_old.x <= P.gate_x && x.x > P.gate_x && x.y > P.box_min.y + P.gate_speed * (steps * P.dt)) {
     x.x = P.gate_x;
     v.x *= -P.wall_damping;

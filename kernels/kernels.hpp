@@ -48,7 +48,7 @@ std::string_view glsl_source(Kernel);
 
 // std140 mirror of `uniform Params` in common.glsl.
 struct Params {
-  float gravity[4];
+  float gravity[4];  // [3]: the gravity ramp's duration in s (SimParams::gravity_ramp; read only when HAS_GRAVITY_RAMP)
   float box_min[4];
   float box_max[4];  // [3]: delta (h / 2) c0, the delta-SPH coefficient (read only when DELTA_SPH)
   float cell_inv[4];
@@ -127,6 +127,9 @@ enum SpecId : std::uint32_t {
   kSpecGridBlock = 21,
   // list_quads: the neighbour list's entries four to a uvec4 (SimParams::list_quads).
   kSpecListQuads = 22,
+  // The gravity ramp (SimParams::gravity_ramp): force.comp scales gravity by the ramp's factor,
+  // integrate.comp counts steps in velocity.w (as for the gate).
+  kSpecGravityRamp = 23,
 };
 inline constexpr std::uint32_t kScanNoSums = 0xffffffffu;  // kSpecScanSums of the top level
 

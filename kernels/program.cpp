@@ -296,6 +296,7 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
   params_.n = static_cast<std::uint32_t>(p.particles);
   params_.gate_x = static_cast<float>(p.gate_x);
   params_.gate_speed = static_cast<float>(p.gate_speed);
+  params_.gravity[3] = static_cast<float>(p.gravity_ramp);  // 0 without a ramp, as before it existed
   params_.box_max[3] = static_cast<float>(p.delta * 0.5 * p.h * std::sqrt(p.stiffness));
 
   const auto n = static_cast<std::uint64_t>(p.particles);
@@ -435,6 +436,7 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
       {kSpecGridPack, pack ? 1u : 0u},
       {kSpecGridBlock, grid ? p.grid_block : 0u},
       {kSpecListQuads, list_cap && p.list_quads ? 1u : 0u},
+      {kSpecGravityRamp, p.has_gravity_ramp() && glm::length(p.gravity) > 0.0 ? 1u : 0u},
   };
   auto dispatch = [&](Kernel kernel, std::vector<std::uint32_t> writes, std::uint64_t invocations = 0) {
     Pass pass;

@@ -108,9 +108,10 @@ SceneSpec with_tank_length(SceneSpec spec, double length_in_a) {
 nlohmann::json to_json(const EnergyBudget& b) {
   nlohmann::json rows = nlohmann::json::array();
   for (const auto& e : b.samples)
-    rows.push_back({e.T, e.kinetic, e.potential, e.internal, e.total, e.work_viscous, e.work_diffusion, e.work_imbalance});
+    rows.push_back({e.T, e.kinetic, e.potential, e.internal, e.total, e.work_viscous, e.work_diffusion, e.work_imbalance,
+                    e.work_gravity_ramp});
   nlohmann::json j = {{"columns", {"T", "kinetic", "potential", "internal", "total", "work_viscous", "work_diffusion",
-                                   "work_imbalance"}},
+                                   "work_imbalance", "work_gravity_ramp"}},
                       {"samples", rows},
                       {"initial", b.initial},
                       {"max_rise_rel", b.max_rise},
@@ -129,8 +130,9 @@ nlohmann::json to_json(const EnergyBudget& b) {
       end["dissipated_viscous"] = -e.work_viscous / e0;
       end["dissipated_diffusion"] = -e.work_diffusion / e0;
       end["lost_discretisation_imbalance"] = -e.work_imbalance / e0;
+      end["withheld_gravity_ramp"] = -e.work_gravity_ramp / e0;
       end["lost_walls_time_stepping_residual"] =
-          -(e.total - e0 - e.work_viscous - e.work_diffusion - e.work_imbalance) / e0;
+          -(e.total - e0 - e.work_viscous - e.work_diffusion - e.work_imbalance - e.work_gravity_ramp) / e0;
     }
     j["at_end_over_initial"] = end;
   }
@@ -179,11 +181,13 @@ DamBreakRun run_dam_break(Backend& backend, const SceneSpec& spec, std::int64_t 
     const Metrics m = sim.metrics() ? *sim.metrics() : compute_metrics(scene.config, sim.state());
     EnergySample e{T, m.kinetic_energy, m.potential_energy, m.internal_energy, m.total_energy};
     if (run.energy.with_rates) {
-      ReferenceSolver reference(scene.config, sim.state());
+      // At the run's own clock (the gravity ramp's factor is that of sim.steps()).
+      ReferenceSolver reference(scene.config, sim.state(), sim.steps());
       const ReferenceSolver::EnergyRates r = reference.energy_rates();
       e.viscous_power = r.viscous;
       e.diffusion_power = r.diffusion;
       e.imbalance_power = r.pressure + r.internal;
+      e.ramp_power = r.gravity_ramp;
       if (!run.energy.samples.empty()) {
         // Trapezoidal rule over the interval since the last sample, in seconds.
         const EnergySample& last = run.energy.samples.back();
@@ -191,6 +195,7 @@ DamBreakRun run_dam_break(Backend& backend, const SceneSpec& spec, std::int64_t 
         e.work_viscous = last.work_viscous + 0.5 * dt * (last.viscous_power + e.viscous_power);
         e.work_diffusion = last.work_diffusion + 0.5 * dt * (last.diffusion_power + e.diffusion_power);
         e.work_imbalance = last.work_imbalance + 0.5 * dt * (last.imbalance_power + e.imbalance_power);
+        e.work_gravity_ramp = last.work_gravity_ramp + 0.5 * dt * (last.ramp_power + e.ramp_power);
       }
     }
     if (run.energy.samples.empty()) run.energy.initial = e.total;

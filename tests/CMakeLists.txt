@@ -26,6 +26,8 @@ set(SPH_LONG_TESTS
   "*FeatureFlags.EveryCombinationFollowsTheReferenceAndEveryFlagMatters/*_3D"
   "*Gate.FollowsTheReferenceAndPassesFluidOnlyBelowItsEdge/vulkan"
   "*Gate.FollowsTheReferenceAndPassesFluidOnlyBelowItsEdge/opengl"
+  "*GravityRamp.FreeFallTravelsTheRampsDistanceInEveryMode/opengl"
+  "*GravityRampApi.AColumnFollowsTheReferenceAndTheRampChangesIt/opengl"
   "*CrossBackendTest.VulkanAndOpenGLAgreeAfter100Steps/*"
   "*CorePaperStability.StableWithTheBlowUpDetector/*_30000"
   "*CorePaperStability.StableWithTheBlowUpDetector/*_40000"
