@@ -277,10 +277,15 @@ struct HydrostaticOptions {
   std::string particles = "800,2000";
   std::string variant;
   double settle_alpha = 0.3, settle_time = 0.0, hold_time = 0.0, ringing_time = 1.0;
+  double ringing_ramp_periods = kDefaultRingingRampPeriods;
   void add_to(CLI::App& app) {
     app.add_option("--ringing-time", ringing_time, "run from p = 0 for this long and measure the ringing at its end (0: skip)")
         ->capture_default_str()
         ->check(decimal(0.0, kMaxSeconds));
+    app.add_option("--ringing-ramp-periods", ringing_ramp_periods,
+                   "the p = 0 start again under a gravity ramp of this many periods 4H/c (0: skip)")
+        ->capture_default_str()
+        ->check(decimal(0.0, 1e6));
     app.add_option("-b,--backend", backend, "backend")->capture_default_str();
     app.add_option("--scenes", scenes, "column scenes")->capture_default_str();
     app.add_option("-n,--particles", particles, "particle count per scene (the last repeats)")->capture_default_str();
@@ -306,6 +311,7 @@ struct HydrostaticOptions {
     if (ringing_time > 0.0 && ringing_time < kRingingWindow)
       throw InvalidInput(cat("--ringing-time must be 0 or at least the ", kRingingWindow, " s window"));
     s.ringing_time = ringing_time;
+    s.ringing_ramp_periods = ringing_ramp_periods;
     return s;
   }
 };

@@ -42,6 +42,10 @@ def main():
             fail("the wall-pressure run's row is missing")
         if "Energy (in units of the initial energy" not in md or "From p = 0" not in md:
             fail("the energy budget or the ringing table is missing")
+        hydro = json.load(open(os.path.join(src, "hydrostatic.json")))
+        ramped = hydro["results"][0].get("ringing_ramp")
+        if ramped and f"ramp {ramped['ramp_periods']:.3g} periods ({ramped['ramp_time']:.3g} s)" not in md:
+            fail("the gravity-ramp ringing row is missing")
         stress = json.load(open(os.path.join(src, "stress.json")))
         if f"| {stress['results'][0]['case']} | cpu |" not in md:
             fail("the stress case's row is missing")

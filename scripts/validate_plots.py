@@ -301,17 +301,33 @@ def hydrostatic(doc, out, md):
               "load (the bottom row's mean pressure over rho0 g H) rings at the column's period 4H/c; ringing = half its "
               f"peak-to-peak over the last {ring[0]['ringing']['window']} s of {doc['settings'].get('ringing_time')} s "
               f"(goal < {pct(ring[0]['ringing']['goal'])} of the weight).\n")
-    md.append("| scene | N | first period | ringing at the end | mean load there | goal |")
-    md.append("| --- | --- | --- | --- | --- | --- |")
+    # The same start under a gravity ramp (results of studies that ran it: `ringing_ramp`), which
+    # avoids exciting the breathing mode; older results have no such field.
+    md.append("Under a gravity ramp (`ringing_ramp`: gravity grown from 0 as sin^2(pi t / 2T) over T, "
+              f"{fmt(doc['settings'].get('ringing_ramp_periods'))} periods 4H/c), the same start avoids exciting "
+              "the mode; it does not damp one already excited.\n")
+    md.append("| scene | N | gravity | first period | ringing at the end | mean load there | profile error at the end "
+              "| goal |")
+    md.append("| --- | --- | --- | --- | --- | --- | --- | --- |")
     for r in ring:
-        g = r["ringing"]
-        md.append(f"| {r['scene']} | {r['particles']} | {pct(g['first_period_amplitude'])} | {pct(g['amplitude'])} | "
-                  f"{fmt(g['mean'])} | {'met' if g['meets_goal'] else 'NOT met'} |")
+        for key in ("ringing", "ringing_ramp"):
+            g = r.get(key)
+            if not g:
+                continue
+            how = f"ramp {fmt(g['ramp_periods'])} periods ({fmt(g['ramp_time'])} s)" if g.get("ramp_time") else "from the start"
+            md.append(f"| {r['scene']} | {r['particles']} | {how} | {pct(g['first_period_amplitude'])} | "
+                      f"{pct(g['amplitude'])} | {fmt(g['mean'])} | {pct(g.get('end_layer_profile_error'))} | "
+                      f"{'met' if g['meets_goal'] else 'NOT met'} |")
     md.append("")
     fig, ax = plt.subplots(figsize=(7, 3.5))
     for r in ring:
         ser = r["ringing"]["series"]
-        ax.plot([x[0] for x in ser], [x[1] for x in ser], label=f"{r['scene']} N = {r['particles']}")
+        line, = ax.plot([x[0] for x in ser], [x[1] for x in ser], label=f"{r['scene']} N = {r['particles']}")
+        if r.get("ringing_ramp"):
+            g = r["ringing_ramp"]
+            ser = g["series"]
+            ax.plot([x[0] for x in ser], [x[1] for x in ser], linestyle="--", color=line.get_color(),
+                    label=f"{r['scene']} N = {r['particles']}, ramp {fmt(g['ramp_time'])} s")
     ax.axhspan(0.95, 1.05, color="green", alpha=0.1, label="goal band")
     ax.set_xlabel("t (s)")
     ax.set_ylabel("bottom-row pressure / (rho0 g H)")

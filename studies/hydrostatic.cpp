@@ -26,6 +26,20 @@ double rest_depth(const Scene& scene) {
   return static_cast<double>(p.particles) * (p.mass / p.rest_density) / footprint;
 }
 
+// The column's breathing period 4H/c.
+double breathing_period(const Scene& scene) { return 4.0 * rest_depth(scene) / std::sqrt(scene.config->stiffness); }
+
+// The ringing run's gravity ramp in seconds, `periods` breathing periods; refused unless it ends
+// before the ringing's window (it would be measured while the load still grows).
+double ringing_ramp_seconds(const Scene& scene, double periods, double ringing_time) {
+  const double ramp = periods * breathing_period(scene);
+  if (!(ramp < ringing_time - kRingingWindow))
+    throw InvalidInput(cat("--ringing-ramp-periods ", periods, " is a gravity ramp of ", ramp, " s for '", scene.name,
+                           "'; it must end before the ringing's window, the last ", kRingingWindow,
+                           " s of --ringing-time ", ringing_time, " s (fewer periods, a longer --ringing-time, or 0 for none)"));
+  return ramp;
+}
+
 }  // namespace
 
 void measure_hydrostatic(const Scene& scene, const ParticleState& s, HydrostaticResult& out) {
@@ -163,17 +177,25 @@ HydrostaticResult run_hydrostatic(Backend& backend, const SceneSpec& spec, std::
 }
 
 RingingResult run_ringing(Backend& backend, const SceneSpec& spec, std::int64_t particles,
-                          const HydrostaticSettings& settings) {
+                          const HydrostaticSettings& settings, double ramp_periods) {
   RingingResult out;
   if (!(settings.ringing_time > 0.0)) return out;
+  if (!(ramp_periods >= 0.0) || !std::isfinite(ramp_periods))
+    throw InvalidInput(cat("the ringing run's gravity ramp must be 0 or a positive number of periods (got ", ramp_periods, ")"));
   Overrides o = settings.variant.overrides;
   for (const auto& [k, v] : settings.extra) o[k] = v;
-  const Scene scene = build_scene(spec, Preset::physical, particles, o);
+  Scene scene = build_scene(spec, Preset::physical, particles, o);
+  const double H = rest_depth(scene);
+  const double period = breathing_period(scene);
+  // The ramp in seconds from the column's own period (the ramp changes neither H nor c).
+  o.erase("gravity_ramp");
+  if (ramp_periods > 0.0) o["gravity_ramp"] = ringing_ramp_seconds(scene, ramp_periods, settings.ringing_time);
+  scene = build_scene(spec, Preset::physical, particles, o);
   const SimParams& p = scene.config.params();
+  out.ramp_time = p.gravity_ramp;
+  out.ramp_periods = ramp_periods;
   const double g = -p.gravity.y;
   if (!(g > 0.0) || glm::length(p.gravity) != g) throw InvalidInput("the hydrostatic study needs gravity along -y");
-  const double H = rest_depth(scene);
-  const double period = 4.0 * H / std::sqrt(p.stiffness);
   const double interval = period / std::max(1, settings.ringing_samples_per_period);
   const double floor = p.box.min.y;
   out.run = true;
@@ -193,6 +215,15 @@ RingingResult run_ringing(Backend& backend, const SceneSpec& spec, std::int64_t 
     sample();
   }
   out.verdict = run.verdict();
+  if (out.verdict.stable) {
+    HydrostaticResult end;
+    measure_hydrostatic(scene, run.state(), end);
+    out.end_layer_profile_error = end.layer_profile_error;
+    out.end_density_dev_mean_pct = end.density_dev_mean_pct;
+    out.end_density_dev_max_pct = end.density_dev_max_pct;
+  } else {
+    out.end_layer_profile_error = out.end_density_dev_mean_pct = out.end_density_dev_max_pct = kNaN;
+  }
   auto half_range = [&](double lo, double hi, double* mean) {
     double a = std::numeric_limits<double>::infinity(), b = -a, sum = 0.0;
     int n = 0;
@@ -212,11 +243,22 @@ HydrostaticStudy run_hydrostatic_study(const HydrostaticSettings& settings, Back
   if (settings.particles.empty()) throw InvalidInput("the hydrostatic study needs a particle count");
   HydrostaticStudy study{settings, {}};
   Backend& backend = pool.get(settings.backend);
+  // The ringing runs' ramps checked before anything runs (run_ringing's rule), not after a settling.
+  if (settings.ringing_time > 0.0 && settings.ringing_ramp_periods > 0.0)
+    for (std::size_t i = 0; i < settings.scenes.size(); ++i) {
+      const SceneSpec spec = load_scene(settings.scenes[i]);
+      const std::int64_t n = settings.particles[std::min(i, settings.particles.size() - 1)];
+      Overrides o = settings.variant.overrides;
+      for (const auto& [k, v] : settings.extra) o[k] = v;
+      ringing_ramp_seconds(build_scene(spec, Preset::physical, n, o), settings.ringing_ramp_periods, settings.ringing_time);
+    }
   for (std::size_t i = 0; i < settings.scenes.size(); ++i) {
     const SceneSpec spec = load_scene(settings.scenes[i]);
     const std::int64_t n = settings.particles[std::min(i, settings.particles.size() - 1)];
     HydrostaticResult r = run_hydrostatic(backend, spec, n, settings);
     r.ringing = run_ringing(backend, spec, n, settings);
+    if (settings.ringing_ramp_periods > 0.0)
+      r.ringing_ramped = run_ringing(backend, spec, n, settings, settings.ringing_ramp_periods);
     progress.line(cat(settings.backend, " ", r.scene, " N = ", r.particles, ": density deviation mean ",
                       r.density_dev_mean_pct, " % (max ", r.density_dev_max_pct, " %), profile error ",
                       r.layer_profile_error * 100.0, " % of rho0 g H (per particle ", r.profile_error * 100.0,
@@ -224,7 +266,11 @@ HydrostaticStudy run_hydrostatic_study(const HydrostaticSettings& settings, Back
                       r.ringing.run ? cat("; from p = 0: ringing ", r.ringing.amplitude * 100.0, " % of the weight after ",
                                           settings.ringing_time, " s (", r.ringing.first_amplitude * 100.0,
                                           " % in the first period)")
-                                    : std::string()));
+                                    : std::string(),
+                      r.ringing_ramped.run ? cat("; under a gravity ramp of ", r.ringing_ramped.ramp_periods, " periods (",
+                                                 r.ringing_ramped.ramp_time, " s): ringing ",
+                                                 r.ringing_ramped.amplitude * 100.0, " % of the weight")
+                                           : std::string()));
     study.results.push_back(std::move(r));
   }
   return study;
@@ -239,12 +285,17 @@ nlohmann::json ringing_json(const RingingResult& r) {
   for (std::size_t i = 0; i < r.t.size(); ++i) series.push_back({r.t[i], num(r.load[i])});
   return {{"series_columns", {"t", "bottom-row pressure / (rho0 g H)"}},
           {"series", series},
+          {"ramp_time", r.ramp_time},
+          {"ramp_periods", r.ramp_periods},
           {"window", kRingingWindow},
           {"amplitude", num(r.amplitude)},
           {"mean", num(r.mean)},
           {"first_period_amplitude", num(r.first_amplitude)},
           {"goal", kRingingGoal},
           {"meets_goal", r.meets_goal()},
+          {"end_layer_profile_error", num(r.end_layer_profile_error)},
+          {"end_density_dev_mean_pct", num(r.end_density_dev_mean_pct)},
+          {"end_density_dev_max_pct", num(r.end_density_dev_max_pct)},
           {"stability", sph::to_json(r.verdict)}};
 }
 
@@ -277,7 +328,8 @@ nlohmann::json to_json(const HydrostaticStudy& study) {
                        {"meets_goals", r.meets_goals()},
                        {"stability", sph::to_json(r.verdict)},
                        {"timing", r.timing},
-                       {"ringing", ringing_json(r.ringing)}});
+                       {"ringing", ringing_json(r.ringing)},
+                       {"ringing_ramp", ringing_json(r.ringing_ramped)}});
   return {{"study", "hydrostatic"},
           {"schema", 1},
           {"settings",
@@ -291,12 +343,14 @@ nlohmann::json to_json(const HydrostaticStudy& study) {
             {"hold_time", s.hold_time},
             {"hold_samples", kHoldSamples},
             {"ringing_time", s.ringing_time},
-            {"ringing_samples_per_period", s.ringing_samples_per_period}}},
+            {"ringing_samples_per_period", s.ringing_samples_per_period},
+            {"ringing_ramp_periods", s.ringing_ramp_periods}}},
           {"goals",
            {{"density_dev_mean_pct", "< 1 (interior: more than 2 h below the surface)"},
             {"layer_profile_error", "< 0.05 (RMS over layers h thick of (p - rho0 g (H - y)) / (rho0 g H))"},
             {"ringing", "from p = 0: half the peak-to-peak of the bottom row's pressure over the last 0.1 s of "
-                        "ringing_time (1 s) < 0.05 rho0 g H"}}},
+                        "ringing_time (1 s) < 0.05 rho0 g H"},
+            {"ringing_ramp", "the same under a gravity ramp of ringing_ramp_periods periods 4H/c"}}},
           {"results", results}};
 }
 

@@ -12,6 +12,19 @@
 
 namespace sph::studies {
 
+inline constexpr double kRingingWindow = 0.1;  // s: the goal's window, [ringing_time - 0.1, ringing_time]
+// The ringing run's gravity ramp, in periods 4H/c. A ramp of T = n periods excites the breathing
+// mode (period tau) of an undamped linear column by |cos(pi n)| / (4 n^2 - 1) of what a sudden
+// load does: 33 % at n = 1, 6.7 % at 2, 1.6 % at 4, 0.4 % at 8 (the Fourier transform of the
+// ramp's half-sine rate at 2 pi / tau; zero at n = 1.5, 2.5, ..., a cancellation that needs the
+// SPH column's period exactly). Measured on lavapipe after 1 s
+// (results/validation/software/ringing_ramp/README.md): the 2D column (N = 800) follows that,
+// 0.93 % at 4 periods and 0.18 % at 8; the 3D column (N = 1000) also rearranges its lattice
+// sideways under the load, seeded by rounding, and rang at 2.3-4.9 % at 4 periods over six runs,
+// 0.45-1.3 % at 8 over four. 8 periods: 0.72 s for the built-in columns (H = 1 m), over two
+// periods before the goal's window, the last 0.1 s of 1 s.
+inline constexpr double kDefaultRingingRampPeriods = 8.0;
+
 struct HydrostaticSettings {
   std::string backend = "cpu";
   std::vector<std::string> scenes = {"hydrostatic", "hydrostatic_3d"};
@@ -33,16 +46,24 @@ struct HydrostaticSettings {
   // period; the ringing is half its peak-to-peak over the last kRingingWindow seconds.
   double ringing_time = 1.0;
   int ringing_samples_per_period = 16;
+  // The same start again under a gravity ramp (SimParams::gravity_ramp) of this many periods
+  // 4H/c, so that it scales with the column's depth and sound speed (0: not run). The ramp avoids
+  // exciting the breathing mode; it damps nothing (kDefaultRingingRampPeriods says why 4).
+  double ringing_ramp_periods = kDefaultRingingRampPeriods;
 };
-inline constexpr double kRingingWindow = 0.1;  // s: the goal's window, [ringing_time - 0.1, ringing_time]
 inline constexpr double kRingingGoal = 0.05;   // of the weight
 
 struct RingingResult {
   bool run = false;
+  double ramp_time = 0.0;       // s: the gravity ramp's duration (0: none, gravity from the start)
+  double ramp_periods = 0.0;    // the same in periods 4H/c
   std::vector<double> t, load;  // s, bottom-row pressure / (rho0 g H)
   double amplitude = 0.0;       // half peak-to-peak of load over the last window
   double mean = 0.0;            // its mean there (1 minus the bottom row's height, plus the model's bias)
   double first_amplitude = 0.0; // the same over the first period (how hard it rang at the start)
+  // The state at ringing_time measured as the settled column is (measure_hydrostatic), at that
+  // one instant: the ringing's swing is in it.
+  double end_layer_profile_error = 0.0, end_density_dev_mean_pct = 0.0, end_density_dev_max_pct = 0.0;
   StabilityVerdict verdict;
   bool meets_goal() const { return run && verdict.stable && amplitude < kRingingGoal; }
 };
@@ -74,12 +95,17 @@ struct HydrostaticResult {
   double sound_speed = 0.0;
   StabilityVerdict verdict;
   nlohmann::json timing;
-  RingingResult ringing;
+  RingingResult ringing;         // from p = 0, gravity from the start
+  RingingResult ringing_ramped;  // from p = 0 under the gravity ramp (ringing_ramp_periods)
   bool meets_goals() const { return verdict.stable && density_dev_mean_pct < 1.0 && layer_profile_error < 0.05; }
 };
 
-// The p = 0 start of a column (see HydrostaticSettings::ringing_time).
-RingingResult run_ringing(Backend& backend, const SceneSpec& spec, std::int64_t particles, const HydrostaticSettings& settings);
+// The p = 0 start of a column (see HydrostaticSettings::ringing_time), with gravity from the start
+// or, ramp_periods > 0, under a gravity ramp of that many periods 4H/c (a --set gravity_ramp in
+// the settings' overrides is replaced by it). A ramp that does not end before the ringing's window
+// (the last kRingingWindow seconds of ringing_time) is refused (InvalidInput).
+RingingResult run_ringing(Backend& backend, const SceneSpec& spec, std::int64_t particles, const HydrostaticSettings& settings,
+                          double ramp_periods = 0.0);
 
 HydrostaticResult run_hydrostatic(Backend& backend, const SceneSpec& spec, std::int64_t particles,
                                   const HydrostaticSettings& settings);

@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 
 #include <gtest/gtest.h>
 
@@ -246,6 +247,41 @@ TEST(ValidationHydrostatic, RingingFromRestDensityAndFromTheHydrostaticStart) {
   EXPECT_FALSE(zero.meets_goal());
   EXPECT_TRUE(start.meets_goal());
   EXPECT_NEAR(start.mean, 1.0, 0.06);
+}
+
+// The same p = 0 start under the study's gravity ramp (kDefaultRingingRampPeriods periods 4H/c,
+// 0.72 s): the breathing mode is hardly excited, and after 1 s the floor carries the column's
+// weight within the goal, where the unramped start still rings at 55 %. Measured at N = 800 on
+// the CPU reference: 55.3 % without, 0.18 % with the ramp. A ramp that did not act (gravity
+// from the start) fails the amplitude's bound, one that never ended (no load) the mean's, one
+// that ran ahead of or behind its factor the load's during the ramp. The state at 1 s: profile
+// error 14.8 % of rho0 g H without the ramp, 3.6 % with it.
+TEST(ValidationHydrostatic, TheGravityRampAvoidsTheRingingFromRestDensity) {
+  BackendPool pool(registry_backends({}));
+  HydrostaticSettings s;
+  s.extra = {{"neighbor", "grid"}};
+  const RingingResult zero = run_ringing(pool.get("cpu"), find_builtin_scene("hydrostatic"), 800, s);
+  const RingingResult ramped =
+      run_ringing(pool.get("cpu"), find_builtin_scene("hydrostatic"), 800, s, s.ringing_ramp_periods);
+  std::printf("[ measured ] hydrostatic N=800 from p = 0: ringing %.2f %% of the weight without a ramp, %.2f %% under "
+              "a ramp of %g periods (%.4f s); mean load %.3f / %.3f; end profile error %.2f / %.2f %% of rho0 g H\n",
+              zero.amplitude * 100, ramped.amplitude * 100, ramped.ramp_periods, ramped.ramp_time, zero.mean, ramped.mean,
+              zero.end_layer_profile_error * 100, ramped.end_layer_profile_error * 100);
+  ASSERT_TRUE(zero.verdict.stable && ramped.verdict.stable);
+  EXPECT_EQ(zero.ramp_time, 0.0);
+  EXPECT_EQ(ramped.ramp_periods, kDefaultRingingRampPeriods);
+  EXPECT_GT(ramped.ramp_time, 0.3);
+  EXPECT_LT(ramped.ramp_time, s.ringing_time - kRingingWindow);  // over before the goal's window
+  EXPECT_GT(zero.amplitude, kRingingGoal);
+  EXPECT_FALSE(zero.meets_goal());
+  EXPECT_LT(ramped.amplitude, kRingingGoal);
+  EXPECT_TRUE(ramped.meets_goal());
+  EXPECT_NEAR(ramped.mean, 1.0, 0.1);  // loaded: the floor carries the weight
+  // During the ramp the load follows the ramp's factor (the column is quasi-static).
+  for (std::size_t i = 0; i < ramped.t.size() && ramped.t[i] < ramped.ramp_time; ++i)
+    EXPECT_NEAR(ramped.load[i], std::pow(std::sin(0.5 * std::numbers::pi * ramped.t[i] / ramped.ramp_time), 2), 0.1)
+        << ramped.t[i];
+  EXPECT_LT(ramped.end_layer_profile_error, zero.end_layer_profile_error);
 }
 
 }  // namespace

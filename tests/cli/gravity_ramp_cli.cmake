@@ -1,4 +1,5 @@
-# The gravity ramp's key (--set gravity_ramp=SECONDS): a bad value is one line on stderr, exit code 2 and no results file;
+# The gravity ramp's key (--set gravity_ramp=SECONDS) and the hydrostatic study's ramp setting
+# (--ringing-ramp-periods): a bad value is one line on stderr, exit code 2 and no results file;
 # a good one runs and is recorded in the results' configuration.
 set(sph $<TARGET_FILE:sph>)
 set(bench $<TARGET_FILE:sph-bench>)
@@ -23,5 +24,11 @@ sph_ramp_test(bench_negative 2 "must not be negative \\(got -1\\)"
   --no-file ${ramp_out}/bench.json
   -- ${bench} --backends cpu --preset physical --scene hydrostatic --sweep particles --counts 100 --mode compute
      --benchmark_min_time=0.01 --set gravity_ramp=-1 --benchmark_out=${ramp_out}/bench.json)
+sph_ramp_test(validate_negative_periods 2 "--ringing-ramp-periods: '-1' is outside \\[0, 1000000\\]"
+  --no-file ${ramp_out}/hydrostatic.json
+  -- ${sph} validate hydrostatic --scenes hydrostatic -n 200 --ringing-ramp-periods -1 --out ${ramp_out})
 sph_ramp_test(accepted 0 "\"gravity_ramp\": 0.00999999977"
   -- sh -c "${sph} run --backend cpu --preset physical --scene hydrostatic --particles 200 --steps 5 --set gravity_ramp=0.01 --json - 2>/dev/null")
+sph_ramp_test(validate_ramp_past_the_window 2 "--ringing-ramp-periods 8 is a gravity ramp of 0.7[0-9]* s for 'hydrostatic'. it must end before the ringing's window"
+  --no-file ${ramp_out}/hydrostatic.json
+  -- ${sph} validate hydrostatic --scenes hydrostatic -n 200 --ringing-time 0.5 --out ${ramp_out})
