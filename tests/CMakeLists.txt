@@ -26,6 +26,8 @@ set(SPH_LONG_TESTS
   "*FeatureFlags.EveryCombinationFollowsTheReferenceAndEveryFlagMatters/*_3D"
   "*Gate.FollowsTheReferenceAndPassesFluidOnlyBelowItsEdge/vulkan"
   "*Gate.FollowsTheReferenceAndPassesFluidOnlyBelowItsEdge/opengl"
+  "*GravityRamp.FreeFallTravelsTheRampsDistanceInEveryMode/opengl"
+  "*GravityRampApi.AColumnFollowsTheReferenceAndTheRampChangesIt/opengl"
   "*CrossBackendTest.VulkanAndOpenGLAgreeAfter100Steps/*"
   "*SpirvFormsApi.EveryModeFollowsTheReferenceInEveryForm/vulkan_3D"
   "*SpirvFormsApi.EveryModeFollowsTheReferenceInEveryForm/opengl_*"
