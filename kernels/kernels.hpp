@@ -266,7 +266,6 @@ class PassModules {
     std::vector<SpecConstant> spec;        // the constants to hand the API (empty when specialized)
   };
   Module module(const Pass& pass);
-  SpirvForm form() const { return form_; }
 
  private:
   SpirvForm form_;

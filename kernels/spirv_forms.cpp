@@ -140,8 +140,8 @@ std::vector<std::uint32_t> specialize_module(std::string_view kernel, std::span<
     throw Error(cat("spirv=specialized: the SPIR-V optimizer failed on the ", kernel, " module: ",
                     first.text.empty() ? std::string("no message") : first.text));
   // The API is handed no constants with this module, so none may be left to default silently.
-  if (!spec_defaults(out).empty())
-    throw Error(cat("spirv=specialized: the specialized ", kernel, " module still declares ", spec_defaults(out).size(),
+  if (const std::size_t left = spec_defaults(out).size(); left != 0)
+    throw Error(cat("spirv=specialized: the specialized ", kernel, " module still declares ", left,
                     " specialization constants"));
   if (const std::string invalid = validate_module(out, target); !invalid.empty())
     throw Error(cat("spirv=specialized: the specialized ", kernel, " module fails SPIR-V validation for ",

@@ -26,6 +26,13 @@ double rest_depth(const Scene& scene) {
   return static_cast<double>(p.particles) * (p.mass / p.rest_density) / footprint;
 }
 
+// The variant's overrides with the study's --set ones over them: every run of the study starts here.
+Overrides study_overrides(const HydrostaticSettings& settings) {
+  Overrides o = settings.variant.overrides;
+  for (const auto& [k, v] : settings.extra) o[k] = v;
+  return o;
+}
+
 // The column's breathing period 4H/c.
 double breathing_period(const Scene& scene) { return 4.0 * rest_depth(scene) / std::sqrt(scene.config->stiffness); }
 
@@ -104,8 +111,7 @@ void measure_hydrostatic(const Scene& scene, const ParticleState& s, Hydrostatic
 
 HydrostaticResult run_hydrostatic(Backend& backend, const SceneSpec& spec, std::int64_t particles,
                                   const HydrostaticSettings& settings) {
-  Overrides o = settings.variant.overrides;
-  for (const auto& [k, v] : settings.extra) o[k] = v;
+  Overrides o = study_overrides(settings);
   const Scene scene = build_scene(spec, Preset::physical, particles, o);
   const SimParams& p = scene.config.params();
   HydrostaticResult r;
@@ -182,8 +188,7 @@ RingingResult run_ringing(Backend& backend, const SceneSpec& spec, std::int64_t 
   if (!(settings.ringing_time > 0.0)) return out;
   if (!(ramp_periods >= 0.0) || !std::isfinite(ramp_periods))
     throw InvalidInput(cat("the ringing run's gravity ramp must be 0 or a positive number of periods (got ", ramp_periods, ")"));
-  Overrides o = settings.variant.overrides;
-  for (const auto& [k, v] : settings.extra) o[k] = v;
+  Overrides o = study_overrides(settings);
   Scene scene = build_scene(spec, Preset::physical, particles, o);
   const double H = rest_depth(scene);
   const double period = breathing_period(scene);
@@ -248,9 +253,8 @@ HydrostaticStudy run_hydrostatic_study(const HydrostaticSettings& settings, Back
     for (std::size_t i = 0; i < settings.scenes.size(); ++i) {
       const SceneSpec spec = load_scene(settings.scenes[i]);
       const std::int64_t n = settings.particles[std::min(i, settings.particles.size() - 1)];
-      Overrides o = settings.variant.overrides;
-      for (const auto& [k, v] : settings.extra) o[k] = v;
-      ringing_ramp_seconds(build_scene(spec, Preset::physical, n, o), settings.ringing_ramp_periods, settings.ringing_time);
+      ringing_ramp_seconds(build_scene(spec, Preset::physical, n, study_overrides(settings)), settings.ringing_ramp_periods,
+                           settings.ringing_time);
     }
   for (std::size_t i = 0; i < settings.scenes.size(); ++i) {
     const SceneSpec spec = load_scene(settings.scenes[i]);

@@ -15,15 +15,12 @@ namespace sph::studies {
 inline constexpr double kRingingWindow = 0.1;  // s: the goal's window, [ringing_time - 0.1, ringing_time]
 // The ringing run's gravity ramp, in periods 4H/c. A ramp of T = n periods excites the breathing
 // mode (period tau) of an undamped linear column by |cos(pi n)| / (4 n^2 - 1) of what a sudden
-// load does: 33 % at n = 1, 6.7 % at 2, 1.6 % at 4, 0.4 % at 8 (the Fourier transform of the
-// ramp's half-sine rate at 2 pi / tau; zero at n = 1.5, 2.5, ..., a cancellation that needs the
-// SPH column's period exactly). Measured on lavapipe after 1 s
-// (results/validation/software/ringing_ramp/README.md): the 2D column (N = 800) follows that,
-// 0.93 % at 4 periods and 0.18 % at 8 (N = 3200 the same); the 3D column (N = 1000) also
-// rearranges its lattice sideways under the load, seeded by rounding, and rang at 2.3-4.9 % at 4
-// periods over ten runs, 0.45-1.7 % at 8 over seven. 8 periods: 0.72 s for the built-in columns
-// (H = 1 m), two periods before the goal's window, the last 0.1 s of 1 s. (At 2D N = 10000 the
-// column spreads onto its side walls as it takes its weight and rings at 10 % even so.)
+// load does (the Fourier transform of the ramp's half-sine rate at 2 pi / tau; zero at n = 1.5,
+// 2.5, ..., a cancellation that needs the SPH column's period exactly), 1/255 at n = 8. 8 periods
+// is 0.72 s for the built-in columns (H = 1 m), two periods before the goal's window, the last
+// 0.1 s of 1 s; fewer left the 3D lattice's sideways rearrangement under the load ringing near
+// the goal. What each length gives, and the sizes where the lattice gives way whatever the ramp:
+// results/validation/software/ringing_ramp/README.md, results/validation/h200/ringing_ramp/README.md.
 inline constexpr double kDefaultRingingRampPeriods = 8.0;
 
 struct HydrostaticSettings {

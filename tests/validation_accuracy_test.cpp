@@ -251,11 +251,11 @@ TEST(ValidationHydrostatic, RingingFromRestDensityAndFromTheHydrostaticStart) {
 
 // The same p = 0 start under the study's gravity ramp (kDefaultRingingRampPeriods periods 4H/c,
 // 0.72 s): the breathing mode is hardly excited, and after 1 s the floor carries the column's
-// weight within the goal, where the unramped start still rings at 55 %. Measured at N = 800 on
-// the CPU reference: 55.3 % without, 0.18 % with the ramp. A ramp that did not act (gravity
+// weight within the goal, where the unramped start still rings far above it
+// (results/validation/software/ringing_ramp/README.md). A ramp that did not act (gravity
 // from the start) fails the amplitude's bound, one that never ended (no load) the mean's, one
-// that ran ahead of or behind its factor the load's during the ramp. The state at 1 s: profile
-// error 14.8 % of rho0 g H without the ramp, 3.6 % with it.
+// that ran ahead of or behind its factor the load's during the ramp; and the state at 1 s is
+// nearer the hydrostatic profile with the ramp than without.
 TEST(ValidationHydrostatic, TheGravityRampAvoidsTheRingingFromRestDensity) {
   BackendPool pool(registry_backends({}));
   HydrostaticSettings s;
