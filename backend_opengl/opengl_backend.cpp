@@ -525,6 +525,7 @@ ParticleState OpenGLBackend::read_state() {
                               contents[b].data());
     }
     gl::check("glGetNamedBufferSubData (reading the state buffers directly)");
+    stage_groups_ = program_->stage_groups(contents);
     return program_->read_state(contents);
   }
   // Every state buffer into the read-back buffer on the device, then one client read of that.
@@ -544,6 +545,7 @@ ParticleState OpenGLBackend::read_state() {
     glGetNamedBufferSubData(readback_.get(), offset[b], static_cast<GLsizeiptr>(contents[b].size()), contents[b].data());
   }
   gl::check("glGetNamedBufferSubData (reading the state back)");
+  stage_groups_ = program_->stage_groups(contents);
   return program_->read_state(contents);
 }
 

@@ -44,6 +44,7 @@ class OpenGLBackend final : public Backend {
   NeighborMode active_neighbor_mode() const override;
   std::uint64_t buffer_bytes() const override;
   std::vector<ModuleDigest> module_digests() const override { return digests_; }
+  StageGroups grid_stage_groups() const override { return stage_groups_; }
 
   // Drawing (gl_renderer.cpp): the particles straight from the storage buffers, bound as vertex
   // buffers, into an offscreen RGBA8 framebuffer.
@@ -126,6 +127,7 @@ class OpenGLBackend final : public Backend {
   gl::ProgramObject clear_program_;  // gl_clear=compute: backend_opengl/clear_words.comp
   std::uint64_t clear_group_cap_ = 65535;  // its most work groups a dispatch (a test lowers it)
   std::vector<ModuleDigest> digests_;
+  StageGroups stage_groups_;  // from the last read_state
   std::vector<RecordedPass> passes_;
   // gl_memory=vulkan: the Vulkan instance, device and allocations behind the storage buffers and
   // their GL memory objects. Declared before buffers_, so destroyed after them (release_program

@@ -678,6 +678,7 @@ ParticleState VulkanBackend::read_state() {
     const std::byte* src = loaded_->readback.mapped + s.readback_data;
     contents.back().assign(src, src + s.data_bytes);
   }
+  stage_groups_ = loaded_->program.stage_groups(contents);
   return loaded_->program.read_state(contents);
 }
 

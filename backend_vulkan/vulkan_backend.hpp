@@ -71,6 +71,7 @@ class VulkanBackend final : public Backend {
   NeighborMode active_neighbor_mode() const override;
   std::uint64_t buffer_bytes() const override;
   std::vector<ModuleDigest> module_digests() const override;
+  StageGroups grid_stage_groups() const override { return stage_groups_; }
 
   // Drawing (the Renderer, vulkan_renderer.*): a graphics pipeline on the compute queue that
   // reads the simulation's buffers as vertex buffers, into an offscreen RGBA8 image.
@@ -92,6 +93,8 @@ class VulkanBackend final : public Backend {
 
  private:
   // Planted faults, guard regions and pretended limits for the tests (tests/vulkan_test_peer.hpp).
+  StageGroups stage_groups_;  // from the last read_state
+
   friend class VulkanBackendTestPeer;
 
   struct Loaded;

@@ -317,6 +317,11 @@ std::string StudyRunner::measure(std::size_t index, CaseState& cs, Slot& slot, b
   std::uint64_t module_bytes = 0;
   for (const ModuleDigest& d : backend.module_digests()) module_bytes += d.bytes;
   if (module_bytes > 0) state.counters["module_kib"] = static_cast<double>(module_bytes) / 1024;
+  // grid_stage: the share of the density pass's work groups whose rows of cells fitted the stage
+  // (in the last step before the read-back); the others read their candidates as without it.
+  if (const StageGroups stage = backend.grid_stage_groups(); stage.staged + stage.unstaged > 0)
+    state.counters["stage_groups_pct"] = 100.0 * static_cast<double>(stage.staged) /
+                                         static_cast<double>(stage.staged + stage.unstaged);
   if (profile && profile->unavailable.empty() && profile->steps > 0) {
     const double per_step = 1e3 / profile->steps;  // ms per step
     for (const auto& p : profile->passes) state.counters["pass_ms/" + p.pass] = p.device_seconds * per_step;

@@ -114,6 +114,15 @@ struct ModuleDigest {
   bool operator==(const ModuleDigest&) const = default;
 };
 
+// The grid's shared-memory stage (SimParams::grid_stage) in the density pass the last read_state
+// followed: its work groups that gathered their rows of cells into shared memory, and those whose
+// rows did not fit and read the candidates from the sorted buffer instead (both 0 without it).
+struct StageGroups {
+  std::uint64_t staged = 0;
+  std::uint64_t unstaged = 0;
+  bool operator==(const StageGroups&) const = default;
+};
+
 // An RGBA8 image, rows top to bottom.
 struct Image {
   std::uint32_t width = 0, height = 0;
@@ -162,6 +171,8 @@ class Backend {
   virtual NeighborMode active_neighbor_mode() const = 0;
   // Modules consumed by the last load (empty for the CPU reference).
   virtual std::vector<ModuleDigest> module_digests() const { return {}; }
+  // The stage's groups as of the last read_state (StageGroups; zero for the CPU reference).
+  virtual StageGroups grid_stage_groups() const { return {}; }
   // Device memory the last load's buffers take: every storage buffer and the parameter block,
   // without guard regions, staging or read-back copies (kernels::Program::device_bytes()). 0
   // before a load and for the CPU reference, whose state lives in host memory.

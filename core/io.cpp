@@ -450,6 +450,7 @@ nlohmann::json to_json(const SimParams& p) {
           {"grid_prune", p.grid_prune},
           {"neighbor_list", p.neighbor_list},
           {"grid_pack", p.grid_pack},
+          {"grid_stage", p.grid_stage},
           {"density", to_string(p.density_model)},
           {"delta", p.delta},
           {"gravity_ramp", p.gravity_ramp},

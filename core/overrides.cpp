@@ -175,6 +175,10 @@ std::vector<OverrideKey> make_override_keys() {
               "grid: the density pass also writes (x, p) and (v, rho) per slot, the force pass reads neighbours from "
               "them, two loads a pair instead of four (default false)",
               &V::grid_pack),
+      integer("grid_stage",
+              "grid: the density pass gathers each work group's rows of cells into shared memory first, up to this "
+              "many particles (12 bytes each); a group that needs more reads them as without (default 0: off)",
+              &V::grid_stage, "grid_stage", "an integer from 0 to 16384", 0, 16384),
       number("gate_speed",
              "a gate holding the fluid left of gate_x, its lower edge lifted from the floor at this speed (0: no gate)",
              &V::gate_speed),

@@ -112,6 +112,7 @@ SimParams make_params(Preset preset, const PresetInputs& in, const OverrideValue
   if (o.grid_prune) p.grid_prune = *o.grid_prune;
   if (o.neighbor_list) p.neighbor_list = *o.neighbor_list;
   if (o.grid_pack) p.grid_pack = *o.grid_pack;
+  if (o.grid_stage) p.grid_stage = *o.grid_stage;
   if (o.list_quads) p.list_quads = *o.list_quads;
   if (o.cfl) cfl = *o.cfl;
   if (o.gate_speed) p.gate_speed = *o.gate_speed;

@@ -137,6 +137,11 @@ SimConfig::SimConfig(const SimParams& p) : params_(p) {
                        "density in other passes, which do not build the list)");
   if (p.list_quads && !p.neighbor_list)
     throw InvalidInput("list_quads needs neighbour_list=on (it is the list's layout)");
+  if (p.grid_stage != 0 && p.grid_block != 0)
+    throw InvalidInput(cat("grid_stage needs grid_block=0 (the stage gathers whole rows of cells; in blocks of ",
+                           p.grid_block, " a row is in pieces)"));
+  if (p.grid_stage != 0 && p.density_model != DensityModel::summation)
+    throw InvalidInput("grid_stage needs the summation density (the stage is the summation's density pass's)");
   if (p.grid_pack && p.density_model != DensityModel::summation)
     throw InvalidInput("grid_pack needs the summation density (its copies are written by the summation's density pass)");
   // Enumerations set from code rather than parsed text: a value outside the enumeration would

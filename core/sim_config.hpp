@@ -149,6 +149,11 @@ struct SimParams {
   bool grid_prune = false;
   bool neighbor_list = false;
   bool grid_pack = false;
+  // - grid_stage: the density pass's work groups gather the positions of the rows of cells their
+  //   particles search into shared memory first, up to this many particles (0: off), and read
+  //   the candidates from there; a group whose neighbourhood does not fit reads them as without.
+  //   The same candidates in the same order. Needs grid_block 0 (rows whole).
+  std::uint32_t grid_stage = 0;
   // A gate: a thin vertical plate at x = gate_x holding the fluid on its left (x <= gate_x), its
   // lower edge rising from the floor (box.min.y) at gate_speed from t = 0, as a dam-break
   // experiment's gate is lifted. A particle that would cross the plane from the left above the

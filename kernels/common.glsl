@@ -72,6 +72,11 @@ SPEC(bool, 22, LIST_QUADS, false)
 // the step count in velocity.w, which integrate.comp then counts too. Off: neither the factor nor
 // the count exists in the kernels (the specialised modules are those before the ramp existed).
 SPEC(bool, 23, HAS_GRAVITY_RAMP, false)
+// GRID_STAGE (sph::SimParams::grid_stage): the capacity, in particles, of the shared-memory stage
+// in which each work group of density_pressure.comp gathers the positions of every row of cells
+// its particles search, before they search them (0: no stage; the positions come from
+// sorted_position through the caches). Needs the cells numbered x fastest (GRID_BLOCK 0).
+SPEC(uint, 24, GRID_STAGE, 0)
 
 const uint WALL_PAPER_ONE_WALL = 0;
 const uint WALL_CLAMP_ALL = 1;
@@ -132,7 +137,11 @@ layout(std430, binding = 8) buffer CellScanBuffer { uint cell_scan[]; };
 layout(std430, binding = 9) buffer SortedPositionBuffer { vec4 sorted_position[]; };
 layout(std430, binding = 10) buffer SortedVelocityBuffer { vec4 sorted_velocity[]; };
 layout(std430, binding = 11) buffer SortedIdBuffer { uint sorted_id[]; };
+// Declared only by the scatter passes (SPH_SORT_KEYS): the neighbour passes then declare at most
+// 16 storage blocks (each kernel's count is checked against the device's limit at load).
+#ifdef SPH_SORT_KEYS
 layout(std430, binding = 12) buffer SortedKeyBuffer { uint sorted_key[]; };    // deterministic: ids as first scattered
+#endif
 
 // Large dispatches are a 2D grid of groups (maxComputeWorkGroupCount may be 65535): rows of
 // gl_NumWorkGroups.x groups.

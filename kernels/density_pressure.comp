@@ -21,6 +21,121 @@ layout(std430, binding = 17) buffer PackedVelocityDensityBuffer { vec4 packed_ve
 shared vec2 tile_xy[gl_WorkGroupSize.x];
 shared vec4 tile_xyz[gl_WorkGroupSize.x];
 
+// ---- the stage (GRID_STAGE) ---------------------------------------------------------------------
+// The slots are in cell order, x fastest, so a group's particles lie in a few consecutive rows of
+// cells, its "home rows" (one or two, usually). For each home row the group takes the union of its
+// particles' search boxes (cells_around's, or grid_search's ranges) and gathers, for every row
+// (y, z) of that box, the slots of the box's x range (one contiguous range a row) into shared
+// memory: row entry e holds slots [stage_slot[e], ...) from stage index stage_base[e] on. A
+// particle's piece [a, b) of row (y, z) lies inside its home row's entry for (y, z), so its
+// candidate j is stage index j - stage_slot[e] + stage_base[e]: the same positions, in the same
+// order, read from shared memory instead of through the caches, each gathered once per group
+// instead of once per particle that tests it. A group whose home rows, row entries or particles
+// exceed the stage's room reads sorted_position as without the stage; each group records which
+// it did (stage_groups: 1 staged, 2 not).
+layout(std430, binding = 18) buffer StageGroupsBuffer { uint stage_groups[]; };
+const uint STAGE_HOME_ROWS = 4u;
+const uint STAGE_ROWS = 64u;
+shared uint stage_box[STAGE_HOME_ROWS * 6u];    // per home row: lo.xyz, hi.xyz (lo > hi: no particle)
+shared uint stage_first[STAGE_HOME_ROWS + 1u];  // each home row's first row entry
+shared uint stage_slot[STAGE_ROWS];             // each row entry's first slot
+shared uint stage_base[STAGE_ROWS + 1u];        // each row entry's first stage index
+shared uint stage_fits;
+shared float stage_x[GRID_STAGE + 1u];
+shared float stage_y[GRID_STAGE + 1u];
+shared float stage_z[GRID_STAGE + 1u];
+
+struct Stage {
+  bool on;    // the group's rows are in shared memory
+  uint home;  // the particle's home row, counted from the group's first
+};
+
+uint cell_row(uvec3 c) { return c.z * P.grid_dims.y + c.y; }
+
+// Called by every invocation of the group (it has barriers), in range or not; c is the particle's
+// cell, lo and hi its search box.
+Stage stage_rows(bool in_range, uvec3 c, uvec3 lo, uvec3 hi) {
+  const uint lane = gl_LocalInvocationID.x;
+  const uint wg = gl_WorkGroupSize.x;
+  const uint first_slot = group_index() * wg;
+  for (uint k = lane; k < STAGE_HOME_ROWS * 6u; k += wg) stage_box[k] = k % 6u < 3u ? 0xffffffffu : 0u;
+  if (lane == 0u) stage_fits = 1u;
+  barrier();
+  Stage st;
+  st.home = 0u;
+  if (in_range) {
+    st.home = cell_row(c) - cell_row(cell_coords(sorted_position[first_slot].xyz));
+    if (st.home >= STAGE_HOME_ROWS) {
+      atomicAnd(stage_fits, 0u);
+    } else {
+      for (uint a = 0u; a < 3u; ++a) {
+        atomicMin(stage_box[st.home * 6u + a], lo[a]);
+        atomicMax(stage_box[st.home * 6u + 3u + a], hi[a]);
+      }
+    }
+  }
+  barrier();
+  if (lane == 0u) {
+    uint entries = 0u;
+    for (uint h = 0u; h < STAGE_HOME_ROWS; ++h) {
+      stage_first[h] = entries;
+      if (stage_box[h * 6u] <= stage_box[h * 6u + 3u])
+        entries += (stage_box[h * 6u + 4u] - stage_box[h * 6u + 1u] + 1u) * (stage_box[h * 6u + 5u] - stage_box[h * 6u + 2u] + 1u);
+    }
+    stage_first[STAGE_HOME_ROWS] = entries;
+    if (entries > STAGE_ROWS) stage_fits = 0u;
+  }
+  barrier();
+  const uint entries = stage_first[STAGE_HOME_ROWS];
+  if (stage_fits != 0u) {
+    for (uint e = lane; e < entries; e += wg) {
+      uint h = 0u;
+      while (e >= stage_first[h + 1u]) ++h;
+      const uint k = e - stage_first[h];
+      const uint ny = stage_box[h * 6u + 4u] - stage_box[h * 6u + 1u] + 1u;
+      const uint y = stage_box[h * 6u + 1u] + k % ny;
+      const uint z = stage_box[h * 6u + 2u] + k / ny;
+      const uint a = cell_scan[cell_index(uvec3(stage_box[h * 6u], y, z))];
+      stage_slot[e] = a;
+      stage_base[e + 1u] = cell_scan[cell_index(uvec3(stage_box[h * 6u + 3u], y, z)) + 1u] - a;
+    }
+  }
+  barrier();
+  if (lane == 0u && stage_fits != 0u) {
+    stage_base[0] = 0u;
+    for (uint e = 1u; e <= entries; ++e) stage_base[e] += stage_base[e - 1u];
+    if (stage_base[entries] > GRID_STAGE) stage_fits = 0u;
+  }
+  barrier();
+  st.on = stage_fits != 0u;
+  if (st.on) {
+    for (uint e = 0u; e < entries; ++e) {
+      const uint from = stage_slot[e];
+      const uint to = stage_base[e];
+      const uint count = stage_base[e + 1u] - to;
+      for (uint k = lane; k < count; k += wg) {
+        const vec4 x = sorted_position[from + k];
+        stage_x[to + k] = x.x;
+        stage_y[to + k] = x.y;
+        if (DIM == 3) stage_z[to + k] = x.z;
+      }
+    }
+  }
+  if (lane == 0u && first_slot < P.n) stage_groups[group_index()] = st.on ? 1u : 2u;
+  barrier();
+  return st;
+}
+
+// The difference between a stage index and a slot in row (y, z) of the particle's home row (as a
+// uint: j + shift wraps to the stage index).
+uint stage_shift(Stage st, uint y, uint z) {
+  const uint b = st.home * 6u;
+  const uint e = stage_first[st.home] + (z - stage_box[b + 2u]) * (stage_box[b + 4u] - stage_box[b + 1u] + 1u) + (y - stage_box[b + 1u]);
+  return stage_base[e] - stage_slot[e];
+}
+
+vec3 staged_position(uint k) { return vec3(stage_x[k], stage_y[k], DIM == 3 ? stage_z[k] : 0.0); }
+
 // (h^2 - r^2)^3 for r < h, else nothing. Written as a branch: in the brute modes almost every
 // pair is out of range and a warp whose lanes all miss skips the body. Returns r2 (the grid's
 // neighbour list uses it).
@@ -58,11 +173,11 @@ float add_neighbor(vec3 xi, vec3 xj, MirrorWalls m, inout float sum) {
   return r2;
 }
 
-// The grid's candidate j: its sum, and (NEIGHBOR_LIST) its place in particle i's list when it or
+// The grid's candidate j (at xj): its sum, and (NEIGHBOR_LIST) its place in particle i's list when it or
 // one of its images lies within search_h. `count` goes on past the capacity (overflow). Quads:
 // `quad` gathers four entries, stored when full (the last, partial one after the search).
-void add_grid_candidate(uint i, vec3 xi, uint j, MirrorWalls walls, inout float sum, inout uint count, inout uvec4 quad) {
-  const float r2 = add_neighbor(xi, sorted_position[j].xyz, walls, sum);
+void add_grid_candidate(uint i, vec3 xi, uint j, vec3 xj, MirrorWalls walls, inout float sum, inout uint count, inout uvec4 quad) {
+  const float r2 = add_neighbor(xi, xj, walls, sum);
   if (NEIGHBOR_LIST != 0u && r2 < P.search_h * P.search_h) {
     if (count < NEIGHBOR_LIST) {
       if (LIST_QUADS) {
@@ -73,6 +188,18 @@ void add_grid_candidate(uint i, vec3 xi, uint j, MirrorWalls walls, inout float 
       }
     }
     ++count;
+  }
+}
+
+// The candidates of a piece of row r, slots [slots.x, slots.y): from the stage when the group has
+// one, else from sorted_position.
+void add_row_piece(uint i, vec3 xi, RowCells r, uvec2 slots, Stage st, MirrorWalls walls, inout float sum, inout uint count,
+                   inout uvec4 quad) {
+  if (GRID_STAGE != 0u && st.on) {
+    const uint shift = stage_shift(st, r.y, r.z);
+    for (uint j = slots.x; j < slots.y; ++j) add_grid_candidate(i, xi, j, staged_position(j + shift), walls, sum, count, quad);
+  } else {
+    for (uint j = slots.x; j < slots.y; ++j) add_grid_candidate(i, xi, j, sorted_position[j].xyz, walls, sum, count, quad);
   }
 }
 
@@ -130,30 +257,40 @@ void main() {
       for (uint s = 1u; s < TILE_SPLIT; ++s) sum += tile_xyz[lane + s * tile_particles()].x;
     }
   } else if (NEIGHBOR_MODE == NEIGHBOR_GRID) {
-    if (!in_range) return;
-    const vec3 xi = sorted_position[i].xyz;
+    // With the stage every invocation takes part in the group's gathering (barriers) first.
+    if (GRID_STAGE == 0u && !in_range) return;
+    const vec3 xi = in_range ? sorted_position[i].xyz : vec3(0.0);
     const MirrorWalls walls = mirror_walls(xi);
     uint count = 0u;
     uvec4 quad = uvec4(0u);
+    // The search box: the pruned search's ranges, or the 3 cells around on each axis.
+    GridSearch g;
+    CellSpan s;
     if (GRID_PRUNE) {
-      const GridSearch g = grid_search(xi, walls);
+      g = grid_search(xi, walls);
+      s.lo = g.lo;
+      s.hi = g.hi;
+    } else {
+      s = cells_around(cell_coords(xi));
+    }
+    Stage st;
+    st.on = false;
+    st.home = 0u;
+    if (GRID_STAGE != 0u) {
+      st = stage_rows(in_range, cell_coords(xi), s.lo, s.hi);
+      if (!in_range) return;
+    }
+    if (GRID_PRUNE) {
       const uint rows = grid_rows(g);
       for (uint t = 0u; t < rows; ++t) {
         const RowCells r = grid_row_cells(g, t);
-        for (uint k = 0u; k < r.pieces; ++k) {
-          const uvec2 slots = row_piece(r, k);
-          for (uint j = slots.x; j < slots.y; ++j) add_grid_candidate(i, xi, j, walls, sum, count, quad);
-        }
+        for (uint k = 0u; k < r.pieces; ++k) add_row_piece(i, xi, r, row_piece(r, k), st, walls, sum, count, quad);
       }
     } else {
-      const CellSpan s = cells_around(cell_coords(xi));
       for (uint z = s.lo.z; z <= s.hi.z; ++z)
         for (uint y = s.lo.y; y <= s.hi.y; ++y) {
           const RowCells r = row_cells(y, z, s.lo.x, s.hi.x);
-          for (uint k = 0u; k < r.pieces; ++k) {
-            const uvec2 slots = row_piece(r, k);
-            for (uint j = slots.x; j < slots.y; ++j) add_grid_candidate(i, xi, j, walls, sum, count, quad);
-          }
+          for (uint k = 0u; k < r.pieces; ++k) add_row_piece(i, xi, r, row_piece(r, k), st, walls, sum, count, quad);
         }
     }
     // The count, or the capacity + 1 for a list that overflowed (force.comp then searches the cells).

@@ -5,6 +5,7 @@
 // ranks by particle id among the cell's particles instead (a few each), so the sorted order,
 // every sum's order and so the whole run are bitwise reproducible. That order is also the CPU
 // CellList's (ascending index inside a cell).
+#define SPH_SORT_KEYS 1
 #include "common.glsl"
 
 void main() {

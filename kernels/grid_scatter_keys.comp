@@ -2,6 +2,7 @@
 #extension GL_GOOGLE_include_directive : require
 // Grid pass 4a, deterministic runs only: the particle ids scattered to the (atomic-order) slots,
 // so that grid_scatter can rank each particle inside its cell by id instead.
+#define SPH_SORT_KEYS 1
 #include "common.glsl"
 
 void main() {

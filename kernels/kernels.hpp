@@ -132,6 +132,9 @@ enum SpecId : std::uint32_t {
   // The gravity ramp (SimParams::gravity_ramp): force.comp scales gravity by the ramp's factor,
   // integrate.comp counts steps in velocity.w (as for the gate).
   kSpecGravityRamp = 23,
+  // grid_stage: the density pass's shared-memory stage, its capacity in particles (0: none;
+  // SimParams::grid_stage).
+  kSpecGridStage = 24,
 };
 inline constexpr std::uint32_t kScanNoSums = 0xffffffffu;  // kSpecScanSums of the top level
 
@@ -154,6 +157,7 @@ enum Binding : std::uint32_t {
   kBindNeighborListUpper = 15,  // neighbor_list: entries cap/2 .. cap - 1 (one word otherwise)
   kBindPackedPositionPressure = 16,  // grid_pack: (x, p) per slot (one word otherwise)
   kBindPackedVelocityDensity = 17,   // grid_pack: (v, rho) per slot (one word otherwise)
+  kBindStageGroups = 18,             // grid_stage: per work group of the density pass, 1 staged, 2 not (one word otherwise)
 };
 // The neighbour list's capacity per particle (SimParams::neighbor_list): 64 in 3D, 32 in 2D. The
 // presets' lattice of spacing h / 2 has 27 particles within h in 3D and 9 in 2D, self included,
@@ -309,6 +313,9 @@ class Program {
   // The state from the read-back contents of the state buffers (same order as buffers(), other
   // entries ignored).
   ParticleState read_state(const std::vector<std::vector<std::byte>>& contents) const;
+  // grid_stage: the density pass's groups that staged and that did not, from the same contents
+  // (the stage_groups buffer is a state buffer then); zero without the stage.
+  StageGroups stage_groups(const std::vector<std::vector<std::byte>>& contents) const;
 
  private:
   SimParams sim_;

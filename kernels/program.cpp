@@ -365,6 +365,8 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
   auto sized = [&](std::uint64_t bytes) { return grid ? bytes : kUnusedBufferBytes; };
   const std::uint64_t list_cap = grid && p.neighbor_list ? neighbor_list_cap(p.dimension) : 0;
   const bool pack = grid && p.grid_pack;
+  const std::uint32_t stage = grid && !p.continuity() ? p.grid_stage : 0u;
+  const std::uint64_t density_groups = (n + wg - 1) / wg;
   buffers_ = {{kBindPosition, "position", 16 * n, true},
               {kBindVelocity, "velocity", 16 * n, true},
               {kBindForce, "force", 16 * n, false},
@@ -388,7 +390,9 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
                false},
               {kBindNeighborListUpper, "neighbor_list_upper", list_cap ? 4 * (list_cap / 2) * n : kUnusedBufferBytes, false},
               {kBindPackedPositionPressure, "packed_position_pressure", pack ? 16 * n : kUnusedBufferBytes, false},
-              {kBindPackedVelocityDensity, "packed_velocity_density", pack ? 16 * n : kUnusedBufferBytes, false}};
+              {kBindPackedVelocityDensity, "packed_velocity_density", pack ? 16 * n : kUnusedBufferBytes, false},
+              // Read back with the state (Program::stage_groups), so that a run says how many groups staged.
+              {kBindStageGroups, "stage_groups", stage ? 4 * density_groups : kUnusedBufferBytes, stage != 0}};
   // The kernels index each list buffer in 32 bits (the counts and entry k of slot i at (k + 1) N + i).
   if (list_cap && (list_cap / 2 + 1) * n > 0xffffffffull)
     throw Unsupported(cat("N = ", n, " is too many for neighbour_list=on: its ", list_cap / 2 + 1,
@@ -401,6 +405,15 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
                                 : std::string(),
                             "; this device binds at most ", mib(lim.max_storage_buffer_bytes),
                             " per storage buffer"));
+  // The stage's shared memory, with everything else density_pressure.comp declares shared (its
+  // row tables and brute_tiled's tiles, which a compiler may or may not drop in the grid mode).
+  if (stage && lim.max_shared_memory_bytes) {
+    const std::uint64_t shared = 12ull * (stage + 1) + 4ull * (4 * 6 + 5 + 64 + 65 + 1) + 24ull * wg;
+    if (shared > lim.max_shared_memory_bytes)
+      throw Unsupported(cat("grid_stage=", stage, " needs ", shared, " bytes of shared memory in the density pass (12 a ",
+                            "particle, with its tables, at work-group size ", wg, "); this device allows ",
+                            lim.max_shared_memory_bytes, " in one work group"));
+  }
   // A software device's "device memory" is the host's: the staging copies come out of it too.
   const std::uint64_t needed = device_bytes() + (device.software ? staging_bytes() : 0);
   if (lim.device_memory_bytes && needed > lim.device_memory_bytes / 10 * 9) {
@@ -437,6 +450,7 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
       {kSpecGridBlock, grid ? p.grid_block : 0u},
       {kSpecListQuads, list_cap && p.list_quads ? 1u : 0u},
       {kSpecGravityRamp, p.has_gravity_ramp() && glm::length(p.gravity) > 0.0 ? 1u : 0u},
+      {kSpecGridStage, stage},
   };
   auto dispatch = [&](Kernel kernel, std::vector<std::uint32_t> writes, std::uint64_t invocations = 0) {
     Pass pass;
@@ -469,7 +483,7 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
       // (their branches fold away when off), and force.comp reads them: the barrier covers them always.
       out.push_back(dispatch(Kernel::density_pressure,
                              {kBindDensity, kBindPressure, kBindNeighborList, kBindNeighborListUpper,
-                              kBindPackedPositionPressure, kBindPackedVelocityDensity}));
+                              kBindPackedPositionPressure, kBindPackedVelocityDensity, kBindStageGroups}));
       return out;
     }
     if (p.has_delta()) out.push_back(dispatch(Kernel::density_gradient, {kBindDensityGradient}));
@@ -599,6 +613,18 @@ std::vector<std::vector<std::byte>> Program::upload_contents(const ParticleState
       case kBindPressure: out.push_back(bytes_of(pr)); break;
       case kBindParticleId: out.push_back(bytes_of(ids)); break;
       default: out.emplace_back(); break;
+    }
+  }
+  return out;
+}
+
+StageGroups Program::stage_groups(const std::vector<std::vector<std::byte>>& contents) const {
+  StageGroups out;
+  for (std::size_t b = 0; b < buffers_.size() && b < contents.size(); ++b) {
+    if (!buffers_[b].state || buffers_[b].binding != kBindStageGroups) continue;
+    for (const std::uint32_t g : values_of<std::uint32_t>(contents[b])) {
+      if (g == 1) ++out.staged;
+      if (g == 2) ++out.unstaged;
     }
   }
   return out;

@@ -455,6 +455,7 @@ struct GridOption {
   bool pack = false;
   std::uint32_t block = 0;
   bool quads = false;
+  std::uint32_t stage = 0;
 };
 // Each option alone and the combinations the device script measures besides. The blocks: 2, 4
 // and 8 cells a side, none of which divides every axis of the cases' grids (a row crossing
@@ -472,7 +473,10 @@ const GridOption kGridOptions[] = {{"prune k1", 1, true, false},
                                    {"block 4 prune k3", 3, true, false, false, 4},
                                    {"block 4 list pack prune k2", 2, true, true, true, 4},
                                    {"list quads", 1, false, true, false, 0, true},
-                                   {"block 8 list quads pack prune k3", 3, true, true, true, 8, true}};
+                                   {"block 8 list quads pack prune k3", 3, true, true, true, 8, true},
+                                   {"stage", 1, false, false, false, 0, false, 2048},
+                                   {"stage 96", 1, false, false, false, 0, false, 96},
+                                   {"stage list prune k2", 2, true, true, false, 0, false, 2048}};
 
 SimParams with_option(SimParams p, const GridOption& o) {
   p.grid_cell = o.cell;
@@ -481,6 +485,7 @@ SimParams with_option(SimParams p, const GridOption& o) {
   p.grid_pack = o.pack;
   p.grid_block = o.block;
   p.list_quads = o.quads;
+  p.grid_stage = o.stage;
   return p;
 }
 
@@ -490,7 +495,8 @@ Overrides option_overrides(const GridOption& o) {
           {"neighbor_list", o.list},
           {"grid_pack", o.pack},
           {"grid_block", o.block},
-          {"list_quads", o.quads}};
+          {"list_quads", o.quads},
+          {"grid_stage", o.stage}};
 }
 
 // The random state with a clump of 100 particles within 0.45 h of the box's centre: every one
@@ -623,7 +629,9 @@ TEST_P(NeighborGrid, GridOptionsFindEveryNeighbourAndImageAtTheSearchEdge) {
   const GridOption options[] = {{"default", 1, false, false},     {"prune k1", 1, true, false},
                                 {"prune k2", 2, true, false},     {"prune k3", 3, true, false},
                                 {"list", 1, false, true},         {"pack", 1, false, false, true},
-                                {"list pack prune k3", 3, true, true, true}};
+                                {"list pack prune k3", 3, true, true, true},
+                                {"stage list", 1, false, true, false, 0, false, 2048},
+                                {"stage list prune k3", 3, true, true, false, 0, false, 2048}};
   for (int d : {2, 3})
     for (WallModel walls : {WallModel::clamp_all, WallModel::mirror_no_slip})
       for (const GridOption& o : options) {
@@ -772,6 +780,53 @@ TEST_P(NeighborGrid, GridOptionsAreDeterministicAndListOrPackChangeNoBit) {
   }
 }
 
+// The stage gathers the positions the cell search reads and hands them over in the same order: a
+// deterministic run is the unstaged run bit for bit on the software drivers (within 1e-6 h
+// elsewhere), whether the groups' rows fit (2048 particles), mostly do not (96) or partly (400),
+// with the pruned search and the list (which the density pass builds from the staged positions),
+// and the run counts every group of the density pass as staged or not, as the room allows.
+TEST_P(NeighborGrid, StageChangesNoBitAndCountsItsGroups) {
+  SPH_BACKEND_OR_SKIP(backend);
+  for (const char* scene_name : {"dam_break", "dam_break_3d"}) {
+    const Scene s = scene(scene_name, Preset::physical, 3000, {{"neighbor", "grid"}, {"deterministic", true}});
+    const std::uint64_t groups = (3000 + s.config->workgroup_size - 1) / s.config->workgroup_size;
+    auto run = [&](const GridOption& o) {
+      backend->load(SimConfig(with_option(s.config.params(), o)), s.initial);
+      backend->step(40);
+      return backend->read_state();
+    };
+    for (const GridOption& o : {GridOption{"stage", 1, false, false, false, 0, false, 2048},
+                                GridOption{"stage 96", 1, false, false, false, 0, false, 96},
+                                GridOption{"stage 400", 1, false, false, false, 0, false, 400},
+                                GridOption{"stage prune k1", 1, true, false, false, 0, false, 2048},
+                                GridOption{"stage list", 1, false, true, false, 0, false, 2048},
+                                GridOption{"stage list prune k2", 2, true, true, false, 0, false, 2048}}) {
+      GridOption without = o;
+      without.stage = 0;
+      const ParticleState staged = run(o);
+      const StageGroups g = backend->grid_stage_groups();
+      const ParticleState plain = run(without);
+      EXPECT_EQ(backend->grid_stage_groups(), StageGroups{}) << "no stage, no groups counted";
+      const double d = compare_states(s.config, staged, plain).max_position_h;
+      std::printf("[ measured ] %s %s %s N=3000, 40 steps: %llu of %llu groups staged; max |dx| %.3g h from the "
+                  "unstaged run%s\n",
+                  GetParam().c_str(), scene_name, o.label, static_cast<unsigned long long>(g.staged),
+                  static_cast<unsigned long long>(groups), d, bitwise_equal(staged, plain) ? " (bitwise equal)" : "");
+      EXPECT_EQ(g.staged + g.unstaged, groups) << scene_name << " " << o.label;
+      if (o.stage == 2048 && o.cell == 1) {
+        EXPECT_GE(2 * g.staged, groups) << scene_name << " " << o.label << ": most groups' rows should fit";
+      }
+      if (o.stage == 96) {
+        EXPECT_GT(g.unstaged, 0u) << scene_name << ": groups whose rows hold more than 96 particles";
+      }
+      EXPECT_LE(d, 1e-6) << scene_name << " " << o.label;
+      if (backend->device().software) {
+        EXPECT_TRUE(bitwise_equal(staged, plain)) << scene_name << " " << o.label;
+      }
+    }
+  }
+}
+
 // Cells of h / 3 in a box whose cells already pass the cap (MultiLevelPrefixSumOverManyCells'
 // clumps): the cells grow back beyond h, and the pruned search, computed from the actual
 // widths, still finds every clump's neighbours.
@@ -852,6 +907,44 @@ TEST(NeighborGridProgram, ListQuadsReachEveryPassAndPadTheCounts) {
         }
       }
     }
+}
+
+// grid_stage reaches every pass (0 without it), its groups' buffer is read back with the state
+// (a word a density work group), and a stage beyond the device's shared memory is refused with
+// the numbers.
+TEST(NeighborGridProgram, StageReachesEveryPassAndIsCheckedAgainstSharedMemory) {
+  DeviceInfo device;
+  device.software = true;
+  device.limits.max_shared_memory_bytes = 32768;
+  for (std::uint32_t stage : {0u, 1024u}) {
+    const Scene s = scene("dam_break_3d", Preset::physical, 3001, {{"neighbor", "grid"}, {"grid_stage", stage}});
+    const kernels::Program program(s.config, device);
+    for (const auto& pass : program.step_passes()) {
+      if (pass.kind != kernels::PassKind::dispatch) continue;
+      const auto c = std::find_if(pass.spec.begin(), pass.spec.end(),
+                                  [](const kernels::SpecConstant& k) { return k.id == kernels::kSpecGridStage; });
+      ASSERT_NE(c, pass.spec.end());
+      EXPECT_EQ(c->value, stage);
+    }
+    const auto b = std::find_if(program.buffers().begin(), program.buffers().end(),
+                                [](const kernels::StorageBuffer& k) { return k.binding == kernels::kBindStageGroups; });
+    ASSERT_NE(b, program.buffers().end());
+    EXPECT_EQ(b->state, stage != 0);
+    if (stage) {
+      EXPECT_EQ(b->bytes, 4u * ((3001 + 127) / 128));
+    }
+  }
+  // 12 bytes a particle and the tables: 2048 fits 32 KiB at work-group size 128, 2600 does not.
+  const Scene fits = scene("dam_break_3d", Preset::physical, 3001, {{"neighbor", "grid"}, {"grid_stage", 2048}});
+  EXPECT_NO_THROW(kernels::Program(fits.config, device));
+  const Scene big = scene("dam_break_3d", Preset::physical, 3001, {{"neighbor", "grid"}, {"grid_stage", 2600}});
+  try {
+    kernels::Program program(big.config, device);
+    ADD_FAILURE() << "a stage beyond the shared memory should be refused";
+  } catch (const Unsupported& e) {
+    EXPECT_NE(std::string(e.what()).find("grid_stage=2600 needs 34920 bytes of shared memory"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("allows 32768"), std::string::npos) << e.what();
+  }
 }
 
 std::string backend_name(const ::testing::TestParamInfo<std::string>& info) { return info.param; }
