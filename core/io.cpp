@@ -451,6 +451,7 @@ nlohmann::json to_json(const SimParams& p) {
           {"neighbor_list", p.neighbor_list},
           {"grid_pack", p.grid_pack},
           {"grid_stage", p.grid_stage},
+          {"grid_unroll", p.grid_unroll},
           {"density", to_string(p.density_model)},
           {"delta", p.delta},
           {"gravity_ramp", p.gravity_ramp},

@@ -179,6 +179,10 @@ std::vector<OverrideKey> make_override_keys() {
               "grid: the density pass gathers each work group's rows of cells into shared memory first, up to this "
               "many particles (12 bytes each); a group that needs more reads them as without (default 0: off)",
               &V::grid_stage, "grid_stage", "an integer from 0 to 16384", 0, 16384),
+      integer("grid_unroll",
+              "grid: 4 loads four candidates' positions ahead of testing them in the density and force passes, 1 "
+              "one at a time (default 1)",
+              &V::grid_unroll, "grid_unroll", "1 or 4", 1, 4),
       number("gate_speed",
              "a gate holding the fluid left of gate_x, its lower edge lifted from the floor at this speed (0: no gate)",
              &V::gate_speed),

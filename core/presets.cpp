@@ -113,6 +113,7 @@ SimParams make_params(Preset preset, const PresetInputs& in, const OverrideValue
   if (o.neighbor_list) p.neighbor_list = *o.neighbor_list;
   if (o.grid_pack) p.grid_pack = *o.grid_pack;
   if (o.grid_stage) p.grid_stage = *o.grid_stage;
+  if (o.grid_unroll) p.grid_unroll = *o.grid_unroll;
   if (o.list_quads) p.list_quads = *o.list_quads;
   if (o.cfl) cfl = *o.cfl;
   if (o.gate_speed) p.gate_speed = *o.gate_speed;

@@ -137,6 +137,8 @@ SimConfig::SimConfig(const SimParams& p) : params_(p) {
                        "density in other passes, which do not build the list)");
   if (p.list_quads && !p.neighbor_list)
     throw InvalidInput("list_quads needs neighbour_list=on (it is the list's layout)");
+  if (p.grid_unroll != 1 && p.grid_unroll != 4)
+    throw InvalidInput(cat("grid_unroll must be 1 or 4 (got ", p.grid_unroll, ")"));
   if (p.grid_stage != 0 && p.grid_block != 0)
     throw InvalidInput(cat("grid_stage needs grid_block=0 (the stage gathers whole rows of cells; in blocks of ",
                            p.grid_block, " a row is in pieces)"));

@@ -154,6 +154,10 @@ struct SimParams {
   //   the candidates from there; a group whose neighbourhood does not fit reads them as without.
   //   The same candidates in the same order. Needs grid_block 0 (rows whole).
   std::uint32_t grid_stage = 0;
+  // - grid_unroll: 4 loads four consecutive candidates' positions (of a row of cells, or of the
+  //   neighbour list) before testing the first, in the density and force passes; 1 (default)
+  //   one at a time. The same sums in the same order.
+  std::uint32_t grid_unroll = 1;
   // A gate: a thin vertical plate at x = gate_x holding the fluid on its left (x <= gate_x), its
   // lower edge rising from the floor (box.min.y) at gate_speed from t = 0, as a dam-break
   // experiment's gate is lifted. A particle that would cross the plane from the left above the

@@ -77,6 +77,10 @@ SPEC(bool, 23, HAS_GRAVITY_RAMP, false)
 // its particles search, before they search them (0: no stage; the positions come from
 // sorted_position through the caches). Needs the cells numbered x fastest (GRID_BLOCK 0).
 SPEC(uint, 24, GRID_STAGE, 0)
+// GRID_UNROLL (sph::SimParams::grid_unroll): 4 loads the positions of four consecutive candidates
+// (of a row piece, or of the neighbour list) before testing the first, then tests them in order:
+// four loads in flight a lane instead of one, the sums unchanged bit for bit. 1: one at a time.
+SPEC(uint, 25, GRID_UNROLL, 1)
 
 const uint WALL_PAPER_ONE_WALL = 0;
 const uint WALL_CLAMP_ALL = 1;

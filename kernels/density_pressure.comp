@@ -192,14 +192,27 @@ void add_grid_candidate(uint i, vec3 xi, uint j, vec3 xj, MirrorWalls walls, ino
 }
 
 // The candidates of a piece of row r, slots [slots.x, slots.y): from the stage when the group has
-// one, else from sorted_position.
+// one, else from sorted_position (GRID_UNROLL: four loads ahead).
 void add_row_piece(uint i, vec3 xi, RowCells r, uvec2 slots, Stage st, MirrorWalls walls, inout float sum, inout uint count,
                    inout uvec4 quad) {
   if (GRID_STAGE != 0u && st.on) {
     const uint shift = stage_shift(st, r.y, r.z);
     for (uint j = slots.x; j < slots.y; ++j) add_grid_candidate(i, xi, j, staged_position(j + shift), walls, sum, count, quad);
   } else {
-    for (uint j = slots.x; j < slots.y; ++j) add_grid_candidate(i, xi, j, sorted_position[j].xyz, walls, sum, count, quad);
+    uint j = slots.x;
+    if (GRID_UNROLL == 4u) {
+      for (; j + 4u <= slots.y; j += 4u) {
+        const vec3 x0 = sorted_position[j].xyz;
+        const vec3 x1 = sorted_position[j + 1u].xyz;
+        const vec3 x2 = sorted_position[j + 2u].xyz;
+        const vec3 x3 = sorted_position[j + 3u].xyz;
+        add_grid_candidate(i, xi, j, x0, walls, sum, count, quad);
+        add_grid_candidate(i, xi, j + 1u, x1, walls, sum, count, quad);
+        add_grid_candidate(i, xi, j + 2u, x2, walls, sum, count, quad);
+        add_grid_candidate(i, xi, j + 3u, x3, walls, sum, count, quad);
+      }
+    }
+    for (; j < slots.y; ++j) add_grid_candidate(i, xi, j, sorted_position[j].xyz, walls, sum, count, quad);
   }
 }
 

@@ -112,12 +112,15 @@ void add_tile_pair(vec3 xi, vec3 vi, float pi, float rho_i, MirrorWalls m, uint 
   }
 }
 
-// The grid's candidate j (a sorted slot): the pair if in range, and its images. GRID_PACK reads
-// the same values from the packed copies: the arithmetic is the same, bit for bit.
-void add_grid_candidate(vec3 xi, vec3 vi, float pi, float rho_i, MirrorWalls walls, uint j, inout vec3 fp,
+// The grid's candidate j's position (GRID_PACK: with its pressure), the load a candidate starts with.
+vec4 candidate_position(uint j) { return GRID_PACK ? packed_position_pressure[j] : sorted_position[j]; }
+
+// The grid's candidate j (a sorted slot) at a = candidate_position(j): the pair if in range, and its
+// images. GRID_PACK reads the same values from the packed copies: the arithmetic is the same, bit
+// for bit.
+void add_grid_candidate(vec3 xi, vec3 vi, float pi, float rho_i, MirrorWalls walls, uint j, vec4 a, inout vec3 fp,
                         inout vec3 fv) {
   if (GRID_PACK) {
-    const vec4 a = packed_position_pressure[j];
     const vec3 d = xi - a.xyz;
     const float r2 = dist2(d);
     DONT_FLATTEN if (r2 < P.h2) {
@@ -130,15 +133,36 @@ void add_grid_candidate(vec3 xi, vec3 vi, float pi, float rho_i, MirrorWalls wal
     }
     return;
   }
-  const vec3 d = xi - sorted_position[j].xyz;
+  const vec3 d = xi - a.xyz;
   const float r2 = dist2(d);
   // The neighbour's other data is loaded only for pairs in range.
   DONT_FLATTEN if (r2 < P.h2)
     add_pair(d, r2, vi, pi, rho_i, pressure[j], density[j], HAS_VISCOSITY ? sorted_velocity[j].xyz : vec3(0.0),
              vec3(0.0), fp, fv);
   if (mirror_model() && walls.near != 0u)
-    add_images(xi, vi, pi, rho_i, sorted_position[j].xyz, HAS_VISCOSITY ? sorted_velocity[j].xyz : vec3(0.0),
-               pressure[j], density[j], walls, fp, fv);
+    add_images(xi, vi, pi, rho_i, a.xyz, HAS_VISCOSITY ? sorted_velocity[j].xyz : vec3(0.0), pressure[j], density[j],
+               walls, fp, fv);
+}
+
+// Candidates j .. j + 3, their positions loaded before the first is tested (GRID_UNROLL).
+void add_grid_candidates4(vec3 xi, vec3 vi, float pi, float rho_i, MirrorWalls walls, uvec4 j, inout vec3 fp,
+                          inout vec3 fv) {
+  const vec4 a0 = candidate_position(j.x);
+  const vec4 a1 = candidate_position(j.y);
+  const vec4 a2 = candidate_position(j.z);
+  const vec4 a3 = candidate_position(j.w);
+  add_grid_candidate(xi, vi, pi, rho_i, walls, j.x, a0, fp, fv);
+  add_grid_candidate(xi, vi, pi, rho_i, walls, j.y, a1, fp, fv);
+  add_grid_candidate(xi, vi, pi, rho_i, walls, j.z, a2, fp, fv);
+  add_grid_candidate(xi, vi, pi, rho_i, walls, j.w, a3, fp, fv);
+}
+
+// The slots [slots.x, slots.y) of a row piece, four at a time with GRID_UNROLL.
+void add_row_piece(vec3 xi, vec3 vi, float pi, float rho_i, MirrorWalls walls, uvec2 slots, inout vec3 fp, inout vec3 fv) {
+  uint j = slots.x;
+  if (GRID_UNROLL == 4u)
+    for (; j + 4u <= slots.y; j += 4u) add_grid_candidates4(xi, vi, pi, rho_i, walls, uvec4(j, j + 1u, j + 2u, j + 3u), fp, fv);
+  for (; j < slots.y; ++j) add_grid_candidate(xi, vi, pi, rho_i, walls, j, candidate_position(j), fp, fv);
 }
 
 // The fraction of gravity acting after `steps` steps (HAS_GRAVITY_RAMP), t = steps dt: the ramp
@@ -226,30 +250,36 @@ void main() {
         for (uint q = 0u; 4u * q < listed; ++q) {
           const uvec4 e = list_quad(q, i);
           const uint in_quad = min(4u, listed - 4u * q);
-          for (uint c = 0u; c < in_quad; ++c) add_grid_candidate(xi, vi, pi, rho_i, walls, e[c], fp, fv);
+          if (GRID_UNROLL == 4u && in_quad == 4u) {
+            add_grid_candidates4(xi, vi, pi, rho_i, walls, e, fp, fv);
+          } else {
+            for (uint c = 0u; c < in_quad; ++c) add_grid_candidate(xi, vi, pi, rho_i, walls, e[c], candidate_position(e[c]), fp, fv);
+          }
         }
       } else {
-        for (uint k = 0u; k < listed; ++k) add_grid_candidate(xi, vi, pi, rho_i, walls, list_word(k, i), fp, fv);
+        uint k = 0u;
+        if (GRID_UNROLL == 4u)
+          for (; k + 4u <= listed; k += 4u)
+            add_grid_candidates4(xi, vi, pi, rho_i, walls,
+                                 uvec4(list_word(k, i), list_word(k + 1u, i), list_word(k + 2u, i), list_word(k + 3u, i)), fp, fv);
+        for (; k < listed; ++k) {
+          const uint j = list_word(k, i);
+          add_grid_candidate(xi, vi, pi, rho_i, walls, j, candidate_position(j), fp, fv);
+        }
       }
     } else if (GRID_PRUNE) {
       const GridSearch g = grid_search(xi, walls);
       const uint rows = grid_rows(g);
       for (uint t = 0u; t < rows; ++t) {
         const RowCells r = grid_row_cells(g, t);
-        for (uint k = 0u; k < r.pieces; ++k) {
-          const uvec2 slots = row_piece(r, k);
-          for (uint j = slots.x; j < slots.y; ++j) add_grid_candidate(xi, vi, pi, rho_i, walls, j, fp, fv);
-        }
+        for (uint k = 0u; k < r.pieces; ++k) add_row_piece(xi, vi, pi, rho_i, walls, row_piece(r, k), fp, fv);
       }
     } else {
       const CellSpan s = cells_around(cell_coords(xi));
       for (uint z = s.lo.z; z <= s.hi.z; ++z)
         for (uint y = s.lo.y; y <= s.hi.y; ++y) {
           const RowCells r = row_cells(y, z, s.lo.x, s.hi.x);
-          for (uint k = 0u; k < r.pieces; ++k) {
-            const uvec2 slots = row_piece(r, k);
-            for (uint j = slots.x; j < slots.y; ++j) add_grid_candidate(xi, vi, pi, rho_i, walls, j, fp, fv);
-          }
+          for (uint k = 0u; k < r.pieces; ++k) add_row_piece(xi, vi, pi, rho_i, walls, row_piece(r, k), fp, fv);
         }
     }
     gravity_rho = rho_i;

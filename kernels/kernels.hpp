@@ -135,6 +135,9 @@ enum SpecId : std::uint32_t {
   // grid_stage: the density pass's shared-memory stage, its capacity in particles (0: none;
   // SimParams::grid_stage).
   kSpecGridStage = 24,
+  // grid_unroll: the neighbour loops' candidates loaded four ahead (4) or one at a time (1;
+  // SimParams::grid_unroll).
+  kSpecGridUnroll = 25,
 };
 inline constexpr std::uint32_t kScanNoSums = 0xffffffffu;  // kSpecScanSums of the top level
 

@@ -451,6 +451,7 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
       {kSpecListQuads, list_cap && p.list_quads ? 1u : 0u},
       {kSpecGravityRamp, p.has_gravity_ramp() && glm::length(p.gravity) > 0.0 ? 1u : 0u},
       {kSpecGridStage, stage},
+      {kSpecGridUnroll, grid ? p.grid_unroll : 1u},
   };
   auto dispatch = [&](Kernel kernel, std::vector<std::uint32_t> writes, std::uint64_t invocations = 0) {
     Pass pass;

@@ -314,6 +314,8 @@ TEST(CoreOverrideValidation, RangesAreTheRowsWhateverTheSource) {
                  "neighbour_list needs the summation density");
   expect_invalid([&] { build_scene(dam, Preset::physical, 500, {{"grid_pack", true}, {"delta", 0.1}}); },
                  "grid_pack needs the summation density");
+  expect_invalid([&] { build_scene(dam, Preset::physical, 500, {{"grid_unroll", 2}}); },
+                 "grid_unroll must be 1 or 4 (got 2)");
   expect_invalid([&] { build_scene(dam, Preset::physical, 500, {{"grid_stage", 1024}, {"grid_block", 4}}); },
                  "grid_stage needs grid_block=0");
   expect_invalid([&] { build_scene(dam, Preset::physical, 500, {{"grid_stage", 1024}, {"density", "continuity"}}); },
@@ -408,6 +410,7 @@ TEST(CoreOverrideValidation, EveryKeyReachesTheConfiguration) {
       {"grid_block=4", physical, "dam_break", [](const Scene& a, const Scene&) { return a.config->grid_block == 4u; }},
       {"list_quads=true", physical, "dam_break", [](const Scene& a, const Scene&) { return a.config->list_quads; }},
       {"grid_stage=1536", physical, "dam_break", [](const Scene& a, const Scene&) { return a.config->grid_stage == 1536u; }},
+      {"grid_unroll=4", physical, "dam_break", [](const Scene& a, const Scene&) { return a.config->grid_unroll == 4u; }},
       {"gate_speed=2", physical, "martin_moyce",
        [](const Scene& a, const Scene&) { return a.config->gate_speed == 2.0 && a.config->gate_x == 1.0; }},
       {"gate_x=2", physical, "martin_moyce", [](const Scene& a, const Scene&) { return a.config->gate_x == 2.0; }},

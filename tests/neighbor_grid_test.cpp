@@ -456,6 +456,7 @@ struct GridOption {
   std::uint32_t block = 0;
   bool quads = false;
   std::uint32_t stage = 0;
+  std::uint32_t unroll = 1;
 };
 // Each option alone and the combinations the device script measures besides. The blocks: 2, 4
 // and 8 cells a side, none of which divides every axis of the cases' grids (a row crossing
@@ -476,7 +477,11 @@ const GridOption kGridOptions[] = {{"prune k1", 1, true, false},
                                    {"block 8 list quads pack prune k3", 3, true, true, true, 8, true},
                                    {"stage", 1, false, false, false, 0, false, 2048},
                                    {"stage 96", 1, false, false, false, 0, false, 96},
-                                   {"stage list prune k2", 2, true, true, false, 0, false, 2048}};
+                                   {"stage list prune k2", 2, true, true, false, 0, false, 2048},
+                                   {"unroll", 1, false, false, false, 0, false, 0, 4},
+                                   {"unroll list pack", 1, false, true, true, 0, false, 0, 4},
+                                   {"unroll list quads prune k2", 2, true, true, false, 0, true, 0, 4},
+                                   {"unroll block 4 prune k3", 3, true, false, false, 4, false, 0, 4}};
 
 SimParams with_option(SimParams p, const GridOption& o) {
   p.grid_cell = o.cell;
@@ -486,6 +491,7 @@ SimParams with_option(SimParams p, const GridOption& o) {
   p.grid_block = o.block;
   p.list_quads = o.quads;
   p.grid_stage = o.stage;
+  p.grid_unroll = o.unroll;
   return p;
 }
 
@@ -496,7 +502,8 @@ Overrides option_overrides(const GridOption& o) {
           {"grid_pack", o.pack},
           {"grid_block", o.block},
           {"list_quads", o.quads},
-          {"grid_stage", o.stage}};
+          {"grid_stage", o.stage},
+          {"grid_unroll", o.unroll}};
 }
 
 // The random state with a clump of 100 particles within 0.45 h of the box's centre: every one
@@ -719,8 +726,8 @@ TEST_P(NeighborGrid, GridOptionsFollowTheReferenceThroughDamBreaks) {
   }
 }
 
-// deterministic=true keeps every option bitwise reproducible, and the neighbour list and the
-// packed copies change no bit of the run they shorten (the force pass sums the cell search's
+// deterministic=true keeps every option bitwise reproducible, and the neighbour list, the packed
+// copies and the loads four ahead (grid_unroll) change no bit of the run they shorten
 // pairs in its order, from the same values), with or without the pruned search, the clump's
 // overflow included. Bitwise equality is asserted on the software drivers (a GPU's compiler may
 // contract the force kernels' variants differently); there and elsewhere they agree to 1e-6 h.
@@ -762,7 +769,11 @@ TEST_P(NeighborGrid, GridOptionsAreDeterministicAndListOrPackChangeNoBit) {
                               GridOption{"pack", 1, false, false, true}, GridOption{"list pack prune k2", 2, true, true, true},
                               GridOption{"block 4 list pack", 1, false, true, true, 4},
                               GridOption{"list quads", 1, false, true, false, 0, true},
-                              GridOption{"list quads prune k2", 2, true, true, false, 0, true}}) {
+                              GridOption{"list quads prune k2", 2, true, true, false, 0, true},
+                              GridOption{"unroll", 1, false, false, false, 0, false, 0, 4},
+                              GridOption{"unroll prune k2", 2, true, false, false, 0, false, 0, 4},
+                              GridOption{"unroll list", 1, false, true, false, 0, false, 0, 4},
+                              GridOption{"unroll list quads pack prune k2", 2, true, true, true, 0, true, 0, 4}}) {
     const GridOption without{"neither list nor pack", o.cell, o.prune, false, false, o.block};
     for (int steps : {1, 20}) {
       for (const Case* c : {static_cast<const Case*>(nullptr), &clump}) {
