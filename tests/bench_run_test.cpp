@@ -120,11 +120,11 @@ void expect_valid_entry(const json& b, const std::string& backend) {
   }
   // The program's device memory: none for the CPU reference; in the brute modes five particle
   // arrays (position, velocity and force of 16 bytes, density and pressure of 4), one word for each
-  // of the 12 buffers those modes leave unused, and the parameter block.
+  // of the 13 buffers those modes leave unused, and the parameter block.
   if (backend == "cpu") {
     EXPECT_FALSE(b.contains("buffer_mib"));
   } else if (m[1] == "brute" || m[1] == "brute_tiled") {
-    const double bytes = (16 + 16 + 16 + 4 + 4) * n + 12 * 4 + static_cast<double>(sizeof(kernels::Params));
+    const double bytes = (16 + 16 + 16 + 4 + 4) * n + 13 * 4 + static_cast<double>(sizeof(kernels::Params));
     EXPECT_NEAR(b.at("buffer_mib").get<double>() * (1 << 20), bytes, 1e-9 * bytes) << "bytes";
   }
   const std::string label = b.at("label");

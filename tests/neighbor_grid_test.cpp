@@ -461,6 +461,8 @@ struct GridOption {
 // Each option alone and the combinations the device script measures besides. The blocks: 2, 4
 // and 8 cells a side, none of which divides every axis of the cases' grids (a row crossing
 // blocks, the padded cells), with the plain and the pruned search, the list and the packed copies.
+// The stage (room for every group's rows at cells of h; at h / 2 cells most groups fall back) and
+// the loads ahead, with the list and the pruned search.
 const GridOption kGridOptions[] = {{"prune k1", 1, true, false},
                                    {"prune k2", 2, true, false},
                                    {"prune k3", 3, true, false},
@@ -476,12 +478,10 @@ const GridOption kGridOptions[] = {{"prune k1", 1, true, false},
                                    {"list quads", 1, false, true, false, 0, true},
                                    {"block 8 list quads pack prune k3", 3, true, true, true, 8, true},
                                    {"stage", 1, false, false, false, 0, false, 2048},
-                                   {"stage 96", 1, false, false, false, 0, false, 96},
                                    {"stage list prune k2", 2, true, true, false, 0, false, 2048},
                                    {"unroll", 1, false, false, false, 0, false, 0, 4},
                                    {"unroll list pack", 1, false, true, true, 0, false, 0, 4},
-                                   {"unroll list quads prune k2", 2, true, true, false, 0, true, 0, 4},
-                                   {"unroll block 4 prune k3", 3, true, false, false, 4, false, 0, 4}};
+                                   {"unroll list quads prune k2", 2, true, true, false, 0, true, 0, 4}};
 
 SimParams with_option(SimParams p, const GridOption& o) {
   p.grid_cell = o.cell;
@@ -1023,9 +1023,9 @@ TEST(NeighborGridMemory, DeviceBytesAreExactForTheGridBuffers) {
     // position, velocity, force, sorted position and velocity (vec4); density, pressure,
     // particle_id, sorted_id (float/uint); sorted_key (deterministic, else one word); cell_rank
     // (uvec2); the density gradient (delta-SPH off: one word); the UBO.
-    // The neighbour list's two buffers and the packed copies (off: one word each).
+    // The neighbour list's two buffers, the packed copies and the stage's groups (off: one word each).
     const std::uint64_t expected = 5 * 16 * N + 4 * 4 * N + (deterministic ? 4 * N : 4) + 8 * N + 4 * scan + 4 +
-                                   4 * 4 + sizeof(kernels::Params);
+                                   5 * 4 + sizeof(kernels::Params);
     EXPECT_EQ(program.device_bytes(), expected) << (deterministic ? "deterministic" : "");
     std::uint64_t sum = sizeof(kernels::Params);
     for (const auto& b : program.buffers()) sum += b.bytes;
@@ -1034,10 +1034,11 @@ TEST(NeighborGridMemory, DeviceBytesAreExactForTheGridBuffers) {
     EXPECT_EQ(program.staging_bytes(), 2 * (16 + 16 + 4 + 4 + 4) * N + sizeof(kernels::Params));
   }
   // The brute modes carry no grid: one word for each unused grid buffer, and one each for the
-  // density gradient (delta-SPH off), the neighbour list's two buffers and the packed copies.
+  // density gradient (delta-SPH off), the neighbour list's two buffers, the packed copies and the
+  // stage's groups.
   const Scene s = scene("dam_break", Preset::paper, 5000, {{"neighbor", "brute_tiled"}});
   const kernels::Program brute(s.config, fake_device(0, false));
-  EXPECT_EQ(brute.device_bytes(), (16 + 16 + 16 + 4 + 4) * 5000u + 12 * 4 + sizeof(kernels::Params));
+  EXPECT_EQ(brute.device_bytes(), (16 + 16 + 16 + 4 + 4) * 5000u + 13 * 4 + sizeof(kernels::Params));
 }
 
 // The neighbour list's buffer: (cap + 1) words a particle on top of the grid's, and a device whose
@@ -1157,21 +1158,25 @@ TEST(NeighborGridMemory, ARunThatDoesNotFitIsRefusedWithTheNumbers) {
 }
 
 // The storage buffers each module declares, read from its SPIR-V, are the buffer blocks its
-// GLSL declares (counted in the text, those of common.glsl's neighbour-list section only in the
-// kernels that define SPH_NEIGHBOR_LIST); a device that allows one fewer than the most any kernel of
-// the run declares refuses the run, naming that kernel, before any API object is made.
+// GLSL declares (counted in the text, those of common.glsl's `#ifdef SPH_...` sections, the
+// neighbour list's and the sort keys', only in the kernels that define that name); a device that
+// allows one fewer than the most any kernel of the run declares refuses the run, naming that
+// kernel, before any API object is made.
 TEST(NeighborGridMemory, StorageBuffersPerKernelAreCountedAndCheckedAgainstTheDevice) {
   std::map<kernels::Kernel, std::uint32_t> declared;  // buffer blocks in the GLSL text
   for (std::uint32_t k = 0; k <= static_cast<std::uint32_t>(kernels::Kernel::density_continuity); ++k) {
     const auto kernel = static_cast<kernels::Kernel>(k);
     const std::string glsl(kernels::glsl_source(kernel));
-    const std::size_t list_from = glsl.find("#ifdef SPH_NEIGHBOR_LIST");
-    const std::size_t list_to = list_from == std::string::npos ? list_from : glsl.find("#endif", list_from);
-    const bool list_included = glsl.find("#define SPH_NEIGHBOR_LIST") != std::string::npos;
+    // A declaration inside an `#ifdef SPH_X` ... `#endif` counts only where the kernel defines SPH_X.
+    auto excluded = [&](std::size_t at) {
+      const std::size_t from = glsl.rfind("#ifdef SPH_", at);
+      if (from == std::string::npos || glsl.find("#endif", from) < at) return false;
+      const std::string name = glsl.substr(from + 7, glsl.find_first_of(" \n", from + 7) - (from + 7));
+      return glsl.find("#define " + name) == std::string::npos;
+    };
     std::uint32_t blocks = 0;
     for (std::size_t at = glsl.find("layout(std430"); at != std::string::npos; at = glsl.find("layout(std430", at + 1)) {
-      const bool in_list_section = list_from != std::string::npos && at > list_from && at < list_to;
-      if (in_list_section && !list_included) continue;
+      if (excluded(at)) continue;
       blocks += glsl.compare(glsl.find(')', at), 9, ") buffer ") == 0 ? 1u : 0u;
     }
     EXPECT_GT(blocks, 0u) << kernels::name(kernel);

@@ -5,8 +5,10 @@
 # both APIs, against the default grid, the neighbour list (which the staged density pass builds)
 # and the list with pruned h/2 cells (Vulkan's fastest at 1.6e7 so far, 8.94 ms a step on the H200:
 # results/h200/spirv_forms/README.md). stage_groups_pct says how many groups' rows fitted.
-#   1. n1m: 1e6, both APIs: the stage at 1536 and 2048 particles, at wg 64 with 1024, the list
-#      with and without it, the list with pruned h/2 cells with and without it.
+#   1. n1m: 1e6, both APIs: the stage at 1536 and 2048 particles, the list with and without it,
+#      the list with pruned h/2 cells with and without it. (As run, this part also asked for
+#      `--variant workgroup_size=64,grid_stage=1024`, which sph-bench refuses: the work-group size
+#      is a sweep axis, `--wg`. Call 26 measured wg 64; the entry is left out here.)
 #   2. n4m: 4e6, both APIs: the stage, the list with and without it, the pruned h/2 list.
 #   3. n16m_vk, n16m_gl: 1.6e7, Vulkan then OpenGL: the same four.
 # Limits: 60 + 110 + 120 + 120 = 410 s (an entry took 20-26 s at 1.6e7, 8-9 s at 4e6, 2.5 s at
@@ -46,7 +48,7 @@ run() {  # name timeout backends args...
 STAGE="--variant grid_stage=2048"
 LIST="--variant neighbour_list=on --variant neighbour_list=on,grid_stage=2048"
 LIST2="--variant neighbour_list=on,grid_prune=true,grid_cell=2 --variant neighbour_list=on,grid_prune=true,grid_cell=2,grid_stage=2048"
-run n1m 60 vulkan,opengl -n $N1M $STAGE --variant grid_stage=1536 --variant workgroup_size=64,grid_stage=1024 $LIST $LIST2
+run n1m 60 vulkan,opengl -n $N1M $STAGE --variant grid_stage=1536 $LIST $LIST2
 run n4m 110 vulkan,opengl -n $N4M $STAGE $LIST --variant neighbour_list=on,grid_prune=true,grid_cell=2
 run n16m_vk 120 vulkan -n $N16M $STAGE $LIST --variant neighbour_list=on,grid_prune=true,grid_cell=2
 run n16m_gl 120 opengl -n $N16M $STAGE $LIST --variant neighbour_list=on,grid_prune=true,grid_cell=2
