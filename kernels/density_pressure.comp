@@ -271,8 +271,11 @@ void main() {
     }
   } else if (NEIGHBOR_MODE == NEIGHBOR_GRID) {
     // With the stage every invocation takes part in the group's gathering (barriers) first.
-    if (GRID_STAGE == 0u && !in_range) return;
-    const vec3 xi = in_range ? sorted_position[i].xyz : vec3(0.0);
+    // (Written so that, the stage off, the specialised code is the plain early return and load.)
+    if (GRID_STAGE == 0u) {
+      if (!in_range) return;
+    }
+    const vec3 xi = GRID_STAGE == 0u || in_range ? sorted_position[i].xyz : vec3(0.0);
     const MirrorWalls walls = mirror_walls(xi);
     uint count = 0u;
     uvec4 quad = uvec4(0u);

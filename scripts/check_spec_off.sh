@@ -53,7 +53,8 @@ for src in "$work"/old/*.comp; do
         fi
         spec+="$id:$v "
       done
-      spirv-opt --set-spec-const-default-value "${spec% }" --freeze-spec-const -O --strip-debug --compact-ids \
+      spirv-opt --set-spec-const-default-value "${spec% }" --freeze-spec-const --fold-spec-const-op-composite -O \
+        --strip-debug --compact-ids \
         "$work/$side/$k.spv" -o "$work/$side/$k.$name.opt.spv"
       spirv-dis --raw-id "$work/$side/$k.$name.opt.spv" > "$work/$side/$k.$name.txt"
     done
