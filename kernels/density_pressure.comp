@@ -181,7 +181,9 @@ void add_grid_candidate(uint i, vec3 xi, uint j, vec3 xj, MirrorWalls walls, ino
   if (NEIGHBOR_LIST != 0u && r2 < P.search_h * P.search_h) {
     if (count < NEIGHBOR_LIST) {
       if (LIST_QUADS) {
-        quad[count & 3u] = j;
+        // A shift register: the newest entry enters at w, so after four the quad holds them in
+        // order, with no vector indexed by a variable (which a compiler may keep in memory).
+        quad = uvec4(quad.yzw, j);
         if ((count & 3u) == 3u) set_list_quad(count >> 2u, i, quad);
       } else {
         set_list_word(count, i, j);
@@ -311,7 +313,11 @@ void main() {
     }
     // The count, or the capacity + 1 for a list that overflowed (force.comp then searches the cells).
     if (NEIGHBOR_LIST != 0u) {
-      if (LIST_QUADS && count <= NEIGHBOR_LIST && (count & 3u) != 0u) set_list_quad(count >> 2u, i, quad);
+      if (LIST_QUADS && count <= NEIGHBOR_LIST && (count & 3u) != 0u) {
+        // The last r entries of the register, moved to the quad's first r places.
+        const uint r = count & 3u;
+        set_list_quad(count >> 2u, i, r == 1u ? uvec4(quad.w, 0u, 0u, 0u) : r == 2u ? uvec4(quad.zw, 0u, 0u) : uvec4(quad.yzw, 0u));
+      }
       set_list_count(i, min(count, NEIGHBOR_LIST + 1u));
     }
   } else {
