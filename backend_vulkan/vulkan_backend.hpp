@@ -93,9 +93,9 @@ class VulkanBackend final : public Backend {
 
  private:
   // Planted faults, guard regions and pretended limits for the tests (tests/vulkan_test_peer.hpp).
-  StageGroups stage_groups_;  // from the last read_state
-
   friend class VulkanBackendTestPeer;
+
+  StageGroups stage_groups_;  // from the last read_state
 
   struct Loaded;
   struct PassCommands;
