@@ -80,7 +80,8 @@ Stage stage_rows(bool in_range, uvec3 c, uvec3 lo, uvec3 hi) {
     for (uint h = 0u; h < STAGE_HOME_ROWS; ++h) {
       stage_first[h] = entries;
       if (stage_box[h * 6u] <= stage_box[h * 6u + 3u])
-        entries += (stage_box[h * 6u + 4u] - stage_box[h * 6u + 1u] + 1u) * (stage_box[h * 6u + 5u] - stage_box[h * 6u + 2u] + 1u);
+        entries += (stage_box[h * 6u + 4u] - stage_box[h * 6u + 1u] + 1u) *
+                   (stage_box[h * 6u + 5u] - stage_box[h * 6u + 2u] + 1u);
     }
     stage_first[STAGE_HOME_ROWS] = entries;
     if (entries > STAGE_ROWS) stage_fits = 0u;
@@ -130,7 +131,8 @@ Stage stage_rows(bool in_range, uvec3 c, uvec3 lo, uvec3 hi) {
 // uint: j + shift wraps to the stage index).
 uint stage_shift(Stage st, uint y, uint z) {
   const uint b = st.home * 6u;
-  const uint e = stage_first[st.home] + (z - stage_box[b + 2u]) * (stage_box[b + 4u] - stage_box[b + 1u] + 1u) + (y - stage_box[b + 1u]);
+  const uint ny = stage_box[b + 4u] - stage_box[b + 1u] + 1u;
+  const uint e = stage_first[st.home] + (z - stage_box[b + 2u]) * ny + (y - stage_box[b + 1u]);
   return stage_base[e] - stage_slot[e];
 }
 
@@ -173,10 +175,11 @@ float add_neighbor(vec3 xi, vec3 xj, MirrorWalls m, inout float sum) {
   return r2;
 }
 
-// The grid's candidate j (at xj): its sum, and (NEIGHBOR_LIST) its place in particle i's list when it or
-// one of its images lies within search_h. `count` goes on past the capacity (overflow). Quads:
-// `quad` gathers four entries, stored when full (the last, partial one after the search).
-void add_grid_candidate(uint i, vec3 xi, uint j, vec3 xj, MirrorWalls walls, inout float sum, inout uint count, inout uvec4 quad) {
+// The grid's candidate j (at xj): its sum, and (NEIGHBOR_LIST) its place in particle i's list when
+// it or one of its images lies within search_h. `count` goes on past the capacity (overflow).
+// Quads: `quad` gathers four entries, stored when full (the last, partial one after the search).
+void add_grid_candidate(uint i, vec3 xi, uint j, vec3 xj, MirrorWalls walls, inout float sum, inout uint count,
+                        inout uvec4 quad) {
   const float r2 = add_neighbor(xi, xj, walls, sum);
   if (NEIGHBOR_LIST != 0u && r2 < P.search_h * P.search_h) {
     if (count < NEIGHBOR_LIST) {
@@ -195,11 +198,12 @@ void add_grid_candidate(uint i, vec3 xi, uint j, vec3 xj, MirrorWalls walls, ino
 
 // The candidates of a piece of row r, slots [slots.x, slots.y): from the stage when the group has
 // one, else from sorted_position (GRID_UNROLL: four loads ahead).
-void add_row_piece(uint i, vec3 xi, RowCells r, uvec2 slots, Stage st, MirrorWalls walls, inout float sum, inout uint count,
-                   inout uvec4 quad) {
+void add_row_piece(uint i, vec3 xi, RowCells r, uvec2 slots, Stage st, MirrorWalls walls, inout float sum,
+                   inout uint count, inout uvec4 quad) {
   if (GRID_STAGE != 0u && st.on) {
     const uint shift = stage_shift(st, r.y, r.z);
-    for (uint j = slots.x; j < slots.y; ++j) add_grid_candidate(i, xi, j, staged_position(j + shift), walls, sum, count, quad);
+    for (uint j = slots.x; j < slots.y; ++j)
+      add_grid_candidate(i, xi, j, staged_position(j + shift), walls, sum, count, quad);
   } else {
     uint j = slots.x;
     if (GRID_UNROLL == 4u) {
@@ -316,7 +320,8 @@ void main() {
       if (LIST_QUADS && count <= NEIGHBOR_LIST && (count & 3u) != 0u) {
         // The last r entries of the register, moved to the quad's first r places.
         const uint r = count & 3u;
-        set_list_quad(count >> 2u, i, r == 1u ? uvec4(quad.w, 0u, 0u, 0u) : r == 2u ? uvec4(quad.zw, 0u, 0u) : uvec4(quad.yzw, 0u));
+        const uvec4 last = r == 1u ? uvec4(quad.w, 0u, 0u, 0u) : r == 2u ? uvec4(quad.zw, 0u, 0u) : uvec4(quad.yzw, 0u);
+        set_list_quad(count >> 2u, i, last);
       }
       set_list_count(i, min(count, NEIGHBOR_LIST + 1u));
     }

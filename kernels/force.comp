@@ -158,10 +158,12 @@ void add_grid_candidates4(vec3 xi, vec3 vi, float pi, float rho_i, MirrorWalls w
 }
 
 // The slots [slots.x, slots.y) of a row piece, four at a time with GRID_UNROLL.
-void add_row_piece(vec3 xi, vec3 vi, float pi, float rho_i, MirrorWalls walls, uvec2 slots, inout vec3 fp, inout vec3 fv) {
+void add_row_piece(vec3 xi, vec3 vi, float pi, float rho_i, MirrorWalls walls, uvec2 slots, inout vec3 fp,
+                   inout vec3 fv) {
   uint j = slots.x;
   if (GRID_UNROLL == 4u)
-    for (; j + 4u <= slots.y; j += 4u) add_grid_candidates4(xi, vi, pi, rho_i, walls, uvec4(j, j + 1u, j + 2u, j + 3u), fp, fv);
+    for (; j + 4u <= slots.y; j += 4u)
+      add_grid_candidates4(xi, vi, pi, rho_i, walls, uvec4(j, j + 1u, j + 2u, j + 3u), fp, fv);
   for (; j < slots.y; ++j) add_grid_candidate(xi, vi, pi, rho_i, walls, j, candidate_position(j), fp, fv);
 }
 
@@ -253,15 +255,17 @@ void main() {
           if (GRID_UNROLL == 4u && in_quad == 4u) {
             add_grid_candidates4(xi, vi, pi, rho_i, walls, e, fp, fv);
           } else {
-            for (uint c = 0u; c < in_quad; ++c) add_grid_candidate(xi, vi, pi, rho_i, walls, e[c], candidate_position(e[c]), fp, fv);
+            for (uint c = 0u; c < in_quad; ++c)
+              add_grid_candidate(xi, vi, pi, rho_i, walls, e[c], candidate_position(e[c]), fp, fv);
           }
         }
       } else {
         uint k = 0u;
         if (GRID_UNROLL == 4u)
           for (; k + 4u <= listed; k += 4u)
-            add_grid_candidates4(xi, vi, pi, rho_i, walls,
-                                 uvec4(list_word(k, i), list_word(k + 1u, i), list_word(k + 2u, i), list_word(k + 3u, i)), fp, fv);
+            add_grid_candidates4(
+                xi, vi, pi, rho_i, walls,
+                uvec4(list_word(k, i), list_word(k + 1u, i), list_word(k + 2u, i), list_word(k + 3u, i)), fp, fv);
         for (; k < listed; ++k) {
           const uint j = list_word(k, i);
           add_grid_candidate(xi, vi, pi, rho_i, walls, j, candidate_position(j), fp, fv);
