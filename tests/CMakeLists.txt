@@ -22,6 +22,8 @@ set(SPH_LONG_TESTS
   "*NeighborGrid.GridOptionsAreDeterministicAndListOrPackChangeNoBit/*"
   "*NeighborGrid.GridOptionsGiveTheReferenceDensitiesAndForces/opengl"
   "*NeighborGrid.GridOptionsFollowTheReferenceThroughDamBreaks/opengl"
+  "*NeighborGrid.StageAndLoadsAheadGiveTheReferenceDensitiesForcesAndRuns/*"
+  "*NeighborGrid.StageChangesNoBitAndCountsItsGroups/opengl"
   "*DeltaSphApi.EveryModeFollowsTheReferenceAndTheFlagShows/*_3D"
   "*FeatureFlags.EveryCombinationFollowsTheReferenceAndEveryFlagMatters/*_3D"
   "*Gate.FollowsTheReferenceAndPassesFluidOnlyBelowItsEdge/vulkan"

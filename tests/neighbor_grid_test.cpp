@@ -14,6 +14,7 @@
 #include <cstring>
 #include <map>
 #include <random>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -461,8 +462,6 @@ struct GridOption {
 // Each option alone and the combinations the device script measures besides. The blocks: 2, 4
 // and 8 cells a side, none of which divides every axis of the cases' grids (a row crossing
 // blocks, the padded cells), with the plain and the pruned search, the list and the packed copies.
-// The stage (room for every group's rows at cells of h; at h / 2 cells most groups fall back) and
-// the loads ahead, with the list and the pruned search.
 const GridOption kGridOptions[] = {{"prune k1", 1, true, false},
                                    {"prune k2", 2, true, false},
                                    {"prune k3", 3, true, false},
@@ -476,12 +475,16 @@ const GridOption kGridOptions[] = {{"prune k1", 1, true, false},
                                    {"block 4 prune k3", 3, true, false, false, 4},
                                    {"block 4 list pack prune k2", 2, true, true, true, 4},
                                    {"list quads", 1, false, true, false, 0, true},
-                                   {"block 8 list quads pack prune k3", 3, true, true, true, 8, true},
-                                   {"stage", 1, false, false, false, 0, false, 2048},
-                                   {"stage list prune k2", 2, true, true, false, 0, false, 2048},
-                                   {"unroll", 1, false, false, false, 0, false, 0, 4},
-                                   {"unroll list pack", 1, false, true, true, 0, false, 0, 4},
-                                   {"unroll list quads prune k2", 2, true, true, false, 0, true, 0, 4}};
+                                   {"block 8 list quads pack prune k3", 3, true, true, true, 8, true}};
+// The stage (room for every group's rows at cells of h; at h / 2 cells most groups fall back) and
+// the loads ahead, with the list and the pruned search. They change where the kernels read a
+// candidate, not the host code, so they run in a test of their own that the sanitizer stage leaves
+// out (tests/CMakeLists.txt, "long").
+const GridOption kStageAndUnrollOptions[] = {{"stage", 1, false, false, false, 0, false, 2048},
+                                             {"stage list prune k2", 2, true, true, false, 0, false, 2048},
+                                             {"unroll", 1, false, false, false, 0, false, 0, 4},
+                                             {"unroll list pack", 1, false, true, true, 0, false, 0, 4},
+                                             {"unroll list quads prune k2", 2, true, true, false, 0, true, 0, 4}};
 
 SimParams with_option(SimParams p, const GridOption& o) {
   p.grid_cell = o.cell;
@@ -530,24 +533,28 @@ std::string wall_label(WallModel w) { return std::string(to_string(w)); }
 // points, points beyond the corners) and the clump (the list's overflow), with clamping and with
 // mirror walls (images, also of particles outside the box), 2D and 3D: the tolerances of
 // EveryModeGivesTheReferenceDensitiesAndForcesOnBoundaryStates.
-TEST_P(NeighborGrid, GridOptionsGiveTheReferenceDensitiesAndForces) {
-  SPH_BACKEND_OR_SKIP(backend);
+void expect_reference_densities_and_forces(Backend& backend, std::span<const GridOption> options) {
   for (int d : {2, 3})
     for (WallModel walls : {WallModel::clamp_all, WallModel::mirror_no_slip})
       for (Case c : {random_case(d, NeighborMode::grid, 31u), boundary_case(d, NeighborMode::grid), clump_case(d, 33u)}) {
         SimParams base = c.config.params();
         base.wall_model = walls;
-        for (const GridOption& o : kGridOptions) {
+        for (const GridOption& o : options) {
           c.config = SimConfig(with_option(base, o));
-          const OneStepError e = one_step_error(*backend, c);
+          const OneStepError e = one_step_error(backend, c);
           std::printf("[ measured ] %s %s %s N=%lld grid %s: density %.2g, pressure %.2g, acceleration %.2g (relative)\n",
-                      GetParam().c_str(), c.label.c_str(), wall_label(walls).c_str(),
+                      backend.device().api.c_str(), c.label.c_str(), wall_label(walls).c_str(),
                       static_cast<long long>(c.initial.size()), o.label, e.density, e.pressure, e.acceleration);
           EXPECT_LE(e.density, kDensityTolerance) << c.label << " " << o.label;
           EXPECT_LE(e.pressure, kDensityTolerance) << c.label << " " << o.label;
           EXPECT_LE(e.acceleration, kAccelerationTolerance) << c.label << " " << o.label;
         }
       }
+}
+
+TEST_P(NeighborGrid, GridOptionsGiveTheReferenceDensitiesAndForces) {
+  SPH_BACKEND_OR_SKIP(backend);
+  expect_reference_densities_and_forces(*backend, kGridOptions);
 }
 
 // The search's edge, where a density comparison sees nothing ((h^2 - r^2)^3 vanishes at h): pairs
@@ -694,8 +701,7 @@ TEST_P(NeighborGrid, GridOptionsFindEveryNeighbourAndImageAtTheSearchEdge) {
 // Through whole runs with the physical preset's mirror walls: each option follows the reference
 // (every pair) as the default grid does (BackendAgreement's bounds: 1e-5 h after a step, 1e-3 h
 // after 100).
-TEST_P(NeighborGrid, GridOptionsFollowTheReferenceThroughDamBreaks) {
-  SPH_BACKEND_OR_SKIP(backend);
+void expect_reference_dam_breaks(Backend& backend, std::span<const GridOption> options) {
   for (const char* scene_name : {"dam_break", "dam_break_3d"}) {
     const Scene base = scene(scene_name, Preset::physical, 1000, {{"neighbor", "grid"}});
     SimParams brute = base.config.params();
@@ -709,26 +715,38 @@ TEST_P(NeighborGrid, GridOptionsFollowTheReferenceThroughDamBreaks) {
       cache[scene_name] = {one, ref.state()};
     }
     const auto& [ref1, ref100] = cache[scene_name];
-    for (const GridOption& o : kGridOptions) {
+    for (const GridOption& o : options) {
       Overrides over = option_overrides(o);
       over["neighbor"] = "grid";
       const Scene s = scene(scene_name, Preset::physical, 1000, over);
-      backend->load(s.config, s.initial);
-      backend->step(1);
-      const double first = compare_states(s.config, backend->read_state(), ref1).max_position_h;
-      backend->step(99);
-      const double last = compare_states(s.config, backend->read_state(), ref100).max_position_h;
+      backend.load(s.config, s.initial);
+      backend.step(1);
+      const double first = compare_states(s.config, backend.read_state(), ref1).max_position_h;
+      backend.step(99);
+      const double last = compare_states(s.config, backend.read_state(), ref100).max_position_h;
       std::printf("[ measured ] %s grid %s %s physical N=1000 (mirror walls): max |dx| %.3g h after 1 step, %.3g h after 100\n",
-                  GetParam().c_str(), o.label, scene_name, first, last);
+                  backend.device().api.c_str(), o.label, scene_name, first, last);
       EXPECT_LE(first, 1e-5) << scene_name << " " << o.label;
       EXPECT_LE(last, 1e-3) << scene_name << " " << o.label;
     }
   }
 }
 
+TEST_P(NeighborGrid, GridOptionsFollowTheReferenceThroughDamBreaks) {
+  SPH_BACKEND_OR_SKIP(backend);
+  expect_reference_dam_breaks(*backend, kGridOptions);
+}
+
+// The stage and the loads ahead against the reference as every other option (the two tests above).
+TEST_P(NeighborGrid, StageAndLoadsAheadGiveTheReferenceDensitiesForcesAndRuns) {
+  SPH_BACKEND_OR_SKIP(backend);
+  expect_reference_densities_and_forces(*backend, kStageAndUnrollOptions);
+  expect_reference_dam_breaks(*backend, kStageAndUnrollOptions);
+}
+
 // deterministic=true keeps every option bitwise reproducible, and the neighbour list, the packed
-// copies and the loads four ahead (grid_unroll) change no bit of the run they shorten
-// pairs in its order, from the same values), with or without the pruned search, the clump's
+// copies and the loads four ahead (grid_unroll) change no bit of the run they shorten (the force
+// pass sums the cell search's pairs in its order, from the same values), with or without the pruned search, the clump's
 // overflow included. Bitwise equality is asserted on the software drivers (a GPU's compiler may
 // contract the force kernels' variants differently); there and elsewhere they agree to 1e-6 h.
 TEST_P(NeighborGrid, GridOptionsAreDeterministicAndListOrPackChangeNoBit) {
