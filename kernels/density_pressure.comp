@@ -34,6 +34,7 @@ shared vec4 tile_xyz[gl_WorkGroupSize.x];
 // exceed the stage's room reads sorted_position as without the stage; each group records which
 // it did (stage_groups: 1 staged, 2 not).
 layout(std430, binding = 18) buffer StageGroupsBuffer { uint stage_groups[]; };
+// The tables' sizes (kernels/program.cpp counts the shared memory they take against the device's).
 const uint STAGE_HOME_ROWS = 4u;
 const uint STAGE_ROWS = 64u;
 shared uint stage_box[STAGE_HOME_ROWS * 6u];    // per home row: lo.xyz, hi.xyz (lo > hi: no particle)

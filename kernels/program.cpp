@@ -408,7 +408,10 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
   // The stage's shared memory, with everything else density_pressure.comp declares shared (its
   // row tables and brute_tiled's tiles, which a compiler may or may not drop in the grid mode).
   if (stage && lim.max_shared_memory_bytes) {
-    const std::uint64_t shared = 12ull * (stage + 1) + 4ull * (4 * 6 + 5 + 64 + 65 + 1) + 24ull * wg;
+    // density_pressure.comp's STAGE_HOME_ROWS and STAGE_ROWS: the words of its tables.
+    constexpr std::uint64_t home_rows = 4, rows = 64;
+    constexpr std::uint64_t table_words = home_rows * 6 + (home_rows + 1) + rows + (rows + 1) + 1;
+    const std::uint64_t shared = 12ull * (stage + 1) + 4 * table_words + 24ull * wg;
     if (shared > lim.max_shared_memory_bytes)
       throw Unsupported(cat("grid_stage=", stage, " needs ", shared, " bytes of shared memory in the density pass (12 a ",
                             "particle, with its tables, at work-group size ", wg, "); this device allows ",
