@@ -447,6 +447,7 @@ nlohmann::json to_json(const SimParams& p) {
           {"grid_cell", p.grid_cell},
           {"grid_block", p.grid_block},
           {"list_quads", p.list_quads},
+          {"list_bits", p.list_bits},
           {"grid_prune", p.grid_prune},
           {"neighbor_list", p.neighbor_list},
           {"grid_pack", p.grid_pack},

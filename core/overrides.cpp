@@ -171,6 +171,10 @@ std::vector<OverrideKey> make_override_keys() {
               "grid: the neighbour list's entries four to a 16-byte word, written and read in one access (default "
               "false; needs neighbour_list=on)",
               &V::list_quads),
+      boolean("list_bits",
+              "grid: the neighbour list as one bit per candidate the density pass visits, the force pass walks the "
+              "same cells testing only the set ones (default false; needs neighbour_list=on, not with list_quads)",
+              &V::list_bits),
       boolean("grid_pack",
               "grid: the density pass also writes (x, p) and (v, rho) per slot, the force pass reads neighbours from "
               "them, two loads a pair instead of four (default false)",

@@ -137,6 +137,10 @@ SimConfig::SimConfig(const SimParams& p) : params_(p) {
                        "density in other passes, which do not build the list)");
   if (p.list_quads && !p.neighbor_list)
     throw InvalidInput("list_quads needs neighbour_list=on (it is the list's layout)");
+  if (p.list_bits && !p.neighbor_list)
+    throw InvalidInput("list_bits needs neighbour_list=on (it is the list's layout)");
+  if (p.list_bits && p.list_quads)
+    throw InvalidInput("list_bits and list_quads are two layouts of the neighbour list: choose one");
   if (p.grid_unroll != 1 && p.grid_unroll != 4)
     throw InvalidInput(cat("grid_unroll must be 1 or 4 (got ", p.grid_unroll, ")"));
   if (p.grid_stage != 0 && p.grid_block != 0)

@@ -8,8 +8,9 @@
 // Mirror walls add each neighbour's images for particles within h of a wall (common.glsl).
 // The grid's options: the pruned search (GRID_PRUNE, common.glsl's grid_search), and the
 // neighbour list (NEIGHBOR_LIST): every candidate within search_h of the particle, or with an
-// image that close, is appended in the order visited (so force.comp, reading the list, sums
-// exactly the pairs and images its own cell search would, in the same order).
+// image that close, is appended in the order visited, or (LIST_BITS) marked by its bit among all
+// candidates visited (so force.comp, reading the list, sums exactly the pairs and images its own
+// cell search would, in the same order).
 #define SPH_NEIGHBOR_LIST 1
 #include "common.glsl"
 
@@ -179,10 +180,19 @@ float add_neighbor(vec3 xi, vec3 xj, MirrorWalls m, inout float sum) {
 // The grid's candidate j (at xj): its sum, and (NEIGHBOR_LIST) its place in particle i's list when
 // it or one of its images lies within search_h. `count` goes on past the capacity (overflow).
 // Quads: `quad` gathers four entries, stored when full (the last, partial one after the search).
+// Bits: `count` counts the candidates, quad.x gathers their bits, stored every 32 (the last,
+// partial word after the search).
 void add_grid_candidate(uint i, vec3 xi, uint j, vec3 xj, MirrorWalls walls, inout float sum, inout uint count,
                         inout uvec4 quad) {
   const float r2 = add_neighbor(xi, xj, walls, sum);
-  if (NEIGHBOR_LIST != 0u && r2 < P.search_h * P.search_h) {
+  if (LIST_BITS) {
+    if (r2 < P.search_h * P.search_h) quad.x |= 1u << (count & 31u);
+    ++count;
+    if ((count & 31u) == 0u) {
+      if (count <= LIST_BIT_CAP) set_list_word((count >> 5u) - 1u, i, quad.x);
+      quad.x = 0u;
+    }
+  } else if (NEIGHBOR_LIST != 0u && r2 < P.search_h * P.search_h) {
     if (count < NEIGHBOR_LIST) {
       if (LIST_QUADS) {
         // A shift register: the newest entry enters at w, so after four the quad holds them in
@@ -316,8 +326,12 @@ void main() {
           for (uint k = 0u; k < r.pieces; ++k) add_row_piece(i, xi, r, row_piece(r, k), st, walls, sum, count, quad);
         }
     }
-    // The count, or the capacity + 1 for a list that overflowed (force.comp then searches the cells).
-    if (NEIGHBOR_LIST != 0u) {
+    // The count, or the capacity + 1 for a list that overflowed (force.comp then searches the cells;
+    // bits: the candidates visited, or LIST_BIT_CAP + 1).
+    if (LIST_BITS) {
+      if (count <= LIST_BIT_CAP && (count & 31u) != 0u) set_list_word(count >> 5u, i, quad.x);
+      set_list_count(i, min(count, LIST_BIT_CAP + 1u));
+    } else if (NEIGHBOR_LIST != 0u) {
       if (LIST_QUADS && count <= NEIGHBOR_LIST && (count & 3u) != 0u) {
         // The last r entries of the register, moved to the quad's first r places.
         const uint r = count & 3u;

@@ -25,7 +25,8 @@
 // density_pressure.comp wrote this step (NEIGHBOR_LIST): the candidates its cell search found
 // with a pair or an image within search_h, in the order the cell search visits them here, so the
 // sums are those of the cell search bit for bit (every candidate left out adds nothing). A
-// particle whose list overflowed (count = capacity + 1) searches the cells.
+// particle whose list overflowed (count = capacity + 1) searches the cells. LIST_BITS: the force
+// pass walks the cells as the density pass did and tests only the candidates whose bit is set.
 #define SPH_NEIGHBOR_LIST 1
 #include "common.glsl"
 
@@ -180,6 +181,41 @@ float gravity_ramp_factor(float steps) {
   return s * s;
 }
 
+// LIST_BITS: where the walk through the density pass's bits stands. The bit of the next candidate,
+// and the last word loaded (a word is shared by consecutive pieces).
+struct ListBits {
+  uint bit;
+  uint index;
+  uint word;
+};
+
+// The slots [slots.x, slots.y) of a row piece, of which only those whose bit is set (the candidates
+// the density pass found within search_h, or with an image that close), in ascending order: the
+// pairs and the order of add_row_piece, without the candidates that add nothing.
+void add_listed_piece(uint i, vec3 xi, vec3 vi, float pi, float rho_i, MirrorWalls walls, uvec2 slots,
+                      inout ListBits lb, inout vec3 fp, inout vec3 fv) {
+  const uint first = lb.bit;
+  const uint end = first + (slots.y - slots.x);
+  for (uint b = first; b < end;) {
+    const uint w = b >> 5u;
+    if (w != lb.index) {
+      lb.word = list_word(w, i);
+      lb.index = w;
+    }
+    const uint shift = b & 31u;
+    const uint span = min(32u - shift, end - b);
+    uint m = lb.word >> shift;
+    if (span < 32u) m &= (1u << span) - 1u;
+    while (m != 0u) {
+      const uint j = slots.x + (b - first) + uint(findLSB(m));
+      m &= m - 1u;
+      add_grid_candidate(xi, vi, pi, rho_i, walls, j, candidate_position(j), fp, fv);
+    }
+    b += span;
+  }
+  lb.bit = end;
+}
+
 void main() {
   const uint i = NEIGHBOR_MODE == NEIGHBOR_BRUTE_TILED ? tile_particle() : global_index();
   const bool in_range = i < P.n;
@@ -247,7 +283,14 @@ void main() {
     const float rho_i = density[i];
     const MirrorWalls walls = mirror_walls(xi);
     const uint listed = NEIGHBOR_LIST != 0u ? list_count(i) : NEIGHBOR_LIST + 1u;
-    if (listed <= NEIGHBOR_LIST) {
+    // LIST_BITS: the cell search below, through the bits unless the density pass's search visited
+    // more candidates than they hold.
+    const bool bits = LIST_BITS && listed <= LIST_BIT_CAP;
+    ListBits lb;
+    lb.bit = 0u;
+    lb.index = 0xffffffffu;
+    lb.word = 0u;
+    if (!LIST_BITS && listed <= NEIGHBOR_LIST) {
       if (LIST_QUADS) {
         for (uint q = 0u; 4u * q < listed; ++q) {
           const uvec4 e = list_quad(q, i);
@@ -276,14 +319,24 @@ void main() {
       const uint rows = grid_rows(g);
       for (uint t = 0u; t < rows; ++t) {
         const RowCells r = grid_row_cells(g, t);
-        for (uint k = 0u; k < r.pieces; ++k) add_row_piece(xi, vi, pi, rho_i, walls, row_piece(r, k), fp, fv);
+        for (uint k = 0u; k < r.pieces; ++k) {
+          if (bits)
+            add_listed_piece(i, xi, vi, pi, rho_i, walls, row_piece(r, k), lb, fp, fv);
+          else
+            add_row_piece(xi, vi, pi, rho_i, walls, row_piece(r, k), fp, fv);
+        }
       }
     } else {
       const CellSpan s = cells_around(cell_coords(xi));
       for (uint z = s.lo.z; z <= s.hi.z; ++z)
         for (uint y = s.lo.y; y <= s.hi.y; ++y) {
           const RowCells r = row_cells(y, z, s.lo.x, s.hi.x);
-          for (uint k = 0u; k < r.pieces; ++k) add_row_piece(xi, vi, pi, rho_i, walls, row_piece(r, k), fp, fv);
+          for (uint k = 0u; k < r.pieces; ++k) {
+            if (bits)
+              add_listed_piece(i, xi, vi, pi, rho_i, walls, row_piece(r, k), lb, fp, fv);
+            else
+              add_row_piece(xi, vi, pi, rho_i, walls, row_piece(r, k), fp, fv);
+          }
         }
     }
     gravity_rho = rho_i;

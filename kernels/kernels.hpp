@@ -138,6 +138,8 @@ enum SpecId : std::uint32_t {
   // grid_unroll: the neighbour loops' candidates loaded four ahead (4) or one at a time (1;
   // SimParams::grid_unroll).
   kSpecGridUnroll = 25,
+  // list_bits: the neighbour list as one bit per candidate visited (SimParams::list_bits).
+  kSpecListBits = 26,
 };
 inline constexpr std::uint32_t kScanNoSums = 0xffffffffu;  // kSpecScanSums of the top level
 

@@ -364,6 +364,9 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
 
   auto sized = [&](std::uint64_t bytes) { return grid ? bytes : kUnusedBufferBytes; };
   const std::uint64_t list_cap = grid && p.neighbor_list ? neighbor_list_cap(p.dimension) : 0;
+  // The words a slot's list takes in the first list buffer past its count: half the entries, or
+  // with bits a quarter of the capacity (common.glsl's LIST_BIT_WORDS).
+  const std::uint64_t list_words = p.list_bits ? list_cap / 4 : list_cap / 2;
   const bool pack = grid && p.grid_pack;
   const std::uint32_t stage = grid && !p.continuity() ? p.grid_stage : 0u;
   const std::uint64_t density_groups = (n + wg - 1) / wg;
@@ -384,24 +387,29 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
               // The counts (4 bytes a slot; with quads padded to whole uvec4s) and the first half of
               // the entries, then the second half (common.glsl, "the neighbour list"); both buffers
               // are arrays of uvec4, so whole uvec4s (the words layout's last one partly unused).
+              // Bits: the counts and list_words words a slot, all in the first buffer.
               {kBindNeighborList, "neighbor_list",
-               list_cap ? (p.list_quads ? 16 * ((n + 3) / 4) + 4 * (list_cap / 2) * n : 16 * (((list_cap / 2 + 1) * n + 3) / 4))
+               list_cap ? (p.list_quads ? 16 * ((n + 3) / 4) + 4 * (list_cap / 2) * n : 16 * (((list_words + 1) * n + 3) / 4))
                         : kUnusedBufferBytes,
                false},
-              {kBindNeighborListUpper, "neighbor_list_upper", list_cap ? 4 * (list_cap / 2) * n : kUnusedBufferBytes, false},
+              {kBindNeighborListUpper, "neighbor_list_upper",
+               list_cap && !p.list_bits ? 4 * (list_cap / 2) * n : kUnusedBufferBytes, false},
               {kBindPackedPositionPressure, "packed_position_pressure", pack ? 16 * n : kUnusedBufferBytes, false},
               {kBindPackedVelocityDensity, "packed_velocity_density", pack ? 16 * n : kUnusedBufferBytes, false},
               // Read back with the state (Program::stage_groups), so that a run says how many groups staged.
               {kBindStageGroups, "stage_groups", stage ? 4 * density_groups : kUnusedBufferBytes, stage != 0}};
   // The kernels index each list buffer in 32 bits (the counts and entry k of slot i at (k + 1) N + i).
-  if (list_cap && (list_cap / 2 + 1) * n > 0xffffffffull)
-    throw Unsupported(cat("N = ", n, " is too many for neighbour_list=on: its ", list_cap / 2 + 1,
+  if (list_cap && (list_words + 1) * n > 0xffffffffull)
+    throw Unsupported(cat("N = ", n, " is too many for neighbour_list=on: its ", list_words + 1,
                           " words a particle in one buffer need more than 2^32 entries"));
   for (const auto& b : buffers_)
     if (lim.max_storage_buffer_bytes && b.bytes > lim.max_storage_buffer_bytes)
       throw Unsupported(cat("N = ", n, " needs a ", b.name, " buffer of ", mib(b.bytes),
                             b.binding == kBindNeighborList || b.binding == kBindNeighborListUpper
-                                ? cat(" (neighbour_list=on: ", 4 * (list_cap + 1), " bytes a particle in two buffers)")
+                                ? (p.list_bits ? cat(" (neighbour_list=on, list_bits: ", 4 * (list_words + 1),
+                                                     " bytes a particle)")
+                                               : cat(" (neighbour_list=on: ", 4 * (list_cap + 1),
+                                                     " bytes a particle in two buffers)"))
                                 : std::string(),
                             "; this device binds at most ", mib(lim.max_storage_buffer_bytes),
                             " per storage buffer"));
@@ -455,6 +463,7 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
       {kSpecGravityRamp, p.has_gravity_ramp() && glm::length(p.gravity) > 0.0 ? 1u : 0u},
       {kSpecGridStage, stage},
       {kSpecGridUnroll, grid ? p.grid_unroll : 1u},
+      {kSpecListBits, list_cap && p.list_bits ? 1u : 0u},
   };
   auto dispatch = [&](Kernel kernel, std::vector<std::uint32_t> writes, std::uint64_t invocations = 0) {
     Pass pass;

@@ -23,6 +23,7 @@ set(SPH_LONG_TESTS
   "*NeighborGrid.GridOptionsGiveTheReferenceDensitiesAndForces/opengl"
   "*NeighborGrid.GridOptionsFollowTheReferenceThroughDamBreaks/opengl"
   "*NeighborGrid.StageAndLoadsAheadGiveTheReferenceDensitiesForcesAndRuns/*"
+  "*NeighborGrid.ListBitsGiveTheReferenceDensitiesForcesAndRuns/*"
   "*NeighborGrid.StageChangesNoBitAndCountsItsGroups/opengl"
   "*DeltaSphApi.EveryModeFollowsTheReferenceAndTheFlagShows/*_3D"
   "*FeatureFlags.EveryCombinationFollowsTheReferenceAndEveryFlagMatters/*_3D"

@@ -304,6 +304,13 @@ TEST(CoreOverrideValidation, RangesAreTheRowsWhateverTheSource) {
                  "grid_block 16 is out of range (at most 8)");
   expect_invalid([&] { build_scene(dam, Preset::physical, 500, {{"list_quads", true}}); },
                  "list_quads needs neighbour_list=on");
+  expect_invalid([&] { build_scene(dam, Preset::physical, 500, {{"list_bits", true}}); },
+                 "list_bits needs neighbour_list=on");
+  expect_invalid(
+      [&] {
+        build_scene(dam, Preset::physical, 500, {{"neighbor_list", "on"}, {"list_bits", true}, {"list_quads", true}});
+      },
+      "list_bits and list_quads are two layouts of the neighbour list: choose one");
   expect_invalid([&] { build_scene(dam, Preset::physical, 500, {{"grid_prune", "yes"}}); },
                  "override 'grid_prune' must be true or false (got \"yes\")");
   expect_invalid([&] { build_scene(dam, Preset::physical, 500, {{"neighbor_list", "maybe"}}); },
@@ -409,6 +416,7 @@ TEST(CoreOverrideValidation, EveryKeyReachesTheConfiguration) {
       {"grid_pack=true", physical, "dam_break", [](const Scene& a, const Scene&) { return a.config->grid_pack; }},
       {"grid_block=4", physical, "dam_break", [](const Scene& a, const Scene&) { return a.config->grid_block == 4u; }},
       {"list_quads=true", physical, "dam_break", [](const Scene& a, const Scene&) { return a.config->list_quads; }},
+      {"list_bits=true", physical, "dam_break", [](const Scene& a, const Scene&) { return a.config->list_bits; }},
       {"grid_stage=1536", physical, "dam_break", [](const Scene& a, const Scene&) { return a.config->grid_stage == 1536u; }},
       {"grid_unroll=4", physical, "dam_break", [](const Scene& a, const Scene&) { return a.config->grid_unroll == 4u; }},
       {"gate_speed=2", physical, "martin_moyce",
@@ -432,7 +440,7 @@ TEST(CoreOverrideValidation, EveryKeyReachesTheConfiguration) {
     Overrides base;
     if (o.count("gate_x")) base["gate_speed"] = 1.0;
     if (o.count("grid_cell")) base["grid_prune"] = true;
-    if (o.count("list_quads")) base["neighbor_list"] = "on";
+    if (o.count("list_quads") || o.count("list_bits")) base["neighbor_list"] = "on";
     for (const auto& [key, value] : base) o[key] = value;
     const SceneSpec& spec = find_builtin_scene(c.scene);
     const Scene with = build_scene(spec, c.preset, 800, o);

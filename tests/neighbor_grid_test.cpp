@@ -458,6 +458,7 @@ struct GridOption {
   bool quads = false;
   std::uint32_t stage = 0;
   std::uint32_t unroll = 1;
+  bool bits = false;
 };
 // Each option alone and the combinations the device script measures besides. The blocks: 2, 4
 // and 8 cells a side, none of which divides every axis of the cases' grids (a row crossing
@@ -485,6 +486,13 @@ const GridOption kStageAndUnrollOptions[] = {{"stage", 1, false, false, false, 0
                                              {"unroll", 1, false, false, false, 0, false, 0, 4},
                                              {"unroll list pack", 1, false, true, true, 0, false, 0, 4},
                                              {"unroll list quads prune k2", 2, true, true, false, 0, true, 0, 4}};
+// The list as bits, with the cell search over cells of h, the pruned search, blocks, the packed
+// copies and the loads ahead (which its walk leaves to the density pass). Kernel reads only, like
+// the stage's: a test of its own, labelled long.
+const GridOption kListBitsOptions[] = {{"list bits", 1, false, true, false, 0, false, 0, 1, true},
+                                       {"list bits prune k2", 2, true, true, false, 0, false, 0, 1, true},
+                                       {"list bits pack block 4 prune k3", 3, true, true, true, 4, false, 0, 1, true},
+                                       {"list bits unroll", 1, false, true, false, 0, false, 0, 4, true}};
 
 SimParams with_option(SimParams p, const GridOption& o) {
   p.grid_cell = o.cell;
@@ -495,6 +503,7 @@ SimParams with_option(SimParams p, const GridOption& o) {
   p.list_quads = o.quads;
   p.grid_stage = o.stage;
   p.grid_unroll = o.unroll;
+  p.list_bits = o.bits;
   return p;
 }
 
@@ -506,24 +515,26 @@ Overrides option_overrides(const GridOption& o) {
           {"grid_block", o.block},
           {"list_quads", o.quads},
           {"grid_stage", o.stage},
-          {"grid_unroll", o.unroll}};
+          {"grid_unroll", o.unroll},
+          {"list_bits", o.bits}};
 }
 
 // The random state with a clump of 100 particles within 0.45 h of the box's centre: every one
 // has more neighbours than the neighbour list holds (64 in 3D, 32 in 2D), so the force pass
-// searches the cells for them and reads the list for the others.
-Case clump_case(int dimension, std::uint32_t seed) {
+// searches the cells for them and reads the list for the others. A clump of 600 also visits more
+// candidates than the list's bits hold (512 in 3D).
+Case clump_case(int dimension, std::uint32_t seed, std::size_t clump = 100) {
   Case c = random_case(dimension, NeighborMode::grid, seed);
   const SimParams& p = c.config.params();
   std::vector<glm::dvec3> x = c.initial.position;
   std::mt19937 rng(seed + 1u);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const glm::dvec3 centre = 0.5 * (p.box.min + p.box.max);
-  while (x.size() < c.initial.size() + 100) {
+  while (x.size() < c.initial.size() + clump) {
     glm::dvec3 d(u(rng), u(rng), dimension == 3 ? u(rng) : 0.0);
     if (glm::length(d) <= 1.0) x.push_back(centre + 0.45 * p.h * d);
   }
-  return make_case(cat_label("random + clump", dimension), p, std::move(x), seed);
+  return make_case(cat_label(clump > 100 ? "random + big clump" : "random + clump", dimension), p, std::move(x), seed);
 }
 
 std::string wall_label(WallModel w) { return std::string(to_string(w)); }
@@ -744,6 +755,12 @@ TEST_P(NeighborGrid, StageAndLoadsAheadGiveTheReferenceDensitiesForcesAndRuns) {
   expect_reference_dam_breaks(*backend, kStageAndUnrollOptions);
 }
 
+TEST_P(NeighborGrid, ListBitsGiveTheReferenceDensitiesForcesAndRuns) {
+  SPH_BACKEND_OR_SKIP(backend);
+  expect_reference_densities_and_forces(*backend, kListBitsOptions);
+  expect_reference_dam_breaks(*backend, kListBitsOptions);
+}
+
 // deterministic=true keeps every option bitwise reproducible, and the neighbour list, the packed
 // copies and the loads four ahead (grid_unroll) change no bit of the run they shorten (the force
 // pass sums the cell search's pairs in its order, from the same values), with or without the pruned search, the clump's
@@ -782,7 +799,7 @@ TEST_P(NeighborGrid, GridOptionsAreDeterministicAndListOrPackChangeNoBit) {
       EXPECT_TRUE(bitwise_equal(blocks, plain)) << o.label;
     }
   }
-  const Case clump = clump_case(3, 35u);
+  const Case clump = clump_case(3, 35u), big_clump = clump_case(3, 35u, 600);
   for (const GridOption& o : {GridOption{"list", 1, false, true}, GridOption{"list prune k2", 2, true, true},
                               GridOption{"pack", 1, false, false, true}, GridOption{"list pack prune k2", 2, true, true, true},
                               GridOption{"block 4 list pack", 1, false, true, true, 4},
@@ -791,14 +808,19 @@ TEST_P(NeighborGrid, GridOptionsAreDeterministicAndListOrPackChangeNoBit) {
                               GridOption{"unroll", 1, false, false, false, 0, false, 0, 4},
                               GridOption{"unroll prune k2", 2, true, false, false, 0, false, 0, 4},
                               GridOption{"unroll list", 1, false, true, false, 0, false, 0, 4},
-                              GridOption{"unroll list quads pack prune k2", 2, true, true, true, 0, true, 0, 4}}) {
+                              GridOption{"unroll list quads pack prune k2", 2, true, true, true, 0, true, 0, 4},
+                              GridOption{"list bits", 1, false, true, false, 0, false, 0, 1, true},
+                              GridOption{"list bits prune k2", 2, true, true, false, 0, false, 0, 1, true},
+                              GridOption{"list bits pack block 4", 1, false, true, true, 4, false, 0, 1, true}}) {
     const GridOption without{"neither list nor pack", o.cell, o.prune, false, false, o.block};
     for (int steps : {1, 20}) {
-      for (const Case* c : {static_cast<const Case*>(nullptr), &clump}) {
+      std::vector<const Case*> cases{nullptr, &clump};
+      if (o.bits) cases.push_back(&big_clump);  // the bits' own overflow
+      for (const Case* c : cases) {
         const ParticleState listed = run(o, c, steps), searched = run(without, c, steps);
         const double d = compare_states(s.config, listed, searched).max_position_h;
         std::printf("[ measured ] %s %s vs %s, %s, %d steps: max |dx| %.3g h%s\n", GetParam().c_str(), o.label,
-                    without.label, c ? "random + clump" : "dam_break_3d", steps, d,
+                    without.label, c ? c->label.c_str() : "dam_break_3d", steps, d,
                     bitwise_equal(listed, searched) ? " (bitwise equal)" : "");
         EXPECT_LE(d, 1e-6) << o.label;
         if (backend->device().software) {
@@ -905,34 +927,43 @@ TEST(NeighborGridProgram, BlocksPadTheCellsAndReachEveryPass) {
     }
 }
 
-// list_quads reaches every pass (1 only with the list) and pads the counts to whole uvec4s: the
-// first list buffer holds ceil(N / 4) uvec4s of counts and then half the entries; without quads
-// it holds the counts and half the entries as words, rounded up to a whole uvec4.
-TEST(NeighborGridProgram, ListQuadsReachEveryPassAndPadTheCounts) {
+// list_quads and list_bits reach every pass (1 only with the list) and size the list buffers:
+// the first holds ceil(N / 4) uvec4s of counts and then half the entries with quads; the counts
+// and half the entries as words without, rounded up to a whole uvec4; with bits the counts and a
+// quarter of the capacity's words, the second buffer unused.
+TEST(NeighborGridProgram, ListLayoutsReachEveryPassAndSizeTheBuffers) {
   DeviceInfo device;
   device.software = true;
   for (const char* scene_name : {"dam_break", "dam_break_3d"})
-    for (bool quads : {false, true}) {
-      Overrides o{{"neighbor", "grid"}, {"neighbor_list", "on"}, {"list_quads", quads}};
+    for (int layout : {0, 1, 2}) {  // words, quads, bits
+      const bool quads = layout == 1, bits = layout == 2;
+      Overrides o{{"neighbor", "grid"}, {"neighbor_list", "on"}, {"list_quads", quads}, {"list_bits", bits}};
       const Scene s = scene(scene_name, Preset::physical, 3001, o);
       const kernels::Program program(s.config, device);
       const std::uint64_t n = static_cast<std::uint64_t>(s.config->particles);
       const std::uint64_t cap = kernels::neighbor_list_cap(s.config->dimension);
       for (const auto& pass : program.step_passes()) {
         if (pass.kind != kernels::PassKind::dispatch) continue;
-        const auto c = std::find_if(pass.spec.begin(), pass.spec.end(),
-                                    [](const kernels::SpecConstant& k) { return k.id == kernels::kSpecListQuads; });
-        ASSERT_NE(c, pass.spec.end()) << scene_name;
-        EXPECT_EQ(c->value, quads ? 1u : 0u) << scene_name;
+        for (const auto& [id, on] : {std::pair{kernels::kSpecListQuads, quads}, std::pair{kernels::kSpecListBits, bits}}) {
+          const auto c = std::find_if(pass.spec.begin(), pass.spec.end(),
+                                      [id = id](const kernels::SpecConstant& k) { return k.id == id; });
+          ASSERT_NE(c, pass.spec.end()) << scene_name;
+          EXPECT_EQ(c->value, on ? 1u : 0u) << scene_name << " constant " << id;
+        }
       }
       for (const auto& b : program.buffers()) {
         if (b.binding == kernels::kBindNeighborList) {
-          // Whole uvec4s: the counts padded with quads, the words layout's total rounded up.
-          const std::uint64_t words = quads ? 4 * ((n + 3) / 4) + (cap / 2) * n : ((cap / 2 + 1) * n + 3) / 4 * 4;
+          // Whole uvec4s: the counts padded with quads, the words' and the bits' totals rounded up.
+          const std::uint64_t words = quads  ? 4 * ((n + 3) / 4) + (cap / 2) * n
+                                      : bits ? ((cap / 4 + 1) * n + 3) / 4 * 4
+                                             : ((cap / 2 + 1) * n + 3) / 4 * 4;
           EXPECT_EQ(b.bytes, 4 * words) << scene_name << " N = " << n;
         }
         if (b.binding == kernels::kBindNeighborListUpper) {
-          EXPECT_EQ(b.bytes, 4 * (cap / 2) * n) << scene_name;
+          if (bits)
+            EXPECT_LE(b.bytes, 4u) << scene_name << ": the second buffer is unused with bits";
+          else
+            EXPECT_EQ(b.bytes, 4 * (cap / 2) * n) << scene_name;
         }
       }
     }
