@@ -172,8 +172,9 @@ std::vector<OverrideKey> make_override_keys() {
               "false; needs neighbour_list=on)",
               &V::list_quads),
       boolean("list_bits",
-              "grid: the neighbour list as one bit per candidate the density pass visits, the force pass walks the "
-              "same cells testing only the set ones (default false; needs neighbour_list=on, not with list_quads)",
+              "grid: the neighbour list as a word of bits per row of cells the density pass searches, the force pass "
+              "tests only the set ones (default false; needs neighbour_list=on and grid_prune=false, not with "
+              "list_quads)",
               &V::list_bits),
       boolean("grid_pack",
               "grid: the density pass also writes (x, p) and (v, rho) per slot, the force pass reads neighbours from "

@@ -141,6 +141,9 @@ SimConfig::SimConfig(const SimParams& p) : params_(p) {
     throw InvalidInput("list_bits needs neighbour_list=on (it is the list's layout)");
   if (p.list_bits && p.list_quads)
     throw InvalidInput("list_bits and list_quads are two layouts of the neighbour list: choose one");
+  if (p.list_bits && (p.grid_prune || p.grid_block != 0))
+    throw InvalidInput("list_bits needs the rows of cells whole (grid_prune=false, grid_block=0): it keeps a word of "
+                       "bits per row of the 3 cells around");
   if (p.grid_unroll != 1 && p.grid_unroll != 4)
     throw InvalidInput(cat("grid_unroll must be 1 or 4 (got ", p.grid_unroll, ")"));
   if (p.grid_stage != 0 && p.grid_block != 0)

@@ -146,10 +146,11 @@ struct SimParams {
   // - list_quads: the neighbour list's entries stored four to a 16-byte word, each written and
   //   read in one access instead of four. Needs neighbor_list.
   bool list_quads = false;
-  // - list_bits: the neighbour list as one bit per candidate the density pass's cell search
-  //   visits (set for those within h), from which the force pass, walking the same cells, tests
-  //   only the set ones: 4 bytes per 32 candidates written and read instead of 4 per neighbour.
-  //   Needs neighbor_list; not with list_quads (another layout of the same list).
+  // - list_bits: the neighbour list as a word of bits per row of cells the density pass searches
+  //   (bit k set where the row's k-th slot is within h), from which the force pass, finding the
+  //   same rows, tests only the set ones: 36 bytes a particle in 3D instead of 4 per neighbour.
+  //   Needs neighbor_list and the rows whole (no grid_prune, grid_block 0); not with list_quads
+  //   (another layout of the same list).
   bool list_bits = false;
   bool grid_prune = false;
   bool neighbor_list = false;

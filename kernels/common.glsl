@@ -81,9 +81,10 @@ SPEC(uint, 24, GRID_STAGE, 0)
 // (of a row piece, or of the neighbour list) before testing the first, then tests them in order:
 // four loads in flight a lane instead of one, the sums unchanged bit for bit. 1: one at a time.
 SPEC(uint, 25, GRID_UNROLL, 1)
-// LIST_BITS (sph::SimParams::list_bits): the neighbour list as one bit per candidate the density
-// pass's search visits (the list's layout at the end of this file): the force pass walks the same
-// cells and tests only the candidates whose bit is set.
+// LIST_BITS (sph::SimParams::list_bits): the neighbour list as one bit per candidate of each row
+// of cells the density pass searches (the list's layout at the end of this file): the force pass
+// finds the same rows and tests only the candidates whose bit is set. Cells of h searched whole
+// (no GRID_PRUNE, GRID_BLOCK 0: 3 rows in 2D, 9 in 3D, each one contiguous range of slots).
 SPEC(bool, 26, LIST_BITS, false)
 
 const uint WALL_PAPER_ONE_WALL = 0;
@@ -378,20 +379,18 @@ RowCells grid_row_cells(GridSearch g, uint t) {
 // - quads: entries 4q .. 4q + 3 as uvec4 q, q < cap / 8 at uvec4 C + q N + i of the first buffer
 //   (C = ceil(N / 4), past the counts), q >= cap / 8 at uvec4 (q - cap / 8) N + i of the second:
 //   a quarter of the accesses, each 16 bytes;
-// - bits (LIST_BITS): not the entries but one bit per candidate of the cell search, in the order
-//   visited, set where the candidate or one of its images lies within search_h: candidate b's bit
-//   is bit b % 32 of word b / 32, word w at word (w + 1) N + i of the first buffer (where the
-//   words layout keeps entry w), at most LIST_BIT_WORDS words. The count word holds the candidates
-//   visited, LIST_BIT_CAP + 1 for a search that visited more (the force pass then tests every
-//   candidate). 4 bytes per 32 candidates instead of 4 per neighbour (about 30 bytes a particle
-//   against 130 in 3D over cells of h), and the force pass recomputes the pieces of rows its
-//   bits refer to (their slots from cell_scan, as the density pass found them).
+// - bits (LIST_BITS): not the entries but a word of bits per row of cells searched, in the order
+//   visited (z, then y): bit k of row t's word is set where the row's slot a + k (a its first
+//   slot) or one of its images lies within search_h. Word t at word (t + 1) N + i of the first
+//   buffer (where the words layout keeps entry t), at most LIST_BIT_ROWS of them. The count word
+//   holds the rows, or the capacity + 1 where a row held more than 32 slots (the force pass then
+//   searches the cells). 36 bytes a particle in 3D against about 130 of entries, written once a
+//   row; the force pass finds the rows' first slots in cell_scan as the density pass did.
 #ifdef SPH_NEIGHBOR_LIST
 layout(std430, binding = 14) buffer NeighborListBuffer { uvec4 neighbor_list[]; };
 layout(std430, binding = 15) buffer NeighborListUpperBuffer { uvec4 neighbor_list_upper[]; };
 
-const uint LIST_BIT_WORDS = NEIGHBOR_LIST / 4u;
-const uint LIST_BIT_CAP = 32u * LIST_BIT_WORDS;
+const uint LIST_BIT_ROWS = DIM == 3 ? 9u : 3u;
 
 uint list_count(uint i) { return neighbor_list[i >> 2u][i & 3u]; }
 void set_list_count(uint i, uint count) { neighbor_list[i >> 2u][i & 3u] = count; }

@@ -8,9 +8,9 @@
 // Mirror walls add each neighbour's images for particles within h of a wall (common.glsl).
 // The grid's options: the pruned search (GRID_PRUNE, common.glsl's grid_search), and the
 // neighbour list (NEIGHBOR_LIST): every candidate within search_h of the particle, or with an
-// image that close, is appended in the order visited, or (LIST_BITS) marked by its bit among all
-// candidates visited (so force.comp, reading the list, sums exactly the pairs and images its own
-// cell search would, in the same order).
+// image that close, is appended in the order visited, or (LIST_BITS) marked by its bit in its row's
+// word (so force.comp, reading the list, sums exactly the pairs and images its own cell search
+// would, in the same order).
 #define SPH_NEIGHBOR_LIST 1
 #include "common.glsl"
 
@@ -180,18 +180,12 @@ float add_neighbor(vec3 xi, vec3 xj, MirrorWalls m, inout float sum) {
 // The grid's candidate j (at xj): its sum, and (NEIGHBOR_LIST) its place in particle i's list when
 // it or one of its images lies within search_h. `count` goes on past the capacity (overflow).
 // Quads: `quad` gathers four entries, stored when full (the last, partial one after the search).
-// Bits: `count` counts the candidates, quad.x gathers their bits, stored every 32 (the last,
-// partial word after the search).
+// Bits: quad.x gathers the bits of the row piece that starts at slot quad.y (add_row_piece).
 void add_grid_candidate(uint i, vec3 xi, uint j, vec3 xj, MirrorWalls walls, inout float sum, inout uint count,
                         inout uvec4 quad) {
   const float r2 = add_neighbor(xi, xj, walls, sum);
   if (LIST_BITS) {
-    if (r2 < P.search_h * P.search_h) quad.x |= 1u << (count & 31u);
-    ++count;
-    if ((count & 31u) == 0u) {
-      if (count <= LIST_BIT_CAP) set_list_word((count >> 5u) - 1u, i, quad.x);
-      quad.x = 0u;
-    }
+    if (r2 < P.search_h * P.search_h) quad.x |= 1u << ((j - quad.y) & 31u);
   } else if (NEIGHBOR_LIST != 0u && r2 < P.search_h * P.search_h) {
     if (count < NEIGHBOR_LIST) {
       if (LIST_QUADS) {
@@ -211,6 +205,7 @@ void add_grid_candidate(uint i, vec3 xi, uint j, vec3 xj, MirrorWalls walls, ino
 // one, else from sorted_position (GRID_UNROLL: four loads ahead).
 void add_row_piece(uint i, vec3 xi, RowCells r, uvec2 slots, Stage st, MirrorWalls walls, inout float sum,
                    inout uint count, inout uvec4 quad) {
+  if (LIST_BITS) quad = uvec4(0u, slots.x, 0u, 0u);
   if (GRID_STAGE != 0u && st.on) {
     const uint shift = stage_shift(st, r.y, r.z);
     for (uint j = slots.x; j < slots.y; ++j)
@@ -230,6 +225,15 @@ void add_row_piece(uint i, vec3 xi, RowCells r, uvec2 slots, Stage st, MirrorWal
       }
     }
     for (; j < slots.y; ++j) add_grid_candidate(i, xi, j, sorted_position[j].xyz, walls, sum, count, quad);
+  }
+  // Bits: the row's word, or the overflow mark for a row of more than 32 slots.
+  if (LIST_BITS && count <= NEIGHBOR_LIST) {
+    if (slots.y - slots.x > 32u) {
+      count = NEIGHBOR_LIST + 1u;
+    } else {
+      set_list_word(count, i, quad.x);
+      ++count;
+    }
   }
 }
 
@@ -327,11 +331,8 @@ void main() {
         }
     }
     // The count, or the capacity + 1 for a list that overflowed (force.comp then searches the cells;
-    // bits: the candidates visited, or LIST_BIT_CAP + 1).
-    if (LIST_BITS) {
-      if (count <= LIST_BIT_CAP && (count & 31u) != 0u) set_list_word(count >> 5u, i, quad.x);
-      set_list_count(i, min(count, LIST_BIT_CAP + 1u));
-    } else if (NEIGHBOR_LIST != 0u) {
+    // bits: the rows, add_row_piece counts them).
+    if (NEIGHBOR_LIST != 0u) {
       if (LIST_QUADS && count <= NEIGHBOR_LIST && (count & 3u) != 0u) {
         // The last r entries of the register, moved to the quad's first r places.
         const uint r = count & 3u;

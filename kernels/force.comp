@@ -26,7 +26,7 @@
 // with a pair or an image within search_h, in the order the cell search visits them here, so the
 // sums are those of the cell search bit for bit (every candidate left out adds nothing). A
 // particle whose list overflowed (count = capacity + 1) searches the cells. LIST_BITS: the force
-// pass walks the cells as the density pass did and tests only the candidates whose bit is set.
+// pass finds the rows the density pass searched and tests only the candidates whose bit is set.
 #define SPH_NEIGHBOR_LIST 1
 #include "common.glsl"
 
@@ -181,39 +181,47 @@ float gravity_ramp_factor(float steps) {
   return s * s;
 }
 
-// LIST_BITS: where the walk through the density pass's bits stands. The bit of the next candidate,
-// and the last word loaded (a word is shared by consecutive pieces).
-struct ListBits {
-  uint bit;
-  uint index;
-  uint word;
-};
+// LIST_BITS: the rows' first slots and words of bits (the density pass's, common.glsl), held in
+// registers: row_value picks entry r with a fixed chain of selects (no array indexed by a variable,
+// which a compiler may keep in memory).
+uint row_value(uint v[9], uint r) {
+  uint x = v[0];
+  for (uint k = 1u; k < LIST_BIT_ROWS; ++k) x = r == k ? v[k] : x;
+  return x;
+}
 
-// The slots [slots.x, slots.y) of a row piece, of which only those whose bit is set (the candidates
-// the density pass found within search_h, or with an image that close), in ascending order: the
-// pairs and the order of add_row_piece, without the candidates that add nothing.
-void add_listed_piece(uint i, vec3 xi, vec3 vi, float pi, float rho_i, MirrorWalls walls, uvec2 slots,
-                      inout ListBits lb, inout vec3 fp, inout vec3 fv) {
-  const uint first = lb.bit;
-  const uint end = first + (slots.y - slots.x);
-  for (uint b = first; b < end;) {
-    const uint w = b >> 5u;
-    if (w != lb.index) {
-      lb.word = list_word(w, i);
-      lb.index = w;
+// The candidates whose bit is set, row by row, each row's in ascending slot order: the pairs and
+// the order of the cell search below, without the candidates that add nothing. One iteration per
+// neighbour (a lane moves on to its next row with a word left inside the loop).
+void add_listed_rows(uint i, vec3 xi, vec3 vi, float pi, float rho_i, MirrorWalls walls, inout vec3 fp,
+                     inout vec3 fv) {
+  uint first[9];
+  uint bits[9];
+  const CellSpan s = cells_around(cell_coords(xi));
+  const uint ny = s.hi.y - s.lo.y + 1u;
+  const uint rows = ny * (s.hi.z - s.lo.z + 1u);
+  for (uint t = 0u; t < LIST_BIT_ROWS; ++t) {
+    first[t] = 0u;
+    bits[t] = 0u;
+    if (t < rows) {
+      first[t] = row_piece(row_cells(s.lo.y + t % ny, s.lo.z + t / ny, s.lo.x, s.hi.x), 0u).x;
+      bits[t] = list_word(t, i);
     }
-    const uint shift = b & 31u;
-    const uint span = min(32u - shift, end - b);
-    uint m = lb.word >> shift;
-    if (span < 32u) m &= (1u << span) - 1u;
-    while (m != 0u) {
-      const uint j = slots.x + (b - first) + uint(findLSB(m));
-      m &= m - 1u;
-      add_grid_candidate(xi, vi, pi, rho_i, walls, j, candidate_position(j), fp, fv);
-    }
-    b += span;
   }
-  lb.bit = end;
+  uint r = 0u;
+  uint m = bits[0];
+  uint a = first[0];
+  for (;;) {
+    while (m == 0u && r + 1u < rows) {
+      ++r;
+      m = row_value(bits, r);
+      a = row_value(first, r);
+    }
+    if (m == 0u) break;
+    const uint j = a + uint(findLSB(m));
+    m &= m - 1u;
+    add_grid_candidate(xi, vi, pi, rho_i, walls, j, candidate_position(j), fp, fv);
+  }
 }
 
 void main() {
@@ -283,14 +291,9 @@ void main() {
     const float rho_i = density[i];
     const MirrorWalls walls = mirror_walls(xi);
     const uint listed = NEIGHBOR_LIST != 0u ? list_count(i) : NEIGHBOR_LIST + 1u;
-    // LIST_BITS: the cell search below, through the bits unless the density pass's search visited
-    // more candidates than they hold.
-    const bool bits = LIST_BITS && listed <= LIST_BIT_CAP;
-    ListBits lb;
-    lb.bit = 0u;
-    lb.index = 0xffffffffu;
-    lb.word = 0u;
-    if (!LIST_BITS && listed <= NEIGHBOR_LIST) {
+    if (LIST_BITS && listed <= NEIGHBOR_LIST) {
+      add_listed_rows(i, xi, vi, pi, rho_i, walls, fp, fv);
+    } else if (listed <= NEIGHBOR_LIST) {
       if (LIST_QUADS) {
         for (uint q = 0u; 4u * q < listed; ++q) {
           const uvec4 e = list_quad(q, i);
@@ -319,24 +322,14 @@ void main() {
       const uint rows = grid_rows(g);
       for (uint t = 0u; t < rows; ++t) {
         const RowCells r = grid_row_cells(g, t);
-        for (uint k = 0u; k < r.pieces; ++k) {
-          if (bits)
-            add_listed_piece(i, xi, vi, pi, rho_i, walls, row_piece(r, k), lb, fp, fv);
-          else
-            add_row_piece(xi, vi, pi, rho_i, walls, row_piece(r, k), fp, fv);
-        }
+        for (uint k = 0u; k < r.pieces; ++k) add_row_piece(xi, vi, pi, rho_i, walls, row_piece(r, k), fp, fv);
       }
     } else {
       const CellSpan s = cells_around(cell_coords(xi));
       for (uint z = s.lo.z; z <= s.hi.z; ++z)
         for (uint y = s.lo.y; y <= s.hi.y; ++y) {
           const RowCells r = row_cells(y, z, s.lo.x, s.hi.x);
-          for (uint k = 0u; k < r.pieces; ++k) {
-            if (bits)
-              add_listed_piece(i, xi, vi, pi, rho_i, walls, row_piece(r, k), lb, fp, fv);
-            else
-              add_row_piece(xi, vi, pi, rho_i, walls, row_piece(r, k), fp, fv);
-          }
+          for (uint k = 0u; k < r.pieces; ++k) add_row_piece(xi, vi, pi, rho_i, walls, row_piece(r, k), fp, fv);
         }
     }
     gravity_rho = rho_i;

@@ -365,8 +365,8 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
   auto sized = [&](std::uint64_t bytes) { return grid ? bytes : kUnusedBufferBytes; };
   const std::uint64_t list_cap = grid && p.neighbor_list ? neighbor_list_cap(p.dimension) : 0;
   // The words a slot's list takes in the first list buffer past its count: half the entries, or
-  // with bits a quarter of the capacity (common.glsl's LIST_BIT_WORDS).
-  const std::uint64_t list_words = p.list_bits ? list_cap / 4 : list_cap / 2;
+  // with bits one a row of cells searched (common.glsl's LIST_BIT_ROWS).
+  const std::uint64_t list_words = p.list_bits ? (p.dimension == 3 ? 9 : 3) : list_cap / 2;
   const bool pack = grid && p.grid_pack;
   const std::uint32_t stage = grid && !p.continuity() ? p.grid_stage : 0u;
   const std::uint64_t density_groups = (n + wg - 1) / wg;

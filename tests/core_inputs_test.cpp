@@ -311,6 +311,11 @@ TEST(CoreOverrideValidation, RangesAreTheRowsWhateverTheSource) {
         build_scene(dam, Preset::physical, 500, {{"neighbor_list", "on"}, {"list_bits", true}, {"list_quads", true}});
       },
       "list_bits and list_quads are two layouts of the neighbour list: choose one");
+  expect_invalid(
+      [&] {
+        build_scene(dam, Preset::physical, 500, {{"neighbor_list", "on"}, {"list_bits", true}, {"grid_prune", true}});
+      },
+      "list_bits needs the rows of cells whole (grid_prune=false, grid_block=0)");
   expect_invalid([&] { build_scene(dam, Preset::physical, 500, {{"grid_prune", "yes"}}); },
                  "override 'grid_prune' must be true or false (got \"yes\")");
   expect_invalid([&] { build_scene(dam, Preset::physical, 500, {{"neighbor_list", "maybe"}}); },

@@ -486,12 +486,12 @@ const GridOption kStageAndUnrollOptions[] = {{"stage", 1, false, false, false, 0
                                              {"unroll", 1, false, false, false, 0, false, 0, 4},
                                              {"unroll list pack", 1, false, true, true, 0, false, 0, 4},
                                              {"unroll list quads prune k2", 2, true, true, false, 0, true, 0, 4}};
-// The list as bits, with the cell search over cells of h, the pruned search, blocks, the packed
-// copies and the loads ahead (which its walk leaves to the density pass). Kernel reads only, like
-// the stage's: a test of its own, labelled long.
+// The list as bits (whole rows of cells of h), alone, with the packed copies, the stage and the
+// loads ahead (which its rows leave to the density pass). Kernel reads only, like the stage's: a
+// test of its own, labelled long.
 const GridOption kListBitsOptions[] = {{"list bits", 1, false, true, false, 0, false, 0, 1, true},
-                                       {"list bits prune k2", 2, true, true, false, 0, false, 0, 1, true},
-                                       {"list bits pack block 4 prune k3", 3, true, true, true, 4, false, 0, 1, true},
+                                       {"list bits pack", 1, false, true, true, 0, false, 0, 1, true},
+                                       {"list bits stage", 1, false, true, false, 0, false, 2048, 1, true},
                                        {"list bits unroll", 1, false, true, false, 0, false, 0, 4, true}};
 
 SimParams with_option(SimParams p, const GridOption& o) {
@@ -521,8 +521,8 @@ Overrides option_overrides(const GridOption& o) {
 
 // The random state with a clump of 100 particles within 0.45 h of the box's centre: every one
 // has more neighbours than the neighbour list holds (64 in 3D, 32 in 2D), so the force pass
-// searches the cells for them and reads the list for the others. A clump of 600 also visits more
-// candidates than the list's bits hold (512 in 3D).
+// searches the cells for them and reads the list for the others. A clump of 600 puts far more
+// than the 32 slots a row's bits hold in every row around it.
 Case clump_case(int dimension, std::uint32_t seed, std::size_t clump = 100) {
   Case c = random_case(dimension, NeighborMode::grid, seed);
   const SimParams& p = c.config.params();
@@ -810,12 +810,12 @@ TEST_P(NeighborGrid, GridOptionsAreDeterministicAndListOrPackChangeNoBit) {
                               GridOption{"unroll list", 1, false, true, false, 0, false, 0, 4},
                               GridOption{"unroll list quads pack prune k2", 2, true, true, true, 0, true, 0, 4},
                               GridOption{"list bits", 1, false, true, false, 0, false, 0, 1, true},
-                              GridOption{"list bits prune k2", 2, true, true, false, 0, false, 0, 1, true},
-                              GridOption{"list bits pack block 4", 1, false, true, true, 4, false, 0, 1, true}}) {
+                              GridOption{"list bits pack", 1, false, true, true, 0, false, 0, 1, true},
+                              GridOption{"list bits unroll", 1, false, true, false, 0, false, 0, 4, true}}) {
     const GridOption without{"neither list nor pack", o.cell, o.prune, false, false, o.block};
     for (int steps : {1, 20}) {
       std::vector<const Case*> cases{nullptr, &clump};
-      if (o.bits) cases.push_back(&big_clump);  // the bits' own overflow
+      if (o.bits) cases.push_back(&big_clump);  // the bits' overflow, in every row near the clump
       for (const Case* c : cases) {
         const ParticleState listed = run(o, c, steps), searched = run(without, c, steps);
         const double d = compare_states(s.config, listed, searched).max_position_h;
@@ -930,7 +930,7 @@ TEST(NeighborGridProgram, BlocksPadTheCellsAndReachEveryPass) {
 // list_quads and list_bits reach every pass (1 only with the list) and size the list buffers:
 // the first holds ceil(N / 4) uvec4s of counts and then half the entries with quads; the counts
 // and half the entries as words without, rounded up to a whole uvec4; with bits the counts and a
-// quarter of the capacity's words, the second buffer unused.
+// word a row of cells (9 in 3D, 3 in 2D), the second buffer unused.
 TEST(NeighborGridProgram, ListLayoutsReachEveryPassAndSizeTheBuffers) {
   DeviceInfo device;
   device.software = true;
@@ -955,7 +955,7 @@ TEST(NeighborGridProgram, ListLayoutsReachEveryPassAndSizeTheBuffers) {
         if (b.binding == kernels::kBindNeighborList) {
           // Whole uvec4s: the counts padded with quads, the words' and the bits' totals rounded up.
           const std::uint64_t words = quads  ? 4 * ((n + 3) / 4) + (cap / 2) * n
-                                      : bits ? ((cap / 4 + 1) * n + 3) / 4 * 4
+                                      : bits ? ((s.config->dimension == 3 ? 10 : 4) * n + 3) / 4 * 4
                                              : ((cap / 2 + 1) * n + 3) / 4 * 4;
           EXPECT_EQ(b.bytes, 4 * words) << scene_name << " N = " << n;
         }
