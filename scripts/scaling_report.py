@@ -7,7 +7,8 @@ usage: /usr/bin/python3 scripts/scaling_report.py RESULTS.json [RESULTS.json ...
 Where scripts/report.py reproduces the paper's two studies, this one answers the questions of the
 neighbour-search work: how the modes compare at each particle count, where the grid overtakes
 brute force, how the cost of a step grows with N, and what a feature flag saves. It reads any
-number of sph-bench files, groups their entries by (scene, preset-like overrides, mode) and writes
+number of sph-bench files, groups their entries by (scene, preset-like overrides and a --variant's
+settings, mode) and writes
 into DIR:
 
   scaling.md   per scene and API: steps/s and particle-updates/s per neighbour mode and N
@@ -35,7 +36,8 @@ import outputs  # noqa: E402
 
 
 def parse_name(name):
-    """backend/scene/neighbour/n:N/wg:W/mode:M -> dict (None for a name of another form)."""
+    """backend/scene/neighbour/n:N/wg:W/mode:M[/key:value...] -> dict (None for a name of another
+    form). The trailing key:value parts are a --variant's settings: "settings", "key=value, ..."."""
     parts = name.split("/")
     if len(parts) < 6 or not parts[3].startswith("n:") or not parts[4].startswith("wg:"):
         return None
@@ -43,8 +45,9 @@ def parse_name(name):
     for suffix in ("_mean", "_median", "_stddev", "_cv"):
         if mode.endswith(suffix):
             return None
+    settings = ", ".join(p.replace(":", "=", 1) for p in parts[6:])
     return {"backend": parts[0], "scene": parts[1], "neighbour": parts[2],
-            "n": int(parts[3][2:]), "wg": int(parts[4][3:]), "mode": mode}
+            "n": int(parts[3][2:]), "wg": int(parts[4][3:]), "mode": mode, "settings": settings}
 
 
 def load(paths):
@@ -67,7 +70,10 @@ def load(paths):
             dev = ctx.get(api + ".device", api)
             software = ctx.get(api + ".software") == "true"
             devices[api] = (dev, ctx.get(api + ".driver", "?"), software)
-            key = (meta["scene"], variant, meta["mode"], meta["neighbour"], api, meta["n"], meta["wg"])
+            # A --variant's entries are a configuration of their own, never a repetition of the
+            # baseline's: its settings join the file's overrides in the group's name.
+            group = variant + (f" + {meta['settings']}" if meta["settings"] else "")
+            key = (meta["scene"], group, meta["mode"], meta["neighbour"], api, meta["n"], meta["wg"])
             if b.get("error_occurred") or b.get("stable", 1.0) == 0.0:
                 failures.append((os.path.basename(path), b["name"], b.get("error_message", "unstable")))
                 continue

@@ -17,8 +17,8 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 SCRIPT = os.path.join(HERE, "scaling_report.py")
 
 
-def entry(backend, mode, n, wg, ms, error=None):
-    b = {"name": f"{backend}/dam_break/{mode}/n:{n}/wg:{wg}/mode:compute", "run_type": "iteration",
+def entry(backend, mode, n, wg, ms, error=None, variant=""):
+    b = {"name": f"{backend}/dam_break/{mode}/n:{n}/wg:{wg}/mode:compute{variant}", "run_type": "iteration",
          "gpu_ms_per_step": ms, "steps_per_s": 1000.0 / ms, "particle_updates_per_s": n * 1000.0 / ms,
          "stable": 1.0}
     if error:
@@ -58,6 +58,8 @@ class ScalingReport(unittest.TestCase):
             entry("vulkan", "grid", 4000, 128, 8.0), entry("vulkan", "grid", 4000, 128, 5.0),  # median 5
             entry("opengl", "grid", 1000, 128, 0.5, error="unstable: density"),
             entry("vulkan", "brute_tiled", 4000, 64, 16.0),
+            # A --variant's entry: its own table, not a fourth repetition of the baseline's 4000.
+            entry("vulkan", "grid", 4000, 128, 0.5, variant="/list_bits:true/grid_unroll:4"),
         ]
         self.path = os.path.join(self.dir, "r.json")
         with open(self.path, "w") as f:
@@ -73,6 +75,13 @@ class ScalingReport(unittest.TestCase):
         self.assertEqual(rows["4,000"]["vulkan grid"], "200.0 † (800,000/s)")
         self.assertEqual(rows["1,000"]["vulkan brute_tiled"], "500.0 (500,000/s)")
         self.assertEqual(rows["4,000"]["vulkan grid / brute_tiled"], f"{32.0 / 5.0:.2f}x")
+
+    def test_variant_is_its_own_configuration(self):
+        caption = ("dam_break, paper + list_bits=true, grid_unroll=4, compute mode, work-group size 128: "
+                   "steps/s (particle-updates/s)")
+        rows = {r["particles"]: r for r in self.t[caption]}
+        self.assertEqual(rows["4,000"]["vulkan grid"], "2,000 (8.0 M/s)")
+        self.assertIn("3 measurements from 4 to 8 ms a step", self.md)  # the baseline's alone
 
     def test_slope(self):
         expected = math.log(32.0 / 2.0) / math.log(4.0)  # 2.00: quadratic
