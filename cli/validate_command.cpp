@@ -278,6 +278,7 @@ struct HydrostaticOptions {
   std::string variant;
   double settle_alpha = 0.3, settle_time = 0.0, hold_time = 0.0, ringing_time = 1.0;
   double ringing_ramp_periods = kDefaultRingingRampPeriods;
+  bool no_ringing_damped = false;
   void add_to(CLI::App& app) {
     app.add_option("--ringing-time", ringing_time, "run from p = 0 for this long and measure the ringing at its end (0: skip)")
         ->capture_default_str()
@@ -286,6 +287,8 @@ struct HydrostaticOptions {
                    "the p = 0 start again under a gravity ramp of this many periods 4H/c (0: skip)")
         ->capture_default_str()
         ->check(decimal(0.0, 1e6));
+    app.add_flag("--no-ringing-damped", no_ringing_damped,
+                 "skip the ramped start damped by --settle-alpha while the ramp lasts (ringing_damped)");
     app.add_option("-b,--backend", backend, "backend")->capture_default_str();
     app.add_option("--scenes", scenes, "column scenes")->capture_default_str();
     app.add_option("-n,--particles", particles, "particle count per scene (the last repeats)")->capture_default_str();
@@ -312,6 +315,7 @@ struct HydrostaticOptions {
       throw InvalidInput(cat("--ringing-time must be 0 or at least the ", kRingingWindow, " s window"));
     s.ringing_time = ringing_time;
     s.ringing_ramp_periods = ringing_ramp_periods;
+    s.ringing_damped = !no_ringing_damped;
     return s;
   }
 };

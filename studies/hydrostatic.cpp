@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numbers>
+#include <optional>
 
 #include "core/error.hpp"
 #include "core/format.hpp"
@@ -183,11 +185,13 @@ HydrostaticResult run_hydrostatic(Backend& backend, const SceneSpec& spec, std::
 }
 
 RingingResult run_ringing(Backend& backend, const SceneSpec& spec, std::int64_t particles,
-                          const HydrostaticSettings& settings, double ramp_periods) {
+                          const HydrostaticSettings& settings, double ramp_periods, bool damped) {
   RingingResult out;
   if (!(settings.ringing_time > 0.0)) return out;
   if (!(ramp_periods >= 0.0) || !std::isfinite(ramp_periods))
     throw InvalidInput(cat("the ringing run's gravity ramp must be 0 or a positive number of periods (got ", ramp_periods, ")"));
+  if (damped && !(ramp_periods > 0.0))
+    throw InvalidInput("the damped ringing run damps while the gravity ramp lasts; it needs a ramp (periods > 0)");
   Overrides o = study_overrides(settings);
   Scene scene = build_scene(spec, Preset::physical, particles, o);
   const double H = rest_depth(scene);
@@ -196,33 +200,61 @@ RingingResult run_ringing(Backend& backend, const SceneSpec& spec, std::int64_t 
   o.erase("gravity_ramp");
   if (ramp_periods > 0.0) o["gravity_ramp"] = ringing_ramp_seconds(scene, ramp_periods, settings.ringing_time);
   scene = build_scene(spec, Preset::physical, particles, o);
-  const SimParams& p = scene.config.params();
-  out.ramp_time = p.gravity_ramp;
+  out.ramp_time = scene.config->gravity_ramp;
   out.ramp_periods = ramp_periods;
+  // Damped: the ramp runs under the settling's viscosity (its own scene, as the settling's), and
+  // `scene` becomes what follows it, the configuration's own viscosity under full gravity (the
+  // ramp over; a new run's clock starts at 0), into which the state at the ramp's end is carried.
+  std::optional<Scene> damping;
+  if (damped) {
+    Overrides d = o;
+    d["viscosity_alpha"] = settings.settle_alpha;
+    damping = build_scene(spec, Preset::physical, particles, d);
+    o["gravity_ramp"] = 0.0;
+    scene = build_scene(spec, Preset::physical, particles, o);
+    out.damped = true;
+    out.damping_alpha = settings.settle_alpha;
+  }
+  const SimParams& p = scene.config.params();
   const double g = -p.gravity.y;
   if (!(g > 0.0) || glm::length(p.gravity) != g) throw InvalidInput("the hydrostatic study needs gravity along -y");
   const double interval = period / std::max(1, settings.ringing_samples_per_period);
   const double floor = p.box.min.y;
   out.run = true;
-  SimulationRun run(backend, scene);
+  auto run = std::make_unique<SimulationRun>(backend, damped ? *damping : scene);
+  double offset = 0.0;  // s: the time at which the current run started (the ramp's end once released)
+  bool releasing = damped;
+  // The damping's end: the run to the ramp's end, its state carried into the configuration's own.
+  auto release = [&] {
+    releasing = false;
+    if (!run->advance_to(run->step_at(out.ramp_time))) return false;
+    Scene next = scene;
+    next.initial = run->state();
+    offset = run->time();
+    run.reset();
+    run = std::make_unique<SimulationRun>(backend, next);
+    return run->stable();
+  };
   auto sample = [&] {
     double sum = 0.0;
     int count = 0;
-    for (std::size_t i = 0; i < run.state().size(); ++i)
-      if (run.state().position[i].y < floor + scene.spacing) sum += run.state().pressure[i], ++count;
-    out.t.push_back(run.time());
+    for (std::size_t i = 0; i < run->state().size(); ++i)
+      if (run->state().position[i].y < floor + scene.spacing) sum += run->state().pressure[i], ++count;
+    out.t.push_back(offset + run->time());
     out.load.push_back(count > 0 ? sum / count / (p.rest_density * g * H) : kNaN);
   };
   sample();
   const auto samples = static_cast<int>(std::ceil(settings.ringing_time / interval));
   for (int k = 1; k <= samples; ++k) {
-    if (!run.advance_to(run.step_at(std::min(settings.ringing_time, k * interval)))) break;
+    const double t = std::min(settings.ringing_time, k * interval);
+    if (releasing && t > out.ramp_time && !release()) break;
+    if (!run->advance_to(run->step_at(t - offset))) break;
     sample();
   }
-  out.verdict = run.verdict();
+  out.verdict = run->verdict();
   if (out.verdict.stable) {
     HydrostaticResult end;
-    measure_hydrostatic(scene, run.state(), end);
+    measure_hydrostatic(scene, run->state(), end);
     out.end_layer_profile_error = end.layer_profile_error;
     out.end_density_dev_mean_pct = end.density_dev_mean_pct;
     out.end_density_dev_max_pct = end.density_dev_max_pct;
@@ -261,8 +293,11 @@ HydrostaticStudy run_hydrostatic_study(const HydrostaticSettings& settings, Back
     const std::int64_t n = settings.particles[std::min(i, settings.particles.size() - 1)];
     HydrostaticResult r = run_hydrostatic(backend, spec, n, settings);
     r.ringing = run_ringing(backend, spec, n, settings);
-    if (settings.ringing_ramp_periods > 0.0)
+    if (settings.ringing_ramp_periods > 0.0) {
       r.ringing_ramped = run_ringing(backend, spec, n, settings, settings.ringing_ramp_periods);
+      if (settings.ringing_damped)
+        r.ringing_damped = run_ringing(backend, spec, n, settings, settings.ringing_ramp_periods, true);
+    }
     progress.line(cat(settings.backend, " ", r.scene, " N = ", r.particles, ": density deviation mean ",
                       r.density_dev_mean_pct, " % (max ", r.density_dev_max_pct, " %), profile error ",
                       r.layer_profile_error * 100.0, " % of rho0 g H (per particle ", r.profile_error * 100.0,
@@ -274,6 +309,10 @@ HydrostaticStudy run_hydrostatic_study(const HydrostaticSettings& settings, Back
                       r.ringing_ramped.run ? cat("; under a gravity ramp of ", r.ringing_ramped.ramp_periods, " periods (",
                                                  r.ringing_ramped.ramp_time, " s): ringing ",
                                                  r.ringing_ramped.amplitude * 100.0, " % of the weight")
+                                           : std::string(),
+                      r.ringing_damped.run ? cat("; the same damped while it lasts (viscosity_alpha ",
+                                                 r.ringing_damped.damping_alpha, "): ringing ",
+                                                 r.ringing_damped.amplitude * 100.0, " % of the weight")
                                            : std::string()));
     study.results.push_back(std::move(r));
   }
@@ -291,6 +330,7 @@ nlohmann::json ringing_json(const RingingResult& r) {
           {"series", series},
           {"ramp_time", r.ramp_time},
           {"ramp_periods", r.ramp_periods},
+          {"damping_alpha", r.damped ? nlohmann::json(r.damping_alpha) : nlohmann::json()},
           {"window", kRingingWindow},
           {"amplitude", num(r.amplitude)},
           {"mean", num(r.mean)},
@@ -333,7 +373,8 @@ nlohmann::json to_json(const HydrostaticStudy& study) {
                        {"stability", sph::to_json(r.verdict)},
                        {"timing", r.timing},
                        {"ringing", ringing_json(r.ringing)},
-                       {"ringing_ramp", ringing_json(r.ringing_ramped)}});
+                       {"ringing_ramp", ringing_json(r.ringing_ramped)},
+                       {"ringing_damped", ringing_json(r.ringing_damped)}});
   return {{"study", "hydrostatic"},
           {"schema", 1},
           {"settings",
@@ -348,13 +389,16 @@ nlohmann::json to_json(const HydrostaticStudy& study) {
             {"hold_samples", kHoldSamples},
             {"ringing_time", s.ringing_time},
             {"ringing_samples_per_period", s.ringing_samples_per_period},
-            {"ringing_ramp_periods", s.ringing_ramp_periods}}},
+            {"ringing_ramp_periods", s.ringing_ramp_periods},
+            {"ringing_damped", s.ringing_damped}}},
           {"goals",
            {{"density_dev_mean_pct", "< 1 (interior: more than 2 h below the surface)"},
             {"layer_profile_error", "< 0.05 (RMS over layers h thick of (p - rho0 g (H - y)) / (rho0 g H))"},
             {"ringing", "from p = 0: half the peak-to-peak of the bottom row's pressure over the last 0.1 s of "
                         "ringing_time (1 s) < 0.05 rho0 g H"},
-            {"ringing_ramp", "the same under a gravity ramp of ringing_ramp_periods periods 4H/c"}}},
+            {"ringing_ramp", "the same under a gravity ramp of ringing_ramp_periods periods 4H/c"},
+            {"ringing_damped", "the same ramp under viscosity_alpha = settle_alpha while it lasts, the "
+                               "configuration's own viscosity after it (a start procedure)"}}},
           {"results", results}};
 }
 

@@ -48,6 +48,12 @@ struct HydrostaticSettings {
   // 4H/c, so that it scales with the column's depth and sound speed (0: not run). The ramp avoids
   // exciting the breathing mode; it damps nothing (kDefaultRingingRampPeriods says why 4).
   double ringing_ramp_periods = kDefaultRingingRampPeriods;
+  // The same ramped start a third time, damped while the load is applied: during the ramp the
+  // settling's raised viscosity (settle_alpha), from the ramp's end the configuration's own (the
+  // state carried over as the settled column's is). A start procedure (dynamic relaxation): the
+  // transient it damps is the lattice's at rest density taking its load, an artefact of the
+  // initial condition. Not run without a ramp (ringing_ramp_periods 0).
+  bool ringing_damped = true;
 };
 inline constexpr double kRingingGoal = 0.05;   // of the weight
 
@@ -59,6 +65,8 @@ struct RingingResult {
   double amplitude = 0.0;       // half peak-to-peak of load over the last window
   double mean = 0.0;            // its mean there (1 minus the bottom row's height, plus the model's bias)
   double first_amplitude = 0.0; // the same over the first period (how hard it rang at the start)
+  bool damped = false;          // the ramp run under damping_alpha, then the configuration's own viscosity
+  double damping_alpha = 0.0;   // viscosity_alpha during the ramp (damped runs only)
   // The state at ringing_time measured as the settled column is (measure_hydrostatic), at that
   // one instant: the ringing's swing is in it.
   double end_layer_profile_error = 0.0, end_density_dev_mean_pct = 0.0, end_density_dev_max_pct = 0.0;
@@ -95,15 +103,19 @@ struct HydrostaticResult {
   nlohmann::json timing;
   RingingResult ringing;         // from p = 0, gravity from the start
   RingingResult ringing_ramped;  // from p = 0 under the gravity ramp (ringing_ramp_periods)
+  RingingResult ringing_damped;  // the same, under settle_alpha while the ramp lasts (ringing_damped)
   bool meets_goals() const { return verdict.stable && density_dev_mean_pct < 1.0 && layer_profile_error < 0.05; }
 };
 
 // The p = 0 start of a column (see HydrostaticSettings::ringing_time), with gravity from the start
 // or, ramp_periods > 0, under a gravity ramp of that many periods 4H/c (a --set gravity_ramp in
 // the settings' overrides is replaced by it). A ramp that does not end before the ringing's window
-// (the last kRingingWindow seconds of ringing_time) is refused (InvalidInput).
+// (the last kRingingWindow seconds of ringing_time) is refused (InvalidInput). `damped`: while the
+// ramp lasts the viscosity is the settling's (settings.settle_alpha), then the state at the ramp's
+// end runs on at the configuration's own viscosity under full gravity, sampled and measured as
+// the undamped run is; it needs a ramp (InvalidInput without one).
 RingingResult run_ringing(Backend& backend, const SceneSpec& spec, std::int64_t particles, const HydrostaticSettings& settings,
-                          double ramp_periods = 0.0);
+                          double ramp_periods = 0.0, bool damped = false);
 
 HydrostaticResult run_hydrostatic(Backend& backend, const SceneSpec& spec, std::int64_t particles,
                                   const HydrostaticSettings& settings);
