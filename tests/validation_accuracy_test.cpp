@@ -284,5 +284,77 @@ TEST(ValidationHydrostatic, TheGravityRampAvoidsTheRingingFromRestDensity) {
   EXPECT_LT(ramped.end_layer_profile_error, zero.end_layer_profile_error);
 }
 
+// The damped ramp (run_ringing's `damped`) is two runs: the ramp under settle_alpha, then the
+// state at its end carried into the configuration's own viscosity. At N = 800 (CPU), against
+// independent runs of the undamped code path: with settle_alpha the configuration's own (0.05)
+// the two-run start is the ramp run's, sample for sample (the carry-over loses nothing and the
+// second run is the configuration's own, full gravity, no second ramp); with settle_alpha 1 it is
+// a ramp run with viscosity_alpha 1 until the ramp's end and not after it (the viscosity
+// released). A damped run without a ramp is refused.
+TEST(ValidationHydrostatic, TheDampedRampIsTheRaisedViscosityUntilTheRampsEndAndTheOwnAfter) {
+  BackendPool pool(registry_backends({}));
+  const SceneSpec column = find_builtin_scene("hydrostatic");
+  HydrostaticSettings s;
+  s.extra = {{"neighbor", "grid"}};
+  const RingingResult ramped = run_ringing(pool.get("cpu"), column, 800, s, s.ringing_ramp_periods);
+  s.settle_alpha = 0.05;
+  const RingingResult same = run_ringing(pool.get("cpu"), column, 800, s, s.ringing_ramp_periods, true);
+  s.settle_alpha = 1.0;
+  const RingingResult damped = run_ringing(pool.get("cpu"), column, 800, s, s.ringing_ramp_periods, true);
+  HydrostaticSettings kept_on = s;
+  kept_on.extra["viscosity_alpha"] = 1.0;
+  const RingingResult raised = run_ringing(pool.get("cpu"), column, 800, kept_on, s.ringing_ramp_periods);
+  ASSERT_TRUE(ramped.verdict.stable && same.verdict.stable && damped.verdict.stable && raised.verdict.stable);
+  EXPECT_TRUE(damped.damped);
+  EXPECT_FALSE(ramped.damped);
+  EXPECT_EQ(damped.damping_alpha, 1.0);
+  EXPECT_EQ(damped.ramp_time, ramped.ramp_time);
+  ASSERT_EQ(same.t.size(), ramped.t.size());
+  ASSERT_EQ(damped.t.size(), raised.t.size());
+  for (std::size_t i = 0; i < ramped.t.size(); ++i) {
+    EXPECT_NEAR(same.t[i], ramped.t[i], 1e-12);
+    EXPECT_NEAR(same.load[i], ramped.load[i], 1e-9) << same.t[i];
+  }
+  double after = 0.0;  // the largest difference from the raised viscosity kept on, after the ramp
+  for (std::size_t i = 0; i < damped.t.size(); ++i) {
+    EXPECT_NEAR(damped.t[i], raised.t[i], 1e-12);
+    if (damped.t[i] <= damped.ramp_time) EXPECT_NEAR(damped.load[i], raised.load[i], 1e-9) << damped.t[i];
+    else after = std::max(after, std::abs(damped.load[i] - raised.load[i]));
+  }
+  std::printf("[ measured ] hydrostatic N=800: damped ramp against alpha 1 kept on, largest load difference after the "
+              "ramp %.2e of the weight; ringing %.3f %% (ramp alone %.3f %%)\n",
+              after, damped.amplitude * 100, ramped.amplitude * 100);
+  EXPECT_GT(after, 1e-4);
+  EXPECT_THROW(run_ringing(pool.get("cpu"), column, 800, s, 0.0, true), InvalidInput);
+}
+
+// Where the ramp alone does not meet the ringing goal: 2D N = 10000, where the lattice at rest
+// density gives way under the growing load about 0.18 s in (it spreads sideways onto the walls)
+// and that step rings the column, 10.4 % of the weight after 1 s with the ramp
+// (results/validation/software/ringing_ramp/README.md). Damped while the ramp lasts by a raised
+// viscosity, the step's ringing decays before the viscosity is released: below the goal, and the
+// state at 1 s nearer the hydrostatic profile than the ramp's alone. alpha 3 (the study's
+// --settle-alpha); alpha 1 leaves 6.1 % (results/validation/software/ringing_damped/README.md).
+TEST(ValidationHydrostatic, TheDampedRampMeetsTheRingingGoalWhereTheRampAloneDoesNot) {
+  BackendPool pool(registry_backends({}));
+  const SceneSpec column = find_builtin_scene("hydrostatic");
+  HydrostaticSettings s;
+  s.extra = {{"neighbor", "grid"}};
+  s.settle_alpha = 3.0;
+  const RingingResult ramped = run_ringing(pool.get("cpu"), column, 10000, s, s.ringing_ramp_periods);
+  const RingingResult damped = run_ringing(pool.get("cpu"), column, 10000, s, s.ringing_ramp_periods, true);
+  std::printf("[ measured ] hydrostatic N=10000 from p = 0 under a ramp of %g periods: ringing %.2f %% of the weight, "
+              "damped by alpha %g while it lasts %.2f %%; mean load %.3f / %.3f; end profile error %.2f / %.2f %%\n",
+              ramped.ramp_periods, ramped.amplitude * 100, damped.damping_alpha, damped.amplitude * 100, ramped.mean,
+              damped.mean, ramped.end_layer_profile_error * 100, damped.end_layer_profile_error * 100);
+  ASSERT_TRUE(ramped.verdict.stable && damped.verdict.stable);
+  EXPECT_GT(ramped.amplitude, kRingingGoal);
+  EXPECT_FALSE(ramped.meets_goal());
+  EXPECT_LT(damped.amplitude, kRingingGoal);
+  EXPECT_TRUE(damped.meets_goal());
+  EXPECT_NEAR(damped.mean, 1.0, 0.1);  // loaded: the floor carries the weight
+  EXPECT_LE(damped.end_layer_profile_error, ramped.end_layer_profile_error);
+}
+
 }  // namespace
 }  // namespace sph
