@@ -310,11 +310,13 @@ def hydrostatic(doc, out, md):
               "| goal |")
     md.append("| --- | --- | --- | --- | --- | --- | --- | --- |")
     for r in ring:
-        for key in ("ringing", "ringing_ramp"):
+        for key in ("ringing", "ringing_ramp", "ringing_damped"):
             g = r.get(key)
             if not g:
                 continue
             how = f"ramp {fmt(g['ramp_periods'])} periods ({fmt(g['ramp_time'])} s)" if g.get("ramp_time") else "from the start"
+            if g.get("damping_alpha") is not None:
+                how += f", damped (viscosity_alpha {fmt(g['damping_alpha'])} while it lasts)"
             md.append(f"| {r['scene']} | {r['particles']} | {how} | {pct(g['first_period_amplitude'])} | "
                       f"{pct(g['amplitude'])} | {fmt(g['mean'])} | {pct(g.get('end_layer_profile_error'))} | "
                       f"{'met' if g['meets_goal'] else 'NOT met'} |")
