@@ -279,6 +279,7 @@ struct HydrostaticOptions {
   double settle_alpha = 0.3, settle_time = 0.0, hold_time = 0.0, ringing_time = 1.0;
   double ringing_ramp_periods = kDefaultRingingRampPeriods;
   bool no_ringing_damped = false;
+  double ringing_damping_alpha = 0.0;
   void add_to(CLI::App& app) {
     app.add_option("--ringing-time", ringing_time, "run from p = 0 for this long and measure the ringing at its end (0: skip)")
         ->capture_default_str()
@@ -288,7 +289,12 @@ struct HydrostaticOptions {
         ->capture_default_str()
         ->check(decimal(0.0, 1e6));
     app.add_flag("--no-ringing-damped", no_ringing_damped,
-                 "skip the ramped start damped by --settle-alpha while the ramp lasts (ringing_damped)");
+                 "skip the ramped start damped by a raised viscosity while the ramp lasts (ringing_damped)");
+    app.add_option("--ringing-damping-alpha", ringing_damping_alpha,
+                   "the damped ramp's artificial viscosity (0: the alpha that takes the column's slowest mode down "
+                   "four e-foldings over the ramp)")
+        ->capture_default_str()
+        ->check(decimal(0.0, 1000.0));
     app.add_option("-b,--backend", backend, "backend")->capture_default_str();
     app.add_option("--scenes", scenes, "column scenes")->capture_default_str();
     app.add_option("-n,--particles", particles, "particle count per scene (the last repeats)")->capture_default_str();
@@ -316,6 +322,7 @@ struct HydrostaticOptions {
     s.ringing_time = ringing_time;
     s.ringing_ramp_periods = ringing_ramp_periods;
     s.ringing_damped = !no_ringing_damped;
+    s.ringing_damping_alpha = ringing_damping_alpha;
     return s;
   }
 };

@@ -135,7 +135,7 @@ HydrostaticResult run_hydrostatic(Backend& backend, const SceneSpec& spec, std::
   const Scene settling = build_scene(spec, Preset::physical, particles, settle_o);
   const double nu = settings.settle_alpha * p.h * r.sound_speed / (2.0 * (p.dimension + 2));
   const double k = std::numbers::pi / (2.0 * H);
-  r.settle_time = settings.settle_time > 0.0 ? settings.settle_time : 4.0 / (nu * k * k);
+  r.settle_time = settings.settle_time > 0.0 ? settings.settle_time : kSlowestModeEfolds / (nu * k * k);
   const double period = 4.0 * H / r.sound_speed;
   r.hold_time = settings.hold_time > 0.0 ? settings.hold_time : 2.0 * period;
 
@@ -207,13 +207,21 @@ RingingResult run_ringing(Backend& backend, const SceneSpec& spec, std::int64_t 
   // ramp over; a new run's clock starts at 0), into which the state at the ramp's end is carried.
   std::optional<Scene> damping;
   if (damped) {
+    // The alpha whose viscosity nu = alpha h c / (2 (dim + 2)) takes the slowest mode (k = pi / 2H)
+    // down kSlowestModeEfolds e-foldings, nu k^2 T, over the ramp's T (as for the settling).
+    const SimParams& q = scene.config.params();
+    const double k = std::numbers::pi / (2.0 * H);
+    const double alpha = settings.ringing_damping_alpha > 0.0
+                             ? settings.ringing_damping_alpha
+                             : kSlowestModeEfolds * 2.0 * (q.dimension + 2) /
+                                   (q.h * std::sqrt(q.stiffness) * k * k * out.ramp_time);
     Overrides d = o;
-    d["viscosity_alpha"] = settings.settle_alpha;
+    d["viscosity_alpha"] = alpha;
     damping = build_scene(spec, Preset::physical, particles, d);
     o["gravity_ramp"] = 0.0;
     scene = build_scene(spec, Preset::physical, particles, o);
     out.damped = true;
-    out.damping_alpha = settings.settle_alpha;
+    out.damping_alpha = alpha;
   }
   const SimParams& p = scene.config.params();
   const double g = -p.gravity.y;
@@ -390,14 +398,16 @@ nlohmann::json to_json(const HydrostaticStudy& study) {
             {"ringing_time", s.ringing_time},
             {"ringing_samples_per_period", s.ringing_samples_per_period},
             {"ringing_ramp_periods", s.ringing_ramp_periods},
-            {"ringing_damped", s.ringing_damped}}},
+            {"ringing_damped", s.ringing_damped},
+            {"ringing_damping_alpha", s.ringing_damping_alpha}}},
           {"goals",
            {{"density_dev_mean_pct", "< 1 (interior: more than 2 h below the surface)"},
             {"layer_profile_error", "< 0.05 (RMS over layers h thick of (p - rho0 g (H - y)) / (rho0 g H))"},
             {"ringing", "from p = 0: half the peak-to-peak of the bottom row's pressure over the last 0.1 s of "
                         "ringing_time (1 s) < 0.05 rho0 g H"},
             {"ringing_ramp", "the same under a gravity ramp of ringing_ramp_periods periods 4H/c"},
-            {"ringing_damped", "the same ramp under viscosity_alpha = settle_alpha while it lasts, the "
+            {"ringing_damped", "the same ramp under a raised viscosity_alpha while it lasts (damping_alpha: "
+                               "ringing_damping_alpha, or the slowest mode's four e-foldings over the ramp), the "
                                "configuration's own viscosity after it (a start procedure)"}}},
           {"results", results}};
 }

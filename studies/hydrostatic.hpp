@@ -48,14 +48,20 @@ struct HydrostaticSettings {
   // 4H/c, so that it scales with the column's depth and sound speed (0: not run). The ramp avoids
   // exciting the breathing mode; it damps nothing (kDefaultRingingRampPeriods says why 4).
   double ringing_ramp_periods = kDefaultRingingRampPeriods;
-  // The same ramped start a third time, damped while the load is applied: during the ramp the
-  // settling's raised viscosity (settle_alpha), from the ramp's end the configuration's own (the
-  // state carried over as the settled column's is). A start procedure (dynamic relaxation): the
-  // transient it damps is the lattice's at rest density taking its load, an artefact of the
-  // initial condition. Not run without a ramp (ringing_ramp_periods 0).
+  // The same ramped start a third time, damped while the load is applied: during the ramp a
+  // raised artificial viscosity, from the ramp's end the configuration's own (the state carried
+  // over as the settled column's is). A start procedure (dynamic relaxation): the transient it
+  // damps is the lattice's at rest density taking its load, an artefact of the initial condition.
+  // The viscosity: ringing_damping_alpha, or (0) the alpha under which the slowest mode decays
+  // kSlowestModeEfolds e-foldings over the ramp, as the settling's time gives the settling
+  // (ringing_damping_alpha_for). Not run without a ramp (ringing_ramp_periods 0).
   bool ringing_damped = true;
+  double ringing_damping_alpha = 0.0;
 };
 inline constexpr double kRingingGoal = 0.05;   // of the weight
+// e-foldings of the column's slowest mode (wave number pi / 2H) that the settling's time and the
+// damped ramp's viscosity give: e^-4, under 2 % of a mode's amplitude left.
+inline constexpr double kSlowestModeEfolds = 4.0;
 
 struct RingingResult {
   bool run = false;
@@ -103,7 +109,7 @@ struct HydrostaticResult {
   nlohmann::json timing;
   RingingResult ringing;         // from p = 0, gravity from the start
   RingingResult ringing_ramped;  // from p = 0 under the gravity ramp (ringing_ramp_periods)
-  RingingResult ringing_damped;  // the same, under settle_alpha while the ramp lasts (ringing_damped)
+  RingingResult ringing_damped;  // the same, damped while the ramp lasts (ringing_damped)
   bool meets_goals() const { return verdict.stable && density_dev_mean_pct < 1.0 && layer_profile_error < 0.05; }
 };
 
@@ -111,7 +117,8 @@ struct HydrostaticResult {
 // or, ramp_periods > 0, under a gravity ramp of that many periods 4H/c (a --set gravity_ramp in
 // the settings' overrides is replaced by it). A ramp that does not end before the ringing's window
 // (the last kRingingWindow seconds of ringing_time) is refused (InvalidInput). `damped`: while the
-// ramp lasts the viscosity is the settling's (settings.settle_alpha), then the state at the ramp's
+// ramp lasts the viscosity is raised (settings.ringing_damping_alpha, or from the slowest mode's
+// e-foldings: see HydrostaticSettings::ringing_damped), then the state at the ramp's
 // end runs on at the configuration's own viscosity under full gravity, sampled and measured as
 // the undamped run is; it needs a ramp (InvalidInput without one).
 RingingResult run_ringing(Backend& backend, const SceneSpec& spec, std::int64_t particles, const HydrostaticSettings& settings,

@@ -284,11 +284,11 @@ TEST(ValidationHydrostatic, TheGravityRampAvoidsTheRingingFromRestDensity) {
   EXPECT_LT(ramped.end_layer_profile_error, zero.end_layer_profile_error);
 }
 
-// The damped ramp (run_ringing's `damped`) is two runs: the ramp under settle_alpha, then the
-// state at its end carried into the configuration's own viscosity. At N = 800 (CPU), against
-// independent runs of the undamped code path: with settle_alpha the configuration's own (0.05)
+// The damped ramp (run_ringing's `damped`) is two runs: the ramp under a raised viscosity, then
+// the state at its end carried into the configuration's own viscosity. At N = 800 (CPU), against
+// independent runs of the undamped code path: with the damping alpha the configuration's own (0.05)
 // the two-run start is the ramp run's, sample for sample (the carry-over loses nothing and the
-// second run is the configuration's own, full gravity, no second ramp); with settle_alpha 1 it is
+// second run is the configuration's own, full gravity, no second ramp); with alpha 1 it is
 // a ramp run with viscosity_alpha 1 until the ramp's end and not after it (the viscosity
 // released). A damped run without a ramp is refused.
 TEST(ValidationHydrostatic, TheDampedRampIsTheRaisedViscosityUntilTheRampsEndAndTheOwnAfter) {
@@ -297,9 +297,9 @@ TEST(ValidationHydrostatic, TheDampedRampIsTheRaisedViscosityUntilTheRampsEndAnd
   HydrostaticSettings s;
   s.extra = {{"neighbor", "grid"}};
   const RingingResult ramped = run_ringing(pool.get("cpu"), column, 800, s, s.ringing_ramp_periods);
-  s.settle_alpha = 0.05;
+  s.ringing_damping_alpha = 0.05;
   const RingingResult same = run_ringing(pool.get("cpu"), column, 800, s, s.ringing_ramp_periods, true);
-  s.settle_alpha = 1.0;
+  s.ringing_damping_alpha = 1.0;
   const RingingResult damped = run_ringing(pool.get("cpu"), column, 800, s, s.ringing_ramp_periods, true);
   HydrostaticSettings kept_on = s;
   kept_on.extra["viscosity_alpha"] = 1.0;
@@ -333,14 +333,14 @@ TEST(ValidationHydrostatic, TheDampedRampIsTheRaisedViscosityUntilTheRampsEndAnd
 // and that step rings the column, 10.4 % of the weight after 1 s with the ramp
 // (results/validation/software/ringing_ramp/README.md). Damped while the ramp lasts by a raised
 // viscosity, the step's ringing decays before the viscosity is released: below the goal, and the
-// state at 1 s nearer the hydrostatic profile than the ramp's alone. alpha 3 (the study's
-// --settle-alpha); alpha 1 leaves 6.1 % (results/validation/software/ringing_damped/README.md).
+// state at 1 s nearer the hydrostatic profile than the ramp's alone. The default damping (alpha
+// 14.1: the slowest mode's four e-foldings over the ramp) leaves 4.4 %; alpha 1 leaves 6.1 %
+// (results/validation/software/ringing_damped/README.md).
 TEST(ValidationHydrostatic, TheDampedRampMeetsTheRingingGoalWhereTheRampAloneDoesNot) {
   BackendPool pool(registry_backends({}));
   const SceneSpec column = find_builtin_scene("hydrostatic");
   HydrostaticSettings s;
   s.extra = {{"neighbor", "grid"}};
-  s.settle_alpha = 3.0;
   const RingingResult ramped = run_ringing(pool.get("cpu"), column, 10000, s, s.ringing_ramp_periods);
   const RingingResult damped = run_ringing(pool.get("cpu"), column, 10000, s, s.ringing_ramp_periods, true);
   std::printf("[ measured ] hydrostatic N=10000 from p = 0 under a ramp of %g periods: ringing %.2f %% of the weight, "

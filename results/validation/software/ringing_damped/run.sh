@@ -1,34 +1,45 @@
 #!/usr/bin/env bash
 # The measurements of README.md on the software drivers (lavapipe; the CPU reference beside it):
 # the hydrostatic study's three p = 0 starts (gravity from the start, the gravity ramp, the ramp
-# damped by --settle-alpha while it lasts), the settled column cut to 1 ms (only the ringing
-# objects count here). Run from the repository root after a release build:
+# damped while it lasts), the settled column cut to 1 ms (only the ringing objects count here).
+# The runs at alpha A give --settle-alpha and --ringing-damping-alpha A (the commits that made
+# them, before the damping had its own option, took the damping's alpha from --settle-alpha);
+# the default runs take the damping's alpha from the slowest mode's four e-foldings over the ramp. Run from the repository root after a release build:
 #   bash results/validation/software/ringing_damped/run.sh [PART...]
-# PART: vulkan_2d (2D N = 10000 on lavapipe, settle alpha 1 and 3), cpu_2d (the same on the CPU
-# reference at N = 5000 and 10000), cpu_3d (3D N = 1000 at settle alpha 1 and 3, N = 20000 at 3; CPU reference).
+# PART: vulkan_2d (2D N = 10000 on lavapipe, alpha 1 and 3), cpu_2d (the same on the CPU
+# reference at N = 5000 and 10000), cpu_3d (3D N = 1000 at alpha 1 and 3, N = 20000 at 3; CPU
+# reference), default_2d (2D N = 10000, the default damping, lavapipe and the CPU reference).
 set -eu
 sph=${SPH:-build-release/cli/sph}
 out=${OUT:-results/validation/software/ringing_damped}
-parts=${*:-vulkan_2d cpu_2d cpu_3d}
+parts=${*:-vulkan_2d cpu_2d cpu_3d default_2d}
 export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-$(mktemp -d)}
 hydro() { "$sph" validate hydrostatic --set neighbor=grid --settle-time 0.001 --hold-time 0.001 "$@"; }
 for part in $parts; do
   case $part in
     vulkan_2d)
       for A in 1 3; do
-        hydro --backend vulkan --scenes hydrostatic -n 10000 --settle-alpha $A --out "$out/vulkan_2d_n10000_a$A"
+        hydro --backend vulkan --scenes hydrostatic -n 10000 --settle-alpha $A --ringing-damping-alpha $A \
+          --out "$out/vulkan_2d_n10000_a$A"
       done ;;
     cpu_2d)
       for N in 5000 10000; do
         for A in 1 3; do
-          hydro --backend cpu --scenes hydrostatic -n $N --settle-alpha $A --out "$out/cpu_2d_n${N}_a$A"
+          hydro --backend cpu --scenes hydrostatic -n $N --settle-alpha $A --ringing-damping-alpha $A \
+            --out "$out/cpu_2d_n${N}_a$A"
         done
       done ;;
     cpu_3d)
       for A in 1 3; do
-        hydro --backend cpu --scenes hydrostatic_3d -n 1000 --settle-alpha $A --out "$out/cpu_3d_n1000_a$A"
+        hydro --backend cpu --scenes hydrostatic_3d -n 1000 --settle-alpha $A --ringing-damping-alpha $A \
+          --out "$out/cpu_3d_n1000_a$A"
       done
-      hydro --backend cpu --scenes hydrostatic_3d -n 20000 --settle-alpha 3 --out "$out/cpu_3d_n20000_a3" ;;
+      hydro --backend cpu --scenes hydrostatic_3d -n 20000 --settle-alpha 3 --ringing-damping-alpha 3 \
+        --out "$out/cpu_3d_n20000_a3" ;;
+    default_2d)
+      for B in cpu vulkan; do
+        hydro --backend $B --scenes hydrostatic -n 10000 --settle-alpha 1 --out "$out/${B}_2d_n10000_default"
+      done ;;
     *) echo "run.sh: unknown part '$part'" >&2; exit 2 ;;
   esac
 done
