@@ -53,8 +53,8 @@ struct HydrostaticSettings {
   // over as the settled column's is). A start procedure (dynamic relaxation): the transient it
   // damps is the lattice's at rest density taking its load, an artefact of the initial condition.
   // The viscosity: ringing_damping_alpha, or (0) the alpha under which the slowest mode decays
-  // kSlowestModeEfolds e-foldings over the ramp, as the settling's time gives the settling
-  // (ringing_damping_alpha_for). Not run without a ramp (ringing_ramp_periods 0).
+  // kSlowestModeEfolds e-foldings over the ramp, as the settling's time gives the settling, at
+  // most the time step's viscous bound (run_ringing). Not run without a ramp (ringing_ramp_periods 0).
   bool ringing_damped = true;
   double ringing_damping_alpha = 0.0;
 };

@@ -14,7 +14,7 @@
 # the damped run adds one more run of the same steps). Each part is packed as soon as it ends
 # (damped33.tgz).
 #   carry: [".gl", "build-release/cli/sph", "build-release/bench/sph-bench"]
-#   command: source .gl/prelude.sh && bash results/h100/scripts/gpu32_damped.sh
+#   command: source .gl/prelude.sh && bash results/h100/scripts/gpu33.sh
 #   then: /usr/bin/python3 scripts/validate_plots.py <files>/w33/vulkan --out <dir>
 # PARTS (optional): a subset of "vulkan opengl vulkan_a3". N2D, N3D replace the counts (N2D=200
 # N3D=500 for a trial on software drivers), RAMP_PERIODS the ramp, LIMIT_VK, LIMIT_GL, LIMIT_A3
