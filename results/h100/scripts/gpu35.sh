@@ -5,7 +5,7 @@
 # within 100 steps); here --ringing-damping-alpha 2.75 and 1.375 (the bound's half, and its value
 # with the smoothing length h/2 in place of the support radius), Vulkan only, the settled
 # column cut to 1 ms (only the ringing objects count).
-# Limits: 60 + 60 = 120 s; each part packed as it ends ($OUT/damped35.tgz).
+# Limit: 150 s, the two parts at once; packed at the end ($OUT/damped35.tgz).
 #   carry: [".gl", "build-release/cli/sph", "build-release/bench/sph-bench"]
 #   command: source .gl/prelude.sh && bash results/h100/scripts/gpu35.sh
 # PARTS (optional): a subset of "a2.75 a1.375"; N3D replaces the count.
@@ -20,13 +20,16 @@ log() { echo "== $(date +%T) $*" | tee -a $W/progress.txt; }
 want() { [ -z "${PARTS:-}" ] || [[ " $PARTS " == *" $1 "* ]]; }
 { date; nvidia-smi --query-gpu=name,driver_version --format=csv 2>&1; } > $W/device.txt
 $S devices >> $W/device.txt 2>&1
-for A in 2.75 1.375; do
-  want a$A || continue
-  log "a$A"
-  timeout --kill-after=5 60 $S validate hydrostatic --backend vulkan --scenes hydrostatic_3d -n $N3D --set neighbor=grid \
-    --settle-time 0.001 --hold-time 0.001 --ringing-damping-alpha $A --out $W/a$A > $W/a$A.log 2>&1
+# The two alphas side by side (N = 100000 leaves most of the GPU idle), each within LIMIT (the first
+# try, 60 s each one after the other, cut both).
+part() {
+  local A=$1
+  timeout --kill-after=5 ${LIMIT:-150} $S validate hydrostatic --backend vulkan --scenes hydrostatic_3d -n $N3D \
+    --set neighbor=grid --settle-time 0.001 --hold-time 0.001 --ringing-damping-alpha $A --out $W/a$A > $W/a$A.log 2>&1
   echo "exit $?" >> $W/a$A.log
-  grep -E "^sph validate hydrostatic: |^exit " $W/a$A.log | cut -c1-800 >> $W/summary.txt
-  pack
-done
+}
+for A in 2.75 1.375; do want a$A && { log "a$A"; part $A & }; done
+wait
+for A in 2.75 1.375; do grep -hE "^sph validate hydrostatic: |^exit " $W/a$A.log 2>/dev/null | cut -c1-800 >> $W/summary.txt; done
+pack
 cat $W/progress.txt; cut -c1-800 $W/summary.txt
