@@ -209,13 +209,15 @@ RingingResult run_ringing(Backend& backend, const SceneSpec& spec, std::int64_t 
   if (damped) {
     // The alpha whose viscosity nu = alpha h c / (2 (dim + 2)) takes the slowest mode (k = pi / 2H)
     // down kSlowestModeEfolds e-foldings, nu k^2 T, over the ramp's T (as for the settling), at
-    // most the explicit step's viscous bound dt <= 0.125 h^2 / nu (Morris, Fox & Zhu 1997): above
-    // it the scene's time step would not resolve the viscous diffusion it adds.
+    // most the explicit step's viscous bound dt <= 0.125 l^2 / nu (Morris, Fox & Zhu 1997), l the
+    // smoothing length, half the kernels' support h: above it the scene's time step would not
+    // resolve the viscous diffusion it adds.
     const SimParams& q = scene.config.params();
     const double k = std::numbers::pi / (2.0 * H);
     const double c = std::sqrt(q.stiffness);
     const double efolds = kSlowestModeEfolds * 2.0 * (q.dimension + 2) / (q.h * c * k * k * out.ramp_time);
-    const double stable = 0.125 * q.h * 2.0 * (q.dimension + 2) / (c * q.dt);
+    const double l = 0.5 * q.h;
+    const double stable = 2.0 * (q.dimension + 2) * (0.125 * l * l / q.dt) / (q.h * c);
     const double alpha = settings.ringing_damping_alpha > 0.0 ? settings.ringing_damping_alpha : std::min(efolds, stable);
     Overrides d = o;
     d["viscosity_alpha"] = alpha;

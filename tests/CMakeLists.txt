@@ -44,7 +44,7 @@ set(SPH_LONG_TESTS
   "ValidationHydrostatic.Column3DMeetsTheGoals"
   "ValidationWallPressure.TheFrontArrivesAndTheLoadIsTheExperimentsAtLowResolution"
   "ValidationHydrostatic.RingingFromRestDensityAndFromTheHydrostaticStart"
-  "ValidationHydrostatic.TheDampedRampMeetsTheRingingGoalWhereTheRampAloneDoesNot")
+  "ValidationHydrostatic.TheDampedRampHalvesTheRingingWhereTheRampAloneMissesTheGoal")
 list(JOIN SPH_LONG_TESTS ":" long_filter)
 gtest_discover_tests(sph-tests TEST_FILTER "-${long_filter}" DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
 gtest_discover_tests(sph-tests TEST_FILTER "${long_filter}" DISCOVERY_TIMEOUT 120
