@@ -8,11 +8,12 @@
 #   bash results/validation/software/ringing_damped/run.sh [PART...]
 # PART: vulkan_2d (2D N = 10000 on lavapipe, alpha 1 and 3), cpu_2d (the same on the CPU
 # reference at N = 5000 and 10000), cpu_3d (3D N = 1000 at alpha 1 and 3, N = 20000 at 3; CPU
-# reference), default_2d (2D N = 10000, the default damping, lavapipe and the CPU reference).
+# reference), default_2d (2D N = 10000, the default damping, the CPU reference), efolds_2d (the
+# same at the four e-foldings' alpha 14.1, uncapped: lavapipe and the CPU reference).
 set -eu
 sph=${SPH:-build-release/cli/sph}
 out=${OUT:-results/validation/software/ringing_damped}
-parts=${*:-vulkan_2d cpu_2d cpu_3d default_2d}
+parts=${*:-vulkan_2d cpu_2d cpu_3d default_2d efolds_2d}
 export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-$(mktemp -d)}
 hydro() { "$sph" validate hydrostatic --set neighbor=grid --settle-time 0.001 --hold-time 0.001 "$@"; }
 for part in $parts; do
@@ -37,8 +38,12 @@ for part in $parts; do
       hydro --backend cpu --scenes hydrostatic_3d -n 20000 --settle-alpha 3 --ringing-damping-alpha 3 \
         --out "$out/cpu_3d_n20000_a3" ;;
     default_2d)
+      hydro --backend cpu --scenes hydrostatic -n 10000 --settle-alpha 1 --out "$out/cpu_2d_n10000_default" ;;
+    efolds_2d)
+      # The four e-foldings' alpha uncapped (the default before the viscous bound).
       for B in cpu vulkan; do
-        hydro --backend $B --scenes hydrostatic -n 10000 --settle-alpha 1 --out "$out/${B}_2d_n10000_default"
+        hydro --backend $B --scenes hydrostatic -n 10000 --settle-alpha 1 --ringing-damping-alpha 14.06505995 \
+          --out "$out/${B}_2d_n10000_a14.1"
       done ;;
     *) echo "run.sh: unknown part '$part'" >&2; exit 2 ;;
   esac
