@@ -192,7 +192,7 @@ uint row_value(uint v[9], uint r) {
 
 // The candidates whose bit is set, row by row, each row's in ascending slot order: the pairs and
 // the order of the cell search below, without the candidates that add nothing. One iteration per
-// neighbour (a lane moves on to its next row with a word left inside the loop).
+// neighbour: a lane whose row has no set bit left moves on to its next row inside the loop.
 void add_listed_rows(uint i, vec3 xi, vec3 vi, float pi, float rho_i, MirrorWalls walls, inout vec3 fp,
                      inout vec3 fv) {
   uint first[9];
