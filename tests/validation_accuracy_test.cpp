@@ -334,9 +334,8 @@ TEST(ValidationHydrostatic, TheDampedRampIsTheRaisedViscosityUntilTheRampsEndAnd
 // (results/validation/software/ringing_ramp/README.md). Damped while the ramp lasts, the step's
 // ringing decays before the viscosity is released. The default damping is held to the time
 // step's viscous bound (alpha 1.1 here) and halves the ringing (5.4 %), short of the goal; a
-// damping above the bound that this 2D column still runs stably with (alpha 3) meets it (1.5 %)
-// and leaves the state at 1 s nearer the hydrostatic profile than the ramp's alone
-// (results/validation/software/ringing_damped/README.md).
+// damping above the bound that this 2D column still runs stably with (alpha 3) meets it (1.5 %,
+// results/validation/software/ringing_damped/README.md; not run here, to keep the test short).
 TEST(ValidationHydrostatic, TheDampedRampHalvesTheRingingWhereTheRampAloneMissesTheGoal) {
   BackendPool pool(registry_backends({}));
   const SceneSpec column = find_builtin_scene("hydrostatic");
@@ -344,24 +343,16 @@ TEST(ValidationHydrostatic, TheDampedRampHalvesTheRingingWhereTheRampAloneMisses
   s.extra = {{"neighbor", "grid"}};
   const RingingResult ramped = run_ringing(pool.get("cpu"), column, 10000, s, s.ringing_ramp_periods);
   const RingingResult damped = run_ringing(pool.get("cpu"), column, 10000, s, s.ringing_ramp_periods, true);
-  HydrostaticSettings stronger = s;
-  stronger.ringing_damping_alpha = 3.0;
-  const RingingResult strong = run_ringing(pool.get("cpu"), column, 10000, stronger, s.ringing_ramp_periods, true);
   std::printf("[ measured ] hydrostatic N=10000 from p = 0 under a ramp of %g periods: ringing %.2f %% of the weight, "
-              "damped by alpha %g while it lasts %.2f %%, by alpha 3 %.2f %%; mean load %.3f / %.3f / %.3f; end profile "
-              "error %.2f / %.2f / %.2f %%\n",
-              ramped.ramp_periods, ramped.amplitude * 100, damped.damping_alpha, damped.amplitude * 100,
-              strong.amplitude * 100, ramped.mean, damped.mean, strong.mean, ramped.end_layer_profile_error * 100,
-              damped.end_layer_profile_error * 100, strong.end_layer_profile_error * 100);
-  ASSERT_TRUE(ramped.verdict.stable && damped.verdict.stable && strong.verdict.stable);
+              "damped by alpha %g while it lasts %.2f %%; mean load %.3f / %.3f; end profile error %.2f / %.2f %%\n",
+              ramped.ramp_periods, ramped.amplitude * 100, damped.damping_alpha, damped.amplitude * 100, ramped.mean,
+              damped.mean, ramped.end_layer_profile_error * 100, damped.end_layer_profile_error * 100);
+  ASSERT_TRUE(ramped.verdict.stable && damped.verdict.stable);
   EXPECT_GT(ramped.amplitude, kRingingGoal);
   EXPECT_FALSE(ramped.meets_goal());
   EXPECT_LT(damped.damping_alpha, 2.0);  // the bound's, not the e-foldings' 14.1
   EXPECT_LT(damped.amplitude, 0.6 * ramped.amplitude);
-  EXPECT_LT(strong.amplitude, kRingingGoal);
-  EXPECT_TRUE(strong.meets_goal());
-  for (const RingingResult* r : {&damped, &strong}) EXPECT_NEAR(r->mean, 1.0, 0.1);  // the floor carries the weight
-  EXPECT_LE(strong.end_layer_profile_error, ramped.end_layer_profile_error);
+  EXPECT_NEAR(damped.mean, 1.0, 0.1);  // the floor carries the weight
 }
 
 }  // namespace

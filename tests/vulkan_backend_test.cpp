@@ -147,6 +147,10 @@ TEST_F(VulkanBackendTest, BatchesAreTimedByGpuTimestamps) {
   ASSERT_TRUE(backend->has_timestamps()) << "lavapipe and every GPU here expose timestampValidBits";
   const Scene s = scene("dam_break", Preset::paper, 1000);
   backend->load(s.config, s.initial);
+  // Not timed: the first batch also pays what a driver defers to the first dispatch (lavapipe
+  // compiles a pipeline then, inside the timestamps; under the sanitizers on a loaded machine that
+  // took longer than twenty steps).
+  backend->step(1);
   const BatchTiming one = backend->step(1);
   const BatchTiming many = backend->step(20);
   for (const BatchTiming& t : {one, many}) {
