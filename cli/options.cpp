@@ -15,6 +15,18 @@ CLI::Validator decimal(double lo, double hi) {
   return CLI::Validator([lo, hi](std::string& text) { return decimal_error(text, lo, hi); }, decimal_range(lo, hi));
 }
 
+CLI::Validator word_or_decimal(std::vector<std::string> words, double lo, double hi) {
+  std::string names;
+  for (const auto& w : words) names += w + "|";
+  return CLI::Validator(
+      [words, lo, hi](std::string& text) {
+        for (const auto& w : words)
+          if (text == w) return std::string();
+        return decimal_error(text, lo, hi);
+      },
+      names + decimal_range(lo, hi));
+}
+
 CLI::Validator integer(long long lo, long long hi) {
   return CLI::Validator([lo, hi](std::string& text) { return integer_error(text, lo, hi); }, integer_range(lo, hi));
 }

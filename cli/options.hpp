@@ -5,10 +5,13 @@
 #include <CLI/CLI.hpp>
 
 #include <string>
+#include <vector>
 
 namespace sph::cli {
 
 CLI::Validator decimal(double lo, double hi);
+// A decimal within [lo, hi] or one of the words (e.g. "auto").
+CLI::Validator word_or_decimal(std::vector<std::string> words, double lo, double hi);
 CLI::Validator integer(long long lo, long long hi);
 
 // The folder of --series (sph run, sph validate): refused in one line when it is stdout ('-') or

@@ -279,7 +279,7 @@ struct HydrostaticOptions {
   double settle_alpha = 0.3, settle_time = 0.0, hold_time = 0.0, ringing_time = 1.0;
   double ringing_ramp_periods = kDefaultRingingRampPeriods;
   bool no_ringing_damped = false;
-  double ringing_damping_alpha = 0.0;
+  std::string ringing_damping_rate = "auto", ringing_damping_alpha = "own";
   void add_to(CLI::App& app) {
     app.add_option("--ringing-time", ringing_time, "run from p = 0 for this long and measure the ringing at its end (0: skip)")
         ->capture_default_str()
@@ -289,12 +289,18 @@ struct HydrostaticOptions {
         ->capture_default_str()
         ->check(decimal(0.0, 1e6));
     app.add_flag("--no-ringing-damped", no_ringing_damped,
-                 "skip the ramped start damped by a raised viscosity while the ramp lasts (ringing_damped)");
-    app.add_option("--ringing-damping-alpha", ringing_damping_alpha,
-                   "the damped ramp's artificial viscosity (0: the alpha that takes the column's slowest mode down "
-                   "four e-foldings over the ramp)")
+                 "skip the ramped start damped while the ramp lasts (ringing_damped)");
+    app.add_option("--ringing-damping-rate", ringing_damping_rate,
+                   "the damped ramp's velocity damping in 1/s, 0 for none (auto: the rate that takes every mode "
+                   "down four e-foldings over the ramp)")
         ->capture_default_str()
-        ->check(decimal(0.0, 1000.0));
+        ->check(word_or_decimal({"auto"}, 0.0, 1e6));
+    app.add_option("--ringing-damping-alpha", ringing_damping_alpha,
+                   "the damped ramp's artificial viscosity_alpha (own: the configuration's; efolds: the alpha that "
+                   "takes the column's slowest mode down four e-foldings over the ramp, at most the time step's "
+                   "viscous bound)")
+        ->capture_default_str()
+        ->check(word_or_decimal({"own", "efolds"}, 0.0, 1000.0));
     app.add_option("-b,--backend", backend, "backend")->capture_default_str();
     app.add_option("--scenes", scenes, "column scenes")->capture_default_str();
     app.add_option("-n,--particles", particles, "particle count per scene (the last repeats)")->capture_default_str();
@@ -322,7 +328,13 @@ struct HydrostaticOptions {
     s.ringing_time = ringing_time;
     s.ringing_ramp_periods = ringing_ramp_periods;
     s.ringing_damped = !no_ringing_damped;
-    s.ringing_damping_alpha = ringing_damping_alpha;
+    s.ringing_damping_rate =
+        ringing_damping_rate == "auto" ? kRingingAuto : parse_decimal(ringing_damping_rate, "--ringing-damping-rate");
+    s.ringing_damping_alpha = ringing_damping_alpha == "own"      ? 0.0
+                              : ringing_damping_alpha == "efolds" ? kRingingAuto
+                                                                  : parse_decimal(ringing_damping_alpha, "--ringing-damping-alpha");
+    if (ringing_damping_alpha != "own" && ringing_damping_alpha != "efolds" && !(s.ringing_damping_alpha > 0.0))
+      throw InvalidInput("--ringing-damping-alpha must be own, efolds or a positive number");
     return s;
   }
 };

@@ -456,6 +456,7 @@ nlohmann::json to_json(const SimParams& p) {
           {"density", to_string(p.density_model)},
           {"delta", p.delta},
           {"gravity_ramp", p.gravity_ramp},
+          {"velocity_damping", p.velocity_damping},
           {"gate", p.has_gate() ? nlohmann::json{{"x", p.gate_x}, {"speed", p.gate_speed}} : nlohmann::json(nullptr)}};
 }
 

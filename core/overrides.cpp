@@ -196,6 +196,10 @@ std::vector<OverrideKey> make_override_keys() {
              "seconds over which gravity grows smoothly from 0 to full at the start of a run, g sin^2(pi t / 2T) "
              "(0: off, the default)",
              &V::gravity_ramp),
+      number("velocity_damping",
+             "a drag in 1/s, a start procedure: each step's acceleration gains -velocity_damping v (0: off, the "
+             "default; velocity_damping dt must stay below 1)",
+             &V::velocity_damping),
       boolean("hydrostatic_start",
               "true: lattice rows compressed to the hydrostatic density under gravity (a column at rest in "
               "equilibrium from step 1)",

@@ -56,7 +56,7 @@ struct OverrideValues {
   std::optional<bool> grid_prune, neighbor_list, grid_pack, list_quads, list_bits;
   std::optional<std::uint32_t> grid_stage, grid_unroll;
   std::optional<double> gate_speed, gate_x;
-  std::optional<double> gravity_ramp;
+  std::optional<double> gravity_ramp, velocity_damping;
   std::optional<bool> hydrostatic_start;
   std::optional<DensityModel> density;
   std::optional<double> delta;

@@ -120,6 +120,7 @@ SimParams make_params(Preset preset, const PresetInputs& in, const OverrideValue
   if (o.gate_speed) p.gate_speed = *o.gate_speed;
   if (o.gate_x) p.gate_x = *o.gate_x;
   if (o.gravity_ramp) p.gravity_ramp = *o.gravity_ramp;
+  if (o.velocity_damping) p.velocity_damping = *o.velocity_damping;
   // delta-SPH acts on the continuity equation: a delta alone selects the continuity density; an
   // explicit density=summation with it is refused by SimConfig.
   if (o.delta) p.delta = *o.delta;

@@ -314,6 +314,7 @@ ReferenceSolver::EnergyRates ReferenceSolver::energy_rates() {
     e.viscous += p.mass / rho * glm::dot(v, force_viscous_[i]);
     e.gravity += ramp * p.mass * glm::dot(v, p.gravity);
     e.gravity_ramp += (ramp - 1.0) * p.mass * glm::dot(v, p.gravity);
+    e.damping -= p.velocity_damping * p.mass * glm::dot(v, v);
     const double dedrho = state_.pressure[i] / (rho * rho);  // e'(rho) = p / rho^2 (clamped with p)
     e.internal += p.mass * dedrho * internal_rate[i];
     e.diffusion += p.mass * dedrho * diffusion_rate[i];
@@ -368,7 +369,10 @@ void ReferenceSolver::integrate() {
     glm::dvec3& x = state_.position[i];
     glm::dvec3& v = state_.velocity[i];
     const glm::dvec3 x_old = x;
-    v += p.dt * (force_[i] / state_.density[i]);
+    if (p.has_velocity_damping())
+      v += p.dt * (force_[i] / state_.density[i] - p.velocity_damping * v);
+    else
+      v += p.dt * (force_[i] / state_.density[i]);
     x += p.dt * v;
     apply_gate(p, t, x_old, x, v);
     apply_walls(p, x, v);

@@ -48,8 +48,10 @@ class ReferenceSolver {
   // the full gravity's potential: then gravity + U's rate = gravity_ramp = (s - 1) sum m g . v,
   // the rate at which K + U + E changes because gravity is not yet full (negative while the fluid
   // sinks under the growing load; 0 without a ramp and after it).
+  // damping: the velocity damping's power, -velocity_damping sum m |v|^2 (0 without it).
   struct EnergyRates {
-    double pressure = 0.0, viscous = 0.0, gravity = 0.0, internal = 0.0, diffusion = 0.0, gravity_ramp = 0.0;
+    double pressure = 0.0, viscous = 0.0, gravity = 0.0, internal = 0.0, diffusion = 0.0, gravity_ramp = 0.0,
+           damping = 0.0;
   };
   EnergyRates energy_rates();
   // Force density F_i from the current density/pressure, gravity times the ramp's factor at

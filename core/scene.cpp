@@ -654,6 +654,7 @@ Scene build_scene(const SceneSpec& s, Preset preset, std::optional<std::int64_t>
   p.gate_x = as_float_checked(p.gate_x, "gate position");
   p.gate_speed = as_float_checked(p.gate_speed, "gate speed");
   p.gravity_ramp = as_float_checked(p.gravity_ramp, "gravity_ramp", true);
+  p.velocity_damping = as_float_checked(p.velocity_damping, "velocity_damping", true);
   p.delta = as_float_checked(p.delta, "delta-SPH coefficient");
   for (auto& rho : st.density) rho = as_float_checked(rho, "a particle density", true);
   for (int a = 0; a < 3; ++a) p.gravity[a] = as_float_checked(p.gravity[a], "gravity");

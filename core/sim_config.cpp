@@ -99,6 +99,10 @@ SimConfig::SimConfig(const SimParams& p) : params_(p) {
   require_non_negative(p.gate_speed, "gate speed");
   require_finite(p.gate_x, "gate position");
   require_non_negative(p.gravity_ramp, "gravity_ramp (the gravity ramp's duration in s)");
+  require_non_negative(p.velocity_damping, "velocity_damping (the velocity's damping rate in 1/s)");
+  if (!(p.velocity_damping * p.dt < 1.0))
+    throw InvalidInput(cat("velocity_damping ", p.velocity_damping, " /s times the time step dt = ", p.dt, " is ",
+                           p.velocity_damping * p.dt, "; it must be below 1 (a step would reverse the velocity)"));
   if (p.has_gravity_ramp() && std::ceil(p.gravity_ramp / p.dt) > kMaxCountedSteps)
     throw InvalidInput(cat("gravity_ramp ", p.gravity_ramp, " s is ", std::ceil(p.gravity_ramp / p.dt),
                            " time steps of dt = ", p.dt, "; the kernels count at most ", kMaxCountedSteps,

@@ -183,6 +183,14 @@ struct SimParams {
   // 0: no ramp (the kernels then do not contain it).
   double gravity_ramp = 0.0;
   bool has_gravity_ramp() const { return gravity_ramp > 0.0; }
+  // A velocity damping (dynamic relaxation's drag, a start procedure, not physics): every
+  // particle's acceleration gains -velocity_damping v, so that a step is
+  // v += dt (F / rho - velocity_damping v), x += dt v. A mode of angular frequency w then decays
+  // as exp(-velocity_damping t / 2) whatever w (below critical damping, 2 w), where a viscosity
+  // damps short waves far more than long ones. In 1/s; needs velocity_damping dt < 1 (the step
+  // then only shrinks the velocity it damps). 0: off (the kernels then do not contain it).
+  double velocity_damping = 0.0;
+  bool has_velocity_damping() const { return velocity_damping > 0.0; }
   DensityModel density_model = DensityModel::summation;
   // delta-SPH density diffusion (Molteni & Colagrossi 2009; Antuono et al. 2010, 2012): the
   // continuity equation gains delta (h / 2) c0 sum_j psi_ij . grad_i W_ij V_j with

@@ -86,6 +86,9 @@ SPEC(uint, 25, GRID_UNROLL, 1)
 // finds the same rows and tests only the candidates whose bit is set. Cells of h searched whole
 // (no GRID_PRUNE, GRID_BLOCK 0: 3 rows in 2D, 9 in 3D, each one contiguous range of slots).
 SPEC(bool, 26, LIST_BITS, false)
+// The velocity damping (sph::SimParams::velocity_damping; its rate in box_min.w): integrate.comp
+// adds -rate v to each particle's acceleration. Off: the term is not in the kernels.
+SPEC(bool, 27, HAS_VELOCITY_DAMPING, false)
 
 const uint WALL_PAPER_ONE_WALL = 0;
 const uint WALL_CLAMP_ALL = 1;
@@ -103,7 +106,7 @@ const uint SCAN_NO_SUMS = 0xffffffffu;  // SCAN_SUMS of the top level: one block
 // Mirrored by sph::kernels::Params (static_asserts on every offset).
 layout(std140, binding = 0) uniform Params {
   vec4 gravity;       // xyz; w: the gravity ramp's duration in s (HAS_GRAVITY_RAMP)
-  vec4 box_min;       // xyz
+  vec4 box_min;       // xyz; w: the velocity damping's rate in 1/s (HAS_VELOCITY_DAMPING)
   vec4 box_max;       // xyz; w: delta_diffusion()
   vec4 cell_inv;      // grid: cells per unit length on each axis (dims / extent)
   uvec4 grid_dims;    // grid: cells per axis (1 beyond the dimension), w = total cells

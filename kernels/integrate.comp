@@ -5,13 +5,17 @@
 // the permutation (particle_id), so the next step's sort starts from nearly sorted data.
 #include "common.glsl"
 
+vec3 damped_velocity(vec3 v);
+
 void main() {
   const uint i = global_index();
   if (i >= P.n) return;
   const bool grid = NEIGHBOR_MODE == NEIGHBOR_GRID;
   vec3 x = grid ? sorted_position[i].xyz : position[i].xyz;
   const vec4 v_in = grid ? sorted_velocity[i] : velocity[i];
-  vec3 v = v_in.xyz;
+  // The velocity damping (HAS_VELOCITY_DAMPING): v - dt rate v before the step's acceleration,
+  // so v += dt (a - rate v) as the CPU reference.
+  vec3 v = HAS_VELOCITY_DAMPING ? damped_velocity(v_in.xyz) : v_in.xyz;
   const vec3 x_old = x;
   v += P.dt * (force[i].xyz / density[i]);
   x += P.dt * v;
@@ -57,3 +61,8 @@ void main() {
   velocity[i] = vec4(v, steps);
   if (grid) particle_id[i] = sorted_id[i];
 }
+
+// The velocity damping's v - dt rate v, the rate in box_min's otherwise unused w. Defined after
+// main, so that with the damping off the specialised module is the one before it existed
+// (scripts/check_spec_off.sh: the order in which functions declare types is in the module).
+vec3 damped_velocity(vec3 v) { return v - (P.dt * P.box_min.w) * v; }

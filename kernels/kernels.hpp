@@ -51,7 +51,7 @@ std::string_view glsl_source(Kernel);
 // std140 mirror of `uniform Params` in common.glsl.
 struct Params {
   float gravity[4];  // [3]: the gravity ramp's duration in s (SimParams::gravity_ramp; read only when HAS_GRAVITY_RAMP)
-  float box_min[4];
+  float box_min[4];  // [3]: the velocity damping's rate in 1/s (read only when HAS_VELOCITY_DAMPING)
   float box_max[4];  // [3]: delta (h / 2) c0, the delta-SPH coefficient (read only when DELTA_SPH)
   float cell_inv[4];
   std::uint32_t grid_dims[4];
@@ -140,6 +140,9 @@ enum SpecId : std::uint32_t {
   kSpecGridUnroll = 25,
   // list_bits: the neighbour list as one bit per candidate visited (SimParams::list_bits).
   kSpecListBits = 26,
+  // The velocity damping (SimParams::velocity_damping): integrate.comp adds -rate v to the
+  // acceleration, the rate in Params::box_min[3].
+  kSpecVelocityDamping = 27,
 };
 inline constexpr std::uint32_t kScanNoSums = 0xffffffffu;  // kSpecScanSums of the top level
 

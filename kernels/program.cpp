@@ -298,6 +298,7 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
   params_.gate_speed = static_cast<float>(p.gate_speed);
   params_.gravity[3] = static_cast<float>(p.gravity_ramp);  // 0 without a ramp, as before it existed
   params_.box_max[3] = static_cast<float>(p.delta * 0.5 * p.h * std::sqrt(p.stiffness));
+  params_.box_min[3] = static_cast<float>(p.velocity_damping);  // 0 without it, as before it existed
 
   const auto n = static_cast<std::uint64_t>(p.particles);
   const std::uint32_t scan_wg = scan_workgroup_size(lim);
@@ -464,6 +465,7 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
       {kSpecGridStage, stage},
       {kSpecGridUnroll, grid ? p.grid_unroll : 1u},
       {kSpecListBits, list_cap && p.list_bits ? 1u : 0u},
+      {kSpecVelocityDamping, p.has_velocity_damping() ? 1u : 0u},
   };
   auto dispatch = [&](Kernel kernel, std::vector<std::uint32_t> writes, std::uint64_t invocations = 0) {
     Pass pass;

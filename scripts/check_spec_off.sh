@@ -3,7 +3,10 @@
 # every kernel of revision REV and of the working tree is compiled (glslang, as the build does),
 # specialised with the same constant values (a feature added since REV at its off value: 0),
 # frozen and optimised by spirv-opt, stripped of debug names, and the two disassemblies compared.
-# Equal: the off path is the same specialised program as before the feature existed.
+# Equal: the off path is the same specialised program as before the feature existed. Where the
+# binaries differ, the disassemblies are also compared in a form independent of the order of
+# declarations (scripts/spirv_canonical.py): the same code whose types and constants are declared
+# in another order counts as the same (and says so).
 #
 #   scripts/check_spec_off.sh REV            # e.g. the commit before the feature
 #   SPH_CHECK_ON=16 scripts/check_spec_off.sh REV   # the same with constant 16 on: must differ
@@ -15,6 +18,7 @@ rev=${1:?usage: check_spec_off.sh REV}
 root=$(git rev-parse --show-toplevel)
 cd "$root"
 for t in glslangValidator spirv-opt spirv-dis; do command -v $t >/dev/null || { echo "check_spec_off.sh: $t missing" >&2; exit 1; }; done
+python=python3; [ -x /usr/bin/python3 ] && python=/usr/bin/python3
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 mkdir -p "$work/old" "$work/new"
@@ -60,6 +64,10 @@ for src in "$work"/old/*.comp; do
     done
     if cmp -s "$work/old/$k.$name.opt.spv" "$work/new/$k.$name.opt.spv"; then
       echo "same   $k ($name)"
+    elif "$python" "$root/scripts/spirv_canonical.py" "$work/old/$k.$name.txt" "$work/new/$k.$name.txt"; then
+      # The same instructions on the same types, constants and variables, declared in another
+      # order (the order in which the source first uses them; see spirv_canonical.py).
+      echo "same   $k ($name): the same code, its declarations in another order"
     else
       # The diff into a file first: under pipefail, head closing the pipe would end the script.
       diff "$work/old/$k.$name.txt" "$work/new/$k.$name.txt" > "$work/diff.txt" || true

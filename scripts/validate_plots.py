@@ -316,7 +316,9 @@ def hydrostatic(doc, out, md):
                 continue
             how = f"ramp {fmt(g['ramp_periods'])} periods ({fmt(g['ramp_time'])} s)" if g.get("ramp_time") else "from the start"
             if g.get("damping_alpha") is not None:
-                how += f", damped (viscosity_alpha {fmt(g['damping_alpha'])} while it lasts)"
+                # Results before the velocity damping have no damping_rate.
+                drag = f"velocity_damping {fmt(g['damping_rate'])}/s, " if g.get("damping_rate") else ""
+                how += f", damped ({drag}viscosity_alpha {fmt(g['damping_alpha'])} while it lasts)"
             md.append(f"| {r['scene']} | {r['particles']} | {how} | {pct(g['first_period_amplitude'])} | "
                       f"{pct(g['amplitude'])} | {fmt(g['mean'])} | {pct(g.get('end_layer_profile_error'))} | "
                       f"{'met' if g['meets_goal'] else 'NOT met'} |")
@@ -330,6 +332,10 @@ def hydrostatic(doc, out, md):
             ser = g["series"]
             ax.plot([x[0] for x in ser], [x[1] for x in ser], linestyle="--", color=line.get_color(),
                     label=f"{r['scene']} N = {r['particles']}, ramp {fmt(g['ramp_time'])} s")
+        if r.get("ringing_damped"):
+            ser = r["ringing_damped"]["series"]
+            ax.plot([x[0] for x in ser], [x[1] for x in ser], linestyle=":", linewidth=2, color=line.get_color(),
+                    label=f"{r['scene']} N = {r['particles']}, ramp damped")
     ax.axhspan(0.95, 1.05, color="green", alpha=0.1, label="goal band")
     ax.set_xlabel("t (s)")
     ax.set_ylabel("bottom-row pressure / (rho0 g H)")

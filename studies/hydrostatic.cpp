@@ -202,29 +202,39 @@ RingingResult run_ringing(Backend& backend, const SceneSpec& spec, std::int64_t 
   scene = build_scene(spec, Preset::physical, particles, o);
   out.ramp_time = scene.config->gravity_ramp;
   out.ramp_periods = ramp_periods;
-  // Damped: the ramp runs under the settling's viscosity (its own scene, as the settling's), and
-  // `scene` becomes what follows it, the configuration's own viscosity under full gravity (the
-  // ramp over; a new run's clock starts at 0), into which the state at the ramp's end is carried.
+  // Damped: the ramp runs under the damping (its own scene, as the settling's), and `scene`
+  // becomes what follows it, the configuration's own parameters under full gravity (the ramp
+  // over; a new run's clock starts at 0), into which the state at the ramp's end is carried.
   std::optional<Scene> damping;
   if (damped) {
+    const SimParams& q = scene.config.params();
+    // The drag: every mode's amplitude decays as exp(-rate t / 2), kSlowestModeEfolds e-foldings
+    // over the ramp's T at rate 2 kSlowestModeEfolds / T (far below the step's bound, rate dt < 1).
+    const double rate = settings.ringing_damping_rate >= 0.0 ? settings.ringing_damping_rate
+                                                             : 2.0 * kSlowestModeEfolds / out.ramp_time;
     // The alpha whose viscosity nu = alpha h c / (2 (dim + 2)) takes the slowest mode (k = pi / 2H)
     // down kSlowestModeEfolds e-foldings, nu k^2 T, over the ramp's T (as for the settling), at
     // most the explicit step's viscous bound dt <= 0.125 l^2 / nu (Morris, Fox & Zhu 1997), l the
     // smoothing length, half the kernels' support h: above it the scene's time step would not
     // resolve the viscous diffusion it adds.
-    const SimParams& q = scene.config.params();
     const double k = std::numbers::pi / (2.0 * H);
     const double c = std::sqrt(q.stiffness);
     const double efolds = kSlowestModeEfolds * 2.0 * (q.dimension + 2) / (q.h * c * k * k * out.ramp_time);
     const double l = 0.5 * q.h;
     const double stable = 2.0 * (q.dimension + 2) * (0.125 * l * l / q.dt) / (q.h * c);
-    const double alpha = settings.ringing_damping_alpha > 0.0 ? settings.ringing_damping_alpha : std::min(efolds, stable);
+    // The configuration's own alpha, from its viscosity mu = rho0 alpha h c / (2 (dim + 2)).
+    const double own = q.viscosity * 2.0 * (q.dimension + 2) / (q.rest_density * q.h * c);
+    const double alpha = settings.ringing_damping_alpha > 0.0 ? settings.ringing_damping_alpha
+                         : settings.ringing_damping_alpha < 0.0 ? std::min(efolds, stable)
+                                                                : own;
     Overrides d = o;
-    d["viscosity_alpha"] = alpha;
+    if (settings.ringing_damping_alpha != 0.0) d["viscosity_alpha"] = alpha;
+    if (rate > 0.0) d["velocity_damping"] = rate;
     damping = build_scene(spec, Preset::physical, particles, d);
     o["gravity_ramp"] = 0.0;
     scene = build_scene(spec, Preset::physical, particles, o);
     out.damped = true;
+    out.damping_rate = damping->config->velocity_damping;
     out.damping_alpha = alpha;
   }
   const SimParams& p = scene.config.params();
@@ -322,7 +332,8 @@ HydrostaticStudy run_hydrostatic_study(const HydrostaticSettings& settings, Back
                                                  r.ringing_ramped.ramp_time, " s): ringing ",
                                                  r.ringing_ramped.amplitude * 100.0, " % of the weight")
                                            : std::string(),
-                      r.ringing_damped.run ? cat("; the same damped while it lasts (viscosity_alpha ",
+                      r.ringing_damped.run ? cat("; the same damped while it lasts (velocity_damping ",
+                                                 r.ringing_damped.damping_rate, " /s, viscosity_alpha ",
                                                  r.ringing_damped.damping_alpha, "): ringing ",
                                                  r.ringing_damped.amplitude * 100.0, " % of the weight")
                                            : std::string()));
@@ -342,6 +353,7 @@ nlohmann::json ringing_json(const RingingResult& r) {
           {"series", series},
           {"ramp_time", r.ramp_time},
           {"ramp_periods", r.ramp_periods},
+          {"damping_rate", r.damped ? nlohmann::json(r.damping_rate) : nlohmann::json()},
           {"damping_alpha", r.damped ? nlohmann::json(r.damping_alpha) : nlohmann::json()},
           {"window", kRingingWindow},
           {"amplitude", num(r.amplitude)},
@@ -403,16 +415,21 @@ nlohmann::json to_json(const HydrostaticStudy& study) {
             {"ringing_samples_per_period", s.ringing_samples_per_period},
             {"ringing_ramp_periods", s.ringing_ramp_periods},
             {"ringing_damped", s.ringing_damped},
-            {"ringing_damping_alpha", s.ringing_damping_alpha}}},
+            {"ringing_damping_rate", s.ringing_damping_rate >= 0.0 ? nlohmann::json(s.ringing_damping_rate)
+                                                                    : nlohmann::json("e-foldings")},
+            {"ringing_damping_alpha", s.ringing_damping_alpha > 0.0    ? nlohmann::json(s.ringing_damping_alpha)
+                                      : s.ringing_damping_alpha < 0.0 ? nlohmann::json("e-foldings")
+                                                                      : nlohmann::json("own")}}},
           {"goals",
            {{"density_dev_mean_pct", "< 1 (interior: more than 2 h below the surface)"},
             {"layer_profile_error", "< 0.05 (RMS over layers h thick of (p - rho0 g (H - y)) / (rho0 g H))"},
             {"ringing", "from p = 0: half the peak-to-peak of the bottom row's pressure over the last 0.1 s of "
                         "ringing_time (1 s) < 0.05 rho0 g H"},
             {"ringing_ramp", "the same under a gravity ramp of ringing_ramp_periods periods 4H/c"},
-            {"ringing_damped", "the same ramp under a raised viscosity_alpha while it lasts (damping_alpha: "
-                               "ringing_damping_alpha, or the slowest mode's four e-foldings over the ramp), the "
-                               "configuration's own viscosity after it (a start procedure)"}}},
+            {"ringing_damped", "the same ramp damped while it lasts, by a velocity damping (damping_rate: "
+                               "ringing_damping_rate, or every mode's four e-foldings over the ramp) and the "
+                               "viscosity_alpha damping_alpha, the configuration's own parameters after it (a start "
+                               "procedure)"}}},
           {"results", results}};
 }
 

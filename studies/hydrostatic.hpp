@@ -49,15 +49,22 @@ struct HydrostaticSettings {
   // exciting the breathing mode; it damps nothing (kDefaultRingingRampPeriods says why 4).
   double ringing_ramp_periods = kDefaultRingingRampPeriods;
   // The same ramped start a third time, damped while the load is applied: during the ramp a
-  // raised artificial viscosity, from the ramp's end the configuration's own (the state carried
-  // over as the settled column's is). A start procedure (dynamic relaxation): the transient it
+  // velocity damping (SimParams::velocity_damping) and, if asked, a raised artificial viscosity;
+  // from the ramp's end neither (the state carried over as the settled column's is, into the
+  // configuration's own parameters). A start procedure (dynamic relaxation): the transient it
   // damps is the lattice's at rest density taking its load, an artefact of the initial condition.
-  // The viscosity: ringing_damping_alpha, or (0) the alpha under which the slowest mode decays
-  // kSlowestModeEfolds e-foldings over the ramp, as the settling's time gives the settling, at
+  // The damping rate: ringing_damping_rate in 1/s (0: none), or (kRingingAuto) the rate under
+  // which every mode decays kSlowestModeEfolds e-foldings over the ramp, 2 kSlowestModeEfolds / T
+  // (a drag damps every mode's amplitude as exp(-rate t / 2)), as the settling's time gives the
+  // settling. The viscosity: ringing_damping_alpha (0: the configuration's own), or (kRingingAuto)
+  // the alpha under which the slowest mode decays kSlowestModeEfolds e-foldings over the ramp, at
   // most the time step's viscous bound (run_ringing). Not run without a ramp (ringing_ramp_periods 0).
   bool ringing_damped = true;
+  double ringing_damping_rate = -1.0;
   double ringing_damping_alpha = 0.0;
 };
+// ringing_damping_rate, ringing_damping_alpha: chosen from the e-foldings (see ringing_damped).
+inline constexpr double kRingingAuto = -1.0;
 inline constexpr double kRingingGoal = 0.05;   // of the weight
 // e-foldings of the column's slowest mode (wave number pi / 2H) that the settling's time and the
 // damped ramp's viscosity give: e^-4, under 2 % of a mode's amplitude left.
@@ -71,7 +78,8 @@ struct RingingResult {
   double amplitude = 0.0;       // half peak-to-peak of load over the last window
   double mean = 0.0;            // its mean there (1 minus the bottom row's height, plus the model's bias)
   double first_amplitude = 0.0; // the same over the first period (how hard it rang at the start)
-  bool damped = false;          // the ramp run under damping_alpha, then the configuration's own viscosity
+  bool damped = false;          // the ramp run damped, then the configuration's own parameters
+  double damping_rate = 0.0;    // velocity_damping (1/s) during the ramp (damped runs only)
   double damping_alpha = 0.0;   // viscosity_alpha during the ramp (damped runs only)
   // The state at ringing_time measured as the settled column is (measure_hydrostatic), at that
   // one instant: the ringing's swing is in it.
@@ -117,10 +125,10 @@ struct HydrostaticResult {
 // or, ramp_periods > 0, under a gravity ramp of that many periods 4H/c (a --set gravity_ramp in
 // the settings' overrides is replaced by it). A ramp that does not end before the ringing's window
 // (the last kRingingWindow seconds of ringing_time) is refused (InvalidInput). `damped`: while the
-// ramp lasts the viscosity is raised (settings.ringing_damping_alpha, or from the slowest mode's
-// e-foldings: see HydrostaticSettings::ringing_damped), then the state at the ramp's
-// end runs on at the configuration's own viscosity under full gravity, sampled and measured as
-// the undamped run is; it needs a ramp (InvalidInput without one).
+// ramp lasts the velocity is damped and the viscosity raised as the settings say (see
+// HydrostaticSettings::ringing_damped), then the state at the ramp's end runs on in the
+// configuration's own parameters under full gravity, sampled and measured as the undamped run
+// is; it needs a ramp (InvalidInput without one).
 RingingResult run_ringing(Backend& backend, const SceneSpec& spec, std::int64_t particles, const HydrostaticSettings& settings,
                           double ramp_periods = 0.0, bool damped = false);
 

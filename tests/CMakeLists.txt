@@ -44,7 +44,7 @@ set(SPH_LONG_TESTS
   "ValidationHydrostatic.Column3DMeetsTheGoals"
   "ValidationWallPressure.TheFrontArrivesAndTheLoadIsTheExperimentsAtLowResolution"
   "ValidationHydrostatic.RingingFromRestDensityAndFromTheHydrostaticStart"
-  "ValidationHydrostatic.TheDampedRampHalvesTheRingingWhereTheRampAloneMissesTheGoal")
+  "ValidationHydrostatic.TheDampedRampMeetsTheGoalWhereTheRampAloneMissesIt")
 list(JOIN SPH_LONG_TESTS ":" long_filter)
 gtest_discover_tests(sph-tests TEST_FILTER "-${long_filter}" DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
 gtest_discover_tests(sph-tests TEST_FILTER "${long_filter}" DISCOVERY_TIMEOUT 120
@@ -65,7 +65,7 @@ foreach(file IN LISTS cli_tests)
   include(${file})
 endforeach()
 set_tests_properties(cli.core.run_paper_dam_break_dump_csv PROPERTIES LABELS long)
-set_tests_properties(report.fixture report.end_to_end.report report.scaling report.passes cli.validate.plots
+set_tests_properties(report.fixture report.end_to_end.report report.scaling spirv.canonical report.passes cli.validate.plots
                      PROPERTIES LABELS python)
 set_tests_properties(cli.hardening.perf_smoke_fails_on_a_ratio cli.hardening.perf_smoke_needs_a_baseline
                      PROPERTIES LABELS timing)

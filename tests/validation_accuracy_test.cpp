@@ -284,47 +284,68 @@ TEST(ValidationHydrostatic, TheGravityRampAvoidsTheRingingFromRestDensity) {
   EXPECT_LT(ramped.end_layer_profile_error, zero.end_layer_profile_error);
 }
 
-// The damped ramp (run_ringing's `damped`) is two runs: the ramp under a raised viscosity, then
-// the state at its end carried into the configuration's own viscosity. At N = 800 (CPU), against
-// independent runs of the undamped code path: with the damping alpha the configuration's own (0.05)
+// The damped ramp (run_ringing's `damped`) is two runs: the ramp under the damping, then the
+// state at its end carried into the configuration's own parameters. At N = 800 (CPU), against
+// independent runs of the undamped code path: with no drag and the configuration's own viscosity
 // the two-run start is the ramp run's, sample for sample (the carry-over loses nothing and the
-// second run is the configuration's own, full gravity, no second ramp); with alpha 1 it is
-// a ramp run with viscosity_alpha 1 until the ramp's end and not after it (the viscosity
-// released). A damped run without a ramp is refused.
-TEST(ValidationHydrostatic, TheDampedRampIsTheRaisedViscosityUntilTheRampsEndAndTheOwnAfter) {
+// second run is the configuration's own, full gravity, no second ramp); with alpha 1, or with a
+// drag of 20/s, it is a ramp run with viscosity_alpha 1, or velocity_damping 20, until the ramp's
+// end and not after it (the damping released). By default the drag is the e-foldings' rate,
+// 8 / T, and the viscosity the configuration's own. A damped run without a ramp is refused.
+TEST(ValidationHydrostatic, TheDampedRampIsTheDampingUntilTheRampsEndAndTheOwnParametersAfter) {
   BackendPool pool(registry_backends({}));
   const SceneSpec column = find_builtin_scene("hydrostatic");
   HydrostaticSettings s;
   s.extra = {{"neighbor", "grid"}};
   const RingingResult ramped = run_ringing(pool.get("cpu"), column, 800, s, s.ringing_ramp_periods);
-  s.ringing_damping_alpha = 0.05;
+  const RingingResult by_default = run_ringing(pool.get("cpu"), column, 800, s, s.ringing_ramp_periods, true);
+  s.ringing_damping_rate = 0.0;
   const RingingResult same = run_ringing(pool.get("cpu"), column, 800, s, s.ringing_ramp_periods, true);
+  // Released after the ramp: the largest load difference from the damping kept on, after it.
+  auto released = [&](const RingingResult& damped, const RingingResult& kept) {
+    EXPECT_TRUE(damped.verdict.stable && kept.verdict.stable);
+    EXPECT_EQ(damped.ramp_time, kept.ramp_time);
+    EXPECT_EQ(damped.t.size(), kept.t.size());
+    double after = 0.0;
+    for (std::size_t i = 0; i < std::min(damped.t.size(), kept.t.size()); ++i) {
+      EXPECT_NEAR(damped.t[i], kept.t[i], 1e-12);
+      if (damped.t[i] <= damped.ramp_time) EXPECT_NEAR(damped.load[i], kept.load[i], 1e-9) << damped.t[i];
+      else after = std::max(after, std::abs(damped.load[i] - kept.load[i]));
+    }
+    return after;
+  };
   s.ringing_damping_alpha = 1.0;
-  const RingingResult damped = run_ringing(pool.get("cpu"), column, 800, s, s.ringing_ramp_periods, true);
-  HydrostaticSettings kept_on = s;
-  kept_on.extra["viscosity_alpha"] = 1.0;
-  const RingingResult raised = run_ringing(pool.get("cpu"), column, 800, kept_on, s.ringing_ramp_periods);
-  ASSERT_TRUE(ramped.verdict.stable && same.verdict.stable && damped.verdict.stable && raised.verdict.stable);
-  EXPECT_TRUE(damped.damped);
+  const RingingResult viscous = run_ringing(pool.get("cpu"), column, 800, s, s.ringing_ramp_periods, true);
+  HydrostaticSettings alpha_on = s;
+  alpha_on.extra["viscosity_alpha"] = 1.0;
+  const double after_alpha = released(viscous, run_ringing(pool.get("cpu"), column, 800, alpha_on, s.ringing_ramp_periods));
+  s.ringing_damping_alpha = 0.0;
+  s.ringing_damping_rate = 20.0;
+  const RingingResult dragged = run_ringing(pool.get("cpu"), column, 800, s, s.ringing_ramp_periods, true);
+  HydrostaticSettings drag_on = s;
+  drag_on.extra["velocity_damping"] = 20.0;
+  const double after_drag = released(dragged, run_ringing(pool.get("cpu"), column, 800, drag_on, s.ringing_ramp_periods));
+  ASSERT_TRUE(ramped.verdict.stable && same.verdict.stable && by_default.verdict.stable);
+  EXPECT_TRUE(viscous.damped);
   EXPECT_FALSE(ramped.damped);
-  EXPECT_EQ(damped.damping_alpha, 1.0);
-  EXPECT_EQ(damped.ramp_time, ramped.ramp_time);
+  EXPECT_EQ(viscous.damping_alpha, 1.0);
+  EXPECT_EQ(viscous.damping_rate, 0.0);
+  EXPECT_EQ(dragged.damping_rate, static_cast<double>(20.0f));
+  EXPECT_NEAR(dragged.damping_alpha, 0.05, 1e-9);  // the physical preset's own
+  EXPECT_NEAR(by_default.damping_rate, 2.0 * kSlowestModeEfolds / ramped.ramp_time, 1e-6 * by_default.damping_rate);
+  EXPECT_NEAR(by_default.damping_alpha, 0.05, 1e-9);
   ASSERT_EQ(same.t.size(), ramped.t.size());
-  ASSERT_EQ(damped.t.size(), raised.t.size());
   for (std::size_t i = 0; i < ramped.t.size(); ++i) {
     EXPECT_NEAR(same.t[i], ramped.t[i], 1e-12);
     EXPECT_NEAR(same.load[i], ramped.load[i], 1e-9) << same.t[i];
   }
-  double after = 0.0;  // the largest difference from the raised viscosity kept on, after the ramp
-  for (std::size_t i = 0; i < damped.t.size(); ++i) {
-    EXPECT_NEAR(damped.t[i], raised.t[i], 1e-12);
-    if (damped.t[i] <= damped.ramp_time) EXPECT_NEAR(damped.load[i], raised.load[i], 1e-9) << damped.t[i];
-    else after = std::max(after, std::abs(damped.load[i] - raised.load[i]));
-  }
-  std::printf("[ measured ] hydrostatic N=800: damped ramp against alpha 1 kept on, largest load difference after the "
-              "ramp %.2e of the weight; ringing %.3f %% (ramp alone %.3f %%)\n",
-              after, damped.amplitude * 100, ramped.amplitude * 100);
-  EXPECT_GT(after, 1e-4);
+  std::printf("[ measured ] hydrostatic N=800: the damped ramp against its damping kept on, largest load difference "
+              "after the ramp %.2e (alpha 1) and %.2e (drag 20/s) of the weight; ringing %.3f / %.3f %%, by default "
+              "(drag %.2f/s) %.3f %% (ramp alone %.3f %%)\n",
+              after_alpha, after_drag, viscous.amplitude * 100, dragged.amplitude * 100, by_default.damping_rate,
+              by_default.amplitude * 100, ramped.amplitude * 100);
+  EXPECT_GT(after_alpha, 1e-4);
+  EXPECT_GT(after_drag, 1e-4);
   EXPECT_THROW(run_ringing(pool.get("cpu"), column, 800, s, 0.0, true), InvalidInput);
 }
 
@@ -332,11 +353,10 @@ TEST(ValidationHydrostatic, TheDampedRampIsTheRaisedViscosityUntilTheRampsEndAnd
 // density gives way under the growing load about 0.18 s in (it spreads sideways onto the walls)
 // and that step rings the column, 10.4 % of the weight after 1 s with the ramp
 // (results/validation/software/ringing_ramp/README.md). Damped while the ramp lasts, the step's
-// ringing decays before the viscosity is released. The default damping is held to the time
-// step's viscous bound (alpha 1.1 here) and halves the ringing (5.4 %), short of the goal; a
-// damping above the bound that this 2D column still runs stably with (alpha 3) meets it (1.5 %,
-// results/validation/software/ringing_damped/README.md; not run here, to keep the test short).
-TEST(ValidationHydrostatic, TheDampedRampHalvesTheRingingWhereTheRampAloneMissesTheGoal) {
+// ringing decays before the damping is released. The default damping, the drag that takes every
+// mode down four e-foldings over the ramp (11.3/s here), leaves 0.26 % (a raised viscosity held
+// to the time step's viscous bound left 5.4 %: results/validation/software/ringing_damped/README.md).
+TEST(ValidationHydrostatic, TheDampedRampMeetsTheGoalWhereTheRampAloneMissesIt) {
   BackendPool pool(registry_backends({}));
   const SceneSpec column = find_builtin_scene("hydrostatic");
   HydrostaticSettings s;
@@ -344,15 +364,18 @@ TEST(ValidationHydrostatic, TheDampedRampHalvesTheRingingWhereTheRampAloneMisses
   const RingingResult ramped = run_ringing(pool.get("cpu"), column, 10000, s, s.ringing_ramp_periods);
   const RingingResult damped = run_ringing(pool.get("cpu"), column, 10000, s, s.ringing_ramp_periods, true);
   std::printf("[ measured ] hydrostatic N=10000 from p = 0 under a ramp of %g periods: ringing %.2f %% of the weight, "
-              "damped by alpha %g while it lasts %.2f %%; mean load %.3f / %.3f; end profile error %.2f / %.2f %%\n",
-              ramped.ramp_periods, ramped.amplitude * 100, damped.damping_alpha, damped.amplitude * 100, ramped.mean,
+              "damped by a drag of %.2f/s while it lasts %.2f %%; mean load %.3f / %.3f; end profile error %.2f / "
+              "%.2f %%\n",
+              ramped.ramp_periods, ramped.amplitude * 100, damped.damping_rate, damped.amplitude * 100, ramped.mean,
               damped.mean, ramped.end_layer_profile_error * 100, damped.end_layer_profile_error * 100);
   ASSERT_TRUE(ramped.verdict.stable && damped.verdict.stable);
   EXPECT_GT(ramped.amplitude, kRingingGoal);
   EXPECT_FALSE(ramped.meets_goal());
-  EXPECT_LT(damped.damping_alpha, 2.0);  // the bound's, not the e-foldings' 14.1
-  EXPECT_LT(damped.amplitude, 0.6 * ramped.amplitude);
+  EXPECT_NEAR(damped.damping_rate, 2.0 * kSlowestModeEfolds / ramped.ramp_time, 1e-6 * damped.damping_rate);
+  EXPECT_TRUE(damped.meets_goal());
+  EXPECT_LT(damped.amplitude, 0.2 * kRingingGoal);  // measured 0.26 %, 0.05 of the ramp's
   EXPECT_NEAR(damped.mean, 1.0, 0.1);  // the floor carries the weight
+  EXPECT_LT(damped.end_layer_profile_error, ramped.end_layer_profile_error);  // 3.6 against 5.0 %
 }
 
 }  // namespace
