@@ -31,6 +31,8 @@ set(SPH_LONG_TESTS
   "*Gate.FollowsTheReferenceAndPassesFluidOnlyBelowItsEdge/opengl"
   "*GravityRamp.FreeFallTravelsTheRampsDistanceInEveryMode/opengl"
   "*GravityRampApi.AColumnFollowsTheReferenceAndTheRampChangesIt/opengl"
+  "*VelocityDamping.ThrownParticlesFollowTheSteppedDragInEveryMode/opengl"
+  "*VelocityDampingApi.AColumnFollowsTheReferenceAndTheDampingChangesIt/opengl"
   "*CrossBackendTest.VulkanAndOpenGLAgreeAfter100Steps/*"
   "*SpirvFormsApi.EveryModeFollowsTheReferenceInEveryForm/vulkan_3D"
   "*SpirvFormsApi.EveryModeFollowsTheReferenceInEveryForm/opengl_*"

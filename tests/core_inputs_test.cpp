@@ -429,6 +429,8 @@ TEST(CoreOverrideValidation, EveryKeyReachesTheConfiguration) {
       {"gate_x=2", physical, "martin_moyce", [](const Scene& a, const Scene&) { return a.config->gate_x == 2.0; }},
       {"gravity_ramp=0.25", physical, "hydrostatic",
        [](const Scene& a, const Scene& b) { return a.config->gravity_ramp == 0.25 && b.config->gravity_ramp == 0.0; }},
+      {"velocity_damping=12", physical, "hydrostatic",
+       [](const Scene& a, const Scene& b) { return a.config->velocity_damping == 12.0 && b.config->velocity_damping == 0.0; }},
       {"hydrostatic_start=true", physical, "hydrostatic",
        [](const Scene& a, const Scene& b) { return a.initial.position[0] != b.initial.position[0]; }},
       {"density=continuity", physical, "dam_break",
