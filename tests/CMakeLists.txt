@@ -27,6 +27,8 @@ set(SPH_LONG_TESTS
   "*NeighborGrid.StageChangesNoBitAndCountsItsGroups/opengl"
   "*DeltaSphApi.EveryModeFollowsTheReferenceAndTheFlagShows/*_3D"
   "*FeatureFlags.EveryCombinationFollowsTheReferenceAndEveryFlagMatters/*_3D"
+  "*FeatureFlags.EveryCombinationFollowsTheReferenceAndEveryFlagMatters/opengl_2D"
+  "*NeighborGrid.GridOptionsFindEveryNeighbourAndImageAtTheSearchEdge/opengl"
   "*Gate.FollowsTheReferenceAndPassesFluidOnlyBelowItsEdge/vulkan"
   "*Gate.FollowsTheReferenceAndPassesFluidOnlyBelowItsEdge/opengl"
   "*GravityRamp.FreeFallTravelsTheRampsDistanceInEveryMode/opengl"
