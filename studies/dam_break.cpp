@@ -109,9 +109,9 @@ nlohmann::json to_json(const EnergyBudget& b) {
   nlohmann::json rows = nlohmann::json::array();
   for (const auto& e : b.samples)
     rows.push_back({e.T, e.kinetic, e.potential, e.internal, e.total, e.work_viscous, e.work_diffusion, e.work_imbalance,
-                    e.work_gravity_ramp});
+                    e.work_gravity_ramp, e.work_damping});
   nlohmann::json j = {{"columns", {"T", "kinetic", "potential", "internal", "total", "work_viscous", "work_diffusion",
-                                   "work_imbalance", "work_gravity_ramp"}},
+                                   "work_imbalance", "work_gravity_ramp", "work_damping"}},
                       {"samples", rows},
                       {"initial", b.initial},
                       {"max_rise_rel", b.max_rise},
@@ -131,8 +131,10 @@ nlohmann::json to_json(const EnergyBudget& b) {
       end["dissipated_diffusion"] = -e.work_diffusion / e0;
       end["lost_discretisation_imbalance"] = -e.work_imbalance / e0;
       end["withheld_gravity_ramp"] = -e.work_gravity_ramp / e0;
+      end["dissipated_damping"] = -e.work_damping / e0;
       end["lost_walls_time_stepping_residual"] =
-          -(e.total - e0 - e.work_viscous - e.work_diffusion - e.work_imbalance - e.work_gravity_ramp) / e0;
+          -(e.total - e0 - e.work_viscous - e.work_diffusion - e.work_imbalance - e.work_gravity_ramp - e.work_damping) /
+          e0;
     }
     j["at_end_over_initial"] = end;
   }
@@ -188,6 +190,7 @@ DamBreakRun run_dam_break(Backend& backend, const SceneSpec& spec, std::int64_t 
       e.diffusion_power = r.diffusion;
       e.imbalance_power = r.pressure + r.internal;
       e.ramp_power = r.gravity_ramp;
+      e.damping_power = r.damping;
       if (!run.energy.samples.empty()) {
         // Trapezoidal rule over the interval since the last sample, in seconds.
         const EnergySample& last = run.energy.samples.back();
@@ -196,6 +199,7 @@ DamBreakRun run_dam_break(Backend& backend, const SceneSpec& spec, std::int64_t 
         e.work_diffusion = last.work_diffusion + 0.5 * dt * (last.diffusion_power + e.diffusion_power);
         e.work_imbalance = last.work_imbalance + 0.5 * dt * (last.imbalance_power + e.imbalance_power);
         e.work_gravity_ramp = last.work_gravity_ramp + 0.5 * dt * (last.ramp_power + e.ramp_power);
+        e.work_damping = last.work_damping + 0.5 * dt * (last.damping_power + e.damping_power);
       }
     }
     if (run.energy.samples.empty()) run.energy.initial = e.total;

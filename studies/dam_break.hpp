@@ -72,14 +72,15 @@ FrontError front_error(const std::vector<FrontSample>& curve, FrontDefinition de
 // and the work done since the start by the viscous forces, by the delta-SPH diffusion and by the
 // discretisation's own imbalance (pressure power plus internal energy rate: what the model does
 // not conserve), and with a gravity ramp (SimParams::gravity_ramp) what the ramp withholds while
-// gravity is not yet full (EnergyRates::gravity_ramp: the potential is always full gravity's).
+// gravity is not yet full (EnergyRates::gravity_ramp: the potential is always full gravity's),
+// and with a velocity damping (SimParams::velocity_damping) the work of its drag.
 // total - initial - those works is what the walls' clamps, the time stepping and the sampling
 // leave (the residual).
 struct EnergySample {
   double T = 0.0;
   double kinetic = 0.0, potential = 0.0, internal = 0.0, total = 0.0;
-  double viscous_power = 0.0, diffusion_power = 0.0, imbalance_power = 0.0, ramp_power = 0.0;
-  double work_viscous = 0.0, work_diffusion = 0.0, work_imbalance = 0.0, work_gravity_ramp = 0.0;
+  double viscous_power = 0.0, diffusion_power = 0.0, imbalance_power = 0.0, ramp_power = 0.0, damping_power = 0.0;
+  double work_viscous = 0.0, work_diffusion = 0.0, work_imbalance = 0.0, work_gravity_ramp = 0.0, work_damping = 0.0;
 };
 struct EnergyBudget {
   std::vector<EnergySample> samples;

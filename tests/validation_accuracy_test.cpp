@@ -86,6 +86,25 @@ TEST(ValidationEnergy, TheDefaultsBudgetCloses) {
   EXPECT_EQ(e.work_diffusion, 0.0);
 }
 
+// With a velocity damping of 2 /s the drag's work enters the budget (EnergyRates::damping,
+// integrated as work_damping) and the budget closes as the default's does: the residual stays
+// within the default's bound while the drag takes a share of the energy. Measured at N = 400,
+// T = 3.5, in E0: the drag 0.317, viscous 0.206, residual 0.007 (0.309 without the drag's work).
+TEST(ValidationEnergy, TheDampingsWorkClosesTheBudget) {
+  const DamBreakRun r = martin_moyce({{"velocity_damping", 2.0}});
+  ASSERT_TRUE(r.verdict.stable) << r.verdict.message;
+  const EnergySample& e = r.energy.samples.back();
+  const double e0 = r.energy.initial;
+  const double residual = e.total - e0 - e.work_viscous - e.work_diffusion - e.work_imbalance - e.work_damping;
+  std::printf("[ measured ] budget with velocity_damping 2 /s at T = %.2f, in E0: kinetic %.3f potential %.3f, viscous "
+              "%.3f, damping %.3f, imbalance %.3f, residual %.3f (without the damping's work %.3f)\n",
+              e.T, e.kinetic / e0, e.potential / e0, -e.work_viscous / e0, -e.work_damping / e0, -e.work_imbalance / e0,
+              -residual / e0, -(residual + e.work_damping) / e0);
+  EXPECT_GT(-e.work_damping, 0.05 * e0);
+  EXPECT_LT(std::abs(residual), 0.05 * e0);
+  EXPECT_GT(std::abs(residual + e.work_damping), 0.05 * e0);  // the budget would not close without it
+}
+
 TEST(ValidationExperiments, TheShippedSeriesParse) {
   const ExperimentSeries& mm = martin_moyce_series();
   ASSERT_EQ(mm.T.size(), 15u);
