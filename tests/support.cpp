@@ -1,5 +1,7 @@
 #include "tests/support.hpp"
 
+#include <cstring>
+
 #include "backend_opengl/opengl_backend.hpp"
 #include "backend_vulkan/vulkan_backend.hpp"
 #include "core/error.hpp"
@@ -63,6 +65,47 @@ double float_rounded(double v) {
 
 Scene scene(const std::string& name, Preset preset, std::int64_t particles, const Overrides& o) {
   return build_scene(find_builtin_scene(name), preset, particles, o);
+}
+
+void expect_zero_is_the_run_without(Backend& backend, const std::string& key, double on, std::uint32_t spec,
+                                    float (*slot)(const kernels::Params&)) {
+  // deterministic: a grid run's own order of summation is then reproducible on any device.
+  for (const char* mode : {"grid", "brute_tiled"}) {
+    SCOPED_TRACE(std::string(mode) + " " + key);
+    const Overrides base = {{"neighbor", mode}, {"deterministic", true}};
+    Overrides zero = base, with_on = base;
+    zero[key] = 0;
+    with_on[key] = on;
+    const Scene with = scene("hydrostatic", Preset::physical, 800, zero);
+    const Scene without = scene("hydrostatic", Preset::physical, 800, base);
+    const Scene switched = scene("hydrostatic", Preset::physical, 800, with_on);
+    const kernels::Program a(with.config, backend.device()), b(without.config, backend.device()),
+        r(switched.config, backend.device());
+    EXPECT_EQ(std::memcmp(&a.params(), &b.params(), sizeof(kernels::Params)), 0);
+    EXPECT_EQ(slot(a.params()), 0.0f);
+    EXPECT_EQ(slot(r.params()), static_cast<float>(on));
+    auto constant = [spec](const kernels::Program& prog) {
+      for (const auto& pass : prog.step_passes())
+        for (const auto& c : pass.spec)
+          if (c.id == spec) return c.value;
+      return 99u;
+    };
+    EXPECT_EQ(constant(a), 0u);
+    EXPECT_EQ(constant(r), 1u);
+    auto run = [&](const Scene& s) {
+      backend.load(s.config, s.initial);
+      backend.step(50);
+      return backend.read_state();
+    };
+    const ParticleState x = run(with), y = run(without);
+    ASSERT_EQ(x.size(), y.size());
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      ASSERT_EQ(x.position[i], y.position[i]) << i;
+      ASSERT_EQ(x.velocity[i], y.velocity[i]) << i;
+      ASSERT_EQ(x.density[i], y.density[i]) << i;
+      ASSERT_EQ(x.pressure[i], y.pressure[i]) << i;
+    }
+  }
 }
 
 }  // namespace sph::test

@@ -11,6 +11,7 @@
 #include "core/backend.hpp"
 #include "core/run_support.hpp"
 #include "core/scene.hpp"
+#include "kernels/kernels.hpp"
 
 namespace sph::test {
 
@@ -45,5 +46,12 @@ double float_rounded(double v);
 
 // A built-in scene made concrete.
 Scene scene(const std::string& name, Preset preset, std::int64_t particles, const Overrides& o = {});
+
+// An override whose 0 is "off" is the run without it: on the physical column (N = 800, the
+// deterministic grid and brute_tiled), the kernel program with key = 0 has the parameter block of
+// the program without the key, `slot` of it reads 0 there and `on` with key = on, the
+// specialization constant `spec` is 0 and 1, and 50 steps equal the run without the key bit for bit.
+void expect_zero_is_the_run_without(Backend& backend, const std::string& key, double on, std::uint32_t spec,
+                                    float (*slot)(const kernels::Params&));
 
 }  // namespace sph::test

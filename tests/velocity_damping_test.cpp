@@ -255,42 +255,8 @@ TEST_P(VelocityDampingApi, AColumnFollowsTheReferenceAndTheDampingChangesIt) {
 TEST_P(VelocityDampingApi, ARateOfZeroIsTheRunWithoutTheKey) {
   auto backend = make_backend_or_skip(GetParam());
   if (!backend) return;
-  for (const char* mode : {"grid", "brute_tiled"}) {
-    SCOPED_TRACE(mode);
-    const Overrides base = {{"neighbor", mode}, {"deterministic", true}};
-    Overrides zero = base, on = base;
-    zero["velocity_damping"] = 0;
-    on["velocity_damping"] = 50.0;
-    const Scene with = scene("hydrostatic", Preset::physical, 800, zero);
-    const Scene without = scene("hydrostatic", Preset::physical, 800, base);
-    const Scene damped = scene("hydrostatic", Preset::physical, 800, on);
-    const kernels::Program a(with.config, backend->device()), b(without.config, backend->device()),
-        r(damped.config, backend->device());
-    EXPECT_EQ(std::memcmp(&a.params(), &b.params(), sizeof(kernels::Params)), 0);
-    EXPECT_EQ(a.params().box_min[3], 0.0f);
-    EXPECT_EQ(r.params().box_min[3], 50.0f);
-    auto constant = [](const kernels::Program& prog) {
-      for (const auto& pass : prog.step_passes())
-        for (const auto& c : pass.spec)
-          if (c.id == kernels::kSpecVelocityDamping) return c.value;
-      return 99u;
-    };
-    EXPECT_EQ(constant(a), 0u);
-    EXPECT_EQ(constant(r), 1u);
-    auto run = [&](const Scene& s) {
-      backend->load(s.config, s.initial);
-      backend->step(50);
-      return backend->read_state();
-    };
-    const ParticleState x = run(with), y = run(without);
-    ASSERT_EQ(x.size(), y.size());
-    for (std::size_t i = 0; i < x.size(); ++i) {
-      ASSERT_EQ(x.position[i], y.position[i]) << i;
-      ASSERT_EQ(x.velocity[i], y.velocity[i]) << i;
-      ASSERT_EQ(x.density[i], y.density[i]) << i;
-      ASSERT_EQ(x.pressure[i], y.pressure[i]) << i;
-    }
-  }
+  expect_zero_is_the_run_without(*backend, "velocity_damping", 50.0, kernels::kSpecVelocityDamping,
+                                 [](const kernels::Params& p) { return p.box_min[3]; });
 }
 
 std::string backend_name(const ::testing::TestParamInfo<std::string>& info) { return info.param; }
