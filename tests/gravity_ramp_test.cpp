@@ -302,23 +302,9 @@ TEST_P(GravityRampApi, AColumnFollowsTheReferenceAndTheRampChangesIt) {
     SCOPED_TRACE(m.label);
     Overrides o = m.extra;
     o["gravity_ramp"] = 0.05;
-    const Scene s = scene("hydrostatic", Preset::physical, 800, o);
-    ASSERT_TRUE(s.config->has_gravity_ramp());
-    ReferenceSolver ref(s.config, s.initial);
-    backend->load(s.config, s.initial);
-    ref.step();
-    backend->step(1);
-    const StateDeviation one = compare_states(s.config, backend->read_state(), ref.state());
-    for (int k = 1; k < 100; ++k) ref.step();
-    backend->step(99);
-    const ParticleState ramped = backend->read_state();
-    const StateDeviation hundred = compare_states(s.config, ramped, ref.state());
-    // The same run without the ramp: the column has fallen under full gravity from the start.
-    Overrides plain = m.extra;
-    const Scene u = scene("hydrostatic", Preset::physical, 800, plain);
-    backend->load(u.config, u.initial);
-    backend->step(100);
-    const StateDeviation apart = compare_states(s.config, backend->read_state(), ramped);
+    ASSERT_TRUE(scene("hydrostatic", Preset::physical, 800, o).config->has_gravity_ramp());
+    // Against the same run without the ramp: the column has fallen under full gravity from the start.
+    const auto [one, hundred, apart] = column_against_reference(*backend, o, m.extra);
     std::printf("[ measured ] %s %s ramped column N=800 against the reference: %.3g h after 1 step, %.3g h after 100; "
                 "the unramped run %.3g h away\n",
                 GetParam().c_str(), m.label, one.max_position_h, hundred.max_position_h, apart.max_position_h);

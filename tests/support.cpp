@@ -5,6 +5,7 @@
 #include "backend_opengl/opengl_backend.hpp"
 #include "backend_vulkan/vulkan_backend.hpp"
 #include "core/error.hpp"
+#include "core/reference_solver.hpp"
 #include "tests/opengl_test_peer.hpp"
 #include "tests/vulkan_test_peer.hpp"
 
@@ -65,6 +66,25 @@ double float_rounded(double v) {
 
 Scene scene(const std::string& name, Preset preset, std::int64_t particles, const Overrides& o) {
   return build_scene(find_builtin_scene(name), preset, particles, o);
+}
+
+ColumnAgreement column_against_reference(Backend& backend, const Overrides& with, const Overrides& without) {
+  const Scene s = scene("hydrostatic", Preset::physical, 800, with);
+  ReferenceSolver ref(s.config, s.initial);
+  backend.load(s.config, s.initial);
+  ref.step();
+  backend.step(1);
+  ColumnAgreement a;
+  a.one = compare_states(s.config, backend.read_state(), ref.state());
+  for (int k = 1; k < 100; ++k) ref.step();
+  backend.step(99);
+  const ParticleState on = backend.read_state();
+  a.hundred = compare_states(s.config, on, ref.state());
+  const Scene u = scene("hydrostatic", Preset::physical, 800, without);
+  backend.load(u.config, u.initial);
+  backend.step(100);
+  a.apart = compare_states(s.config, backend.read_state(), on);
+  return a;
 }
 
 void expect_zero_is_the_run_without(Backend& backend, const std::string& key, double on, std::uint32_t spec,

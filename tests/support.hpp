@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "core/backend.hpp"
+#include "core/metrics.hpp"
 #include "core/run_support.hpp"
 #include "core/scene.hpp"
 #include "kernels/kernels.hpp"
@@ -51,6 +52,14 @@ Scene scene(const std::string& name, Preset preset, std::int64_t particles, cons
 // deterministic grid and brute_tiled), the kernel program with key = 0 has the parameter block of
 // the program without the key, `slot` of it reads 0 there and `on` with key = on, the
 // specialization constant `spec` is 0 and 1, and 50 steps equal the run without the key bit for bit.
+// The physical column (N = 800) with the overrides `with` on `backend` against the CPU reference
+// after 1 and 100 steps, and how far the run with `without` is from it after 100 steps: what a
+// kernel option's agreement test measures.
+struct ColumnAgreement {
+  StateDeviation one, hundred, apart;
+};
+ColumnAgreement column_against_reference(Backend& backend, const Overrides& with, const Overrides& without);
+
 void expect_zero_is_the_run_without(Backend& backend, const std::string& key, double on, std::uint32_t spec,
                                     float (*slot)(const kernels::Params&));
 

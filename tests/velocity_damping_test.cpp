@@ -224,21 +224,8 @@ TEST_P(VelocityDampingApi, AColumnFollowsTheReferenceAndTheDampingChangesIt) {
     SCOPED_TRACE(nlohmann::json(m).dump());
     Overrides o = m;
     o["velocity_damping"] = 50.0;
-    const Scene s = scene("hydrostatic", Preset::physical, 800, o);
-    ASSERT_TRUE(s.config->has_velocity_damping());
-    ReferenceSolver ref(s.config, s.initial);
-    backend->load(s.config, s.initial);
-    ref.step();
-    backend->step(1);
-    const StateDeviation one = compare_states(s.config, backend->read_state(), ref.state());
-    for (int k = 1; k < 100; ++k) ref.step();
-    backend->step(99);
-    const ParticleState damped = backend->read_state();
-    const StateDeviation hundred = compare_states(s.config, damped, ref.state());
-    const Scene u = scene("hydrostatic", Preset::physical, 800, m);
-    backend->load(u.config, u.initial);
-    backend->step(100);
-    const StateDeviation apart = compare_states(s.config, backend->read_state(), damped);
+    ASSERT_TRUE(scene("hydrostatic", Preset::physical, 800, o).config->has_velocity_damping());
+    const auto [one, hundred, apart] = column_against_reference(*backend, o, m);
     std::printf("[ measured ] %s %s damped column N=800 against the reference: %.3g h after 1 step, %.3g h after 100; "
                 "the undamped run %.3g h away\n",
                 GetParam().c_str(), nlohmann::json(m).dump().c_str(), one.max_position_h, hundred.max_position_h,
