@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include <tuple>
 #include <gtest/gtest.h>
 
 #include "backend_vulkan/vulkan_backend.hpp"
@@ -800,6 +801,15 @@ TEST_P(NeighborGrid, GridOptionsAreDeterministicAndListOrPackChangeNoBit) {
     }
   }
   const Case clump = clump_case(3, 35u), big_clump = clump_case(3, 35u, 600);
+  // A configuration's state after 1 step and after 20 (the same load stepped on).
+  auto run_twice = [&](const GridOption& o, const Case* c) {
+    std::array<ParticleState, 2> out;
+    out[0] = run(o, c, 1);
+    backend->step(19);
+    out[1] = backend->read_state();
+    return out;
+  };
+  std::map<std::tuple<std::uint32_t, bool, std::uint32_t, const Case*>, std::array<ParticleState, 2>> searched_runs;
   for (const GridOption& o : {GridOption{"list", 1, false, true}, GridOption{"list prune k2", 2, true, true},
                               GridOption{"pack", 1, false, false, true}, GridOption{"list pack prune k2", 2, true, true, true},
                               GridOption{"block 4 list pack", 1, false, true, true, 4},
@@ -813,18 +823,24 @@ TEST_P(NeighborGrid, GridOptionsAreDeterministicAndListOrPackChangeNoBit) {
                               GridOption{"list bits pack", 1, false, true, true, 0, false, 0, 1, true},
                               GridOption{"list bits unroll", 1, false, true, false, 0, false, 0, 4, true}}) {
     const GridOption without{"neither list nor pack", o.cell, o.prune, false, false, o.block};
-    for (int steps : {1, 20}) {
-      std::vector<const Case*> cases{nullptr, &clump};
-      if (o.bits) cases.push_back(&big_clump);  // the bits' overflow, in every row near the clump
-      for (const Case* c : cases) {
-        const ParticleState listed = run(o, c, steps), searched = run(without, c, steps);
-        const double d = compare_states(s.config, listed, searched).max_position_h;
+    std::vector<const Case*> cases{nullptr, &clump};
+    if (o.bits) cases.push_back(&big_clump);  // the bits' overflow, in every row near the clump
+    for (const Case* c : cases) {
+      // Both sides after 1 step and after 20, from one load each; the option-free search's run,
+      // which many options share, once per (cells, pruning, blocks, case).
+      const auto listed = run_twice(o, c);
+      const auto key = std::make_tuple(without.cell, without.prune, without.block, c);
+      if (!searched_runs.count(key)) searched_runs.emplace(key, run_twice(without, c));
+      const auto& searched = searched_runs.at(key);
+      for (int k = 0; k < 2; ++k) {
+        const int steps = k == 0 ? 1 : 20;
+        const double d = compare_states(s.config, listed[k], searched[k]).max_position_h;
         std::printf("[ measured ] %s %s vs %s, %s, %d steps: max |dx| %.3g h%s\n", GetParam().c_str(), o.label,
                     without.label, c ? c->label.c_str() : "dam_break_3d", steps, d,
-                    bitwise_equal(listed, searched) ? " (bitwise equal)" : "");
+                    bitwise_equal(listed[k], searched[k]) ? " (bitwise equal)" : "");
         EXPECT_LE(d, 1e-6) << o.label;
         if (backend->device().software) {
-          EXPECT_TRUE(bitwise_equal(listed, searched)) << o.label << " " << steps;
+          EXPECT_TRUE(bitwise_equal(listed[k], searched[k])) << o.label << " " << steps;
         }
       }
     }
