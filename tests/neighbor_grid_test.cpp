@@ -157,24 +157,44 @@ struct OneStepError {
   double acceleration = 0.0;  // max |a - a_ref| / rms |a_ref|, a = (v1 - v0) / dt
 };
 
-// One GPU step against the reference's passes on the same state.
-OneStepError one_step_error(Backend& backend, const Case& c, ParticleState* gpu_out = nullptr) {
+// The reference's passes on a case's initial state: densities, pressures, forces and the rms
+// acceleration that scales the comparison. The grid options change only how a backend searches,
+// so one reference serves every option of a case (the tests of many options compute it once).
+struct ReferenceStep {
+  std::vector<double> density, pressure;
+  std::vector<glm::dvec3> force;
+  double rms_acceleration = 0.0;
+};
+
+ReferenceStep reference_step(const Case& c) {
+  ReferenceSolver ref(c.config, c.initial);
+  ref.density_pressure();
+  ReferenceStep r{{}, {}, ref.forces(), 0.0};
+  r.density = ref.state().density;
+  r.pressure = ref.state().pressure;
+  for (std::size_t i = 0; i < r.force.size(); ++i) r.rms_acceleration += glm::dot(r.force[i], r.force[i]) / std::pow(r.density[i], 2);
+  r.rms_acceleration = std::sqrt(r.rms_acceleration / static_cast<double>(r.force.size()));
+  return r;
+}
+
+// One GPU step against the reference's passes on the same state (`ref`: the case's
+// reference_step, computed here when not given).
+OneStepError one_step_error(Backend& backend, const Case& c, ParticleState* gpu_out = nullptr,
+                            const ReferenceStep* given = nullptr) {
   backend.load(c.config, c.initial);
   backend.step(1);
   const ParticleState gpu = backend.read_state();
   if (gpu_out) *gpu_out = gpu;
-  ReferenceSolver ref(c.config, c.initial);
-  ref.density_pressure();
-  const std::vector<glm::dvec3> force = ref.forces();
+  const ReferenceStep own = given ? ReferenceStep{} : reference_step(c);
+  const ReferenceStep& ref = given ? *given : own;
+  const std::vector<glm::dvec3>& force = ref.force;
   const SimParams& p = c.config.params();
-  double rms = 0.0;
-  for (std::size_t i = 0; i < force.size(); ++i) rms += glm::dot(force[i], force[i]) / std::pow(ref.state().density[i], 2);
-  rms = std::sqrt(rms / static_cast<double>(force.size()));
+  const double rms = ref.rms_acceleration;
   OneStepError e;
   for (std::size_t i = 0; i < force.size(); ++i) {
-    const double rho = ref.state().density[i];
+    const double rho = ref.density[i];
     e.density = std::max(e.density, std::abs(gpu.density[i] - rho) / rho);
-    e.pressure = std::max(e.pressure, std::abs(gpu.pressure[i] - ref.state().pressure[i]) / (p.stiffness * rho));
+    e.pressure = std::max(e.pressure, std::abs(gpu.pressure[i] - ref.pressure[i]) / (p.stiffness * rho));
     const glm::dvec3 a_gpu = (gpu.velocity[i] - c.initial.velocity[i]) / p.dt;
     // Walls may have reflected the velocity: compare only particles the step left inside.
     bool inside = true;
@@ -551,9 +571,11 @@ void expect_reference_densities_and_forces(Backend& backend, std::span<const Gri
       for (Case c : {random_case(d, NeighborMode::grid, 31u), boundary_case(d, NeighborMode::grid), clump_case(d, 33u)}) {
         SimParams base = c.config.params();
         base.wall_model = walls;
+        c.config = SimConfig(base);
+        const ReferenceStep ref = reference_step(c);
         for (const GridOption& o : options) {
           c.config = SimConfig(with_option(base, o));
-          const OneStepError e = one_step_error(backend, c);
+          const OneStepError e = one_step_error(backend, c, nullptr, &ref);
           std::printf("[ measured ] %s %s %s N=%lld grid %s: density %.2g, pressure %.2g, acceleration %.2g (relative)\n",
                       backend.device().api.c_str(), c.label.c_str(), wall_label(walls).c_str(),
                       static_cast<long long>(c.initial.size()), o.label, e.density, e.pressure, e.acceleration);
