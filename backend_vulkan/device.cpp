@@ -101,6 +101,23 @@ void Device::create(bool robust_buffer_access) {
     if (std::strcmp(available[e].extensionName, "VK_KHR_portability_subset") == 0)
       extensions.push_back("VK_KHR_portability_subset");
   if (presents_) extensions.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
+  // The driver's statistics of compiled pipelines (register counts and the like), where offered:
+  // the extension and its feature, which needs vkGetPhysicalDeviceFeatures2 (Vulkan 1.1).
+  VkPhysicalDevicePipelineExecutablePropertiesFeaturesKHR executable_features{};
+  executable_features.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PIPELINE_EXECUTABLE_PROPERTIES_FEATURES_KHR;
+  bool executables = false;
+  for (std::uint32_t e = 0; e < ext_count; ++e)
+    executables = executables ||
+                  std::strcmp(available[e].extensionName, VK_KHR_PIPELINE_EXECUTABLE_PROPERTIES_EXTENSION_NAME) == 0;
+  if (executables && instance_.api_version() >= VK_API_VERSION_1_1) {
+    VkPhysicalDeviceFeatures2 features2{};
+    features2.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2;
+    features2.pNext = &executable_features;
+    vkGetPhysicalDeviceFeatures2(physical_, &features2);
+  }
+  executables = executables && executable_features.pipelineExecutableInfo == VK_TRUE;
+  if (executables) extensions.push_back(VK_KHR_PIPELINE_EXECUTABLE_PROPERTIES_EXTENSION_NAME);
+  executable_features.pNext = nullptr;
   // The paper's 5-pixel points need largePoints (without it every point is one pixel wide).
   VkPhysicalDeviceFeatures supported{};
   vkGetPhysicalDeviceFeatures(physical_, &supported);
@@ -122,9 +139,19 @@ void Device::create(bool robust_buffer_access) {
   device_info.enabledExtensionCount = static_cast<std::uint32_t>(extensions.size());
   device_info.ppEnabledExtensionNames = extensions.data();
   device_info.pEnabledFeatures = &enabled_features_;
+  if (executables) device_info.pNext = &executable_features;
   VkDevice device = VK_NULL_HANDLE;
   check(vkCreateDevice(physical_, &device_info, nullptr, &device), "vkCreateDevice", info_.device);
   device_ = LogicalDevice(device);
+  pipeline_executables_ = nullptr;
+  pipeline_statistics_ = nullptr;
+  if (executables) {
+    pipeline_executables_ = reinterpret_cast<PFN_vkGetPipelineExecutablePropertiesKHR>(
+        vkGetDeviceProcAddr(device, "vkGetPipelineExecutablePropertiesKHR"));
+    pipeline_statistics_ = reinterpret_cast<PFN_vkGetPipelineExecutableStatisticsKHR>(
+        vkGetDeviceProcAddr(device, "vkGetPipelineExecutableStatisticsKHR"));
+    if (!pipeline_executables_ || !pipeline_statistics_) pipeline_executables_ = nullptr, pipeline_statistics_ = nullptr;
+  }
   vkGetDeviceQueue(device, queue_family_, 0, &queue_);
   pool_ = create_command_pool(0, "the device's command pool");
   fence_ = create_fence("the device's fence");
@@ -275,6 +302,44 @@ void Device::submit_and_wait(const std::function<void(VkCommandBuffer)>& record,
   end_commands(cb.get(), what);
   submit({cb.get()}, what);
   wait(fence_.get(), timeout_s, what);
+}
+
+std::vector<std::pair<std::string, double>> Device::pipeline_statistics(VkPipeline pipeline) const {
+  std::vector<std::pair<std::string, double>> out;
+  if (!pipeline_statistics_) return out;
+  VkPipelineInfoKHR info{};
+  info.sType = VK_STRUCTURE_TYPE_PIPELINE_INFO_KHR;
+  info.pipeline = pipeline;
+  std::uint32_t count = 0;
+  check(pipeline_executables_(device_.get(), &info, &count, nullptr), "vkGetPipelineExecutablePropertiesKHR");
+  std::vector<VkPipelineExecutablePropertiesKHR> executables(count);
+  for (auto& e : executables) e.sType = VK_STRUCTURE_TYPE_PIPELINE_EXECUTABLE_PROPERTIES_KHR;
+  check(pipeline_executables_(device_.get(), &info, &count, executables.data()), "vkGetPipelineExecutablePropertiesKHR");
+  for (std::uint32_t x = 0; x < count; ++x) {
+    VkPipelineExecutableInfoKHR which{};
+    which.sType = VK_STRUCTURE_TYPE_PIPELINE_EXECUTABLE_INFO_KHR;
+    which.pipeline = pipeline;
+    which.executableIndex = x;
+    std::uint32_t n = 0;
+    check(pipeline_statistics_(device_.get(), &which, &n, nullptr), "vkGetPipelineExecutableStatisticsKHR");
+    std::vector<VkPipelineExecutableStatisticKHR> stats(n);
+    for (auto& st : stats) st.sType = VK_STRUCTURE_TYPE_PIPELINE_EXECUTABLE_STATISTIC_KHR;
+    check(pipeline_statistics_(device_.get(), &which, &n, stats.data()), "vkGetPipelineExecutableStatisticsKHR");
+    const std::string prefix = count > 1 ? std::string(executables[x].name) + ": " : std::string();
+    for (std::uint32_t k = 0; k < n; ++k) {
+      const VkPipelineExecutableStatisticKHR& st = stats[k];
+      double v = 0.0;
+      switch (st.format) {
+        case VK_PIPELINE_EXECUTABLE_STATISTIC_FORMAT_BOOL32_KHR: v = st.value.b32 ? 1.0 : 0.0; break;
+        case VK_PIPELINE_EXECUTABLE_STATISTIC_FORMAT_INT64_KHR: v = static_cast<double>(st.value.i64); break;
+        case VK_PIPELINE_EXECUTABLE_STATISTIC_FORMAT_UINT64_KHR: v = static_cast<double>(st.value.u64); break;
+        case VK_PIPELINE_EXECUTABLE_STATISTIC_FORMAT_FLOAT64_KHR: v = st.value.f64; break;
+        default: continue;
+      }
+      out.emplace_back(prefix + st.name, v);
+    }
+  }
+  return out;
 }
 
 }  // namespace sph::vulkan

@@ -105,6 +105,12 @@ class Device {
   const VkPhysicalDeviceLimits& limits() const { return limits_; }
   const VkPhysicalDeviceMemoryProperties& memory() const { return memory_; }
   bool robust_buffer_access() const { return robust_buffer_access_; }
+  // VK_KHR_pipeline_executable_properties, enabled where the device has it (pipelines made with
+  // VK_PIPELINE_CREATE_CAPTURE_STATISTICS_BIT_KHR then report the driver's statistics).
+  bool pipeline_statistics() const { return pipeline_statistics_ != nullptr; }
+  // The statistics of each executable of a pipeline made with that flag ("executable: name"
+  // when it has several), as numbers (booleans 0 / 1); empty without the extension.
+  std::vector<std::pair<std::string, double>> pipeline_statistics(VkPipeline pipeline) const;
 
   // Timestamps on the queue: valid bits (0: none) and the seconds between two of them, modulo
   // the valid bits (survives a wrap-around).
@@ -167,6 +173,8 @@ class Device {
   double timestamp_period_ns_ = 1.0;
   VkPhysicalDeviceFeatures enabled_features_{};
   bool robust_buffer_access_ = false;
+  PFN_vkGetPipelineExecutablePropertiesKHR pipeline_executables_ = nullptr;  // both or neither
+  PFN_vkGetPipelineExecutableStatisticsKHR pipeline_statistics_ = nullptr;
   bool lost_ = false;
   // The device first: destroyed after its pool and fence.
   LogicalDevice device_;

@@ -77,6 +77,7 @@ struct VulkanBackend::Loaded {
   std::vector<std::pair<const std::uint32_t*, ShaderModule>> modules;
   std::vector<ModuleDigest> digests;
   std::vector<Pipeline> pipelines;
+  std::vector<PassPipelineStatistics> statistics;  // vk_pipeline_stats=on
   std::vector<PassCommands> passes;
   int steps_per_command_buffer = kMaxStepsPerCommandBuffer;  // vk_steps_per_cb
   QueryPool profile_queries;                                  // created by the first profile()
@@ -143,6 +144,11 @@ const std::vector<TuningKey>& vulkan_tuning_keys() {
        "bounds-checked buffer access for every pipeline",
        {"off", "on"}},
       kernels::spirv_tuning_key(),
+      {"vk_pipeline_stats",
+       "the driver's statistics of each pass's pipeline (VK_KHR_pipeline_executable_properties: register counts "
+       "and the like), captured when the pipelines are made: off (the default) or on (refused where the device "
+       "does not report them)",
+       {"off", "on"}},
   };
   return keys;
 }
@@ -185,7 +191,11 @@ void VulkanBackend::load(const SimConfig& config, const ParticleState& initial, 
   L->steps_per_command_buffer = static_cast<int>(tuning_number(keys, tuning, "vk_steps_per_cb"));
   create_buffers(*L, particle_memory);
   create_descriptors(*L);
-  create_pipelines(*L, global_barrier, kernels::spirv_form(keys, tuning));
+  const bool statistics = tuning_value(keys, tuning, "vk_pipeline_stats") == "on";
+  if (statistics && !device_->pipeline_statistics())
+    throw Unsupported(cat("vk_pipeline_stats=on: the Vulkan device ", device_->info().device,
+                          " does not report pipeline statistics (no VK_KHR_pipeline_executable_properties)"));
+  create_pipelines(*L, global_barrier, kernels::spirv_form(keys, tuning), statistics);
   upload(*L, initial);
   record_readback(*L);
   create_timestamps(*L);
@@ -286,7 +296,7 @@ void VulkanBackend::create_descriptors(Loaded& L) {
   L.pipeline_layout = PipelineLayout(dev, pipeline_layout);
 }
 
-void VulkanBackend::create_pipelines(Loaded& L, bool global_barrier, kernels::SpirvForm form) {
+void VulkanBackend::create_pipelines(Loaded& L, bool global_barrier, kernels::SpirvForm form, bool statistics) {
   const VkDevice dev = device_->get();
   const kernels::Program& program = L.program;
   // Shader modules exactly as kernels::PassModules gives them in the load's `spirv` form (the
@@ -346,12 +356,14 @@ void VulkanBackend::create_pipelines(Loaded& L, bool global_barrier, kernels::Sp
       // A specialized module has no constants left: no specialization info at all.
       info.stage.pSpecializationInfo = module.spec.empty() ? nullptr : &spec;
       info.layout = L.pipeline_layout.get();
+      if (statistics) info.flags |= VK_PIPELINE_CREATE_CAPTURE_STATISTICS_BIT_KHR;
       VkPipeline pipeline = VK_NULL_HANDLE;
       check(vkCreateComputePipelines(dev, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline), "vkCreateComputePipelines",
             cat("building the ", pass_name, " pipeline (work-group size ", pass.workgroup_size, ")"));
       L.pipelines.emplace_back(dev, pipeline);
       device_->name(VK_OBJECT_TYPE_PIPELINE, pipeline, pass_name);
       pc.pipeline = pipeline;
+      if (statistics) L.statistics.push_back(PassPipelineStatistics{pc.name, device_->pipeline_statistics(pipeline)});
       pc.groups = kernels::dispatch_size(pass.invocations, pass.workgroup_size, device_->info().limits);
       pc.src_stage = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
       L.pairs_per_step += static_cast<double>(pass.invocations) *
@@ -709,6 +721,10 @@ NeighborMode VulkanBackend::active_neighbor_mode() const {
 }
 
 std::uint64_t VulkanBackend::buffer_bytes() const { return loaded_ ? loaded_->program.device_bytes() : 0; }
+
+std::vector<PassPipelineStatistics> VulkanBackend::pipeline_statistics() const {
+  return loaded_ ? loaded_->statistics : std::vector<PassPipelineStatistics>{};
+}
 
 std::vector<ModuleDigest> VulkanBackend::module_digests() const {
   return loaded_ ? loaded_->digests : std::vector<ModuleDigest>{};

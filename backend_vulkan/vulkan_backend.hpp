@@ -71,6 +71,7 @@ class VulkanBackend final : public Backend {
   NeighborMode active_neighbor_mode() const override;
   std::uint64_t buffer_bytes() const override;
   std::vector<ModuleDigest> module_digests() const override;
+  std::vector<PassPipelineStatistics> pipeline_statistics() const override;
   StageGroups grid_stage_groups() const override { return stage_groups_; }
 
   // Drawing (the Renderer, vulkan_renderer.*): a graphics pipeline on the compute queue that
@@ -104,7 +105,8 @@ class VulkanBackend final : public Backend {
   void create_buffers(Loaded& L, const MemoryWish& particle_memory);  // storage (+ guards), params, readback
   void create_descriptors(Loaded& L);  // the one descriptor set and the pipeline layout
   // modules (in the `spirv` tuning's form), one pipeline per pass, barriers
-  void create_pipelines(Loaded& L, bool global_barrier, kernels::SpirvForm form);
+  // statistics: made with VK_PIPELINE_CREATE_CAPTURE_STATISTICS_BIT_KHR, their statistics kept.
+  void create_pipelines(Loaded& L, bool global_barrier, kernels::SpirvForm form, bool statistics);
   void upload(Loaded& L, const ParticleState& initial);  // the initial state, guards and parameter block
   void record_readback(Loaded& L);   // state buffers and guard regions into host memory, recorded once
   void create_timestamps(Loaded& L);  // the query pool and the command buffers around each batch

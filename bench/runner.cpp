@@ -1,6 +1,7 @@
 #include "bench/runner.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <new>
@@ -317,6 +318,14 @@ std::string StudyRunner::measure(std::size_t index, CaseState& cs, Slot& slot, b
   std::uint64_t module_bytes = 0;
   for (const ModuleDigest& d : backend.module_digests()) module_bytes += d.bytes;
   if (module_bytes > 0) state.counters["module_kib"] = static_cast<double>(module_bytes) / 1024;
+  // The driver's statistics of each pass's pipeline (vk_pipeline_stats=on), one counter each:
+  // pipeline/<pass>/<statistic>, the statistic's name in lower case with '_' for spaces.
+  for (const PassPipelineStatistics& ps : backend.pipeline_statistics())
+    for (const auto& [name, value] : ps.statistics) {
+      std::string key;
+      for (const char ch : name) key += ch == ' ' ? '_' : static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+      state.counters["pipeline/" + ps.pass + "/" + key] = value;
+    }
   // grid_stage: the share of the density pass's work groups whose rows of cells fitted the stage
   // (in the last step before the read-back); the others read their candidates as without it.
   if (const StageGroups stage = backend.grid_stage_groups(); stage.staged + stage.unstaged > 0)

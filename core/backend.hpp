@@ -114,6 +114,14 @@ struct ModuleDigest {
   bool operator==(const ModuleDigest&) const = default;
 };
 
+// What a driver reports of one pass's compiled pipeline (Vulkan's
+// VK_KHR_pipeline_executable_properties: register counts, code size and the like, named as the
+// driver names them), so that a pass's time can be read beside its occupancy.
+struct PassPipelineStatistics {
+  std::string pass;  // the pass's name, as in the per-pass profile
+  std::vector<std::pair<std::string, double>> statistics;
+};
+
 // The grid's shared-memory stage (SimParams::grid_stage) in the density pass the last read_state
 // followed: its work groups that gathered their rows of cells into shared memory, and those whose
 // rows did not fit and read the candidates from the sorted buffer instead (both 0 without it).
@@ -171,6 +179,9 @@ class Backend {
   virtual NeighborMode active_neighbor_mode() const = 0;
   // Modules consumed by the last load (empty for the CPU reference).
   virtual std::vector<ModuleDigest> module_digests() const { return {}; }
+  // The driver's statistics of the last load's pipelines, where the backend was asked for them
+  // (Vulkan: the vk_pipeline_stats tuning) and the driver reports them; empty otherwise.
+  virtual std::vector<PassPipelineStatistics> pipeline_statistics() const { return {}; }
   // The stage's groups as of the last read_state (StageGroups; zero for the CPU reference).
   virtual StageGroups grid_stage_groups() const { return {}; }
   // Device memory the last load's buffers take: every storage buffer and the parameter block,

@@ -21,6 +21,7 @@ class ProfiledBackend final : public Backend {
   ParticleState read_state() override { return inner_->read_state(); }
   NeighborMode active_neighbor_mode() const override { return inner_->active_neighbor_mode(); }
   std::vector<ModuleDigest> module_digests() const override { return inner_->module_digests(); }
+  std::vector<PassPipelineStatistics> pipeline_statistics() const override { return inner_->pipeline_statistics(); }
   StageGroups grid_stage_groups() const override { return inner_->grid_stage_groups(); }
   std::uint64_t buffer_bytes() const override { return inner_->buffer_bytes(); }
   bool can_draw() const override { return inner_->can_draw(); }

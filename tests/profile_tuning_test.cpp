@@ -301,6 +301,38 @@ TEST_F(StrictBackendTest, GlslSourceFollowsTheSpirvWithin1e5H) {
   EXPECT_EQ(kernels, expected);
 }
 
+// vk_pipeline_stats=on: where the device reports pipeline statistics, every dispatch pass of the
+// profile has its pipeline's, each pass at least one statistic, and the run is bitwise the one
+// without them; where it does not (lavapipe), the load is refused in one line naming the
+// extension, and the backend loads and runs after. Without the key there are none.
+TEST_F(StrictBackendTest, VulkanPipelineStatisticsNameEveryPassOrAreRefusedByName) {
+  auto backend = make_backend_or_skip("vulkan");
+  if (!backend) GTEST_SKIP() << "no vulkan device here";
+  const Scene s = grid_scene(300);
+  const ParticleState plain = run_steps(*backend, s, 3);
+  EXPECT_TRUE(backend->pipeline_statistics().empty());
+  try {
+    const ParticleState with = run_steps(*backend, s, 3, {{"vk_pipeline_stats", "on"}});
+    EXPECT_TRUE(bitwise_equal(plain, with));
+    const PassProfile profile = backend->profile(1);
+    std::vector<std::string> dispatched;
+    for (const auto& pass : profile.passes)
+      if (pass.pass.rfind("clear_", 0) != 0) dispatched.push_back(pass.pass);  // clears are no pipelines
+    std::vector<std::string> named;
+    for (const PassPipelineStatistics& ps : backend->pipeline_statistics()) {
+      named.push_back(ps.pass);
+      EXPECT_FALSE(ps.statistics.empty()) << ps.pass;
+      for (const auto& [name, value] : ps.statistics) std::printf("[ measured ] %s: %s = %g\n", ps.pass.c_str(), name.c_str(), value);
+    }
+    EXPECT_EQ(named, dispatched);
+  } catch (const Unsupported& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("VK_KHR_pipeline_executable_properties"), std::string::npos) << m;
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+    EXPECT_TRUE(bitwise_equal(plain, run_steps(*backend, s, 3)));
+  }
+}
+
 TEST_F(StrictBackendTest, UndeclaredTuningIsRefused) {
   const Scene s = grid_scene(200);
   for (const std::string name : {"cpu", "vulkan", "opengl"}) {
