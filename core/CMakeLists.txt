@@ -13,6 +13,7 @@ add_custom_target(sph_build_info
 
 add_library(sph_core STATIC
   backend.cpp
+  boundary_particles.cpp
   cell_list.cpp
   io.cpp
   json_input.cpp

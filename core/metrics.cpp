@@ -5,6 +5,7 @@
 #include <numeric>
 #include <optional>
 
+#include "core/boundary_particles.hpp"
 #include "core/cell_list.hpp"
 #include "core/error.hpp"
 #include "core/format.hpp"
@@ -83,6 +84,23 @@ std::vector<double> summation_density(const SimConfig& c, const ParticleState& s
           const double r2 = glm::dot(d, d);
           if (r2 < h2) rho[i] += c->mass * k.poly6 * (h2 - r2) * (h2 - r2) * (h2 - r2);
         });
+      });
+    }
+  }
+  if (is_boundary_particles(c->wall_model)) {
+    // So do the boundary particles (the reference solver's own lattice).
+    const BoundaryLattice b = boundary_lattice(c.params());
+    CellList grid(b.box, c->dimension, c->h, static_cast<std::int64_t>(b.position.size()));
+    grid.build(b.position);
+    const auto pos = sanitized_positions(s);
+    const auto n = static_cast<std::int64_t>(pos.size());
+#pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
+    for (std::int64_t ii = 0; ii < n; ++ii) {
+      const auto i = static_cast<std::size_t>(ii);
+      grid.for_each_candidate(pos[i], [&](std::size_t w) {
+        const glm::dvec3 d = pos[i] - b.position[w];
+        const double r2 = glm::dot(d, d);
+        if (r2 < h2) rho[i] += b.mass * k.poly6 * (h2 - r2) * (h2 - r2) * (h2 - r2);
       });
     }
   }

@@ -135,7 +135,8 @@ std::vector<OverrideKey> make_override_keys() {
       {"gravity", "a magnitude (downwards) or a vector", {}, read_gravity},
       number("dt", "time step (paper 1e-4; physical: from the CFL rule)", &V::dt),
       number("cfl", "lambda in dt = lambda h / (c_s + v_max) (default 0.25)", &V::cfl),
-      choice("wall_model", "paper_one_wall (paper) | clamp_all | mirror_free_slip | mirror_no_slip (physical)",
+      choice("wall_model", "paper_one_wall (paper) | clamp_all | mirror_free_slip | mirror_no_slip (physical) | boundary_free_slip | "
+             "boundary_no_slip (the cpu backend only)",
              &V::wall_model, parse_wall_model),
       choice("pressure_form", "paper_mean (paper) | symmetric (physical): the pressure force's discretisation",
              &V::pressure_form, parse_pressure_form),

@@ -36,6 +36,15 @@ ReferenceSolver::ReferenceSolver(const SimConfig& config, ParticleState initial,
   force_pressure_.assign(state_.size(), glm::dvec3(0.0));
   force_viscous_.assign(state_.size(), glm::dvec3(0.0));
   if (wants_grid(config.params())) grid_.emplace(config->box, config->dimension, config->h, config->particles);
+  if (is_boundary_particles(config->wall_model)) {
+    boundary_.emplace(boundary_lattice(config.params()));
+    const auto count = static_cast<std::int64_t>(boundary_->position.size());
+    boundary_grid_.emplace(boundary_->box, config->dimension, config->h, count);
+    boundary_grid_->build(boundary_->position);
+    boundary_pressure_.assign(boundary_->position.size(), 0.0);
+    boundary_density_.assign(boundary_->position.size(), config->rest_density);
+    boundary_velocity_.assign(boundary_->position.size(), glm::dvec3(0.0));
+  }
   if (config->continuity())
     for (const double rho : state_.density)
       if (!(rho > 0.0) || !std::isfinite(rho))
@@ -52,6 +61,50 @@ void ReferenceSolver::for_each_candidate(std::size_t i, F&& f) const {
     grid_->for_each_candidate(state_.position[i], f);
   } else {
     for (std::size_t j = 0; j < state_.size(); ++j) f(j);
+  }
+}
+
+template <class F>
+void ReferenceSolver::for_each_boundary_candidate(const glm::dvec3& x, F&& f) const {
+  if (boundary_grid_) boundary_grid_->for_each_candidate(x, f);
+}
+
+void ReferenceSolver::update_boundary_particles() {
+  if (!boundary_) return;
+  const SimParams& p = config_.params();
+  const double h2 = p.h * p.h;
+  // The wall is at rest: its acceleration is 0, so the extrapolation's body force is gravity
+  // (with the ramp's factor of this step).
+  const glm::dvec3 gravity = gravity_ramp_factor(p, static_cast<double>(steps_) * p.dt) * p.gravity;
+  const bool no_slip = p.wall_model == WallModel::boundary_no_slip;
+  const auto n = static_cast<std::int64_t>(boundary_->position.size());
+#pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
+  for (std::int64_t ww = 0; ww < n; ++ww) {
+    const auto w = static_cast<std::size_t>(ww);
+    const glm::dvec3 xw = boundary_->position[w];
+    double weight = 0.0, pressure = 0.0;
+    glm::dvec3 rho_r(0.0), velocity(0.0);
+    // Shepard weights of the poly6 kernel (any kernel of support h would do: it cancels).
+    auto add = [&](std::size_t f) {
+      const glm::dvec3 d = xw - state_.position[f];
+      const double r2 = glm::dot(d, d);
+      if (!(r2 < h2)) return;
+      const double k = (h2 - r2) * (h2 - r2) * (h2 - r2);
+      weight += k;
+      pressure += k * state_.pressure[f];
+      rho_r += (k * state_.density[f]) * d;
+      velocity += k * state_.velocity[f];
+    };
+    if (grid_) {
+      grid_->for_each_candidate(xw, add);  // outside the box: its border cells, which hold every fluid particle within h
+    } else {
+      for (std::size_t f = 0; f < state_.size(); ++f) add(f);
+    }
+    double pw = weight > 0.0 ? (pressure + glm::dot(gravity, rho_r)) / weight : 0.0;
+    if (p.clamp_pressure) pw = std::max(pw, 0.0);
+    boundary_pressure_[w] = pw;
+    boundary_density_[w] = p.stiffness > 0.0 ? p.rest_density + pw / p.stiffness : p.rest_density;
+    boundary_velocity_[w] = no_slip && weight > 0.0 ? -velocity / weight : glm::dvec3(0.0);
   }
 }
 
@@ -149,6 +202,13 @@ ReferenceSolver::DensityRates ReferenceSolver::compute_density_rates() const {
           add(x, sign * state_.velocity[j], state_.density[j], sign * gj);
         });
     });
+    // Boundary particles: at rest, continuity only (the diffusion is the fluid's own).
+    for_each_boundary_candidate(xi, [&](std::size_t w) {
+      const glm::dvec3 d = xi - boundary_->position[w];
+      const double r2 = glm::dot(d, d);
+      if (!(r2 < h2) || r2 == 0.0) return;
+      continuity -= boundary_->mass * pressure_kernel_gradient(p, k_, std::sqrt(r2)) / std::sqrt(r2) * glm::dot(vi, d);
+    });
     rates.continuity[i] = continuity;
     rates.diffusion[i] = p.has_delta() ? p.delta * 0.5 * p.h * std::sqrt(p.stiffness) * diffusion : 0.0;
   }
@@ -167,6 +227,7 @@ void ReferenceSolver::density_pressure() {
       state_.density[i] = rho;
       state_.pressure[i] = pressure;
     }
+    update_boundary_particles();
     return;
   }
   const double h2 = p.h * p.h;
@@ -177,23 +238,26 @@ void ReferenceSolver::density_pressure() {
     const glm::dvec3 xi = state_.position[i];
     const MirrorWalls walls = mirror_walls(p, xi);
     double rho = 0.0;
-    auto add = [&](const glm::dvec3& xj) {
+    auto add = [&](const glm::dvec3& xj, double mass) {
       const glm::dvec3 d = xi - xj;
       const double r2 = glm::dot(d, d);
       if (r2 < h2) {
         const double w = h2 - r2;
-        rho += p.mass * k_.poly6 * w * w * w;
+        rho += mass * k_.poly6 * w * w * w;
       }
     };
     for_each_candidate(i, [&](std::size_t j) {
-      add(state_.position[j]);
-      if (walls.count > 0) for_each_mirror_image(walls, state_.position[j], [&](const glm::dvec3& x, const glm::dvec3&, const glm::dvec3&) { add(x); });
+      add(state_.position[j], p.mass);
+      if (walls.count > 0)
+        for_each_mirror_image(walls, state_.position[j], [&](const glm::dvec3& x, const glm::dvec3&, const glm::dvec3&) { add(x, p.mass); });
     });
+    for_each_boundary_candidate(xi, [&](std::size_t w) { add(boundary_->position[w], boundary_->mass); });
     double pressure = p.stiffness * (rho - p.rest_density);
     if (p.clamp_pressure) pressure = std::max(pressure, 0.0);
     state_.density[i] = rho;
     state_.pressure[i] = pressure;
   }
+  update_boundary_particles();
 }
 
 const std::vector<glm::dvec3>& ReferenceSolver::forces() {
@@ -216,13 +280,14 @@ const std::vector<glm::dvec3>& ReferenceSolver::forces() {
     glm::dvec3 f_pressure(0.0), f_viscosity(0.0);
     // One pair in range with d = x_i - x_j; `normal` is the direction to take when r = 0 (zero:
     // none, the pair's pressure force is then zero).
-    auto add = [&](const glm::dvec3& d, double r2, std::size_t j, const glm::dvec3& vj, const glm::dvec3& normal) {
+    // A neighbour of mass m_j (a fluid particle, an image or a boundary particle); `viscous_pair`:
+    // whether it adds a viscous force.
+    auto add_pair = [&](const glm::dvec3& d, double r2, double m_j, double rho_j, double pj, const glm::dvec3& vj,
+                        const glm::dvec3& normal, bool viscous_pair) {
       const double r = std::sqrt(r2);
-      const double rho_j = state_.density[j];
-      const double pj = state_.pressure[j];
       const double coef = p.pressure_form == PressureForm::paper_mean
-                              ? p.mass * (pi + pj) / (2.0 * rho_j)
-                              : rho_i * p.mass * (pi / (rho_i * rho_i) + pj / (rho_j * rho_j));
+                              ? m_j * (pi + pj) / (2.0 * rho_j)
+                              : rho_i * m_j * (pi / (rho_i * rho_i) + pj / (rho_j * rho_j));
       const double grad = p.pressure_kernel == PressureKernel::spiky
                               ? k_.spiky_grad * (p.h - r) * (p.h - r)
                               : k_.wendland_grad * (r / p.h) * std::pow(1.0 - r / p.h, 3);
@@ -231,7 +296,10 @@ const std::vector<glm::dvec3>& ReferenceSolver::forces() {
       } else if (normal != glm::dvec3(0.0)) {
         f_pressure += (coef * grad) * glm::normalize(normal);
       }
-      if (viscous) f_viscosity += (p.mass / rho_j * k_.visc_lap * (p.h - r)) * (vj - vi);
+      if (viscous && viscous_pair) f_viscosity += (m_j / rho_j * k_.visc_lap * (p.h - r)) * (vj - vi);
+    };
+    auto add = [&](const glm::dvec3& d, double r2, std::size_t j, const glm::dvec3& vj, const glm::dvec3& normal) {
+      add_pair(d, r2, p.mass, state_.density[j], state_.pressure[j], vj, normal, true);
     };
     const bool no_slip = p.wall_model == WallModel::mirror_no_slip;
     for_each_candidate(i, [&](std::size_t j) {
@@ -246,6 +314,14 @@ const std::vector<glm::dvec3>& ReferenceSolver::forces() {
       const double r2 = glm::dot(d, d);
       // Coincident particles: the direction is undefined, the pair's pressure force is zero.
       if (r2 < h2) add(d, r2, j, state_.velocity[j], glm::dvec3(0.0));
+    });
+    const bool boundary_no_slip = p.wall_model == WallModel::boundary_no_slip;
+    for_each_boundary_candidate(xi, [&](std::size_t w) {
+      const glm::dvec3 d = xi - boundary_->position[w];
+      const double r2 = glm::dot(d, d);
+      if (r2 < h2 && r2 > 0.0)
+        add_pair(d, r2, boundary_->mass, boundary_density_[w], boundary_pressure_[w], boundary_velocity_[w],
+                 glm::dvec3(0.0), boundary_no_slip);
     });
     force_[i] = f_pressure + (viscous ? p.viscosity * f_viscosity : glm::dvec3(0.0)) + state_.density[i] * gravity;
     force_pressure_[i] = f_pressure;
@@ -280,6 +356,11 @@ std::vector<double> ReferenceSolver::summation_density_rates() const {
           add(x, sign * state_.velocity[j]);
         });
     });
+    for_each_boundary_candidate(xi, [&](std::size_t w) {
+      const glm::dvec3 d = xi - boundary_->position[w];
+      const double r2 = glm::dot(d, d);
+      if (r2 < h2) sum -= boundary_->mass * 6.0 * k_.poly6 * (h2 - r2) * (h2 - r2) * glm::dot(vi, d);
+    });
     rate[i] = sum;
   }
   return rate;
@@ -296,6 +377,7 @@ ReferenceSolver::EnergyRates ReferenceSolver::energy_rates() {
       if (p.clamp_pressure) pressure = std::max(pressure, 0.0);
       state_.pressure[i] = pressure;
     }
+    update_boundary_particles();
     DensityRates rates = compute_density_rates();
     internal_rate = std::move(rates.continuity);
     diffusion_rate = std::move(rates.diffusion);

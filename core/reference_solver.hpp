@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/backend.hpp"
+#include "core/boundary_particles.hpp"
 #include "core/cell_list.hpp"
 
 namespace sph {
@@ -64,6 +65,12 @@ class ReferenceSolver {
   ParticleState& mutable_state() { return state_; }
   const SimConfig& config() const { return config_; }
   bool uses_grid() const { return grid_.has_value(); }
+  // The boundary wall models' fixed particles (null under the other models) and, after
+  // density_pressure(), their pressure, density and velocity (public for tests and the studies).
+  const BoundaryLattice* boundary() const { return boundary_ ? &*boundary_ : nullptr; }
+  const std::vector<double>& boundary_pressure() const { return boundary_pressure_; }
+  const std::vector<double>& boundary_density() const { return boundary_density_; }
+  const std::vector<glm::dvec3>& boundary_velocity() const { return boundary_velocity_; }
   std::int64_t steps() const { return steps_; }  // taken so far (the constructor's steps_taken included)
 
   // The paper's wall rule or every wall, per the configuration (public for tests).
@@ -76,6 +83,11 @@ class ReferenceSolver {
   template <class F>
   void for_each_candidate(std::size_t i, F&& f) const;
   void rebuild_grid();
+  // The boundary particles within the candidate cells of x (none without them).
+  template <class F>
+  void for_each_boundary_candidate(const glm::dvec3& x, F&& f) const;
+  // Their pressure, density and velocity from the fluid's current state (the grid built).
+  void update_boundary_particles();
   std::vector<glm::dvec3> compute_density_gradients() const;  // the grid built
   DensityRates compute_density_rates() const;
   std::vector<double> summation_density_rates() const;        // d/dt of the poly6 sum
@@ -86,6 +98,10 @@ class ReferenceSolver {
   std::vector<glm::dvec3> force_;
   std::vector<glm::dvec3> force_pressure_, force_viscous_;  // the last forces()' parts (energy_rates)
   std::optional<CellList> grid_;
+  std::optional<BoundaryLattice> boundary_;
+  std::optional<CellList> boundary_grid_;  // over boundary_->box, built once (the particles never move)
+  std::vector<double> boundary_pressure_, boundary_density_;
+  std::vector<glm::dvec3> boundary_velocity_;
   std::int64_t steps_ = 0;
 };
 

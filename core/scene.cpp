@@ -534,7 +534,7 @@ Scene build_scene(const SceneSpec& s, Preset preset, std::optional<std::int64_t>
   // whose sideways forces cancel to rounding), and a particle stands for a cell dx wide: so a
   // block face on a wall starts half a spacing inside, and the particles' cells tile the block.
   // The paper's layouts (its one-wall rule) and clamped walls keep particles on the walls.
-  const bool inset_walls = is_mirror(wall_model_for(preset, overrides));
+  const bool inset_walls = insets_walls(wall_model_for(preset, overrides));
   const Box* inset = inset_walls ? &s.box : nullptr;
   ParticleState st;
   st.dimension = s.dimension;

@@ -27,7 +27,9 @@ constexpr std::pair<std::string_view, WallModel> kWallModels[] = {
     {"paper_one_wall", WallModel::paper_one_wall},
     {"clamp_all", WallModel::clamp_all},
     {"mirror_free_slip", WallModel::mirror_free_slip},
-    {"mirror_no_slip", WallModel::mirror_no_slip}};
+    {"mirror_no_slip", WallModel::mirror_no_slip},
+    {"boundary_free_slip", WallModel::boundary_free_slip},
+    {"boundary_no_slip", WallModel::boundary_no_slip}};
 constexpr std::pair<std::string_view, PressureForm> kPressureForms[] = {
     {"paper_mean", PressureForm::paper_mean}, {"symmetric", PressureForm::symmetric}};
 constexpr std::pair<std::string_view, PressureKernel> kPressureKernels[] = {
@@ -167,10 +169,11 @@ SimConfig::SimConfig(const SimParams& p) : params_(p) {
     throw InvalidInput(cat("unknown pressure form (value ", static_cast<std::uint32_t>(p.pressure_form), ")"));
   if (to_string(p.pressure_kernel) == "?")
     throw InvalidInput(cat("unknown pressure kernel (value ", static_cast<std::uint32_t>(p.pressure_kernel), ")"));
-  if (is_mirror(p.wall_model))
+  if (insets_walls(p.wall_model))
     for (int a = 0; a < p.dimension; ++a)
       if (p.box.max[a] - p.box.min[a] <= 2.0 * p.h)
-        throw InvalidInput(cat("mirror walls need the box wider than 2 h on every axis (axis ", "xyz"[a], ": ",
+        throw InvalidInput(cat(is_mirror(p.wall_model) ? "mirror walls" : "boundary particles",
+                               " need the box wider than 2 h on every axis (axis ", "xyz"[a], ": ",
                                p.box.max[a] - p.box.min[a], ", h = ", p.h, ")"));
   if (to_string(p.neighbor_mode) == "?")
     throw InvalidInput(cat("unknown neighbour mode (value ", static_cast<std::uint32_t>(p.neighbor_mode), ")"));

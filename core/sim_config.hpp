@@ -24,8 +24,25 @@ enum class WallModel : std::uint32_t {
   // viscosity term). The clamp of clamp_all stays as the last resort (damping applies).
   mirror_free_slip = 2,
   mirror_no_slip = 3,
+  // Boundary particles (Adami, Hu & Adams 2012): fixed layers of particles on the lattice's
+  // spacing outside every wall, as deep as the kernel's support. Each step they take the pressure
+  // extrapolated from the fluid within h, Shepard-weighted, plus the hydrostatic and acceleration
+  // term (g . sum rho_f (x_w - x_f) W / sum W for a wall at rest), and the density of that
+  // pressure by the equation of state; the fluid's density sums and rates and its pressure force
+  // count them as neighbours. Free slip: no viscous force from them; no slip: they carry minus
+  // the fluid's Shepard-averaged velocity, so the viscosity sees a wall at rest. The CPU
+  // reference only (the GPU kernels refuse it); the clamp of clamp_all stays as the last resort.
+  boundary_free_slip = 4,
+  boundary_no_slip = 5,
 };
 inline bool is_mirror(WallModel m) { return m == WallModel::mirror_free_slip || m == WallModel::mirror_no_slip; }
+inline bool is_boundary_particles(WallModel m) {
+  return m == WallModel::boundary_free_slip || m == WallModel::boundary_no_slip;
+}
+// Mirror images and boundary particles stand for the fluid beyond a wall, so a particle on the
+// wall would sit on an image or half a spacing from the first layer: the lattice starts half a
+// spacing inside the walls for these models.
+inline bool insets_walls(WallModel m) { return is_mirror(m) || is_boundary_particles(m); }
 
 // The pressure force's discretisation.
 enum class PressureForm : std::uint32_t {

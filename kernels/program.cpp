@@ -263,6 +263,9 @@ Program::Program(const SimConfig& config, const DeviceInfo& device) : sim_(confi
   neighbor_ = resolve_neighbor_mode(p, device);
   const bool grid = neighbor_ == NeighborMode::grid;
 
+  if (is_boundary_particles(p.wall_model))
+    throw Unsupported(cat("wall_model=", to_string(p.wall_model),
+                          " runs on the cpu backend only (the GPU kernels have clamped and mirror walls)"));
   const std::uint32_t wg = p.workgroup_size;
   if (lim.max_workgroup_size_x && wg > lim.max_workgroup_size_x)
     throw Unsupported(cat("work-group size ", wg, " exceeds this device's limit of ", lim.max_workgroup_size_x,

@@ -164,6 +164,22 @@ TEST(CoreHydrostaticColumn, SettlesWithinOnePercentOfRestDensity) {
   }
 }
 
+// The same column on boundary particles (no slip) instead of mirror images: the same goals. The
+// layers under the floor carry the fluid's pressure extrapolated with its weight, so the floor
+// holds the column without images; their pressure under the column's middle is the profile
+// continued below the floor (within 5 % of the fitted line's value there).
+TEST(CoreHydrostaticColumn, SettlesOnBoundaryParticlesWithinOnePercentOfRestDensity) {
+  for (const Sample& m : settle({{"wall_model", "boundary_no_slip"}}, 1.0)) {
+    SCOPED_TRACE(testing::Message() << "t = " << m.time);
+    EXPECT_GT(m.interior, 500);
+    EXPECT_LT(m.mean_dev_pct, 1.0);
+    EXPECT_LT(m.fit_residual, 0.05);
+    EXPECT_GT(m.slope, 0.95);
+    EXPECT_LT(m.slope, 1.12);
+    EXPECT_LT(m.physical_error, 0.05);
+  }
+}
+
 // The physical preset's earlier pressure form, kept as an option: the paper's pressure force
 // -sum_j m (p_i + p_j) / (2 rho_j) grad W_ij with the spiky gradient and clamped walls. In the
 // bulk sum_j (m / rho_j) grad W_ij vanishes, so the force is -(1/2) sum_j (m / rho_j) p_j grad W_ij:

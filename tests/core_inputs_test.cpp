@@ -146,7 +146,8 @@ TEST(CoreSimConfigValidation, RejectsEachBadValueNamingIt) {
 
 TEST(CoreSimConfigValidation, NamesParseErrorsWithTheKnownValues) {
   expect_invalid([] { parse_wall_model("bounce"); },
-                 "unknown wall model 'bounce' (known: paper_one_wall, clamp_all, mirror_free_slip, mirror_no_slip)");
+                 "unknown wall model 'bounce' (known: paper_one_wall, clamp_all, mirror_free_slip, mirror_no_slip, "
+                 "boundary_free_slip, boundary_no_slip)");
   expect_invalid([] { parse_pressure_form("half"); }, "unknown pressure form 'half' (known: paper_mean, symmetric)");
   expect_invalid([] { parse_pressure_kernel("cubic"); }, "unknown pressure kernel 'cubic' (known: spiky, wendland)");
   expect_invalid([] { parse_kernel_normalization("x"); }, "unknown kernel normalisation 'x' (known: mueller_3d, dimension)");
