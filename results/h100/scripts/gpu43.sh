@@ -43,10 +43,10 @@ for b in json.load(open(sys.argv[1]))['benchmarks']:
 PY
   pack
 }
-config default 150
-config bits 150 --set neighbour_list=on --set list_bits=true
-config quads 150 --set neighbour_list=on --set list_quads=true
-config list2 150 --set neighbour_list=on --set list_quads=true --set grid_prune=true --set grid_cell=2
+config default 120
+config bits 120 --set neighbour_list=on --set list_bits=true
+config quads 120 --set neighbour_list=on --set list_quads=true
+config list2 120 --set neighbour_list=on --set list_quads=true --set grid_prune=true --set grid_cell=2
 nvidia-smi --query-gpu=clocks.sm,clocks.mem,temperature.gpu,power.draw --format=csv >> $W/device.txt 2>&1
 pack
 cat $W/progress.txt; cut -c1-220 $W/summary.txt
