@@ -108,7 +108,6 @@ OpenGLBackend::~OpenGLBackend() {
 void OpenGLBackend::release_program() {
   passes_.clear();
   pass_names_.clear();
-  programs_.clear();
   clear_program_ = gl::ProgramObject();
   digests_.clear();
   buffers_.clear();
@@ -236,26 +235,38 @@ void OpenGLBackend::build_program(const SimConfig& config, const ParticleState& 
   // source once per kernel.
   kernels::PassModules pass_modules(settings_.spirv, kernels::SpirvTarget::opengl4_5);
   const auto& passes = program.step_passes();
+  if (programs_.size() + passes.size() > kMaxKeptPrograms) programs_.clear();  // no load uses them now
   for (const auto& pass : passes) {
     RecordedPass r;
     r.kind = pass.kind;
     if (pass.kind == kernels::PassKind::dispatch) {
       const auto kernel_name = kernels::name(pass.kernel);
-      gl::CompiledKernel compiled;
+      // The words the program comes from: the kernel's module (the GLSL path: its source is
+      // the module's kernel, with the pass's constants), or the pass's module in this form.
+      const kernels::PassModules::Module module =
+          settings_.glsl_source ? kernels::PassModules::Module{kernels::spirv(pass.kernel), pass.spec}
+                                : pass_modules.module(pass);
+      ProgramKey key{settings_.glsl_source, settings_.glsl_source && settings_.glsl_attributes,
+                     fnv1a64(module.words.data(), module.words.size_bytes()), module.words.size(), {}};
+      for (const kernels::SpecConstant& c : module.spec) key.spec.insert(key.spec.end(), {c.id, c.value});
+      auto kept = programs_.find(key);
+      if (kept == programs_.end()) {
+        gl::CompiledKernel compiled =
+            settings_.glsl_source
+                ? gl::compile_compute_source(kernel_name, kernels::glsl_source(pass.kernel), kernels::spirv(pass.kernel),
+                                             pass.spec, settings_.glsl_attributes)
+                : gl::compile_compute_program(kernel_name, module.words, module.spec);
+        kept = programs_.emplace(std::move(key), std::move(compiled)).first;
+      }
+      const gl::CompiledKernel& compiled = kept->second;
       if (settings_.glsl_source) {
-        compiled = gl::compile_compute_source(kernel_name, kernels::glsl_source(pass.kernel), kernels::spirv(pass.kernel),
-                                              pass.spec, settings_.glsl_attributes);
         if (std::none_of(digests_.begin(), digests_.end(), [&](const auto& d) { return d.kernel == kernel_name; }))
           digests_.push_back(compiled.digest);
-      } else {
-        const kernels::PassModules::Module module = pass_modules.module(pass);
-        compiled = gl::compile_compute_program(kernel_name, module.words, module.spec);
-        if (std::find(digests_.begin(), digests_.end(), compiled.digest) == digests_.end())
-          digests_.push_back(compiled.digest);
+      } else if (std::find(digests_.begin(), digests_.end(), compiled.digest) == digests_.end()) {
+        digests_.push_back(compiled.digest);
       }
       r.program = compiled.program.get();
       r.groups = kernels::dispatch_size(pass.invocations, pass.workgroup_size, info_.limits);
-      programs_.push_back(std::move(compiled.program));
     }
     passes_.push_back(r);
     pass_names_.push_back(kernels::pass_name(pass, program.buffers()));

@@ -5,6 +5,7 @@
 // wall-clock fallback where the driver's timers do not time compute work, labelled as such).
 #include <chrono>
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -13,6 +14,7 @@
 #include "backend_opengl/gl_context.hpp"
 #include "backend_opengl/gl_device.hpp"
 #include "backend_opengl/gl_objects.hpp"
+#include "backend_opengl/gl_program.hpp"
 #include "backend_opengl/gl_renderer.hpp"
 #include "core/backend.hpp"
 #include "kernels/kernels.hpp"
@@ -123,7 +125,19 @@ class OpenGLBackend final : public Backend {
   Settings settings_;
   std::optional<kernels::Program> program_;
   std::vector<std::string> pass_names_;  // kernels::pass_name of each pass (profiles)
-  std::vector<gl::ProgramObject> programs_;
+  // Compute programs kept across loads (in this backend's context): a pass whose module words
+  // (or GLSL source) and specialization constants are an earlier load's reuses its program, as
+  // the Vulkan backend reuses pipelines; the driver's compile is most of a small load's time.
+  // Emptied when it holds kMaxKeptPrograms.
+  struct ProgramKey {
+    bool glsl = false, attributes = false;
+    std::uint64_t words_fnv1a = 0;
+    std::size_t words = 0;
+    std::vector<std::uint32_t> spec;  // (id, value) pairs
+    auto operator<=>(const ProgramKey&) const = default;
+  };
+  static constexpr std::size_t kMaxKeptPrograms = 512;
+  std::map<ProgramKey, gl::CompiledKernel> programs_;
   gl::ProgramObject clear_program_;  // gl_clear=compute: backend_opengl/clear_words.comp
   std::uint64_t clear_group_cap_ = 65535;  // its most work groups a dispatch (a test lowers it)
   std::vector<ModuleDigest> digests_;

@@ -304,27 +304,39 @@ void Device::submit_and_wait(const std::function<void(VkCommandBuffer)>& record,
   wait(fence_.get(), timeout_s, what);
 }
 
+namespace {
+// Vulkan's two-call enumeration: the count, then that many structures of type `type`.
+template <class T, class F>
+std::vector<T> enumerate_structures(VkStructureType type, const char* what, F&& call) {
+  std::uint32_t n = 0;
+  check(call(&n, nullptr), what);
+  std::vector<T> out(n);
+  for (auto& e : out) e.sType = type;
+  check(call(&n, out.data()), what);
+  out.resize(n);
+  return out;
+}
+}  // namespace
+
 std::vector<std::pair<std::string, double>> Device::pipeline_statistics(VkPipeline pipeline) const {
   std::vector<std::pair<std::string, double>> out;
   if (!pipeline_statistics_) return out;
   VkPipelineInfoKHR info{};
   info.sType = VK_STRUCTURE_TYPE_PIPELINE_INFO_KHR;
   info.pipeline = pipeline;
-  std::uint32_t count = 0;
-  check(pipeline_executables_(device_.get(), &info, &count, nullptr), "vkGetPipelineExecutablePropertiesKHR");
-  std::vector<VkPipelineExecutablePropertiesKHR> executables(count);
-  for (auto& e : executables) e.sType = VK_STRUCTURE_TYPE_PIPELINE_EXECUTABLE_PROPERTIES_KHR;
-  check(pipeline_executables_(device_.get(), &info, &count, executables.data()), "vkGetPipelineExecutablePropertiesKHR");
+  const auto executables = enumerate_structures<VkPipelineExecutablePropertiesKHR>(
+      VK_STRUCTURE_TYPE_PIPELINE_EXECUTABLE_PROPERTIES_KHR, "vkGetPipelineExecutablePropertiesKHR",
+      [&](std::uint32_t* n, VkPipelineExecutablePropertiesKHR* e) { return pipeline_executables_(device_.get(), &info, n, e); });
+  const auto count = static_cast<std::uint32_t>(executables.size());
   for (std::uint32_t x = 0; x < count; ++x) {
     VkPipelineExecutableInfoKHR which{};
     which.sType = VK_STRUCTURE_TYPE_PIPELINE_EXECUTABLE_INFO_KHR;
     which.pipeline = pipeline;
     which.executableIndex = x;
-    std::uint32_t n = 0;
-    check(pipeline_statistics_(device_.get(), &which, &n, nullptr), "vkGetPipelineExecutableStatisticsKHR");
-    std::vector<VkPipelineExecutableStatisticKHR> stats(n);
-    for (auto& st : stats) st.sType = VK_STRUCTURE_TYPE_PIPELINE_EXECUTABLE_STATISTIC_KHR;
-    check(pipeline_statistics_(device_.get(), &which, &n, stats.data()), "vkGetPipelineExecutableStatisticsKHR");
+    const auto stats = enumerate_structures<VkPipelineExecutableStatisticKHR>(
+        VK_STRUCTURE_TYPE_PIPELINE_EXECUTABLE_STATISTIC_KHR, "vkGetPipelineExecutableStatisticsKHR",
+        [&](std::uint32_t* n, VkPipelineExecutableStatisticKHR* st) { return pipeline_statistics_(device_.get(), &which, n, st); });
+    const auto n = static_cast<std::uint32_t>(stats.size());
     const std::string prefix = count > 1 ? std::string(executables[x].name) + ": " : std::string();
     for (std::uint32_t k = 0; k < n; ++k) {
       const VkPipelineExecutableStatisticKHR& st = stats[k];

@@ -76,7 +76,6 @@ struct VulkanBackend::Loaded {
   // constant values), keyed by where the words lived while the pipelines were made.
   std::vector<std::pair<const std::uint32_t*, ShaderModule>> modules;
   std::vector<ModuleDigest> digests;
-  std::vector<Pipeline> pipelines;
   std::vector<PassPipelineStatistics> statistics;  // vk_pipeline_stats=on
   std::vector<PassCommands> passes;
   int steps_per_command_buffer = kMaxStepsPerCommandBuffer;  // vk_steps_per_cb
@@ -108,6 +107,7 @@ VulkanBackend::~VulkanBackend() {
     (void)window_.release();
     (void)renderer_.release();
     (void)loaded_.release();
+    for (auto& kept : pipelines_) (void)kept.second.release();
     (void)device_.release();
     (void)instance_.release();
     return;
@@ -177,6 +177,7 @@ void VulkanBackend::load(const SimConfig& config, const ParticleState& initial, 
     if (window_) throw InvalidInput("vk_robust cannot change the device of a window's backend");
     check(vkDeviceWaitIdle(device_->get()), "vkDeviceWaitIdle", "making the device again (vk_robust)");
     renderer_.reset();
+    pipelines_.clear();
     device_->recreate(robust);
   }
   seconds_per_step_ = 0.0;
@@ -322,6 +323,13 @@ void VulkanBackend::create_pipelines(Loaded& L, bool global_barrier, kernels::Sp
   const VkAccessFlags next_access =
       VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT | (any_fill ? VK_ACCESS_TRANSFER_WRITE_BIT : 0);
   const auto particles = static_cast<std::uint64_t>(program.params().n);
+  std::vector<std::uint32_t> bindings;
+  for (const auto& st : L.storage) bindings.push_back(st.spec->binding);
+  // A full cache is emptied before this load takes any of it (the previous load is gone).
+  if (pipelines_.size() + passes.size() > kMaxCachedPipelines) {
+    check(vkDeviceWaitIdle(dev), "vkDeviceWaitIdle", "emptying the pipeline cache");
+    pipelines_.clear();
+  }
   for (const kernels::Pass& pass : passes) {
     PassCommands pc;
     pc.pass = &pass;
@@ -357,11 +365,17 @@ void VulkanBackend::create_pipelines(Loaded& L, bool global_barrier, kernels::Sp
       info.stage.pSpecializationInfo = module.spec.empty() ? nullptr : &spec;
       info.layout = L.pipeline_layout.get();
       if (statistics) info.flags |= VK_PIPELINE_CREATE_CAPTURE_STATISTICS_BIT_KHR;
-      VkPipeline pipeline = VK_NULL_HANDLE;
-      check(vkCreateComputePipelines(dev, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline), "vkCreateComputePipelines",
-            cat("building the ", pass_name, " pipeline (work-group size ", pass.workgroup_size, ")"));
-      L.pipelines.emplace_back(dev, pipeline);
-      device_->name(VK_OBJECT_TYPE_PIPELINE, pipeline, pass_name);
+      PipelineKey key{fnv1a64(module.words.data(), module.words.size_bytes()), module.words.size(), {}, bindings, statistics};
+      for (const kernels::SpecConstant& c : module.spec) key.spec.insert(key.spec.end(), {c.id, c.value});
+      auto kept = pipelines_.find(key);
+      if (kept == pipelines_.end()) {
+        VkPipeline made = VK_NULL_HANDLE;
+        check(vkCreateComputePipelines(dev, VK_NULL_HANDLE, 1, &info, nullptr, &made), "vkCreateComputePipelines",
+              cat("building the ", pass_name, " pipeline (work-group size ", pass.workgroup_size, ")"));
+        kept = pipelines_.emplace(std::move(key), Pipeline(dev, made)).first;
+        device_->name(VK_OBJECT_TYPE_PIPELINE, made, pass_name);
+      }
+      const VkPipeline pipeline = kept->second.get();
       pc.pipeline = pipeline;
       if (statistics) L.statistics.push_back(PassPipelineStatistics{pc.name, device_->pipeline_statistics(pipeline)});
       pc.groups = kernels::dispatch_size(pass.invocations, pass.workgroup_size, device_->info().limits);

@@ -3,6 +3,7 @@
 // both GPU backends share) on one Vulkan device, headless.
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -132,6 +133,21 @@ class VulkanBackend final : public Backend {
   std::unique_ptr<Instance> instance_;
   std::unique_ptr<Device> device_;  // after the instance, before everything made from it
   std::unique_ptr<Loaded> loaded_;
+  // Compute pipelines kept across loads: a pass whose module words, specialization constants and
+  // buffer bindings are an earlier load's reuses that load's pipeline (its layout is identically
+  // defined, so compatible). The driver's compile is most of a small load's time, and tests and
+  // sweeps load the same kernels many times over. Emptied when the device is made again, and
+  // when it holds kMaxCachedPipelines.
+  struct PipelineKey {
+    std::uint64_t words_fnv1a = 0;
+    std::size_t words = 0;
+    std::vector<std::uint32_t> spec;      // (id, value) pairs
+    std::vector<std::uint32_t> bindings;  // the storage buffers' bindings (the set layout)
+    bool statistics = false;
+    auto operator<=>(const PipelineKey&) const = default;
+  };
+  static constexpr std::size_t kMaxCachedPipelines = 512;
+  std::map<PipelineKey, Pipeline> pipelines_;
   // Drawing state: after the objects it uses, so destroyed before them. The window is made
   // before the device (its surface decides the queue) but belongs to it: destroyed first.
   // Set by the tests only (tests/vulkan_test_peer.hpp), before a load: guard regions of this
