@@ -20,6 +20,9 @@ class OpenGLBackendTestPeer {
  public:
   explicit OpenGLBackendTestPeer(OpenGLBackend& backend) : backend_(backend) {}
 
+  // The compute programs kept across loads (OpenGLBackend::programs_).
+  std::size_t kept_programs() const { return backend_.programs_.size(); }
+
   // Proofs that the KHR_debug path is live: a message inserted through glDebugMessageInsert
   // (error type, high severity), and a deliberately invalid GL call whose error the driver
   // itself reports.

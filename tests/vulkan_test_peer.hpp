@@ -21,6 +21,9 @@ class VulkanBackendTestPeer {
  public:
   explicit VulkanBackendTestPeer(VulkanBackend& backend) : backend_(backend) {}
 
+  // The compute pipelines kept across loads (VulkanBackend::pipelines_).
+  std::size_t kept_pipelines() const { return backend_.pipelines_.size(); }
+
   // A planted misuse: sets the particle count the kernels see (the parameter block's n) without
   // changing the buffers, like the paper's missing `i < N` guard; kernels then write past the
   // arrays' ends, into the guard regions.
