@@ -43,14 +43,6 @@ std::vector<ModuleDigest> sorted(std::vector<ModuleDigest> d) {
   return d;
 }
 
-bool bitwise_equal(const ParticleState& a, const ParticleState& b) {
-  // The float states widened to double compare exactly when the floats were identical.
-  auto same = [](const auto& x, const auto& y) {
-    return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(x[0])) == 0;
-  };
-  return same(a.position, b.position) && same(a.velocity, b.velocity) && same(a.density, b.density) &&
-         same(a.pressure, b.pressure);
-}
 
 TEST_P(CrossBackendTest, VulkanAndOpenGLAgreeAfter100Steps) {
   const CrossCase& c = GetParam();

@@ -18,13 +18,6 @@
 namespace sph::test {
 namespace {
 
-bool same_bits(const ParticleState& a, const ParticleState& b) {
-  auto same = [](const auto& x, const auto& y) {
-    return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(x[0])) == 0;
-  };
-  return same(a.position, b.position) && same(a.velocity, b.velocity) && same(a.density, b.density) &&
-         same(a.pressure, b.pressure);
-}
 
 ParticleState run(Backend& b, const Scene& s) {
   b.load(s.config, s.initial);
@@ -46,12 +39,12 @@ void expect_reuse(const std::function<std::unique_ptr<Backend>()>& make, const s
   const ParticleState x_first = run(*b, x);
   const std::size_t after_x = kept(*b);
   EXPECT_GT(after_x, 0u);
-  EXPECT_TRUE(same_bits(run(*b, x), x_first)) << "the same configuration again";
+  EXPECT_TRUE(bitwise_equal(run(*b, x), x_first)) << "the same configuration again";
   EXPECT_EQ(kept(*b), after_x) << "loading it again compiled something";
-  EXPECT_TRUE(same_bits(run(*b, y), y_alone)) << "after another configuration's kernels";
+  EXPECT_TRUE(bitwise_equal(run(*b, y), y_alone)) << "after another configuration's kernels";
   EXPECT_GT(kept(*b), after_x) << "other constants, other kernels";
   const std::size_t after_y = kept(*b);
-  EXPECT_TRUE(same_bits(run(*b, x), x_first)) << "the first configuration once more";
+  EXPECT_TRUE(bitwise_equal(run(*b, x), x_first)) << "the first configuration once more";
   EXPECT_EQ(kept(*b), after_y);
   EXPECT_GT(compare_states(x.config, x.initial, x_first).max_position_h, 1e-3) << "the fluid moved";
 }

@@ -292,13 +292,6 @@ TEST_P(NeighborGrid, GridFollowsTheReferenceThroughDamBreaks) {
   }
 }
 
-bool bitwise_equal(const ParticleState& a, const ParticleState& b) {
-  auto same = [](const auto& x, const auto& y) {
-    return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(x[0])) == 0;
-  };
-  return same(a.position, b.position) && same(a.velocity, b.velocity) && same(a.density, b.density) &&
-         same(a.pressure, b.pressure);
-}
 
 // Two runs of a splashing scene with the deterministic option are bitwise identical, and so is a
 // run at another work-group size (the sort and every sum's order do not depend on it). Whether

@@ -33,13 +33,6 @@
 namespace sph::test {
 namespace {
 
-bool bitwise_equal(const ParticleState& a, const ParticleState& b) {
-  auto same = [](const auto& x, const auto& y) {
-    return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(x[0])) == 0;
-  };
-  return same(a.position, b.position) && same(a.velocity, b.velocity) && same(a.density, b.density) &&
-         same(a.pressure, b.pressure);
-}
 
 // The grid with every pass (clear, count, scan levels, scatter keys, scatter, the three step
 // passes), bitwise reproducible so that two runs can be compared exactly.

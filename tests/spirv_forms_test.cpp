@@ -189,13 +189,6 @@ TEST(SpirvForms, AnInvalidSpecializedModuleFailsClosed) {
 
 // ---- on the APIs --------------------------------------------------------------------------------
 
-bool bitwise_equal(const ParticleState& a, const ParticleState& b) {
-  auto same = [](const auto& x, const auto& y) {
-    return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(x[0])) == 0;
-  };
-  return same(a.position, b.position) && same(a.velocity, b.velocity) && same(a.density, b.density) &&
-         same(a.pressure, b.pressure);
-}
 
 // Mesa's software drivers (lavapipe, llvmpipe) compile each form's kernels to the same arithmetic
 // (measured: every state below bitwise the default form's). A GPU's compiler may contract or

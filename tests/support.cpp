@@ -128,4 +128,12 @@ void expect_zero_is_the_run_without(Backend& backend, const std::string& key, do
   }
 }
 
+bool bitwise_equal(const ParticleState& a, const ParticleState& b) {
+  auto same = [](const auto& x, const auto& y) {
+    return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(x[0])) == 0;
+  };
+  return same(a.position, b.position) && same(a.velocity, b.velocity) && same(a.density, b.density) &&
+         same(a.pressure, b.pressure);
+}
+
 }  // namespace sph::test

@@ -33,6 +33,10 @@ class StrictBackendTest : public ::testing::Test {
   MessageCollector messages_;
 };
 
+// Whether two states hold the same bits in every position, velocity, density and pressure (the
+// float states widened to double compare exactly when the floats were identical).
+bool bitwise_equal(const ParticleState& a, const ParticleState& b);
+
 // Creates `name` with strict options, or skips the test when no device exists.
 std::unique_ptr<Backend> make_backend_or_skip(const std::string& name);
 
