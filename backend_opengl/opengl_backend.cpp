@@ -247,7 +247,7 @@ void OpenGLBackend::build_program(const SimConfig& config, const ParticleState& 
           settings_.glsl_source ? kernels::PassModules::Module{kernels::spirv(pass.kernel), pass.spec}
                                 : pass_modules.module(pass);
       ProgramKey key{settings_.glsl_source, settings_.glsl_source && settings_.glsl_attributes,
-                     fnv1a64(module.words.data(), module.words.size_bytes()), module.words.size(), {}};
+                     {module.words.begin(), module.words.end()}, {}};
       for (const kernels::SpecConstant& c : module.spec) key.spec.insert(key.spec.end(), {c.id, c.value});
       auto kept = programs_.find(key);
       if (kept == programs_.end()) {

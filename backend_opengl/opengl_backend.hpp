@@ -131,9 +131,8 @@ class OpenGLBackend final : public Backend {
   // Emptied when it holds kMaxKeptPrograms.
   struct ProgramKey {
     bool glsl = false, attributes = false;
-    std::uint64_t words_fnv1a = 0;
-    std::size_t words = 0;
-    std::vector<std::uint32_t> spec;  // (id, value) pairs
+    std::vector<std::uint32_t> words;  // the module's, compared whole (no hash can collide)
+    std::vector<std::uint32_t> spec;   // (id, value) pairs
     auto operator<=>(const ProgramKey&) const = default;
   };
   static constexpr std::size_t kMaxKeptPrograms = 512;

@@ -365,7 +365,7 @@ void VulkanBackend::create_pipelines(Loaded& L, bool global_barrier, kernels::Sp
       info.stage.pSpecializationInfo = module.spec.empty() ? nullptr : &spec;
       info.layout = L.pipeline_layout.get();
       if (statistics) info.flags |= VK_PIPELINE_CREATE_CAPTURE_STATISTICS_BIT_KHR;
-      PipelineKey key{fnv1a64(module.words.data(), module.words.size_bytes()), module.words.size(), {}, bindings, statistics};
+      PipelineKey key{{module.words.begin(), module.words.end()}, {}, bindings, statistics};
       for (const kernels::SpecConstant& c : module.spec) key.spec.insert(key.spec.end(), {c.id, c.value});
       auto kept = pipelines_.find(key);
       if (kept == pipelines_.end()) {

@@ -139,8 +139,7 @@ class VulkanBackend final : public Backend {
   // sweeps load the same kernels many times over. Emptied when the device is made again, and
   // when it holds kMaxCachedPipelines.
   struct PipelineKey {
-    std::uint64_t words_fnv1a = 0;
-    std::size_t words = 0;
+    std::vector<std::uint32_t> words;     // the module's, compared whole (no hash can collide)
     std::vector<std::uint32_t> spec;      // (id, value) pairs
     std::vector<std::uint32_t> bindings;  // the storage buffers' bindings (the set layout)
     bool statistics = false;
